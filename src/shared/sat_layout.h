@@ -32,3 +32,56 @@
 #define COPY_WG 64
 
 #endif
+
+// ---- Buffer-address table and push constants of the SAT kernels (C++ and GLSL) ----
+// The kernels reach every buffer through a device address (VK_KHR_buffer_device_address, core
+// in 1.2): a channel plane of an 8192x4096 map in double is 256 MiB, twice lavapipe's
+// maxStorageBufferRange, and with 11 channels, chunk and band tables there would be more
+// descriptors than lavapipe's 32 per stage. Each plane is its own allocation, so every
+// allocation stays below maxMemoryAllocationSize.
+#ifndef ENVLIGHT_SAT_STRUCTS
+#define ENVLIGHT_SAT_STRUCTS
+#ifdef __cplusplus
+#include <cstdint>
+namespace envlight::gpu {
+using uint = uint32_t;
+#define SAT_ADDR(T) uint64_t
+#else
+#define SAT_ADDR(T) T
+#endif
+
+// rowTab: per row 5 doubles (solidAngle, theta', theta'^2, sin theta, cos theta);
+// colTab: per column 4 doubles (phi', phi'^2, sin phi, cos phi); see core/sat.h WeightTables.
+#define SAT_ROW_STRIDE 5
+#define SAT_COL_STRIDE 4
+
+#ifndef __cplusplus
+layout(buffer_reference, std430, buffer_reference_align = 8) buffer Doubles { double d[]; };
+layout(buffer_reference, std430, buffer_reference_align = 4) readonly buffer Floats { float f[]; };
+layout(buffer_reference, std430, buffer_reference_align = 8) readonly buffer SatTables {
+#else
+struct SatTables {
+#endif
+    SAT_ADDR(Floats) rgb;       // interleaved RGB float, W*H*3
+    SAT_ADDR(Doubles) rowTab;
+    SAT_ADDR(Doubles) colTab;
+    SAT_ADDR(Doubles) chunk[SAT_CHANNEL_COUNT];  // [ch][c * H + v]: row-chunk sums, then offsets
+    SAT_ADDR(Doubles) band[SAT_CHANNEL_COUNT];   // [ch][b * W + u]: band column totals, then offsets
+    SAT_ADDR(Doubles) sat[SAT_CHANNEL_COUNT];    // [ch][v * W + u]: the inclusive SAT
+};
+
+struct SatPush {
+    SAT_ADDR(SatTables) tables;
+    uint width;
+    uint height;
+    uint chunks;  // ceil(W / SAT_CHUNK)
+    uint bands;   // ceil(H / SAT_BAND_ROWS)
+};
+
+#ifdef __cplusplus
+static_assert(sizeof(SatTables) == 8 * (3 + 3 * SAT_CHANNEL_COUNT), "SatTables layout");
+static_assert(sizeof(SatPush) == 24, "SatPush layout");
+}  // namespace envlight::gpu
+#endif
+#undef SAT_ADDR
+#endif

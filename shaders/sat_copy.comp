@@ -1,0 +1,19 @@
+#version 460
+#extension GL_GOOGLE_include_directive : require
+// The floor for the SAT kernels: the same bytes with no scan. Reads each pixel's RGB once and
+// writes one double per built channel per pixel, like pass 5 does, on the same grid.
+#include "sat_common.glsl"
+
+void main() {
+    const uint u = laneColumn();
+    const uint v0 = gl_WorkGroupID.y * SAT_BAND_ROWS;
+    const uint v1 = min(v0 + SAT_BAND_ROWS, pc.height);
+    if (u >= pc.width) return;
+    SatTables t = pc.tables;
+    for (uint v = v0; v < v1; ++v) {
+        const uint i = (v * pc.width + u) * 3u;
+        const double x = double(t.rgb.f[i]) + double(t.rgb.f[i + 1]) + double(t.rgb.f[i + 2]);
+        [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch)
+            if (hasChannel(ch)) t.sat[ch].d[v * pc.width + u] = x;
+    }
+}

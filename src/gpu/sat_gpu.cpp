@@ -1,0 +1,250 @@
+#include "gpu/sat_gpu.h"
+
+#include <chrono>
+#include <cstring>
+#include <vector>
+
+#include "gpu/vk_check.h"
+
+namespace envlight::gpu {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+constexpr VkBufferUsageFlags kStorage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT |
+                                        VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT;
+uint32_t divUp(uint64_t a, uint64_t b) { return uint32_t((a + b - 1) / b); }
+}  // namespace
+
+struct GpuSatBuilder::Pipelines {
+    ComputePipeline chunks, chunkScan, bands, bandScan, write, copy;
+};
+
+struct GpuSatBuilder::Inputs {
+    int width = 0, height = 0;
+    Weighting weighting = Weighting::Exact;
+    OwnedBuffer rgb, rowTab, colTab;
+    uint32_t chunks = 0, bands = 0;
+};
+
+GpuSatBuilder::GpuSatBuilder(Context& ctx) : ctx_(ctx) {
+    const std::string why = unsupportedReason(ctx);
+    if (!why.empty()) throw VulkanUnavailable(why);
+}
+
+GpuSatBuilder::~GpuSatBuilder() {
+    for (auto& [mask, p] : pipelines_) {
+        for (ComputePipeline* cp : {&p->chunks, &p->chunkScan, &p->bands, &p->bandScan, &p->write, &p->copy})
+            destroyComputePipeline(ctx_, *cp);
+    }
+}
+
+std::string GpuSatBuilder::unsupportedReason(const Context& ctx) {
+    if (!ctx.float64) return "device " + ctx.info.name + " lacks shaderFloat64/shaderInt64/bufferDeviceAddress";
+    if (ctx.subgroupSize < SAT_CHUNK || ctx.subgroupSize % SAT_CHUNK || ctx.subgroupSize > SAT_WG)
+        return "device " + ctx.info.name + " has compute subgroups of " + std::to_string(ctx.subgroupSize) +
+               " lanes; the SAT kernels need a multiple of 8 up to 64";
+    const VkSubgroupFeatureFlags need = VK_SUBGROUP_FEATURE_BASIC_BIT | VK_SUBGROUP_FEATURE_SHUFFLE_RELATIVE_BIT;
+    if ((ctx.subgroupOps & need) != need) return "device " + ctx.info.name + " lacks relative subgroup shuffles";
+    return "";
+}
+
+GpuSatBuilder::Pipelines& GpuSatBuilder::pipelinesFor(ChannelMask mask) {
+    auto& slot = pipelines_[mask];
+    if (!slot) {
+        slot = std::make_unique<Pipelines>();
+        auto make = [&](const char* name, bool subgroups) {
+            ComputePipelineDesc d;
+            d.shader = name;
+            d.pushBytes = sizeof(SatPush);
+            d.specConstants = {mask};
+            d.requireFullSubgroups = subgroups;
+            return createComputePipeline(ctx_, d);
+        };
+        slot->chunks = make("sat_chunks.comp", true);
+        slot->chunkScan = make("sat_chunk_scan.comp", false);
+        slot->bands = make("sat_bands.comp", true);
+        slot->bandScan = make("sat_band_scan.comp", false);
+        slot->write = make("sat_write.comp", true);
+        slot->copy = make("sat_copy.comp", false);
+    }
+    return *slot;
+}
+
+GpuSatBuilder::Inputs GpuSatBuilder::uploadInputs(const EnvMap& map, Weighting weighting, GpuSatTiming* timing) {
+    if (map.width <= 0 || map.height <= 0 || map.rgb.size() != map.pixelCount() * 3)
+        throw VulkanError("GPU SAT of an empty or inconsistent map");
+    // 32-bit indices in the kernels: (v * W + u) * 3 must fit.
+    if (map.pixelCount() * 3 >= (uint64_t(1) << 32))
+        throw VulkanError("map of " + std::to_string(map.pixelCount()) + " pixels is too large for the GPU SAT");
+    if (divUp(map.width, SAT_WG) > maxGroups(ctx_, 0) || divUp(map.height, SAT_BAND_ROWS) > maxGroups(ctx_, 1) ||
+        divUp(map.height, SAT_WG) > maxGroups(ctx_, 0))
+        throw VulkanError("map exceeds maxComputeWorkGroupCount for the GPU SAT");
+    const auto t0 = Clock::now();
+    Inputs in;
+    in.width = map.width;
+    in.height = map.height;
+    in.weighting = weighting;
+    in.chunks = divUp(map.width, SAT_CHUNK);
+    in.bands = divUp(map.height, SAT_BAND_ROWS);
+    const WeightTables wt = pixelWeightTables(map.width, map.height, weighting);
+    std::vector<double> rows(size_t(map.height) * SAT_ROW_STRIDE), cols(size_t(map.width) * SAT_COL_STRIDE);
+    for (int v = 0; v < map.height; ++v) {
+        double* r = &rows[size_t(v) * SAT_ROW_STRIDE];
+        r[0] = wt.solidAngle[v], r[1] = wt.theta[v], r[2] = wt.theta2[v], r[3] = wt.sinTheta[v], r[4] = wt.cosTheta[v];
+    }
+    for (int u = 0; u < map.width; ++u) {
+        double* c = &cols[size_t(u) * SAT_COL_STRIDE];
+        c[0] = wt.phi[u], c[1] = wt.phi2[u], c[2] = wt.sinPhi[u], c[3] = wt.cosPhi[u];
+    }
+    in.rgb = OwnedBuffer(ctx_, createBuffer(ctx_, map.rgb.size() * sizeof(float), kStorage, MemoryUse::Device));
+    in.rowTab = OwnedBuffer(ctx_, createBuffer(ctx_, rows.size() * sizeof(double), kStorage, MemoryUse::Device));
+    in.colTab = OwnedBuffer(ctx_, createBuffer(ctx_, cols.size() * sizeof(double), kStorage, MemoryUse::Device));
+    uploadToBuffer(ctx_, in.rgb.get(), map.rgb.data(), map.rgb.size() * sizeof(float));
+    uploadToBuffer(ctx_, in.rowTab.get(), rows.data(), rows.size() * sizeof(double));
+    uploadToBuffer(ctx_, in.colTab.get(), cols.data(), cols.size() * sizeof(double));
+    if (timing) timing->uploadMs += msSince(t0);
+    return in;
+}
+
+void GpuSatBuilder::runGroup(Inputs& in, ChannelMask mask, OwnedBuffer (&sat)[SAT_CHANNEL_COUNT], GpuSatTiming* timing) {
+    Pipelines& p = pipelinesFor(mask);
+    const uint64_t W = uint64_t(in.width), H = uint64_t(in.height);
+    OwnedBuffer chunk[SAT_CHANNEL_COUNT], band[SAT_CHANNEL_COUNT];
+    SatTables tables{};
+    tables.rgb = in.rgb->address;
+    tables.rowTab = in.rowTab->address;
+    tables.colTab = in.colTab->address;
+    for (int c = 0; c < SAT_CHANNEL_COUNT; ++c) {
+        if (!((mask >> c) & 1u)) continue;
+        chunk[c] = OwnedBuffer(ctx_, createBuffer(ctx_, in.chunks * H * 8, kStorage, MemoryUse::Device));
+        band[c] = OwnedBuffer(ctx_, createBuffer(ctx_, in.bands * W * 8, kStorage, MemoryUse::Device));
+        sat[c] = OwnedBuffer(ctx_, createBuffer(ctx_, W * H * 8, kStorage, MemoryUse::Device));
+        tables.chunk[c] = chunk[c]->address;
+        tables.band[c] = band[c]->address;
+        tables.sat[c] = sat[c]->address;
+    }
+    OwnedBuffer tableBuf(ctx_, createBuffer(ctx_, sizeof(tables), kStorage, MemoryUse::Device));
+    uploadToBuffer(ctx_, tableBuf.get(), &tables, sizeof(tables));
+
+    SatPush push{tableBuf->address, uint32_t(W), uint32_t(H), in.chunks, in.bands};
+    GpuTimer timer(ctx_, 2);
+    VkCommandBuffer cmd = beginOneShot(ctx_);
+    timer.reset(cmd);
+    timer.stamp(cmd, 0, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT);
+    auto dispatch = [&](const ComputePipeline& cp, uint32_t gx, uint32_t gy) {
+        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, cp.pipeline);
+        vkCmdPushConstants(cmd, cp.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), &push);
+        vkCmdDispatch(cmd, gx, gy, 1);
+        computeBarrier(cmd);
+    };
+    const uint32_t colGroups = divUp(W, SAT_WG);
+    dispatch(p.chunks, colGroups, in.bands);
+    dispatch(p.chunkScan, divUp(H, SAT_WG), SAT_CHANNEL_COUNT);
+    dispatch(p.bands, colGroups, in.bands);
+    dispatch(p.bandScan, colGroups, SAT_CHANNEL_COUNT);
+    dispatch(p.write, colGroups, in.bands);
+    timer.stamp(cmd, 1, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT);
+    submitAndWait(ctx_, cmd);
+    if (timing) {
+        timing->kernelMs += timer.elapsedNs(0, 1) * 1e-6;
+        timing->groups += 1;
+    }
+}
+
+// Channel groups that fit: the shared inputs are already allocated; each channel needs its
+// plane plus its chunk and band tables.
+static std::vector<ChannelMask> planGroups(const Context& ctx, int W, int H, ChannelMask channels) {
+    const VkDeviceSize perChannel = VkDeviceSize(W) * H * 8 + VkDeviceSize(divUp(W, SAT_CHUNK)) * H * 8 +
+                                    VkDeviceSize(divUp(H, SAT_BAND_ROWS)) * W * 8 + 4096;
+    const VkDeviceSize fit = deviceBudgetLeft(ctx) / perChannel;
+    if (fit == 0)
+        throw VulkanError("out of device memory: one SAT channel of " + std::to_string(W) + "x" + std::to_string(H) +
+                              " needs " + std::to_string(perChannel >> 20) + " MiB, " +
+                              std::to_string(deviceBudgetLeft(ctx) >> 20) + " MiB left on " + ctx.info.name,
+                          VK_ERROR_OUT_OF_DEVICE_MEMORY);
+    std::vector<ChannelMask> groups;
+    ChannelMask cur = 0;
+    VkDeviceSize n = 0;
+    for (int c = 0; c < SAT_CHANNEL_COUNT; ++c) {
+        if (!((channels >> c) & 1u)) continue;
+        cur |= 1u << c;
+        if (++n == fit) groups.push_back(cur), cur = 0, n = 0;
+    }
+    if (cur) groups.push_back(cur);
+    return groups;
+}
+
+SummedAreaTable GpuSatBuilder::build(const EnvMap& map, ChannelMask channels, Weighting weighting, GpuSatTiming* timing) {
+    const auto t0 = Clock::now();
+    channels &= kAllChannels;
+    SummedAreaTable out(map.width, map.height, channels, weighting);
+    Inputs in = uploadInputs(map, weighting, timing);
+    for (ChannelMask group : planGroups(ctx_, map.width, map.height, channels)) {
+        OwnedBuffer sat[SAT_CHANNEL_COUNT];
+        runGroup(in, group, sat, timing);
+        const auto tr = Clock::now();
+        for (int c = 0; c < SAT_CHANNEL_COUNT; ++c)
+            if ((group >> c) & 1u) readbackFromBuffer(ctx_, sat[c].get(), out.plane(c), map.pixelCount() * sizeof(double));
+        if (timing) timing->readbackMs += msSince(tr);
+    }
+    if (timing) timing->wallMs += msSince(t0);
+    computeTotalAbs(map, out);
+    return out;
+}
+
+GpuSatTables GpuSatBuilder::buildResident(const EnvMap& map, ChannelMask channels, Weighting weighting,
+                                          GpuSatTiming* timing) {
+    const auto t0 = Clock::now();
+    channels &= kAllChannels;
+    Inputs in = uploadInputs(map, weighting, timing);
+    const auto groups = planGroups(ctx_, map.width, map.height, channels);
+    if (groups.size() != 1)
+        throw VulkanError("out of device memory: the " + std::to_string(std::popcount(channels)) +
+                              " SAT channels of a " + std::to_string(map.width) + "x" + std::to_string(map.height) +
+                              " map do not fit on " + ctx_.info.name + " at once",
+                          VK_ERROR_OUT_OF_DEVICE_MEMORY);
+    GpuSatTables t;
+    t.width = map.width;
+    t.height = map.height;
+    t.channels = channels;
+    t.weighting = weighting;
+    runGroup(in, channels, t.sat, timing);
+    if (timing) timing->wallMs += msSince(t0);
+    return t;
+}
+
+double GpuSatBuilder::copyFloorMs(const EnvMap& map, ChannelMask channels) {
+    channels &= kAllChannels;
+    Inputs in = uploadInputs(map, Weighting::Exact, nullptr);
+    double total = 0;
+    for (ChannelMask group : planGroups(ctx_, map.width, map.height, channels)) {
+        Pipelines& p = pipelinesFor(group);
+        const uint64_t W = uint64_t(map.width), H = uint64_t(map.height);
+        OwnedBuffer sat[SAT_CHANNEL_COUNT];
+        SatTables tables{};
+        tables.rgb = in.rgb->address;
+        for (int c = 0; c < SAT_CHANNEL_COUNT; ++c) {
+            if (!((group >> c) & 1u)) continue;
+            sat[c] = OwnedBuffer(ctx_, createBuffer(ctx_, W * H * 8, kStorage, MemoryUse::Device));
+            tables.sat[c] = sat[c]->address;
+        }
+        OwnedBuffer tableBuf(ctx_, createBuffer(ctx_, sizeof(tables), kStorage, MemoryUse::Device));
+        uploadToBuffer(ctx_, tableBuf.get(), &tables, sizeof(tables));
+        SatPush push{tableBuf->address, uint32_t(W), uint32_t(H), in.chunks, in.bands};
+        GpuTimer timer(ctx_, 2);
+        VkCommandBuffer cmd = beginOneShot(ctx_);
+        timer.reset(cmd);
+        timer.stamp(cmd, 0, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT);
+        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.copy.pipeline);
+        vkCmdPushConstants(cmd, p.copy.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), &push);
+        vkCmdDispatch(cmd, divUp(W, SAT_WG), in.bands, 1);
+        timer.stamp(cmd, 1, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT);
+        submitAndWait(ctx_, cmd);
+        total += timer.elapsedNs(0, 1) * 1e-6;
+    }
+    return total;
+}
+
+}  // namespace envlight::gpu

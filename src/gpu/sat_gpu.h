@@ -1,0 +1,82 @@
+// Summed-area tables built by compute shaders (shaders/sat_*.comp), in double precision.
+//
+// Precision design: the tables are double end to end (weights computed in double from the
+// float map with the same operations as the CPU reference, sums in double). A float32 SAT of
+// a 4096x2048 map with a bright sun loses 4-pixel boxes near the far corner entirely, and the
+// variance's sum(L phi^2) - sum(L phi)^2/sum(L) cancels by (pi/box size)^2; double tables keep
+// both within SummedAreaTable::boxSumErrorBound. So the GPU build needs shaderFloat64 (and
+// buffer device addresses and subgroups of >= 8 lanes); without them, callers fall back to
+// buildSatFast on the CPU and say so.
+//
+// Scan structure (no shared memory, no barrier() anywhere; see shaders/sat_layout.h):
+//   1 chunk sums    per row, sums of SAT_CHUNK columns (subgroup shuffle scan)
+//   2 chunk scan    exclusive prefix of those along each row
+//   3 band totals   per column, sum of the row prefix over bands of SAT_BAND_ROWS rows
+//   4 band scan     exclusive prefix of the band totals down each column
+//   5 write         S = band offset + running sum within the band
+// Bytes moved: the map is read 3 times (36 B/pixel) and each channel written once (8 B/pixel),
+// plus tables of 1/SAT_CHUNK and 1/SAT_BAND_ROWS of the output.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <string>
+
+#include "core/sat.h"
+#include "gpu/resources.h"
+#include "gpu/shaders.h"
+
+namespace envlight::gpu {
+
+struct GpuSatTiming {
+    double kernelMs = 0;    // timestamps around the five passes, summed over channel groups
+    double uploadMs = 0;    // host -> device of the map and weight tables
+    double readbackMs = 0;  // device -> host of the tables
+    double wallMs = 0;      // everything above plus allocation and submission
+    int groups = 0;         // channel groups the build was split into to fit the heap
+};
+
+// Device buffers holding a built SAT (the tables stay resident for GPU cut evaluation).
+struct GpuSatTables {
+    int width = 0, height = 0;
+    ChannelMask channels = 0;
+    Weighting weighting = Weighting::Exact;
+    OwnedBuffer sat[SAT_CHANNEL_COUNT];
+};
+
+class GpuSatBuilder {
+public:
+    explicit GpuSatBuilder(Context& ctx);
+    ~GpuSatBuilder();
+    GpuSatBuilder(const GpuSatBuilder&) = delete;
+    GpuSatBuilder& operator=(const GpuSatBuilder&) = delete;
+
+    // "" if this device can build SATs, else why not (one line).
+    static std::string unsupportedReason(const Context& ctx);
+
+    // Builds `channels` and reads them back into a host table. Splits the channels into groups
+    // that fit the device heap budget when they do not fit at once. Throws VulkanError when not
+    // even one channel fits.
+    SummedAreaTable build(const EnvMap& map, ChannelMask channels, Weighting weighting,
+                          GpuSatTiming* timing = nullptr);
+
+    // Builds `channels` and keeps them on the device (must fit at once).
+    GpuSatTables buildResident(const EnvMap& map, ChannelMask channels, Weighting weighting,
+                               GpuSatTiming* timing = nullptr);
+
+    // The floor: the same bytes as pass 5 (read the map once, write each channel once) with no
+    // scan, in the same grid. Returns kernel milliseconds from timestamps.
+    double copyFloorMs(const EnvMap& map, ChannelMask channels);
+
+private:
+    struct Pipelines;
+    struct Inputs;
+    Pipelines& pipelinesFor(ChannelMask mask);
+    Inputs uploadInputs(const EnvMap& map, Weighting weighting, GpuSatTiming* timing);
+    void runGroup(Inputs& in, ChannelMask mask, OwnedBuffer (&sat)[SAT_CHANNEL_COUNT], GpuSatTiming* timing);
+
+    Context& ctx_;
+    std::map<ChannelMask, std::unique_ptr<Pipelines>> pipelines_;
+};
+
+}  // namespace envlight::gpu
