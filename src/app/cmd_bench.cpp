@@ -1,0 +1,137 @@
+// `envlight bench sat`: SAT construction, GPU vs CPU, against a copy-shader and a memcpy floor.
+// Times are minima over --repeat runs (the least disturbed run on a shared machine); ratios
+// are computed within one run of the command.
+#include <CLI/CLI.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <sstream>
+
+#include "app/commands.h"
+#include "core/sky.h"
+#include "gpu/sat_gpu.h"
+#include "gpu/vk_check.h"
+
+namespace envlight::app {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+struct SatBenchOptions {
+    std::vector<std::string> sizes{"1024x512", "2048x1024", "4096x2048", "8192x4096"};
+    int repeat = 3;
+    std::string channels = "all";
+    std::string json = "bench_sat.json";
+    bool skipReference = false;
+};
+
+template <class F>
+double minTime(int repeat, F&& f) {
+    double best = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < repeat; ++i) best = std::min(best, f());
+    return best;
+}
+
+int runSatBench(const SatBenchOptions& o, GlobalOptions& g) {
+    const ChannelMask mask = o.channels == "cut" ? kCutChannels : kAllChannels;
+    const int nch = std::popcount(mask);
+    gpu::Context& ctx = context(g);
+    const std::string why = gpu::GpuSatBuilder::unsupportedReason(ctx);
+    if (!why.empty()) throw gpu::VulkanUnavailable(why);
+    gpu::GpuSatBuilder builder(ctx);
+    nlohmann::json out;
+    out["device"] = ctx.info.name;
+    out["device_type"] = ctx.info.typeName();
+    out["channels"] = nch;
+    out["repeat"] = o.repeat;
+    out["note"] = "milliseconds, minimum over repeats; bytes = map read once + each channel written once";
+    std::printf("SAT benchmark on %s (%s), %d double channels, min of %d runs\n", ctx.info.name.c_str(),
+                ctx.info.typeName(), nch, o.repeat);
+    std::printf("%-10s %9s %9s %9s %9s %9s %9s %9s | %8s %8s %8s\n", "size", "gpu_kern", "gpu_wall", "copy_shd",
+                "cpu_ref", "cpu_fast", "memcpy", "MB", "kern/cpy", "fast/kern", "ref/fast");
+    for (const std::string& s : o.sizes) {
+        int W = 0, H = 0;
+        char x = 0;
+        if (std::sscanf(s.c_str(), "%d%c%d", &W, &x, &H) != 3 || x != 'x' || W <= 0 || H <= 0)
+            throw std::invalid_argument("--sizes: '" + s + "' is not WxH");
+        const EnvMap m = makeDefaultSky(W, H);
+        gpu::GpuSatTiming best;
+        best.kernelMs = best.wallMs = std::numeric_limits<double>::infinity();
+        for (int i = 0; i < o.repeat; ++i) {
+            gpu::GpuSatTiming t;
+            builder.build(m, mask, Weighting::Exact, &t);
+            if (t.kernelMs < best.kernelMs) best.kernelMs = t.kernelMs, best.groups = t.groups;
+            best.wallMs = std::min(best.wallMs, t.wallMs);
+        }
+        const double copyMs = minTime(o.repeat, [&] { return builder.copyFloorMs(m, mask); });
+        const double fastMs = minTime(o.repeat, [&] {
+            const auto t0 = Clock::now();
+            (void)buildSatFast(m, mask);
+            return msSince(t0);
+        });
+        double refMs = 0;
+        if (!o.skipReference)
+            refMs = minTime(1, [&] {
+                const auto t0 = Clock::now();
+                (void)buildSatReference(m, mask);
+                return msSince(t0);
+            });
+        // memcpy floor: the same bytes, map in + tables out, as one host copy of the output size
+        // plus one of the input size.
+        const size_t outBytes = m.pixelCount() * 8 * size_t(nch), inBytes = m.rgb.size() * sizeof(float);
+        std::vector<char> src(outBytes, 1), dst(outBytes);
+        const double memcpyMs = minTime(o.repeat, [&] {
+            const auto t0 = Clock::now();
+            std::memcpy(dst.data(), src.data(), outBytes);
+            std::memcpy(src.data(), m.rgb.data(), inBytes);
+            return msSince(t0);
+        });
+        const double mb = double(outBytes + inBytes) / 1e6;
+        std::printf("%-10s %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f %9.1f | %8.2f %8.2f %8.2f\n", s.c_str(), best.kernelMs,
+                    best.wallMs, copyMs, refMs, fastMs, memcpyMs, mb, best.kernelMs / copyMs, fastMs / best.kernelMs,
+                    refMs > 0 ? refMs / fastMs : 0.0);
+        std::fflush(stdout);
+        out["results"].push_back({{"size", s},
+                                  {"width", W},
+                                  {"height", H},
+                                  {"bytes", outBytes + inBytes},
+                                  {"gpu_kernel_ms", best.kernelMs},
+                                  {"gpu_wall_ms", best.wallMs},
+                                  {"gpu_channel_groups", best.groups},
+                                  {"copy_shader_ms", copyMs},
+                                  {"cpu_reference_ms", refMs},
+                                  {"cpu_fast_ms", fastMs},
+                                  {"memcpy_ms", memcpyMs},
+                                  {"ratio_sat_over_copy_shader", best.kernelMs / copyMs},
+                                  {"ratio_cpu_fast_over_gpu_kernel", fastMs / best.kernelMs},
+                                  {"ratio_gpu_wall_over_cpu_fast", best.wallMs / fastMs}});
+    }
+    if (!o.json.empty()) {
+        writeFileAtomic(o.json, out.dump(2) + "\n");
+        if (o.json != "-") std::printf("wrote %s\n", o.json.c_str());
+    }
+    return kOk;
+}
+}  // namespace
+
+void addBenchCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
+    auto* bench = app.add_subcommand("bench", "Benchmarks");
+    bench->require_subcommand(1);
+    auto* sat = bench->add_subcommand("sat", "SAT construction: GPU kernels vs copy-shader floor vs CPU builds");
+    static SatBenchOptions o;
+    sat->add_option("--sizes", o.sizes, "Map sizes WxH (procedural sky)")->delimiter(',');
+    sat->add_option("--repeat", o.repeat, "Runs per measurement (minimum is reported)")->check(CLI::Range(1, 100));
+    sat->add_option("--channels", o.channels, "all (11) or cut (the 5 the cut algorithms read)")
+        ->check(CLI::IsMember({"all", "cut"}));
+    sat->add_option("--json", o.json, "Write results as JSON here ('' to skip, '-' for stdout)");
+    sat->add_flag("--skip-reference", o.skipReference, "Skip the single-threaded reference build");
+    sat->callback([&g, &exitCode] { exitCode = runSatBench(o, g); });
+}
+
+}  // namespace envlight::app

@@ -1,0 +1,24 @@
+// The subcommands. Each returns an exit code (common.h) or throws; main() maps exceptions.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "app/common.h"
+
+namespace CLI {
+class App;
+}
+
+namespace envlight::app {
+
+void addInfoCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
+void addDevicesCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
+void addBenchCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
+
+// The main job on the embedded default data (what `envlight` with no arguments does).
+int runMainJob(GlobalOptions& g);
+// Map summary + SAT build (GPU unless --cpu or unsupported) with timings.
+int runInfo(const std::vector<std::string>& maps, GlobalOptions& g);
+
+}  // namespace envlight::app

@@ -1,0 +1,87 @@
+#include "app/common.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <random>
+
+#include "core/sky.h"
+
+namespace envlight::app {
+
+static std::unique_ptr<gpu::Context> gContext;
+
+gpu::Context& context(const GlobalOptions& g) {
+    if (!gContext) {
+        gpu::ContextOptions o;
+        o.deviceIndex = g.device;
+        o.validation = g.validation;
+        gContext = gpu::createContext(o);
+    }
+    return *gContext;
+}
+
+bool haveContext() { return gContext != nullptr; }
+
+Weighting parseWeighting(const std::string& s) {
+    if (s == "exact") return Weighting::Exact;
+    if (s == "report") return Weighting::Report;
+    throw std::invalid_argument("--weighting must be exact or report, not '" + s + "'");
+}
+
+LoadedMap loadMapArg(const std::string& arg, const GlobalOptions& g) {
+    const std::string prefix = "builtin:sky";
+    if (arg.rfind(prefix, 0) == 0) {
+        int w = 2048, h = 1024;
+        const std::string rest = arg.substr(prefix.size());
+        if (!rest.empty()) {
+            char x = 0;
+            char extra = 0;
+            if (rest[0] != ':' || std::sscanf(rest.c_str() + 1, "%d%c%d%c", &w, &x, &h, &extra) != 3 || x != 'x' ||
+                w <= 0 || h <= 0 || int64_t(w) * h > (int64_t(1) << 28))
+                throw InputError(arg + ": expected builtin:sky or builtin:sky:WxH with 1 <= W*H <= 2^28");
+        }
+        LoadedMap lm;
+        lm.map = makeDefaultSky(w, h);
+        lm.format = "procedural sky " + std::to_string(w) + "x" + std::to_string(h);
+        return lm;
+    }
+    LoadOptions lo;
+    lo.clampInfinite = g.clampInf;
+    LoadedMap lm = loadEnvMap(arg, lo);
+    if (lm.repairs.any()) std::cerr << "envlight: " << arg << ": " << lm.repairs.summary() << "\n";
+    return lm;
+}
+
+void writeFileAtomic(const std::string& path, const std::string& contents) {
+    if (path == "-") {
+        std::cout << contents;
+        std::cout.flush();
+        if (!std::cout) throw InputError("cannot write to standard output");
+        return;
+    }
+    namespace fs = std::filesystem;
+    const fs::path target(path);
+    std::random_device rd;
+    const fs::path tmp = target.string() + ".tmp-" + std::to_string(rd());
+    {
+        std::ofstream out(tmp, std::ios::binary);
+        if (!out) throw InputError(path + ": cannot create output file");
+        out.write(contents.data(), std::streamsize(contents.size()));
+        out.close();
+        if (!out) {
+            std::error_code ec;
+            fs::remove(tmp, ec);
+            throw InputError(path + ": write failed");
+        }
+    }
+    std::error_code ec;
+    fs::rename(tmp, target, ec);
+    if (ec) {
+        fs::remove(tmp, ec);
+        throw InputError(path + ": cannot rename the temporary file into place");
+    }
+}
+
+}  // namespace envlight::app

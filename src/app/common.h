@@ -1,0 +1,43 @@
+// Shared by the subcommands: exit codes, map sources, the Vulkan context, atomic file output.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "core/envmap_io.h"
+#include "core/sat.h"
+#include "gpu/device.h"
+
+namespace envlight::app {
+
+// Exit codes (README "Exit codes").
+enum Exit : int {
+    kOk = 0,
+    kInputError = 1,    // bad input file, unwritable output, bad values
+    kUsage = 2,         // command-line error
+    kNoVulkan = 3,      // no loader, no driver or no suitable device
+    kVulkanError = 4,   // a Vulkan call failed, or device memory ran out
+    kInternal = 5,      // a bug: an unexpected exception
+};
+
+struct GlobalOptions {
+    int device = -1;
+    bool validation = false;
+    bool clampInf = false;
+    bool cpu = false;  // build SATs on the CPU even when a GPU build is possible
+    std::string weighting = "exact";
+};
+
+// "builtin:sky" (2048x1024) or "builtin:sky:WxH" gives the embedded procedural sky;
+// anything else is a file path. Prints repairs to stderr.
+LoadedMap loadMapArg(const std::string& arg, const GlobalOptions& g);
+Weighting parseWeighting(const std::string& s);
+
+// The context is created on first use, once per process (batches reuse it).
+gpu::Context& context(const GlobalOptions& g);
+bool haveContext();
+
+// Writes through a temporary file in the same directory, then renames; "-" is stdout.
+void writeFileAtomic(const std::string& path, const std::string& contents);
+
+}  // namespace envlight::app
