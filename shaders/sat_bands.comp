@@ -1,28 +1,26 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
-// Pass 3: per column, the sum over each band's rows of the row prefix R(u, v)
-// (= chunk offset + in-chunk scan). Same grid as pass 1.
+// Pass 3 (light): turns the band column sums of pass 1 into band totals of the row prefix,
+//   T(b, u) = sum_{v in b} R(u, v) = sum_{v in b} off(c, v) + sum_{u' in chunk c, u' <= u} colsum(b, u'),
+// in place. One invocation per chunk (x) and band (y), channel = z.
 #include "sat_common.glsl"
 
 void main() {
-    const uint u = laneColumn();
-    const uint c = min(u / SAT_CHUNK, pc.chunks - 1u);
+    const uint c = gl_GlobalInvocationID.x;
     const uint b = gl_WorkGroupID.y;
+    const uint ch = gl_WorkGroupID.z;
+    if (c >= pc.chunks || !hasChannel(ch)) return;
+    Doubles chunk = pc.tables.chunk[ch];
+    Doubles band = pc.tables.band[ch];
     const uint v0 = b * SAT_BAND_ROWS;
     const uint v1 = min(v0 + SAT_BAND_ROWS, pc.height);
-    SatTables t = pc.tables;
-    double acc[SAT_CHANNEL_COUNT];
-    [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch) acc[ch] = 0.0lf;
-    for (uint v = v0; v < v1; ++v) {
-        double w[SAT_CHANNEL_COUNT];
-        pixelWeights(u, v, w);
-        [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch) {
-            if (!hasChannel(ch)) continue;
-            const double s = chunkScan(w[ch]);
-            acc[ch] += t.chunk[ch].d[c * pc.height + v] + s;
-        }
+    double offsets = 0.0lf;
+    for (uint v = v0; v < v1; ++v) offsets += chunk.d[c * pc.height + v];
+    const uint u0 = c * SAT_CHUNK;
+    const uint u1 = min(u0 + SAT_CHUNK, pc.width);
+    double prefix = 0.0lf;
+    for (uint u = u0; u < u1; ++u) {
+        prefix += band.d[b * pc.width + u];
+        band.d[b * pc.width + u] = offsets + prefix;
     }
-    if (u >= pc.width) return;
-    [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch)
-        if (hasChannel(ch)) t.band[ch].d[b * pc.width + u] = acc[ch];
 }

@@ -20,29 +20,45 @@ bool hasChannel(uint c) { return ((CHANNEL_MASK >> c) & 1u) != 0u; }
 // group of SAT_CHUNK lanes is one row chunk (needs a subgroup size that is a multiple of 8).
 uint laneColumn() { return gl_WorkGroupID.x * SAT_WG + gl_SubgroupID * gl_SubgroupSize + gl_SubgroupInvocationID; }
 
-void pixelWeights(uint u, uint v, out double w[SAT_CHANNEL_COUNT]) {
+// Per-lane column factors, loaded once per invocation (they do not change down a column).
+struct Column {
+    double phi, phi2, sinPhi, cosPhi;
+};
+
+Column loadColumn(uint u) {
+    Column c = Column(0.0lf, 0.0lf, 0.0lf, 0.0lf);
+    if (u < pc.width) {
+        Doubles col = pc.tables.colTab;
+        c = Column(col.d[u * SAT_COL_STRIDE + 0], col.d[u * SAT_COL_STRIDE + 1], col.d[u * SAT_COL_STRIDE + 2],
+                   col.d[u * SAT_COL_STRIDE + 3]);
+    }
+    return c;
+}
+
+// The buffer references are passed in, not re-read from the address table: a store through
+// one reference may alias the table as far as the compiler knows, so it would reload them.
+void pixelWeights(Floats rgb, Doubles rowTab, Column col, uint u, uint v, out double w[SAT_CHANNEL_COUNT]) {
     [[unroll]] for (uint c = 0; c < SAT_CHANNEL_COUNT; ++c) w[c] = 0.0lf;
-    if (u >= pc.width || v >= pc.height) return;
-    SatTables t = pc.tables;
+    if (u >= pc.width) return;
     const uint i = (v * pc.width + u) * 3u;
-    precise double dw = t.rowTab.d[v * SAT_ROW_STRIDE + 0];
-    precise double r = double(t.rgb.f[i + 0]) * dw;
-    precise double g = double(t.rgb.f[i + 1]) * dw;
-    precise double b = double(t.rgb.f[i + 2]) * dw;
+    precise double dw = rowTab.d[v * SAT_ROW_STRIDE + 0];
+    precise double r = double(rgb.f[i + 0]) * dw;
+    precise double g = double(rgb.f[i + 1]) * dw;
+    precise double b = double(rgb.f[i + 2]) * dw;
     precise double L = 0.2126lf * r + 0.7152lf * g + 0.0722lf * b;
-    precise double st = t.rowTab.d[v * SAT_ROW_STRIDE + 3];
+    precise double st = rowTab.d[v * SAT_ROW_STRIDE + 3];
     w[SAT_L] = L;
-    w[SAT_LTHETA] = L * t.rowTab.d[v * SAT_ROW_STRIDE + 1];
-    w[SAT_LTHETA2] = L * t.rowTab.d[v * SAT_ROW_STRIDE + 2];
-    w[SAT_LPHI] = L * t.colTab.d[u * SAT_COL_STRIDE + 0];
-    w[SAT_LPHI2] = L * t.colTab.d[u * SAT_COL_STRIDE + 1];
+    if (hasChannel(SAT_LTHETA)) w[SAT_LTHETA] = L * rowTab.d[v * SAT_ROW_STRIDE + 1];
+    if (hasChannel(SAT_LTHETA2)) w[SAT_LTHETA2] = L * rowTab.d[v * SAT_ROW_STRIDE + 2];
+    w[SAT_LPHI] = L * col.phi;
+    w[SAT_LPHI2] = L * col.phi2;
     w[SAT_R] = r;
     w[SAT_G] = g;
     w[SAT_B] = b;
-    precise double sx = t.colTab.d[u * SAT_COL_STRIDE + 2] * st;
-    precise double sz = t.colTab.d[u * SAT_COL_STRIDE + 3] * st;
+    precise double sx = col.sinPhi * st;
+    precise double sz = col.cosPhi * st;
     w[SAT_LX] = L * sx;
-    w[SAT_LY] = L * t.rowTab.d[v * SAT_ROW_STRIDE + 4];
+    if (hasChannel(SAT_LY)) w[SAT_LY] = L * rowTab.d[v * SAT_ROW_STRIDE + 4];
     w[SAT_LZ] = L * -sz;
 }
 

@@ -13,17 +13,24 @@ void main() {
     const uint v1 = min(v0 + SAT_BAND_ROWS, pc.height);
     const bool inside = u < pc.width;
     SatTables t = pc.tables;
+    Floats rgb = t.rgb;
+    Doubles rowTab = t.rowTab;
+    const Column col = loadColumn(u);
+    Doubles chunk[SAT_CHANNEL_COUNT], sat[SAT_CHANNEL_COUNT];
     double acc[SAT_CHANNEL_COUNT];
-    [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch)
+    [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch) {
+        chunk[ch] = t.chunk[ch];
+        sat[ch] = t.sat[ch];
         acc[ch] = (hasChannel(ch) && inside) ? t.band[ch].d[b * pc.width + u] : 0.0lf;
+    }
     for (uint v = v0; v < v1; ++v) {
         double w[SAT_CHANNEL_COUNT];
-        pixelWeights(u, v, w);
+        pixelWeights(rgb, rowTab, col, u, v, w);
         [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch) {
             if (!hasChannel(ch)) continue;
             const double s = chunkScan(w[ch]);
-            acc[ch] += t.chunk[ch].d[c * pc.height + v] + s;
-            if (inside) t.sat[ch].d[v * pc.width + u] = acc[ch];
+            acc[ch] += chunk[ch].d[c * pc.height + v] + s;
+            if (inside) sat[ch].d[v * pc.width + u] = acc[ch];
         }
     }
 }

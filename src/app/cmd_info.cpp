@@ -50,6 +50,7 @@ int runInfo(const std::vector<std::string>& maps, GlobalOptions& g) {
         SummedAreaTable sat;
         std::string how;
         bool gpuBuilt = false;
+        std::string passes;
         if (!g.cpu) {
             gpu::Context& ctx = context(g);
             const std::string why = gpu::GpuSatBuilder::unsupportedReason(ctx);
@@ -63,6 +64,9 @@ int runInfo(const std::vector<std::string>& maps, GlobalOptions& g) {
                               t.groups == 1 ? "" : "s");
                 how = buf;
                 gpuBuilt = true;
+                std::snprintf(buf, sizeof buf, "passes     chunk sums %.2f, chunk scan %.2f, band totals %.2f, band scan %.2f, write %.2f ms\n",
+                              t.passMs[0], t.passMs[1], t.passMs[2], t.passMs[3], t.passMs[4]);
+                passes = buf;
             } else {
                 std::fprintf(stderr, "envlight: %s; building the SAT on the CPU\n", why.c_str());
             }
@@ -77,6 +81,7 @@ int runInfo(const std::vector<std::string>& maps, GlobalOptions& g) {
             how = buf;
         }
         std::printf("SAT        %d channels, double, %s\n", SAT_CHANNEL_COUNT, how.c_str());
+        std::printf("%s", passes.c_str());
         if (gpuBuilt) std::printf("CPU SAT    threaded double build: %.2f ms\n", cpuMs);
         // Summary from the tables: totals and the whole-map centroid.
         const Box whole{0, 0, m.width, m.height};

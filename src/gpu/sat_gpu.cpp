@@ -64,7 +64,7 @@ GpuSatBuilder::Pipelines& GpuSatBuilder::pipelinesFor(ChannelMask mask) {
         };
         slot->chunks = make("sat_chunks.comp", true);
         slot->chunkScan = make("sat_chunk_scan.comp", false);
-        slot->bands = make("sat_bands.comp", true);
+        slot->bands = make("sat_bands.comp", false);
         slot->bandScan = make("sat_band_scan.comp", false);
         slot->write = make("sat_write.comp", true);
         slot->copy = make("sat_copy.comp", false);
@@ -129,26 +129,28 @@ void GpuSatBuilder::runGroup(Inputs& in, ChannelMask mask, OwnedBuffer (&sat)[SA
     uploadToBuffer(ctx_, tableBuf.get(), &tables, sizeof(tables));
 
     SatPush push{tableBuf->address, uint32_t(W), uint32_t(H), in.chunks, in.bands};
-    GpuTimer timer(ctx_, 2);
+    GpuTimer timer(ctx_, 6);
     VkCommandBuffer cmd = beginOneShot(ctx_);
     timer.reset(cmd);
     timer.stamp(cmd, 0, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT);
-    auto dispatch = [&](const ComputePipeline& cp, uint32_t gx, uint32_t gy) {
+    uint32_t stampIndex = 1;
+    auto dispatch = [&](const ComputePipeline& cp, uint32_t gx, uint32_t gy, uint32_t gz = 1) {
         vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, cp.pipeline);
         vkCmdPushConstants(cmd, cp.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), &push);
-        vkCmdDispatch(cmd, gx, gy, 1);
+        vkCmdDispatch(cmd, gx, gy, gz);
         computeBarrier(cmd);
+        timer.stamp(cmd, stampIndex++, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT);
     };
     const uint32_t colGroups = divUp(W, SAT_WG);
     dispatch(p.chunks, colGroups, in.bands);
     dispatch(p.chunkScan, divUp(H, SAT_WG), SAT_CHANNEL_COUNT);
-    dispatch(p.bands, colGroups, in.bands);
+    dispatch(p.bands, divUp(in.chunks, SAT_WG), in.bands, SAT_CHANNEL_COUNT);
     dispatch(p.bandScan, colGroups, SAT_CHANNEL_COUNT);
     dispatch(p.write, colGroups, in.bands);
-    timer.stamp(cmd, 1, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT);
     submitAndWait(ctx_, cmd);
     if (timing) {
-        timing->kernelMs += timer.elapsedNs(0, 1) * 1e-6;
+        timing->kernelMs += timer.elapsedNs(0, 5) * 1e-6;
+        for (int i = 0; i < 5; ++i) timing->passMs[i] += timer.elapsedNs(uint32_t(i), uint32_t(i + 1)) * 1e-6;
         timing->groups += 1;
     }
 }

@@ -9,13 +9,16 @@
 // buildSatFast on the CPU and say so.
 //
 // Scan structure (no shared memory, no barrier() anywhere; see shaders/sat_layout.h):
-//   1 chunk sums    per row, sums of SAT_CHUNK columns (subgroup shuffle scan)
-//   2 chunk scan    exclusive prefix of those along each row
-//   3 band totals   per column, sum of the row prefix over bands of SAT_BAND_ROWS rows
-//   4 band scan     exclusive prefix of the band totals down each column
-//   5 write         S = band offset + running sum within the band
-// Bytes moved: the map is read 3 times (36 B/pixel) and each channel written once (8 B/pixel),
-// plus tables of 1/SAT_CHUNK and 1/SAT_BAND_ROWS of the output.
+//   1 sums          per row, sums of SAT_CHUNK columns (subgroup shuffle scan); per column,
+//                   sums over bands of SAT_BAND_ROWS rows                       [reads the map]
+//   2 chunk scan    exclusive prefix of the chunk sums along each row             [light]
+//   3 band totals   band sums of the row prefix, from the tables of pass 1 and 2  [light]
+//   4 band scan     exclusive prefix of the band totals down each column          [light]
+//   5 write         S = band offset + running sum within the band                 [reads the map]
+// Bytes moved: the map is read twice (24 B/pixel) and each channel written once (8 B/pixel),
+// plus tables of 1/SAT_CHUNK and 1/SAT_BAND_ROWS of the output. Every invocation walks at most
+// SAT_BAND_ROWS rows or W/SAT_CHUNK chunks, far below lavapipe's 65535-iteration cap, and all
+// workgroups of a pass do the same work, so lavapipe's contiguous hand-out of IDs is balanced.
 #pragma once
 
 #include <map>
@@ -34,6 +37,7 @@ struct GpuSatTiming {
     double readbackMs = 0;  // device -> host of the tables
     double wallMs = 0;      // everything above plus allocation and submission
     int groups = 0;         // channel groups the build was split into to fit the heap
+    double passMs[5] = {};  // per pass (chunk sums, chunk scan, band totals, band scan, write)
 };
 
 // Device buffers holding a built SAT (the tables stay resident for GPU cut evaluation).
