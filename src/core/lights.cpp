@@ -47,6 +47,9 @@ Light makeLight(const RegionSums& s, const Box& b, int W, int H, Centroid centro
     const double n = std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
     l.direction = d / n;
     thetaPhiFromDirection(l.direction, l.theta, l.phi);
+    // atan2 of a tiny negative x gives -1e-17, which + 2*pi rounds to exactly 2*pi; keep the
+    // documented [0, 2*pi).
+    if (l.phi >= kTwoPi) l.phi = 0.0;
     return l;
 }
 
