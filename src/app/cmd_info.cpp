@@ -38,6 +38,8 @@ void addInfoCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
 
 int runInfo(const std::vector<std::string>& maps, GlobalOptions& g) {
     const Weighting weighting = parseWeighting(g.weighting);
+    // Vulkan first, so that a machine without it fails before anything is printed.
+    if (!g.cpu) context(g);
     for (const std::string& arg : maps) {
         const auto t0 = Clock::now();
         LoadedMap lm = loadMapArg(arg, g);

@@ -22,7 +22,6 @@ void loadVulkanLoader() {
     if (!name || !*name) name = "libvulkan.so.1";
     void* lib = dlopen(name, RTLD_NOW | RTLD_LOCAL);
     if (!lib) {
-        std::string why = dlerror() ? dlerror() : "";
         throw VulkanUnavailable(std::string("no Vulkan loader: cannot open ") + name +
                                 " (install libvulkan1 and a driver such as mesa-vulkan-drivers)");
     }

@@ -1,0 +1,90 @@
+// The command line as a user runs it: exit codes, one-line errors, no partial output.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <sys/wait.h>
+
+namespace {
+
+struct CliRun {
+    int code = -1;
+    std::string out;  // stdout + stderr
+};
+
+CliRun run(const std::string& args, const std::string& env = "") {
+    const std::string cmd = env + " " + std::string(ENVLIGHT_BINARY) + " " + args + " 2>&1";
+    CliRun r;
+    FILE* p = popen(cmd.c_str(), "r");
+    if (!p) return r;
+    std::array<char, 4096> buf;
+    size_t n;
+    while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+    const int status = pclose(p);
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return r;
+}
+
+int lines(const std::string& s) {
+    int n = 0;
+    for (char c : s) n += c == '\n';
+    return n;
+}
+
+TEST(Cli, mainJobRunsOnBuiltinSkyAndChecksGpuAgainstCpu) {
+    const CliRun r = run("info builtin:sky:256x128");
+    EXPECT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("GPU vs CPU totals"), std::string::npos) << r.out;
+    EXPECT_EQ(r.out.find("validation"), std::string::npos) << r.out;
+}
+
+TEST(Cli, missingVulkanLoaderGivesOneLineAndExitCode3) {
+    const CliRun r = run("info builtin:sky:64x32", "ENVLIGHT_VULKAN_LOADER=/nonexistent/libvulkan.so.1");
+    EXPECT_EQ(r.code, 3) << r.out;
+    EXPECT_EQ(lines(r.out), 1) << r.out;
+    EXPECT_NE(r.out.find("no Vulkan loader"), std::string::npos) << r.out;
+}
+
+TEST(Cli, missingDriverGivesExitCode3) {
+    // A loader that finds no ICD at all.
+    const CliRun r = run("info builtin:sky:64x32", "VK_ICD_FILENAMES=/nonexistent.json VK_DRIVER_FILES=/nonexistent.json");
+    EXPECT_EQ(r.code, 3) << r.out;
+    EXPECT_EQ(lines(r.out), 1) << r.out;
+}
+
+TEST(Cli, nonexistentDeviceIndexGivesExitCode3) {
+    const CliRun r = run("--device 99 info builtin:sky:64x32");
+    EXPECT_EQ(r.code, 3) << r.out;
+    EXPECT_NE(r.out.find("does not exist"), std::string::npos) << r.out;
+}
+
+TEST(Cli, badMapFileGivesOneLineAndExitCode1) {
+    const auto dir = std::filesystem::temp_directory_path() / "envlight_cli_test";
+    std::filesystem::create_directories(dir);
+    const auto bad = dir / "garbage.exr";
+    std::ofstream(bad) << "this is not an image";
+    const CliRun r = run("info " + bad.string());
+    EXPECT_EQ(r.code, 1) << r.out;
+    EXPECT_EQ(lines(r.out), 1) << r.out;
+    EXPECT_NE(r.out.find("garbage.exr"), std::string::npos) << r.out;
+    const CliRun missing = run("info " + (dir / "missing.exr").string());
+    EXPECT_EQ(missing.code, 1) << missing.out;
+}
+
+TEST(Cli, usageErrorsGiveExitCode2) {
+    EXPECT_EQ(run("info").code, 2);
+    EXPECT_EQ(run("--weighting bogus info builtin:sky:8x4").code, 2);
+    EXPECT_EQ(run("info builtin:sky:0x4").code, 1);
+    EXPECT_EQ(run("nosuchcommand").code, 2);
+}
+
+TEST(Cli, cpuFlagBuildsWithoutGpu) {
+    const CliRun r = run("--cpu info builtin:sky:64x32", "ENVLIGHT_VULKAN_LOADER=/nonexistent/libvulkan.so.1");
+    EXPECT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("CPU"), std::string::npos) << r.out;
+}
+
+}  // namespace
