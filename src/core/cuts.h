@@ -11,7 +11,8 @@
 //       width_angle  = (x1-x0) * (2*pi/W) * sin(theta_mid),   height_angle = (y1-y0) * pi/H.
 //   axis 0 (cut columns, split x) if width_angle > height_angle, else axis 1 (rows): a tie cuts
 //   rows. If the chosen side is 1 pixel long the other axis is cut; a 1x1 box is unsplittable.
-//   medianCutAxis() is this rule. Position: the k in (lo, hi) minimising |E(low) - E(high)|;
+//   medianCutAxis() is this rule; a GPU evaluator should call it on the host (in double) rather
+//   than re-derive it in float, so near-ties cannot flip the axis. Position: the k in (lo, hi) minimising |E(low) - E(high)|;
 //   ties go to the k closest to the middle (least |2k - (lo+hi)|), then to the smaller k. (Not
 //   simply "smallest k": a box whose energy is one hot pixel, or zero, has every k tied, and
 //   the middle keeps such boxes from being shaved into 1-pixel slivers.)

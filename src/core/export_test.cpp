@@ -3,7 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <regex>
+#include <cstdlib>
+#include <string_view>
 
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
@@ -97,7 +98,9 @@ TEST(Export, jsonRoundTripsEveryField) {
 TEST(Export, jsonSurvivesANonUtf8Source) {
     ExportInfo info = skyLights().info;
     info.source = "map\xff\xfe.exr";
-    EXPECT_NO_THROW(json::parse(exportJson(info, skyLights().lights)));
+    const json j = json::parse(exportJson(info, skyLights().lights));
+    // Invalid bytes become U+FFFD.
+    EXPECT_EQ(j["source"].get<std::string>(), "map\xef\xbf\xbd\xef\xbf\xbd.exr");
 }
 
 TEST(Export, gltfFollowsKhrLightsPunctual) {
@@ -152,31 +155,58 @@ TEST(Export, nodeRotationIsAccurateInEveryDirection) {
     EXPECT_THROW(rotationFromMinusZ({0, 0, 0}), std::invalid_argument);
 }
 
-// Parses `LightSource "distant" "point3 from" [ ... ] "point3 to" [ ... ] "rgb L" [ ... ]`.
+// Minimal parsing helpers (no std::regex: GCC 12 under -O2 + sanitizers reports false
+// maybe-uninitialized warnings inside <regex>, which CI's -Werror would turn into errors).
+std::vector<double> numbersIn(std::string_view text) {
+    std::vector<double> out;
+    std::string buf(text);
+    const char* p = buf.c_str();
+    while (*p) {
+        char* end = nullptr;
+        const double v = std::strtod(p, &end);
+        if (end != p) {
+            out.push_back(v);
+            p = end;
+        } else {
+            ++p;
+        }
+    }
+    return out;
+}
+
+// The text between `open` (after position `from`) and the next `close`; npos-safe.
+std::string_view between(std::string_view s, std::string_view open, std::string_view close, size_t from = 0) {
+    const size_t a = s.find(open, from);
+    if (a == std::string_view::npos) return {};
+    const size_t b = s.find(close, a + open.size());
+    if (b == std::string_view::npos) return {};
+    return s.substr(a + open.size(), b - a - open.size());
+}
+
+// `LightSource "distant" "point3 from" [ x y z ] "point3 to" [ 0 0 0 ] "rgb L" [ r g b ]`.
 TEST(Export, pbrtDistantLightsRoundTrip) {
     const Fixture& f = skyLights();
     const std::string text = exportPbrt(f.info, f.lights);
-    const std::string numRe = "([-+0-9.eE]+)";
-    const std::regex line("LightSource \"distant\" \"point3 from\" \\[ " + numRe + " " + numRe + " " + numRe +
-                          " \\] \"point3 to\" \\[ 0 0 0 \\] \"rgb L\" \\[ " + numRe + " " + numRe + " " + numRe + " \\]");
-    size_t i = 0;
-    for (auto it = std::sregex_iterator(text.begin(), text.end(), line); it != std::sregex_iterator(); ++it, ++i) {
-        ASSERT_LT(i, f.lights.size());
-        const std::smatch& m = *it;
-        const glm::dvec3 from{std::stod(m[1]), std::stod(m[2]), std::stod(m[3])};
-        // pbrt: the light arrives from `from`, i.e. normalize(from - to) points toward it.
-        EXPECT_LT(glm::length(from - f.lights[i].direction), 1e-15);
-        for (int c = 0; c < 3; ++c) EXPECT_LE(relDiff(std::stod(m[size_t(4 + c)]), f.lights[i].rgb[c]), 1e-15);
-    }
-    EXPECT_EQ(i, f.lights.size());
-    // Comments are single lines starting with '#'; nothing else but LightSource lines.
-    size_t start = 0;
+    size_t i = 0, start = 0;
     while (start < text.size()) {
         const size_t end = text.find('\n', start);
-        const std::string l = text.substr(start, end - start);
-        EXPECT_TRUE(l.rfind("#", 0) == 0 || l.rfind("LightSource \"distant\"", 0) == 0) << l;
+        const std::string_view l = std::string_view(text).substr(start, end - start);
         start = end + 1;
+        if (l.rfind("#", 0) == 0) continue;  // comment lines
+        ASSERT_EQ(l.rfind("LightSource \"distant\" ", 0), 0u) << l;
+        ASSERT_LT(i, f.lights.size());
+        const std::vector<double> from = numbersIn(between(l, "\"point3 from\" [", "]"));
+        const std::vector<double> to = numbersIn(between(l, "\"point3 to\" [", "]"));
+        const std::vector<double> L = numbersIn(between(l, "\"rgb L\" [", "]"));
+        ASSERT_EQ(from.size(), 3u);
+        ASSERT_EQ(to, (std::vector<double>{0, 0, 0}));
+        ASSERT_EQ(L.size(), 3u);
+        // pbrt: the light arrives from `from`, i.e. normalize(from - to) points toward it.
+        EXPECT_LT(glm::length(glm::dvec3{from[0], from[1], from[2]} - f.lights[i].direction), 1e-15);
+        for (int c = 0; c < 3; ++c) EXPECT_LE(relDiff(L[size_t(c)], f.lights[i].rgb[c]), 1e-15);
+        ++i;
     }
+    EXPECT_EQ(i, f.lights.size());
 }
 
 TEST(Export, mitsubaDirectionalEmittersRoundTrip) {
@@ -193,18 +223,26 @@ TEST(Export, mitsubaDirectionalEmittersRoundTrip) {
         EXPECT_EQ(text.substr(c + 4, e - c - 4).find("--"), std::string::npos);
         c = e + 3;
     }
-    const std::string numRe = "([-+0-9.eE]+)";
-    const std::regex em("<emitter type=\"directional\" id=\"envlight_([0-9]+)\">\\s*<vector name=\"direction\" x=\"" + numRe +
-                        "\" y=\"" + numRe + "\" z=\"" + numRe + "\"/>\\s*<rgb name=\"irradiance\" value=\"" + numRe + ", " +
-                        numRe + ", " + numRe + "\"/>\\s*</emitter>");
-    size_t i = 0;
-    for (auto it = std::sregex_iterator(text.begin(), text.end(), em); it != std::sregex_iterator(); ++it, ++i) {
+    size_t i = 0, pos = 0;
+    const std::string_view t(text);
+    while ((pos = t.find("<emitter type=\"directional\"", pos)) != std::string_view::npos) {
         ASSERT_LT(i, f.lights.size());
-        const std::smatch& m = *it;
-        EXPECT_EQ(std::stoul(m[1]), i);
-        const glm::dvec3 travel{std::stod(m[2]), std::stod(m[3]), std::stod(m[4])};
+        const size_t close = t.find("</emitter>", pos);
+        ASSERT_NE(close, std::string_view::npos);
+        const std::string_view e = t.substr(pos, close - pos);
+        pos = close;
+        EXPECT_EQ(between(e, "id=\"", "\""), "envlight_" + std::to_string(i));
+        const std::string_view vec = between(e, "<vector name=\"direction\"", "/>");
+        auto attr = [&](const char* name) {
+            const std::vector<double> v = numbersIn(between(vec, std::string(name) + "=\"", "\""));
+            return v.size() == 1 ? v[0] : std::nan("");
+        };
+        const glm::dvec3 travel{attr("x"), attr("y"), attr("z")};
         EXPECT_LT(glm::length(travel + f.lights[i].direction), 1e-15);
-        for (int ch = 0; ch < 3; ++ch) EXPECT_LE(relDiff(std::stod(m[size_t(5 + ch)]), f.lights[i].rgb[ch]), 1e-15);
+        const std::vector<double> irr = numbersIn(between(between(e, "<rgb name=\"irradiance\"", "/>"), "value=\"", "\""));
+        ASSERT_EQ(irr.size(), 3u);
+        for (int ch = 0; ch < 3; ++ch) EXPECT_LE(relDiff(irr[size_t(ch)], f.lights[i].rgb[ch]), 1e-15);
+        ++i;
     }
     EXPECT_EQ(i, f.lights.size());
 }

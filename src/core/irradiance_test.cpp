@@ -177,6 +177,25 @@ TEST(Irradiance, summaryNamesTheMetrics) {
     EXPECT_EQ(e.summary(), "irradiance rel-RMS 0.0123, max 0.045, bias -1.5e-05 (4096 normals, map reduced 2x)");
 }
 
+// Real content: every light set conserves energy (bias ~ 0) and 256 lights fit to well under
+// 1% (the DISABLED_ table below shows 0.04-0.2% at 4096 normals).
+TEST(Irradiance, realMapsAreFitWellBy256Lights) {
+    for (const char* name : {"city", "forest", "interior", "studio"}) {
+        const EnvMap map = loadEnvMap(std::string(ENVLIGHT_TEST_DATA) + "/" + name + ".exr").map;
+        const SummedAreaTable sat = buildSatFast(map);
+        IrradianceOptions o = fewNormals(256);
+        o.exact = true;
+        const IrradianceReference ref(map, o);
+        for (Method m : {Method::MedianCut, Method::Variance}) {
+            const IrradianceError e16 = ref.evaluate(lightsFor(sat, m, Split::Greedy, 16));
+            const IrradianceError e256 = ref.evaluate(lightsFor(sat, m, Split::Greedy, 256));
+            EXPECT_LT(e256.relRms, 0.005) << name << " " << methodName(m);
+            EXPECT_LT(e256.relRms, e16.relRms) << name << " " << methodName(m);
+            EXPECT_LT(std::fabs(e256.bias), 5e-3) << name;
+        }
+    }
+}
+
 // The table of the issue: rel-RMS for N = 16, 64, 256, both methods, dfs and greedy, on the
 // default sky at 1024x512 and on the test maps. ~1 minute on 2 cores, so not part of the
 // default run: envlight_tests --gtest_also_run_disabled_tests --gtest_filter='*IrradianceTable*'

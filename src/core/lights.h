@@ -14,7 +14,7 @@
 //   (theta, phi) = (pi*(y0+y1)/(2H), pi*(x0+x1)/W).
 //  Centroid::ThetaPhi: the report's (theta_c, phi_c) = (sum L theta / sum L, sum L phi / sum L)
 //   from SAT_LTHETA/SAT_LPHI; zero energy: the geometric centre.
-// theta, phi are those of `direction` (thetaPhiFromDirection); the bounds are the region's
+// theta, phi are those of `direction` (thetaPhiFromDirection; phi in [0, 2*pi)); the bounds are the region's
 // pixel edges: thetaMin = pi*y0/H, thetaMax = pi*y1/H, phiMin = 2pi*x0/W, phiMax = 2pi*x1/W.
 #pragma once
 

@@ -7,6 +7,7 @@
 #include <glm/geometric.hpp>
 
 #include "core/cuts.h"
+#include "core/envmap_io.h"
 #include "core/frame.h"
 #include "core/light_test_util.h"
 #include "core/lights.h"
@@ -205,6 +206,42 @@ TEST(Lights, boundsAndAnglesDescribeTheRegion) {
         if (l.region.x0 > 0 && l.region.x1 < 128) {
             EXPECT_TRUE(l.phi >= l.phiMin - 1e-9 && l.phi <= l.phiMax + 1e-9);
         }
+    }
+}
+
+// The four test maps (1024x512 EXR): tiling, energy, and SAT == brute force on real content.
+TEST(Lights, realMapsConserveEnergyAndTile) {
+    for (const char* name : {"city", "forest", "interior", "studio"}) {
+        const EnvMap map = loadEnvMap(std::string(ENVLIGHT_TEST_DATA) + "/" + name + ".exr").map;
+        ASSERT_EQ(map.width, 1024);
+        ASSERT_EQ(map.height, 512);
+        const SummedAreaTable sat = buildSatFast(map);
+        double ref[3];
+        mapIntegral(map, Weighting::Exact, ref);
+        for (Method m : {Method::MedianCut, Method::Variance})
+            for (Split s : {Split::Dfs, Split::Greedy}) {
+                PartitionOptions o;
+                o.method = m;
+                o.split = s;
+                o.count = 256;
+                const Partition p = partitionMap(sat, o);
+                EXPECT_TRUE(testutil::tilesExactly(p.leaves, map.width, map.height)) << name;
+                if (s == Split::Greedy) {
+                    EXPECT_EQ(p.produced(), 256);
+                }
+                const std::vector<Light> ls = computeLights(sat, p.leaves);
+                double sum[3] = {0, 0, 0};
+                for (const Light& l : ls)
+                    for (int c = 0; c < 3; ++c) sum[c] += l.rgb[c];
+                for (int c = 0; c < 3; ++c) EXPECT_NEAR(sum[c] / ref[c], 1.0, 1e-9) << name << " " << methodName(m);
+                if (m == Method::Variance && s == Split::Greedy) {
+                    const std::vector<Light> slow = computeLightsBruteForce(map, p.leaves);
+                    for (size_t i = 0; i < ls.size(); ++i) {
+                        EXPECT_LT(angleBetween(ls[i].direction, slow[i].direction), 1e-9 + 1e-11 * sat.total(SAT_L) / ls[i].luminance);
+                        EXPECT_NEAR(ls[i].rgb[0], slow[i].rgb[0], 1e-11 * ref[0]);
+                    }
+                }
+            }
     }
 }
 
