@@ -31,6 +31,8 @@ find_package(nlohmann_json REQUIRED CONFIG)
 find_package(CLI11 CONFIG QUIET)
 find_package(GTest REQUIRED)
 find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
+# Ray casting for the Monte Carlo reference renderer (src/core/ray_scene.cpp); Debian libembree-dev.
+find_package(embree 3 REQUIRED CONFIG)
 
 # ---------------------------------------------------------------------------------------------
 # Core: maps, SATs, cuts, lights, exports. No Vulkan here.
@@ -41,6 +43,7 @@ target_include_directories(envlight_core PUBLIC src ${STB_INCLUDE_DIR})
 target_compile_options(envlight_core PRIVATE ${ENVLIGHT_WARNINGS})
 target_compile_definitions(envlight_core PUBLIC GLM_FORCE_XYZW_ONLY)
 target_link_libraries(envlight_core PUBLIC OpenEXR::OpenEXR glm::glm nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(envlight_core PRIVATE embree)
 
 file(GLOB ENVLIGHT_TEST_SOURCES CONFIGURE_DEPENDS src/core/*_test.cpp)
 

@@ -8,6 +8,7 @@ PKGS=(
   libvulkan-dev vulkan-validationlayers mesa-vulkan-drivers vulkan-tools glslang-tools
   libglfw3-dev libglm-dev libopenexr-dev libstb-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libembree-dev
   clang libclang-rt-14-dev
 )
 
