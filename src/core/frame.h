@@ -31,6 +31,7 @@ inline void thetaPhiFromDirection(const glm::dvec3& d, double& theta, double& ph
     theta = std::acos(std::fmax(-1.0, std::fmin(1.0, d.y / len)));
     phi = std::atan2(d.x, -d.z);
     if (phi < 0) phi += kTwoPi;
+    if (phi >= kTwoPi) phi = 0;  // -tiny + 2 pi rounds to 2 pi
 }
 
 // Exact solid angle of one pixel of row v: the band between theta_top = pi*v/H and

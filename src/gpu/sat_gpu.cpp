@@ -178,18 +178,47 @@ static std::vector<ChannelMask> planGroups(const Context& ctx, int W, int H, Cha
     return groups;
 }
 
-SummedAreaTable GpuSatBuilder::build(const EnvMap& map, ChannelMask channels, Weighting weighting, GpuSatTiming* timing) {
+SummedAreaTable GpuSatBuilder::build(const EnvMap& map, ChannelMask channels, Weighting weighting, GpuSatTiming* timing,
+                                     GpuSatTables* resident) {
     const auto t0 = Clock::now();
     channels &= kAllChannels;
     SummedAreaTable out(map.width, map.height, channels, weighting);
     Inputs in = uploadInputs(map, weighting, timing);
-    for (ChannelMask group : planGroups(ctx_, map.width, map.height, channels)) {
-        OwnedBuffer sat[SAT_CHANNEL_COUNT];
-        runGroup(in, group, sat, timing);
+    auto readback = [&](ChannelMask group, OwnedBuffer (&sat)[SAT_CHANNEL_COUNT]) {
         const auto tr = Clock::now();
         for (int c = 0; c < SAT_CHANNEL_COUNT; ++c)
             if ((group >> c) & 1u) readbackFromBuffer(ctx_, sat[c].get(), out.plane(c), map.pixelCount() * sizeof(double));
         if (timing) timing->readbackMs += msSince(tr);
+    };
+    ChannelMask rest = channels;
+    if (resident && (channels & kCutChannels) == kCutChannels) {
+        *resident = GpuSatTables{};
+        bool fits = false;
+        try {
+            // The resident group first; the rest must still find room for one channel at a time.
+            fits = planGroups(ctx_, map.width, map.height, kCutChannels).size() == 1;
+        } catch (const VulkanError&) {
+            fits = false;
+        }
+        if (fits) {
+            runGroup(in, kCutChannels, resident->sat, timing);
+            readback(kCutChannels, resident->sat);
+            rest &= ~kCutChannels;
+            try {
+                if (rest) (void)planGroups(ctx_, map.width, map.height, rest);
+                resident->width = map.width;
+                resident->height = map.height;
+                resident->channels = kCutChannels;
+                resident->weighting = weighting;
+            } catch (const VulkanError&) {
+                for (auto& b : resident->sat) b.reset();  // no room for the rest: give it back
+            }
+        }
+    }
+    for (ChannelMask group : rest ? planGroups(ctx_, map.width, map.height, rest) : std::vector<ChannelMask>{}) {
+        OwnedBuffer sat[SAT_CHANNEL_COUNT];
+        runGroup(in, group, sat, timing);
+        readback(group, sat);
     }
     if (timing) timing->wallMs += msSince(t0);
     computeTotalAbs(map, out);

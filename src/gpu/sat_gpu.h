@@ -61,8 +61,11 @@ public:
     // Builds `channels` and reads them back into a host table. Splits the channels into groups
     // that fit the device heap budget when they do not fit at once. Throws VulkanError when not
     // even one channel fits.
+    // With `resident`, the kCutChannels planes are built first and kept on the device there (for
+    // GPU cut evaluation), provided they fit beside at least one more channel; otherwise
+    // resident->channels stays 0 and everything is read back as usual.
     SummedAreaTable build(const EnvMap& map, ChannelMask channels, Weighting weighting,
-                          GpuSatTiming* timing = nullptr);
+                          GpuSatTiming* timing = nullptr, GpuSatTables* resident = nullptr);
 
     // Builds `channels` and keeps them on the device (must fit at once).
     GpuSatTables buildResident(const EnvMap& map, ChannelMask channels, Weighting weighting,

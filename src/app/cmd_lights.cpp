@@ -1,0 +1,195 @@
+// `envlight lights MAP...`: light sets, exports, preview and quality report; a batch over
+// several maps or folders reuses one Vulkan context.
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "app/commands.h"
+#include "app/lightset.h"
+#include "core/export.h"
+#include "core/image_io.h"
+#include "core/irradiance.h"
+#include "core/preview.h"
+#include "gpu/vk_check.h"
+
+namespace envlight::app {
+
+namespace {
+namespace fs = std::filesystem;
+
+struct LightsCliOptions {
+    std::vector<std::string> inputs;
+    std::string method = "variance";
+    std::string split = "greedy";
+    std::string centroid = "sphere";
+    std::string format = "json";
+    std::string output;  // single map: file or "-" (default "-")
+    std::string outDir;  // batch
+    std::string preview;
+    bool previews = false;  // batch: DIR/STEM.preview.png
+    bool report = false;
+    int count = 16;
+    int normals = 4096;
+    double luxPerUnit = 1.0;
+};
+
+const char* extensionFor(const std::string& format) {
+    if (format == "gltf") return ".gltf";
+    if (format == "pbrt") return ".pbrt";
+    if (format == "mitsuba") return ".xml";
+    return ".json";
+}
+
+// Folders expand to the .exr/.hdr/.pic files in them, sorted; builtin:sky passes through.
+std::vector<std::string> expandInputs(const std::vector<std::string>& in) {
+    std::vector<std::string> out;
+    for (const std::string& a : in) {
+        std::error_code ec;
+        if (a.rfind("builtin:", 0) != 0 && fs::is_directory(a, ec)) {
+            std::vector<std::string> found;
+            for (const auto& e : fs::directory_iterator(a, ec)) {
+                std::string ext = e.path().extension().string();
+                std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+                if (e.is_regular_file() && (ext == ".exr" || ext == ".hdr" || ext == ".pic")) found.push_back(e.path().string());
+            }
+            if (found.empty()) throw InputError(a + ": folder holds no .exr or .hdr maps");
+            std::sort(found.begin(), found.end());
+            out.insert(out.end(), found.begin(), found.end());
+        } else {
+            out.push_back(a);
+        }
+    }
+    return out;
+}
+
+std::string stemOf(const std::string& input) {
+    if (input.rfind("builtin:", 0) == 0) {
+        std::string s = input.substr(8);
+        std::replace(s.begin(), s.end(), ':', '_');
+        return s;
+    }
+    return fs::path(input).stem().string();
+}
+
+int runOne(const std::string& input, const LightsCliOptions& o, GlobalOptions& g, const std::string& outPath,
+           const std::string& previewPath) {
+    const Weighting weighting = parseWeighting(g.weighting);
+    LoadedMap lm = loadMapArg(input, g);
+    LightGenerator gen(lm.map, weighting, g);
+    LightSetOptions lo;
+    lo.method = *parseMethod(o.method);
+    lo.split = *parseSplit(o.split);
+    lo.centroid = *parseCentroid(o.centroid);
+    lo.count = o.count;
+    LightSet ls = gen.generate(lo);
+    if (ls.partition.clamped) std::cerr << "envlight: " << input << ": " << ls.partition.warning << "\n";
+
+    ExportInfo info;
+    info.source = lm.map.source;
+    info.width = lm.map.width;
+    info.height = lm.map.height;
+    info.method = lo.method;
+    info.split = lo.split;
+    info.centroid = lo.centroid;
+    info.weighting = weighting;
+    info.countRequested = o.count;
+    std::string text;
+    if (o.format == "json")
+        text = exportJson(info, ls.lights);
+    else if (o.format == "gltf")
+        text = exportGltf(info, ls.lights, GltfOptions{o.luxPerUnit});
+    else if (o.format == "pbrt")
+        text = exportPbrt(info, ls.lights);
+    else
+        text = exportMitsuba(info, ls.lights);
+    writeFileAtomic(outPath, text);
+    if (!previewPath.empty()) writePng(previewPath, renderPreview(lm.map, ls.lights));
+
+    // Report and timings go to stdout unless the lights themselves do.
+    FILE* rep = outPath == "-" ? stderr : stdout;
+    std::fprintf(rep, "%s: %d lights (%s, %s), SAT %s; cuts %s %.1f ms (%d evaluator calls, %lld candidates); lights %.2f ms\n",
+                 input.c_str(), ls.partition.produced(), methodName(lo.method), splitName(lo.split),
+                 gen.satHow().c_str(), gen.cutsHow().c_str(), ls.cutsMs, ls.partition.stats.evaluatorCalls,
+                 static_cast<long long>(ls.partition.stats.candidatesEvaluated), ls.lightsMs);
+    if (o.report) {
+        IrradianceOptions io;
+        io.normals = o.normals;
+        io.weighting = weighting;
+        const IrradianceReference ref(lm.map, io);
+        const IrradianceError e = ref.evaluate(ls.lights);
+        std::fprintf(rep, "%s: %s\n", input.c_str(), e.summary().c_str());
+    }
+    if (outPath != "-") std::fprintf(rep, "%s: wrote %s%s%s\n", input.c_str(), outPath.c_str(),
+                                     previewPath.empty() ? "" : " and ", previewPath.c_str());
+    return kOk;
+}
+
+int runLights(const LightsCliOptions& o, GlobalOptions& g) {
+    if (o.count < 1) throw std::invalid_argument("--count must be >= 1 (got " + std::to_string(o.count) + ")");
+    if (o.split == "dfs" && (o.count & (o.count - 1)))
+        throw std::invalid_argument("--split dfs gives 2^k lights; --count " + std::to_string(o.count) +
+                                    " is not a power of two (use --split greedy for any count)");
+    const std::vector<std::string> inputs = expandInputs(o.inputs);
+    const bool batch = inputs.size() > 1 || !o.outDir.empty();
+    if (batch && !o.output.empty()) throw std::invalid_argument("-o names one file; with several maps use --out-dir DIR");
+    if (batch && !o.preview.empty()) throw std::invalid_argument("--preview names one file; with several maps use --previews");
+    if (!batch && o.previews) throw std::invalid_argument("--previews needs --out-dir");
+    if (batch && o.outDir.empty()) throw std::invalid_argument("several maps: give --out-dir DIR for their outputs");
+    if (!batch) return runOne(inputs[0], o, g, o.output.empty() ? "-" : o.output, o.preview);
+
+    std::error_code ec;
+    fs::create_directories(o.outDir, ec);
+    if (!fs::is_directory(o.outDir)) throw InputError(o.outDir + ": cannot create the output folder");
+    int rc = kOk;
+    for (const std::string& in : inputs) {
+        const std::string stem = stemOf(in);
+        const std::string out = (fs::path(o.outDir) / (stem + extensionFor(o.format))).string();
+        const std::string prev = o.previews ? (fs::path(o.outDir) / (stem + ".preview.png")).string() : "";
+        // One bad map does not stop the batch; the exit code reports the first failure.
+        try {
+            runOne(in, o, g, out, prev);
+        } catch (const InputError& e) {
+            std::fprintf(stderr, "envlight: %s\n", e.what());
+            if (rc == kOk) rc = kInputError;
+        } catch (const ImageWriteError& e) {
+            std::fprintf(stderr, "envlight: %s\n", e.what());
+            if (rc == kOk) rc = kInputError;
+        }
+    }
+    return rc;
+}
+}  // namespace
+
+void addLightsCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
+    static LightsCliOptions o;
+    auto* cmd = app.add_subcommand("lights", "Turn maps into directional lights (JSON, glTF, pbrt-v4, Mitsuba 3)");
+    cmd->add_option("maps", o.inputs, "Map files or folders of maps (.exr, .hdr), or builtin:sky[:WxH]")->required();
+    cmd->add_option("--method", o.method, "median (Debevec 2005) or variance (Viriyothai & Debevec 2009)")
+        ->check(CLI::IsMember({"median", "variance"}))
+        ->capture_default_str();
+    cmd->add_option("--count,-n", o.count, "Number of lights (dfs: a power of two)")->capture_default_str();
+    cmd->add_option("--split", o.split, "greedy (any count, nested sets) or dfs (2^k, the papers' recursion)")
+        ->check(CLI::IsMember({"dfs", "greedy"}))
+        ->capture_default_str();
+    cmd->add_option("--centroid", o.centroid, "sphere (energy-weighted mean direction) or thetaphi (the report's)")
+        ->check(CLI::IsMember({"sphere", "thetaphi"}))
+        ->capture_default_str();
+    cmd->add_option("--format,-f", o.format, "json, gltf, pbrt or mitsuba")
+        ->check(CLI::IsMember({"json", "gltf", "pbrt", "mitsuba"}))
+        ->capture_default_str();
+    cmd->add_option("-o,--output", o.output, "Output file, '-' for stdout (default: stdout)");
+    cmd->add_option("--out-dir", o.outDir, "Batch: folder for one output per map, named after the map");
+    cmd->add_option("--preview", o.preview, "PNG: the map with region boundaries and light positions");
+    cmd->add_flag("--previews", o.previews, "Batch: also write STEM.preview.png into --out-dir");
+    cmd->add_flag("--report", o.report, "Print the diffuse irradiance error against the full map");
+    cmd->add_option("--normals", o.normals, "Normals for --report")->check(CLI::Range(16, 1 << 20))->capture_default_str();
+    cmd->add_option("--lux-per-unit", o.luxPerUnit, "glTF: lux per unit of map irradiance")
+        ->check(CLI::PositiveNumber)
+        ->capture_default_str();
+    cmd->callback([&g, &exitCode] { exitCode = runLights(o, g); });
+}
+
+}  // namespace envlight::app

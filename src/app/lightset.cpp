@@ -1,0 +1,82 @@
+#include "app/lightset.h"
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+
+#include "gpu/cuts_gpu.h"
+#include "gpu/sat_gpu.h"
+#include "gpu/vk_check.h"
+
+namespace envlight::app {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+}  // namespace
+
+struct LightGenerator::Gpu {
+    gpu::GpuSatTables tables;
+    std::unique_ptr<gpu::GpuCutEvaluator> evaluator;
+};
+
+LightGenerator::LightGenerator(const EnvMap& map, Weighting weighting, GlobalOptions& g)
+    : map_(map), weighting_(weighting) {
+    const auto t0 = Clock::now();
+    std::string cpuWhy = "--cpu";
+    if (!g.cpu) {
+        gpu::Context& ctx = context(g);
+        cpuWhy = gpu::GpuSatBuilder::unsupportedReason(ctx);
+        if (cpuWhy.empty()) {
+            gpu::GpuSatBuilder builder(ctx);
+            gpu::GpuSatTiming t;
+            gpu_ = std::make_unique<Gpu>();
+            sat_ = builder.build(map, kAllChannels, weighting, &t, &gpu_->tables);
+            satMs_ = msSince(t0);
+            char buf[256];
+            std::snprintf(buf, sizeof buf, "GPU %s: kernels %.1f ms, wall %.1f ms", ctx.info.name.c_str(), t.kernelMs,
+                          t.wallMs);
+            satHow_ = buf;
+            if (gpu_->tables.channels == kCutChannels) {
+                gpu_->evaluator = std::make_unique<gpu::GpuCutEvaluator>(ctx, gpu_->tables);
+                cutsHow_ = "GPU";
+            } else {
+                cutsHow_ = "CPU (the cut tables of a " + std::to_string(map.width) + "x" + std::to_string(map.height) +
+                           " map do not fit on " + ctx.info.name + " beside the others)";
+            }
+            return;
+        }
+        std::cerr << "envlight: " << cpuWhy << "; building the SAT on the CPU\n";
+    }
+    sat_ = buildSatFast(map, kAllChannels, weighting);
+    satMs_ = msSince(t0);
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "CPU threaded double: %.1f ms", satMs_);
+    satHow_ = buf;
+    cutsHow_ = "CPU (" + cpuWhy + ")";
+}
+
+LightGenerator::~LightGenerator() = default;
+
+bool LightGenerator::gpuCuts() const { return gpu_ && gpu_->evaluator; }
+
+LightSet LightGenerator::generate(const LightSetOptions& o) {
+    PartitionOptions po;
+    po.method = o.method;
+    po.split = o.split;
+    po.count = o.count;
+    LightSet ls;
+    const auto t0 = Clock::now();
+    if (gpuCuts()) {
+        ls.partition = partitionMap(sat_, po, *gpu_->evaluator);
+    } else {
+        ls.partition = partitionMap(sat_, po);
+    }
+    ls.cutsMs = msSince(t0);
+    const auto t1 = Clock::now();
+    ls.lights = computeLights(sat_, ls.partition.leaves, o.centroid);
+    ls.lightsMs = msSince(t1);
+    return ls;
+}
+
+}  // namespace envlight::app
