@@ -20,7 +20,28 @@
 namespace envlight {
 namespace detail {
 
-void fail(const std::string& name, const std::string& cause) { throw InputError(name + ": " + cause); }
+namespace {
+// Messages quote names read from files (channels, attributes, formats), which may hold any byte;
+// control characters are escaped so that a message stays one printable line.
+std::string printable(const std::string& s) {
+    std::string out;
+    for (const char ch : s) {
+        const auto c = static_cast<unsigned char>(ch);
+        if (c < 0x20 || c == 0x7f) {
+            char hex[8];
+            std::snprintf(hex, sizeof hex, "\\x%02x", c);
+            out += hex;
+        } else {
+            out += ch;
+        }
+    }
+    return out;
+}
+}  // namespace
+
+void fail(const std::string& name, const std::string& cause) {
+    throw InputError(printable(name) + ": " + printable(cause));
+}
 
 void checkMapSize(int64_t width, int64_t height, const std::string& name, const LoadOptions& options) {
     const std::string size = std::to_string(width) + " x " + std::to_string(height);

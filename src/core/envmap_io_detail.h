@@ -14,6 +14,7 @@ namespace envlight::detail {
 // No real map needs more than this along either axis; it keeps every int product that the
 // libraries compute (row bytes, strides, coordinates) far from overflow.
 constexpr int64_t kMaxDimension = int64_t(1) << 24;
+constexpr uint32_t kMaxTileSide = 1u << 16;
 
 // Throws InputError("name: cause"). `cause` must be one line.
 [[noreturn]] void fail(const std::string& name, const std::string& cause);

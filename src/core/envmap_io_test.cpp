@@ -638,6 +638,9 @@ TEST_F(Loader, rejectsUnsupportedChannelSetsNamingThem) {
     s.channels = {{"diffuse.R"}, {"diffuse.G"}, {"diffuse.B"}};
     writeExrFile(path("layer.exr"), s, hdrValue);
     expectFileError(path("layer.exr"), "found channels: diffuse.B, diffuse.G, diffuse.R");
+    s.channels = {{"A\nB"}, {"\x7f"}};  // names are bytes: control characters are escaped
+    writeExrFile(path("ctrl.exr"), s, hdrValue);
+    expectFileError(path("ctrl.exr"), "found channels: A\\x0aB, \\x7f");
     s.channels = {{"Y"}, {"RY", Imf::HALF, 2}};  // half a luminance-chroma set
     s.width = 38;
     s.height = 22;
@@ -738,10 +741,47 @@ TEST_F(Loader, rejectsHugeHeaderBeforeAllocating) {
     setI32(far, dw + 8, -2147483647 + 15);
     expectMemoryError(far, "far.exr", "coordinates are out of range");
 
+    // Tiles whose decode buffers would be huge, though the image is small.
+    {
+        ExrSpec t = s;
+        t.tiled = true;
+        t.tiles = Imf::TileDescription(8, 8);
+        writeExrFile(path("tiles.exr"), t, hdrValue);
+        Bytes b = readBytes(path("tiles.exr"));
+        const size_t td = findAttributeValue(b, "tiles", "tiledesc");
+        setI32(b, td, 65536);
+        setI32(b, td + 4, 65536);
+        expectMemoryError(b, "tiles.exr", "tiles of 65536 x 65536 pixels need 24576 MiB to decode, more than the limit");
+    }
+
     rusage after{};
     getrusage(RUSAGE_SELF, &after);
     EXPECT_LT(after.ru_maxrss - before.ru_maxrss, 100 * 1024) << "peak memory grew by " << after.ru_maxrss - before.ru_maxrss << " KiB";
     EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(2));
+}
+
+TEST_F(Loader, rejectsFilesThatNeedTooMuchMemoryToDecode) {
+    // 40 float channels, 4096 x 1: little data, but the library sizes its buffers for a whole
+    // DWAB chunk of 256 lines, 160 MiB, which is more than a limit of 4096 pixels allows.
+    ExrSpec s;
+    s.width = 4096;
+    s.height = 1;
+    s.compression = Imf::DWAB_COMPRESSION;
+    s.channels = {{"R", Imf::FLOAT}, {"G", Imf::FLOAT}, {"B", Imf::FLOAT}};
+    for (int i = 0; i < 37; ++i) s.channels.push_back({"aov" + std::to_string(i), Imf::FLOAT});
+    writeExrFile(path("aovs.exr"), s, [](int, int, int) { return 1.0f; });
+    LoadOptions small;
+    small.maxPixels = 4096;
+    expectFileError(path("aovs.exr"), "chunks of 256 lines need 160 MiB to decode, more than the limit of 64 MiB",
+                    small);
+    EXPECT_EQ(loadEnvMap(path("aovs.exr")).map.width, 4096);  // fine with the default limit
+    // And the image itself: 40 float channels of 4096 x 512 are 320 MiB.
+    s.height = 512;
+    s.compression = Imf::ZIP_COMPRESSION;
+    writeExrFile(path("tall.exr"), s, [](int, int, int) { return 1.0f; });
+    small.maxPixels = 4096 * 512;
+    expectFileError(path("tall.exr"), "40 channels of 4096 x 512 pixels hold 320 MiB, more than the pixel limit allows (128 MiB)",
+                    small);
 }
 
 TEST_F(Loader, rejectsZeroWidthOrHeight) {

@@ -30,10 +30,12 @@ constexpr int kCompressionCount = 10;  // none .. DWAB, all that OpenEXR 3.1 kno
 constexpr int kNoCompression = 0;
 // Coordinates beyond this overflow the library's int arithmetic (max - min + 1, min * stride).
 constexpr int64_t kMaxCoordinate = int64_t(1) << 30;
-constexpr uint32_t kMaxTileSide = 1u << 16;  // also given to Imf::Header::setMaxTileSize
 // Uncompressed bytes per pixel (of maxPixels) accepted over all of part 0's channels: RGBA float
 // is 16, a render with a dozen float AOVs about 64. Bounds what the library allocates to decode.
 constexpr int64_t kMaxBytesPerPixel = 64;
+// And per chunk (the library keeps one or more such buffers, and its codecs as many again): a
+// 16384-wide RGBA float DWAB chunk of 256 lines is 64 MiB.
+constexpr int64_t kMaxChunkBytes = int64_t(1) << 30;
 constexpr int64_t kSaturated = int64_t(1) << 62;
 
 int linesPerChunk(int compression) {
@@ -373,16 +375,34 @@ bool Checker::readHeader(size_t& pos, int partIndex, ExrPart& part) {
 
 void Checker::checkLimits(const ExrPart& part) const {
     checkMapSize(part.width(), part.height(), file_, options_);
-    int64_t bytes = 0;
-    for (const ExrChannel& c : part.channels)
-        bytes = std::min(kSaturated,
-                         bytes + (part.width() / c.xSampling) * (part.height() / c.ySampling) * typeSize(c.type));
-    if (bytes / kMaxBytesPerPixel > options_.maxPixels)
+    // What the library allocates to decode, from the header alone: the uncompressed image (all
+    // channels, not only the ones we read), its line or tile buffers (one chunk, sized for a full
+    // chunk of lines or a full tile even at the image's edge), and for tiled files a row of
+    // tiles across the whole width in our three float channels.
+    const int64_t budget = kMaxBytesPerPixel * std::max<int64_t>(options_.maxPixels, int64_t(1) << 20);
+    const int64_t chunkBudget = std::min<int64_t>(budget, kMaxChunkBytes);
+    int64_t image = 0, line = 0, pixel = 0;
+    for (const ExrChannel& c : part.channels) {
+        const int64_t row = (part.width() / c.xSampling) * typeSize(c.type);
+        image = std::min(kSaturated, image + row * (part.height() / c.ySampling));
+        line = std::min(kSaturated, line + row);
+        pixel += typeSize(c.type);
+    }
+    const int64_t chunk = part.tiled ? std::min(kSaturated, int64_t(part.tileWidth) * part.tileHeight * pixel)
+                                     : std::min(kSaturated, line * linesPerChunk(part.compression));
+    const int64_t tileRow = part.tiled ? part.width() * part.tileHeight * 3 * int64_t(sizeof(float)) : 0;
+    auto mib = [](int64_t b) { return std::to_string((b + (1 << 20) - 1) >> 20) + " MiB"; };
+    if (image > budget)
         fail(file_, std::to_string(part.channels.size()) + " channels of " + std::to_string(part.width()) + " x " +
-                        std::to_string(part.height()) + " pixels are more data than the pixel limit allows");
-    if (part.tiled && int64_t(part.tileWidth) * part.tileHeight > std::max<int64_t>(options_.maxPixels, 64 * 64))
-        fail(file_, "tiles of " + std::to_string(part.tileWidth) + " x " + std::to_string(part.tileHeight) +
-                        " pixels exceed the pixel limit");
+                        std::to_string(part.height()) + " pixels hold " + mib(image) +
+                        ", more than the pixel limit allows (" + mib(budget) + ")");
+    if (chunk > chunkBudget || tileRow > chunkBudget)
+        fail(file_, std::string(part.tiled ? "tiles of " + std::to_string(part.tileWidth) + " x " +
+                                                 std::to_string(part.tileHeight) + " pixels"
+                                           : "chunks of " + std::to_string(linesPerChunk(part.compression)) +
+                                                 " lines") +
+                        " need " + mib(std::max(chunk, tileRow)) + " to decode, more than the limit of " +
+                        mib(chunkBudget));
 }
 
 void Checker::checkChunk(uint64_t offset, size_t tablesEnd, int64_t index, int partIndex, const ExrPart& part,

@@ -61,7 +61,7 @@ void setLibraryLimits() {
     static std::once_flag once;
     std::call_once(once, [] {
         Imf::Header::setMaxImageSize(int(kMaxDimension), int(kMaxDimension));
-        Imf::Header::setMaxTileSize(1 << 16, 1 << 16);
+        Imf::Header::setMaxTileSize(int(kMaxTileSide), int(kMaxTileSide));
     });
 }
 
