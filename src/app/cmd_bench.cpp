@@ -10,10 +10,14 @@
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <filesystem>
 #include <sstream>
 
 #include "app/commands.h"
+#include "app/lightset.h"
+#include "core/envmap_io.h"
 #include "core/sky.h"
+#include <unistd.h>
 #include "gpu/sat_gpu.h"
 #include "gpu/vk_check.h"
 
@@ -44,7 +48,7 @@ int runSatBench(const SatBenchOptions& o, GlobalOptions& g) {
     gpu::Context& ctx = context(g);
     const std::string why = gpu::GpuSatBuilder::unsupportedReason(ctx);
     if (!why.empty()) throw gpu::VulkanUnavailable(why);
-    gpu::GpuSatBuilder builder(ctx);
+    gpu::GpuSatBuilder& builder = satBuilder(g);
     nlohmann::json out;
     out["device"] = ctx.info.name;
     out["device_type"] = ctx.info.typeName();
@@ -118,6 +122,89 @@ int runSatBench(const SatBenchOptions& o, GlobalOptions& g) {
     }
     return kOk;
 }
+struct LightsBenchOptions {
+    std::vector<std::string> sizes{"1024x512", "2048x1024", "4096x2048", "8192x4096"};
+    std::vector<int> counts{16, 64, 256, 1024};
+    std::string split = "greedy";
+    std::string json = "bench_lights.json";
+    int repeat = 3;
+};
+
+// Light generation after the SAT, and end to end from a file, for both methods on the GPU
+// path (GPU SAT + GPU cut evaluation where the cut tables fit) and the CPU path.
+int runLightsBench(const LightsBenchOptions& o, GlobalOptions& g) {
+    nlohmann::json out;
+    const Split split = *parseSplit(o.split);
+    std::printf("light-set benchmark, %s split, min of %d runs; ms\n", splitName(split), o.repeat);
+    std::printf("%-10s %-4s %-9s %5s %9s %9s %9s %9s %9s | %s\n", "size", "path", "method", "N", "load", "sat",
+                "cuts", "lights", "end2end", "cuts/sat");
+    if (!g.cpu) {
+        // Compile the GPU pipelines before anything is timed (first use costs ~1 s on lavapipe).
+        const EnvMap warm = makeDefaultSky(64, 32);
+        LightGenerator gen(warm, Weighting::Exact, g);
+        (void)gen.generate(LightSetOptions{});
+    }
+    const auto tmpDir = std::filesystem::temp_directory_path() / ("envlight-bench-" + std::to_string(::getpid()));
+    std::filesystem::create_directories(tmpDir);
+    for (const std::string& s : o.sizes) {
+        int W = 0, H = 0;
+        char x = 0;
+        if (std::sscanf(s.c_str(), "%d%c%d", &W, &x, &H) != 3 || x != 'x' || W <= 0 || H <= 0)
+            throw std::invalid_argument("--sizes: '" + s + "' is not WxH");
+        const std::string file = (tmpDir / ("sky_" + s + ".exr")).string();
+        writeExr(file, makeDefaultSky(W, H));
+        for (const bool cpu : {false, true}) {
+            if (g.cpu && !cpu) continue;
+            GlobalOptions gg = g;
+            gg.cpu = cpu;
+            const auto t0 = Clock::now();
+            LoadedMap lm = loadEnvMap(file);
+            const double loadMs = msSince(t0);
+            LightGenerator gen(lm.map, Weighting::Exact, gg);
+            const char* path = cpu ? "cpu" : "gpu";
+            for (Method method : {Method::MedianCut, Method::Variance})
+                for (int n : o.counts) {
+                    if (split == Split::Dfs && (n & (n - 1))) continue;
+                    LightSetOptions lo;
+                    lo.method = method;
+                    lo.split = split;
+                    lo.count = n;
+                    double cutsMs = 1e300, lightsMs = 1e300;
+                    int produced = 0;
+                    for (int r = 0; r < o.repeat; ++r) {
+                        const LightSet ls = gen.generate(lo);
+                        cutsMs = std::min(cutsMs, ls.cutsMs);
+                        lightsMs = std::min(lightsMs, ls.lightsMs);
+                        produced = ls.partition.produced();
+                    }
+                    const double e2e = loadMs + gen.satMs() + cutsMs + lightsMs;
+                    std::printf("%-10s %-4s %-9s %5d %9.1f %9.1f %9.2f %9.3f %9.1f | %.3f%s\n", s.c_str(), path,
+                                methodName(method), n, loadMs, gen.satMs(), cutsMs, lightsMs, e2e,
+                                cutsMs / gen.satMs(), gen.gpuCuts() || cpu ? "" : " (cuts on CPU: tables do not fit)");
+                    std::fflush(stdout);
+                    out["results"].push_back({{"size", s},
+                                              {"path", path},
+                                              {"cuts_on", gen.cutsHow()},
+                                              {"method", methodName(method)},
+                                              {"split", splitName(split)},
+                                              {"count", n},
+                                              {"produced", produced},
+                                              {"load_ms", loadMs},
+                                              {"sat_ms", gen.satMs()},
+                                              {"cuts_ms", cutsMs},
+                                              {"lights_ms", lightsMs},
+                                              {"end_to_end_ms", e2e}});
+                }
+        }
+        std::filesystem::remove(file);
+    }
+    std::filesystem::remove_all(tmpDir);
+    if (!o.json.empty()) {
+        writeFileAtomic(o.json, out.dump(2) + "\n");
+        if (o.json != "-") std::printf("wrote %s\n", o.json.c_str());
+    }
+    return kOk;
+}
 }  // namespace
 
 void addBenchCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
@@ -132,6 +219,15 @@ void addBenchCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
     sat->add_option("--json", o.json, "Write results as JSON here ('' to skip, '-' for stdout)");
     sat->add_flag("--skip-reference", o.skipReference, "Skip the single-threaded reference build");
     sat->callback([&g, &exitCode] { exitCode = runSatBench(o, g); });
+
+    auto* lights = bench->add_subcommand("lights", "Light generation after the SAT and end to end, GPU and CPU paths");
+    static LightsBenchOptions lo;
+    lights->add_option("--sizes", lo.sizes, "Map sizes WxH (procedural sky written to a temporary EXR)")->delimiter(',');
+    lights->add_option("--counts", lo.counts, "Light counts")->delimiter(',');
+    lights->add_option("--split", lo.split, "greedy or dfs")->check(CLI::IsMember({"dfs", "greedy"}));
+    lights->add_option("--repeat", lo.repeat, "Runs per measurement (minimum is reported)")->check(CLI::Range(1, 100));
+    lights->add_option("--json", lo.json, "Write results as JSON here ('' to skip, '-' for stdout)");
+    lights->callback([&g, &exitCode] { exitCode = runLightsBench(lo, g); });
 }
 
 }  // namespace envlight::app

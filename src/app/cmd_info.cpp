@@ -57,7 +57,7 @@ int runInfo(const std::vector<std::string>& maps, GlobalOptions& g) {
             gpu::Context& ctx = context(g);
             const std::string why = gpu::GpuSatBuilder::unsupportedReason(ctx);
             if (why.empty()) {
-                gpu::GpuSatBuilder builder(ctx);
+                gpu::GpuSatBuilder& builder = satBuilder(g);
                 gpu::GpuSatTiming t;
                 sat = builder.build(m, kAllChannels, weighting, &t);
                 char buf[256];

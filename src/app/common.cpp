@@ -7,6 +7,7 @@
 #include <random>
 
 #include "core/sky.h"
+#include "gpu/sat_gpu.h"
 
 namespace envlight::app {
 
@@ -23,6 +24,13 @@ gpu::Context& context(const GlobalOptions& g) {
 }
 
 bool haveContext() { return gContext != nullptr; }
+
+gpu::GpuSatBuilder& satBuilder(const GlobalOptions& g) {
+    // Declared after gContext, so destroyed before it.
+    static std::unique_ptr<gpu::GpuSatBuilder> builder;
+    if (!builder) builder = std::make_unique<gpu::GpuSatBuilder>(context(g));
+    return *builder;
+}
 
 Weighting parseWeighting(const std::string& s) {
     if (s == "exact") return Weighting::Exact;

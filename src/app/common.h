@@ -8,6 +8,10 @@
 #include "core/sat.h"
 #include "gpu/device.h"
 
+namespace envlight::gpu {
+class GpuSatBuilder;
+}
+
 namespace envlight::app {
 
 // Exit codes (README "Exit codes").
@@ -33,9 +37,12 @@ struct GlobalOptions {
 LoadedMap loadMapArg(const std::string& arg, const GlobalOptions& g);
 Weighting parseWeighting(const std::string& s);
 
-// The context is created on first use, once per process (batches reuse it).
+// The context is created on first use, once per process (batches reuse it), and so is the
+// SAT builder with its compiled pipelines. satBuilder() throws VulkanUnavailable when the
+// device cannot build SATs (GpuSatBuilder::unsupportedReason).
 gpu::Context& context(const GlobalOptions& g);
 bool haveContext();
+gpu::GpuSatBuilder& satBuilder(const GlobalOptions& g);
 
 // Writes through a temporary file in the same directory, then renames; "-" is stdout.
 void writeFileAtomic(const std::string& path, const std::string& contents);

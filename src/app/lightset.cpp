@@ -28,7 +28,7 @@ LightGenerator::LightGenerator(const EnvMap& map, Weighting weighting, GlobalOpt
         gpu::Context& ctx = context(g);
         cpuWhy = gpu::GpuSatBuilder::unsupportedReason(ctx);
         if (cpuWhy.empty()) {
-            gpu::GpuSatBuilder builder(ctx);
+            gpu::GpuSatBuilder& builder = satBuilder(g);
             gpu::GpuSatTiming t;
             gpu_ = std::make_unique<Gpu>();
             sat_ = builder.build(map, kAllChannels, weighting, &t, &gpu_->tables);
