@@ -1,0 +1,147 @@
+// `envlight lights` as a user runs it: every format on the real maps, batches, bad counts.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+
+namespace {
+namespace fs = std::filesystem;
+
+struct Result {
+    int code = -1;
+    std::string out;
+};
+
+Result run(const std::string& args, bool mergeStderr = true) {
+    const std::string cmd = std::string(ENVLIGHT_BINARY) + " " + args + (mergeStderr ? " 2>&1" : " 2>/dev/null");
+    Result r;
+    FILE* p = popen(cmd.c_str(), "r");
+    if (!p) return r;
+    std::array<char, 4096> buf;
+    size_t n;
+    while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+    const int status = pclose(p);
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return r;
+}
+
+std::string slurp(const fs::path& p) {
+    std::ifstream f(p, std::ios::binary);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return ss.str();
+}
+
+fs::path freshDir(const std::string& name) {
+    const fs::path d = fs::temp_directory_path() / ("envlight_lights_cli_" + name);
+    fs::remove_all(d);
+    fs::create_directories(d);
+    return d;
+}
+
+const std::string kData = ENVLIGHT_TEST_DATA;
+
+TEST(LightsCli, jsonToStdoutParsesAndCarriesTheRequestedCount) {
+    const Result r = run("lights " + kData + "/studio.exr --count 8 --method median -o -", false);
+    ASSERT_EQ(r.code, 0);
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["lights"].size(), 8u);
+    EXPECT_EQ(j["method"], "median");
+}
+
+TEST(LightsCli, everyFormatParsesBack) {
+    const fs::path d = freshDir("formats");
+    for (const char* format : {"json", "gltf", "pbrt", "mitsuba"}) {
+        const fs::path out = d / (std::string("studio.") + format);
+        // --cpu: the formats do not depend on the path; the GPU path has its own tests.
+        const Result r = run("--cpu lights " + kData + "/studio.exr --count 16 --split dfs --format " + format + " -o " +
+                             out.string());
+        ASSERT_EQ(r.code, 0) << r.out;
+        const std::string text = slurp(out);
+        if (std::string(format) == "json") {
+            const auto j = nlohmann::json::parse(text);
+            EXPECT_EQ(j["lights"].size(), j["count_produced"].get<size_t>());
+        } else if (std::string(format) == "gltf") {
+            const auto j = nlohmann::json::parse(text);
+            EXPECT_EQ(j["asset"]["version"], "2.0");
+            EXPECT_EQ(j["extensions"]["KHR_lights_punctual"]["lights"].size(), 16u);
+        } else if (std::string(format) == "pbrt") {
+            size_t n = 0;
+            for (size_t p = text.find("LightSource \"distant\""); p != std::string::npos; p = text.find("LightSource \"distant\"", p + 1)) ++n;
+            EXPECT_EQ(n, 16u);
+        } else {
+            size_t n = 0;
+            for (size_t p = text.find("type=\"directional\""); p != std::string::npos; p = text.find("type=\"directional\"", p + 1)) ++n;
+            EXPECT_EQ(n, 16u);
+        }
+    }
+}
+
+TEST(LightsCli, everyRealMapWithBothMethodsOnTheGpuPath) {
+    for (const char* method : {"median", "variance"}) {
+        const fs::path d = freshDir(std::string("maps_") + method);
+        const Result r = run("lights " + kData + " --count 16 --split dfs --method " + method + " --out-dir " + d.string());
+        ASSERT_EQ(r.code, 0) << r.out;
+        EXPECT_NE(r.out.find("cuts GPU"), std::string::npos) << r.out;
+        for (const char* map : {"city", "forest", "interior", "studio"}) {
+            const auto j = nlohmann::json::parse(slurp(d / (std::string(map) + ".json")));
+            EXPECT_EQ(j["method"], method);
+            EXPECT_GE(j["lights"].size(), 8u) << map;
+        }
+    }
+}
+
+TEST(LightsCli, batchOverAFolderWritesOneOutputPerMapNamedAfterIt) {
+    const fs::path d = freshDir("batch");
+    const Result r = run("lights " + kData + " --count 4 --out-dir " + d.string() + " --previews --report --normals 256");
+    ASSERT_EQ(r.code, 0) << r.out;
+    for (const char* map : {"city", "forest", "interior", "studio"}) {
+        EXPECT_TRUE(fs::exists(d / (std::string(map) + ".json"))) << map;
+        EXPECT_TRUE(fs::exists(d / (std::string(map) + ".preview.png"))) << map;
+    }
+    EXPECT_NE(r.out.find("irradiance rel-RMS"), std::string::npos) << r.out;
+}
+
+TEST(LightsCli, badCountsAreUsageErrors) {
+    for (const char* c : {"0", "-3", "abc", "2.5"}) {
+        const Result r = run("lights builtin:sky:64x32 --count " + std::string(c));
+        EXPECT_EQ(r.code, 2) << c << ": " << r.out;
+    }
+    const Result dfs = run("lights builtin:sky:64x32 --split dfs --count 6");
+    EXPECT_EQ(dfs.code, 2) << dfs.out;
+    EXPECT_NE(dfs.out.find("power of two"), std::string::npos) << dfs.out;
+}
+
+TEST(LightsCli, moreLightsThanPixelsIsClampedWithAWarning) {
+    const Result r = run("lights builtin:sky:8x4 --count 100 -o /dev/null");
+    EXPECT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("at most 32"), std::string::npos) << r.out;
+}
+
+TEST(LightsCli, unwritableOutputFailsWithoutPartialFile) {
+    const fs::path d = freshDir("unwritable");
+    const fs::path out = d / "missing_dir" / "lights.json";
+    const Result r = run("lights builtin:sky:64x32 -o " + out.string());
+    EXPECT_EQ(r.code, 1) << r.out;
+    EXPECT_FALSE(fs::exists(out));
+    EXPECT_TRUE(fs::is_empty(d));
+}
+
+TEST(LightsCli, badMapInABatchDoesNotStopTheOthers) {
+    const fs::path d = freshDir("badbatch");
+    std::ofstream(d / "broken.exr") << "garbage";
+    const fs::path outDir = d / "out";
+    const Result r = run("lights " + (d / "broken.exr").string() + " " + kData + "/studio.exr --count 4 --out-dir " +
+                         outDir.string());
+    EXPECT_EQ(r.code, 1) << r.out;
+    EXPECT_TRUE(fs::exists(outDir / "studio.json"));
+    EXPECT_FALSE(fs::exists(outDir / "broken.json"));
+}
+
+}  // namespace
