@@ -38,6 +38,9 @@ find_package(GTest REQUIRED)
 find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
 # Ray casting for the Monte Carlo reference renderer (src/core/ray_scene.cpp); Debian libembree-dev.
 find_package(embree 3 REQUIRED CONFIG)
+# Scene loaders (src/core/scene_io.cpp): Debian ships both as shared libraries.
+find_package(tinyobjloader CONFIG REQUIRED)
+find_package(TinyGLTF CONFIG REQUIRED)
 
 # ---------------------------------------------------------------------------------------------
 # Core: maps, SATs, cuts, lights, exports. No Vulkan here.
@@ -49,6 +52,7 @@ target_compile_options(envlight_core PRIVATE ${ENVLIGHT_WARNINGS})
 target_compile_definitions(envlight_core PUBLIC GLM_FORCE_XYZW_ONLY)
 target_link_libraries(envlight_core PUBLIC OpenEXR::OpenEXR glm::glm nlohmann_json::nlohmann_json Threads::Threads)
 target_link_libraries(envlight_core PRIVATE embree)
+target_link_libraries(envlight_core PRIVATE tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF)
 
 file(GLOB ENVLIGHT_TEST_SOURCES CONFIGURE_DEPENDS src/core/*_test.cpp)
 

@@ -9,6 +9,7 @@ PKGS=(
   libglfw3-dev libglm-dev libopenexr-dev libstb-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libembree-dev
+  libtinyobjloader-dev libtinygltf-dev
   clang libclang-rt-14-dev
 )
 
