@@ -15,6 +15,8 @@ namespace envlight::app {
 void addInfoCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
 void addDevicesCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
 void addBenchCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
+void addCompareCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
+void addReferenceCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
 void addLightsCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
 
 // The main job on the embedded default data (what `envlight` with no arguments does).

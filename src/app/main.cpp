@@ -25,6 +25,8 @@ int main(int argc, char** argv) {
     addInfoCommand(app, g, exitCode);
     addDevicesCommand(app, g, exitCode);
     addBenchCommand(app, g, exitCode);
+    addCompareCommand(app, g, exitCode);
+    addReferenceCommand(app, g, exitCode);
     addLightsCommand(app, g, exitCode);
     app.footer(
         "With no subcommand, runs the main job on the built-in sky.\n"

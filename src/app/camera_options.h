@@ -1,0 +1,34 @@
+// Scene and camera options shared by the commands that render (reference, bench render; the
+// raster's render command may use them too): --scene FILE, --eye X,Y,Z, --target X,Y,Z,
+// --up X,Y,Z, --fov DEGREES, --size WxH. Unset values come from defaultCamera(scene) (scene.h).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/scene.h"
+
+namespace CLI {
+class App;
+}
+
+namespace envlight::app {
+
+struct CameraArgs {
+    std::string scene;  // empty or "builtin:default": makeDefaultScene()
+    std::vector<double> eye, target, up;
+    double fov = 0;  // 0: the default camera's
+    std::string size = "960x540";
+};
+
+void addSceneCameraOptions(CLI::App* cmd, CameraArgs& a);
+
+// Throws InputError for an unreadable scene; std::invalid_argument for a malformed --size.
+Scene loadSceneArg(const std::string& scene);
+// The default camera of the scene at --size, with the given overrides; validateCamera()d
+// (InputError on a bad camera).
+Camera resolveCamera(const CameraArgs& a, const Scene& scene);
+// "WxH" -> (W, H), each in [1, 16384]. Throws std::invalid_argument.
+void parseSize(const std::string& s, int& w, int& h);
+
+}  // namespace envlight::app

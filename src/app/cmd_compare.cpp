@@ -1,0 +1,102 @@
+// `envlight compare REF TEST`: relative RMSE, PSNR and bias of a render against a reference
+// (metric definitions in core/image_compare.h). Exit codes follow image-diff tools, unlike the
+// rest of the CLI: 0 within tolerance, 1 beyond it, 2 on any error (unreadable file, size
+// mismatch, no mask, usage).
+#include <CLI/CLI.hpp>
+
+#include <cmath>
+#include <cstdio>
+
+#include "app/commands.h"
+#include "core/image_compare.h"
+
+namespace envlight::app {
+
+namespace {
+
+struct CompareOptions {
+    std::string reference, test;
+    std::string mask = "all";
+    std::string metric = "relrmse";
+    double tolerance = NAN;  // NaN: the metric's default
+};
+
+constexpr int kCompareWithin = 0, kCompareBeyond = 1, kCompareError = 2;
+
+double defaultTolerance(const std::string& metric) {
+    if (metric == "psnr") return 30.0;   // dB, at least
+    if (metric == "bias") return 0.01;   // |bias|, at most
+    return 0.05;                         // relRMSE, at most
+}
+
+int runCompare(const CompareOptions& o, const GlobalOptions& g) {
+    LoadOptions lo;
+    lo.clampInfinite = g.clampInf;
+    const RgbaImage ref = readExrRgba(o.reference, lo);
+    const RgbaImage test = readExrRgba(o.test, lo);
+    if (ref.rgb.width != test.rgb.width || ref.rgb.height != test.rgb.height)
+        throw InputError("size mismatch: " + o.reference + " is " + std::to_string(ref.rgb.width) + "x" +
+                         std::to_string(ref.rgb.height) + ", " + o.test + " is " + std::to_string(test.rgb.width) +
+                         "x" + std::to_string(test.rgb.height));
+    std::vector<uint8_t> mask;
+    if (o.mask == "geometry") {
+        const std::vector<float>& a = !ref.alpha.empty() ? ref.alpha : test.alpha;
+        if (a.empty())
+            throw InputError("--mask geometry needs an alpha channel (A) in " + o.reference + " or " + o.test +
+                             " (envlight reference writes one)");
+        mask.resize(a.size());
+        for (size_t i = 0; i < a.size(); ++i) mask[i] = a[i] > 0.5f;
+    }
+    const ImageMetrics m = compareImages(ref.rgb, test.rgb, mask);
+    if (m.pixels == 0) throw InputError("the mask selects no pixels");
+    const double tol = std::isnan(o.tolerance) ? defaultTolerance(o.metric) : o.tolerance;
+    std::printf("relrmse %.6g\n", m.relRmse);
+    std::printf("psnr %.4f\n", m.psnr);
+    std::printf("bias %.6g\n", m.bias);
+    std::printf("pixels %lld\n", (long long)m.pixels);
+    std::printf("mask %s\n", o.mask.c_str());
+    // NaN in TEST (set to 0 by the loader, counted here) is a defect of the render: never "within".
+    const int64_t testNan = test.repairs.nan;
+    if (ref.repairs.any()) std::fprintf(stderr, "envlight: %s: %s\n", o.reference.c_str(), ref.repairs.summary().c_str());
+    if (test.repairs.any()) std::fprintf(stderr, "envlight: %s: %s\n", o.test.c_str(), test.repairs.summary().c_str());
+    bool within;
+    if (o.metric == "psnr") within = m.psnr >= tol;
+    else if (o.metric == "bias") within = std::fabs(m.bias) <= tol;
+    else within = m.relRmse <= tol;  // NaN (all-black reference) compares false: beyond
+    within = within && testNan == 0;
+    std::printf("%s %s %s %g\n", o.metric.c_str(), within ? "within" : "beyond",
+                o.metric == "psnr" ? ">=" : "<=", tol);
+    std::fflush(stdout);
+    return within ? kCompareWithin : kCompareBeyond;
+}
+
+}  // namespace
+
+void addCompareCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
+    static CompareOptions o;
+    auto* cmd = app.add_subcommand(
+        "compare",
+        "Compare TEST.exr against REF.exr: relrmse = sqrt(sum (t-r)^2 / sum r^2), psnr = 10 log10(max(r)^2 / MSE), "
+        "bias = sum (t-r) / sum r. Exit 0 within tolerance, 1 beyond, 2 on error");
+    cmd->add_option("REF", o.reference, "Reference image (.exr; its alpha channel is the geometry mask)")->required();
+    cmd->add_option("TEST", o.test, "Image to compare (.exr)")->required();
+    cmd->add_option("--mask", o.mask, "all pixels, or geometry only (alpha > 0.5 of REF, else of TEST)")
+        ->check(CLI::IsMember({"all", "geometry"}))
+        ->capture_default_str();
+    cmd->add_option("--metric", o.metric, "Metric the tolerance applies to")
+        ->check(CLI::IsMember({"relrmse", "psnr", "bias"}))
+        ->capture_default_str();
+    cmd->add_option("--tolerance", o.tolerance,
+                    "relrmse: at most (default 0.05); psnr: at least, dB (default 30); bias: |bias| at most (default 0.01)");
+    cmd->callback([&g, &exitCode] {
+        // Every failure is exit 2 here (image-diff convention), so map exceptions ourselves.
+        try {
+            exitCode = runCompare(o, g);
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "envlight: compare: %s\n", e.what());
+            exitCode = kCompareError;
+        }
+    });
+}
+
+}  // namespace envlight::app

@@ -1,0 +1,99 @@
+// `envlight reference MAP`: the Monte Carlo ground truth (core/reference.h) of the scene the
+// raster renderer draws, lit by the whole map. Writes a float RGBA EXR whose A channel is the
+// geometry mask (1 where the camera ray hit geometry) that `envlight compare --mask geometry`
+// reads.
+#include <CLI/CLI.hpp>
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <thread>
+
+#include "app/camera_options.h"
+#include "app/commands.h"
+#include "core/image_compare.h"
+#include "core/reference.h"
+
+namespace envlight::app {
+
+namespace {
+
+struct ReferenceCliOptions {
+    std::string map;
+    CameraArgs camera;
+    int spp = 64;
+    uint64_t seed = 0;
+    int threads = 0;
+    std::string sampler = "stratified";
+    std::string output;
+    bool quiet = false;
+};
+
+// Fail before a long render, not after it: the output's folder must exist and be writable.
+void checkWritable(const std::string& path) {
+    namespace fs = std::filesystem;
+    fs::path dir = fs::path(path).parent_path();
+    if (dir.empty()) dir = ".";
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec) || ::access(dir.c_str(), W_OK) != 0)
+        throw InputError(path + ": cannot write: folder " + dir.string() + " does not exist or is not writable");
+}
+
+int runReference(const ReferenceCliOptions& o, GlobalOptions& g) {
+    checkWritable(o.output);
+    const LoadedMap lm = loadMapArg(o.map, g);
+    const Scene scene = loadSceneArg(o.camera.scene);
+    const Camera camera = resolveCamera(o.camera, scene);
+    const ReferenceRenderer renderer(scene, lm.map);
+    ReferenceOptions ro;
+    ro.spp = o.spp;
+    ro.seed = o.seed;
+    ro.threads = o.threads;
+    ro.sampler = o.sampler == "independent" ? PixelSampler::Independent : PixelSampler::Stratified;
+    const auto t0 = std::chrono::steady_clock::now();
+    int lastLine = 0;
+    if (!o.quiet)
+        ro.progress = [&](double f) {
+            // A line every 5 %: enough to see a 10-minute render move, little enough for a log;
+            // none in the first second (short renders stay quiet).
+            const int pct = int(f * 100);
+            const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            if ((pct / 5 <= lastLine / 5 && pct < 100) || s < 1.0) return;
+            lastLine = pct;
+            std::fprintf(stderr, "reference: %3d%%  %.1f s elapsed, ~%.1f s left\n", pct, s, f > 0 ? s / f - s : 0.0);
+        };
+    const ReferenceImage img = renderer.render(camera, ro);
+    writeExrRgba(o.output, img.rgb, img.alpha);
+    const int threads = o.threads > 0 ? o.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+    std::printf("reference: %s, scene %s (%zu triangles), %dx%d, %d spp %s, seed %llu, %d threads\n", lm.map.source.c_str(),
+                scene.source.c_str(), scene.triangleCount(), camera.width, camera.height, o.spp, o.sampler.c_str(),
+                (unsigned long long)o.seed, threads);
+    std::printf("reference: %.3f s (%.4f s per spp), %.1f M shadow rays (%.2f M/s); wrote %s\n", img.seconds,
+                img.seconds / o.spp, img.shadowRays / 1e6, img.shadowRays / 1e6 / std::max(img.seconds, 1e-9),
+                o.output.c_str());
+    return kOk;
+}
+
+}  // namespace
+
+void addReferenceCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
+    static ReferenceCliOptions o;
+    auto* cmd = app.add_subcommand(
+        "reference",
+        "Monte Carlo ground truth: the render scene lit by the whole map (importance-sampled), exact ray-cast shadows");
+    cmd->add_option("MAP", o.map, "Environment map (.exr, .hdr, builtin:sky[:WxH])")->required();
+    addSceneCameraOptions(cmd, o.camera);
+    cmd->add_option("--spp", o.spp, "Map samples per pixel")->check(CLI::Range(1, 1 << 24))->capture_default_str();
+    cmd->add_option("--seed", o.seed, "Random seed (same seed, same image)")->capture_default_str();
+    cmd->add_option("--threads", o.threads, "Worker threads (0: all cores)")->check(CLI::Range(0, 1024));
+    cmd->add_option("--sampler", o.sampler, "Per-pixel sample set: stratified or independent")
+        ->check(CLI::IsMember({"stratified", "independent"}))
+        ->capture_default_str();
+    cmd->add_option("-o,--output", o.output, "Output .exr (RGBA: A = geometry mask)")->required();
+    cmd->add_flag("-q,--quiet", o.quiet, "No progress lines on stderr");
+    cmd->callback([&g, &exitCode] { exitCode = runReference(o, g); });
+}
+
+}  // namespace envlight::app

@@ -1,0 +1,137 @@
+// `envlight compare` and `envlight reference` as a user runs them: exit codes (compare: 0
+// within, 1 beyond, 2 error), one-line errors, no partial outputs.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <sys/wait.h>
+
+#include "core/image_compare.h"
+#include "core/light_test_util.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CliRun {
+    int code = -1;
+    std::string out;
+};
+
+CliRun run(const std::string& args) {
+    const std::string cmd = std::string(ENVLIGHT_BINARY) + " " + args + " 2>&1";
+    CliRun r;
+    FILE* p = popen(cmd.c_str(), "r");
+    if (!p) return r;
+    std::array<char, 4096> buf;
+    size_t n;
+    while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+    const int status = pclose(p);
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return r;
+}
+
+int lines(const std::string& s) {
+    int n = 0;
+    for (char c : s) n += c == '\n';
+    return n;
+}
+
+fs::path testDir() {
+    const fs::path d = fs::temp_directory_path() / "envlight_reference_cli_test";
+    fs::create_directories(d);
+    return d;
+}
+
+std::string writeImage(const std::string& name, float value, int w = 8, int h = 4, bool alpha = true) {
+    envlight::EnvMap m = envlight::testutil::constantMap(w, h, value);
+    std::vector<float> a;
+    if (alpha) {
+        a.assign(m.pixelCount(), 0.0f);
+        a[0] = 1.0f;
+    }
+    const std::string p = (testDir() / name).string();
+    envlight::writeExrRgba(p, m, a);
+    return p;
+}
+
+TEST(CompareCli, exitCodesAreZeroWithinOneBeyondTwoOnError) {
+    const std::string a = writeImage("a.exr", 1.0f), b = writeImage("b.exr", 1.02f);
+    // relRMSE = bias = 0.02 exactly (uniform scale); PSNR = 10 log10(1 / 0.02^2) = 33.98 dB.
+    CliRun r = run("compare " + a + " " + b);
+    EXPECT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("relrmse 0.02"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("psnr 33.97"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("bias 0.02"), std::string::npos) << r.out;
+    EXPECT_EQ(run("compare " + a + " " + b + " --tolerance 0.01").code, 1);
+    EXPECT_EQ(run("compare " + a + " " + b + " --metric psnr --tolerance 30").code, 0);
+    EXPECT_EQ(run("compare " + a + " " + b + " --metric psnr --tolerance 40").code, 1);
+    EXPECT_EQ(run("compare " + a + " " + b + " --metric bias --tolerance 0.019").code, 1);
+    // Errors: 2, one line.
+    const std::string small = writeImage("small.exr", 1.0f, 4, 4);
+    r = run("compare " + a + " " + small);
+    EXPECT_EQ(r.code, 2) << r.out;
+    EXPECT_EQ(lines(r.out), 1) << r.out;
+    EXPECT_NE(r.out.find("size mismatch"), std::string::npos) << r.out;
+    r = run("compare " + a + " " + (testDir() / "missing.exr").string());
+    EXPECT_EQ(r.code, 2) << r.out;
+    EXPECT_EQ(lines(r.out), 1) << r.out;
+    std::ofstream(testDir() / "garbage.exr") << "not an image";
+    EXPECT_EQ(run("compare " + a + " " + (testDir() / "garbage.exr").string()).code, 2);
+    EXPECT_EQ(run("compare " + a).code, 2);                       // usage
+    EXPECT_EQ(run("compare " + a + " " + b + " --metric x").code, 2);  // usage
+}
+
+TEST(CompareCli, geometryMaskComesFromTheReferenceAlpha) {
+    // Only pixel 0 has alpha 1; an error elsewhere is invisible with --mask geometry.
+    const std::string a = writeImage("ma.exr", 1.0f);
+    envlight::EnvMap m = envlight::testutil::constantMap(8, 4, 1.0f);
+    m.pixel(5, 2)[1] = 50.0f;
+    const std::string b = (testDir() / "mb.exr").string();
+    envlight::writeExrRgba(b, m, {});
+    EXPECT_EQ(run("compare " + a + " " + b).code, 1);
+    const CliRun r = run("compare " + a + " " + b + " --mask geometry");
+    EXPECT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("pixels 1\n"), std::string::npos) << r.out;
+    // Neither image has alpha: error.
+    const std::string c = writeImage("mc.exr", 1.0f, 8, 4, false);
+    EXPECT_EQ(run("compare " + c + " " + b + " --mask geometry").code, 2);
+}
+
+TEST(ReferenceCli, rendersDeterministicallyAndComparesToItself) {
+    const std::string o1 = (testDir() / "r1.exr").string(), o2 = (testDir() / "r2.exr").string();
+    const std::string args = "reference builtin:sky:64x32 --size 32x18 --spp 2 -q --seed 7";
+    CliRun r = run(args + " -o " + o1);
+    ASSERT_EQ(r.code, 0) << r.out;
+    ASSERT_EQ(run(args + " --threads 1 -o " + o2).code, 0);
+    r = run("compare " + o1 + " " + o2 + " --mask geometry --tolerance 0");
+    EXPECT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("relrmse 0\n"), std::string::npos) << r.out;
+    const envlight::RgbaImage img = envlight::readExrRgba(o1);
+    EXPECT_EQ(img.rgb.width, 32);
+    ASSERT_EQ(img.alpha.size(), size_t(32 * 18));
+}
+
+TEST(ReferenceCli, badInputsFailWithOneLineAndNoOutputFile) {
+    const fs::path out = testDir() / "never.exr";
+    fs::remove(out);
+    CliRun r = run("reference " + (testDir() / "missing.exr").string() + " --size 8x8 --spp 1 -o " + out.string());
+    EXPECT_EQ(r.code, 1) << r.out;
+    EXPECT_EQ(lines(r.out), 1) << r.out;
+    r = run("reference builtin:sky:16x8 --scene " + (testDir() / "missing.obj").string() + " --size 8x8 -o " +
+            out.string());
+    EXPECT_EQ(r.code, 1) << r.out;
+    EXPECT_EQ(lines(r.out), 1) << r.out;
+    r = run("reference builtin:sky:16x8 --size 8x8 -o " + (testDir() / "no_such_dir" / "x.exr").string());
+    EXPECT_EQ(r.code, 1) << r.out;
+    EXPECT_EQ(lines(r.out), 1) << r.out;
+    EXPECT_EQ(run("reference builtin:sky:16x8 --size 8x8 --spp 0 -o " + out.string()).code, 2);
+    EXPECT_EQ(run("reference builtin:sky:16x8 --size 8by8 -o " + out.string()).code, 2);
+    EXPECT_EQ(run("reference builtin:sky:16x8 --size 8x8 --eye 0,0 -o " + out.string()).code, 2);
+    EXPECT_FALSE(fs::exists(out));
+}
+
+}  // namespace
