@@ -32,6 +32,16 @@ gpu::GpuSatBuilder& satBuilder(const GlobalOptions& g) {
     return *builder;
 }
 
+std::string cpuPathReason(const GlobalOptions& g) {
+    if (g.cpu) return "--cpu";
+    gpu::Context& ctx = context(g);
+    const std::string why = gpu::GpuSatBuilder::unsupportedReason(ctx);
+    if (!why.empty()) return why;
+    if (ctx.info.type == VK_PHYSICAL_DEVICE_TYPE_CPU && !g.gpu)
+        return ctx.info.name + " is a CPU device, where the threaded CPU build is faster; --gpu overrides";
+    return "";
+}
+
 Weighting parseWeighting(const std::string& s) {
     if (s == "exact") return Weighting::Exact;
     if (s == "report") return Weighting::Report;

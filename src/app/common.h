@@ -28,12 +28,18 @@ struct GlobalOptions {
     int device = -1;
     bool validation = false;
     bool clampInf = false;
-    bool cpu = false;  // build SATs on the CPU even when a GPU build is possible
+    bool cpu = false;  // --cpu: SATs and cuts on the CPU (no Vulkan needed for `lights`)
+    bool gpu = false;  // --gpu: SATs and cuts on the GPU even on a CPU device (lavapipe)
     std::string weighting = "exact";
 };
 
 // "builtin:sky" (2048x1024) or "builtin:sky:WxH" gives the embedded procedural sky;
 // anything else is a file path. Prints repairs to stderr.
+// Where `lights`, `render` and `view` build SATs and evaluate cuts: the GPU, unless --cpu, or
+// the device is itself a CPU (lavapipe) and --gpu was not given: there the threaded CPU build
+// is several times faster (see `envlight bench sat`). Returns "" for the GPU, else the reason.
+std::string cpuPathReason(const GlobalOptions& g);
+
 LoadedMap loadMapArg(const std::string& arg, const GlobalOptions& g);
 Weighting parseWeighting(const std::string& s);
 

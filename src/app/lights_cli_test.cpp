@@ -86,7 +86,8 @@ TEST(LightsCli, everyFormatParsesBack) {
 TEST(LightsCli, everyRealMapWithBothMethodsOnTheGpuPath) {
     for (const char* method : {"median", "variance"}) {
         const fs::path d = freshDir(std::string("maps_") + method);
-        const Result r = run("lights " + kData + " --count 16 --split dfs --method " + method + " --out-dir " + d.string());
+        const Result r =
+            run("--gpu lights " + kData + " --count 16 --split dfs --method " + method + " --out-dir " + d.string());
         ASSERT_EQ(r.code, 0) << r.out;
         EXPECT_NE(r.out.find("cuts GPU"), std::string::npos) << r.out;
         for (const char* map : {"city", "forest", "interior", "studio"}) {

@@ -23,11 +23,10 @@ struct LightGenerator::Gpu {
 LightGenerator::LightGenerator(const EnvMap& map, Weighting weighting, GlobalOptions& g)
     : map_(map), weighting_(weighting) {
     const auto t0 = Clock::now();
-    std::string cpuWhy = "--cpu";
-    if (!g.cpu) {
-        gpu::Context& ctx = context(g);
-        cpuWhy = gpu::GpuSatBuilder::unsupportedReason(ctx);
+    const std::string cpuWhy = cpuPathReason(g);
+    {
         if (cpuWhy.empty()) {
+            gpu::Context& ctx = context(g);
             gpu::GpuSatBuilder& builder = satBuilder(g);
             gpu::GpuSatTiming t;
             gpu_ = std::make_unique<Gpu>();
@@ -46,14 +45,13 @@ LightGenerator::LightGenerator(const EnvMap& map, Weighting weighting, GlobalOpt
             }
             return;
         }
-        std::cerr << "envlight: " << cpuWhy << "; building the SAT on the CPU\n";
     }
     sat_ = buildSatFast(map, kAllChannels, weighting);
     satMs_ = msSince(t0);
-    char buf[128];
-    std::snprintf(buf, sizeof buf, "CPU threaded double: %.1f ms", satMs_);
-    satHow_ = buf;
-    cutsHow_ = "CPU (" + cpuWhy + ")";
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "CPU threaded double %.1f ms", satMs_);
+    satHow_ = std::string(buf) + " (" + cpuWhy + ")";
+    cutsHow_ = "CPU";
 }
 
 LightGenerator::~LightGenerator() = default;

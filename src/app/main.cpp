@@ -18,7 +18,9 @@ int main(int argc, char** argv) {
         ->check(CLI::NonNegativeNumber);
     app.add_flag("--validation", g.validation, "Enable the Vulkan validation layer (env ENVLIGHT_VALIDATION=1)");
     app.add_flag("--clamp-inf", g.clampInf, "Clamp +Inf pixels to the largest finite value instead of failing");
-    app.add_flag("--cpu", g.cpu, "Build summed-area tables on the CPU even if the GPU could");
+    auto* cpuFlag = app.add_flag("--cpu", g.cpu, "Build SATs and evaluate cuts on the CPU (no Vulkan needed for `lights`)");
+    app.add_flag("--gpu", g.gpu, "Build SATs and evaluate cuts on the GPU even when the device is a CPU (lavapipe)")
+        ->excludes(cpuFlag);
     app.add_option("--weighting", g.weighting, "Pixel solid angle: exact (default) or report (sin theta)")
         ->check(CLI::IsMember({"exact", "report"}));
     int exitCode = kOk;
