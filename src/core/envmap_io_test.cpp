@@ -452,17 +452,21 @@ TEST_F(Loader, yOnlyWithAlphaIsGreyToo) {
 // With `fullPrecision`, RgbaOutputFile keeps all 10 significand bits of Y and chroma rather than
 // its default 7 and 5 (a rounding that improves compression).
 void writeLumaChroma(const std::string& file, int w, int h, const ValueFn& rgb, bool subsampled,
-                     bool fullPrecision = true) {
+                     bool fullPrecision = true, int originX = 0, int originY = 0) {
     const Imath::V3f yw = Imf::RgbaYca::computeYw(Imf::Chromaticities());
     if (subsampled) {
         // RgbaOutputFile does the conversion and the 2x2 chroma filtering itself.
-        Imf::RgbaOutputFile out(file.c_str(), Imf::Header(w, h), Imf::WRITE_YC);
+        const Imf::Header header(Imath::Box2i({0, 0}, {w - 1, h - 1}),
+                                 Imath::Box2i({originX, originY}, {originX + w - 1, originY + h - 1}));
+        Imf::RgbaOutputFile out(file.c_str(), header, Imf::WRITE_YC);
         if (fullPrecision) out.setYCRounding(10, 10);
         std::vector<Imf::Rgba> px(size_t(w) * size_t(h));
         for (int y = 0; y < h; ++y)
             for (int x = 0; x < w; ++x)
                 px[size_t(y) * size_t(w) + size_t(x)] = Imf::Rgba(rgb(0, x, y), rgb(1, x, y), rgb(2, x, y), 1.0f);
-        out.setFrameBuffer(px.data(), 1, size_t(w));
+        // Where pixel (0, 0) would be, computed on integers (it may lie outside the buffer).
+        const uintptr_t offset = uintptr_t(int64_t(originY) * w + originX) * sizeof(Imf::Rgba);
+        out.setFrameBuffer(reinterpret_cast<Imf::Rgba*>(reinterpret_cast<uintptr_t>(px.data()) - offset), 1, size_t(w));
         out.writePixels(h);
         return;
     }
@@ -501,6 +505,10 @@ TEST_F(Loader, lumaChromaRoundTrips) {
     expectPixelsNear(loadEnvMap(path("yc2.exr")).map, expectedMap(w, h, hues, Imf::FLOAT), 0.05, "smooth hues");
     writeLumaChroma(path("yc3.exr"), w, h, hues, false);
     expectPixelsNear(loadEnvMap(path("yc3.exr")).map, expectedMap(w, h, hues, Imf::FLOAT), halfTol, "full chroma");
+    // Subsampled chroma with a data window away from the origin (on even coordinates, as the
+    // 2x2 sampling requires).
+    writeLumaChroma(path("yc4.exr"), w, h, constantHue, true, true, -4, 6);
+    expectPixelsNear(loadEnvMap(path("yc4.exr")).map, expectedMap(w, h, constantHue, Imf::FLOAT), halfTol, "offset");
 }
 
 TEST_F(Loader, dataWindowNotAtOrigin) {
@@ -701,6 +709,32 @@ TEST_F(Loader, rejectsBrokenChunkTables) {
     const size_t chunk3 = size_t(u64At(good, table + 24));
     setI32(oversized, chunk3 + 4, 1 << 30);
     expectMemoryError(oversized, "oversized.exr", "chunk 3 of 4 has an impossible size");
+}
+
+TEST_F(Loader, rejectsChunksThatDecodeShort) {
+    // OpenEXR 3.1's RLE and zlib decoders accept data that decodes to fewer bytes than a chunk
+    // holds, and an empty chunk; they then return uninitialised memory as pixels (valgrind
+    // shows it). Declaring the B channel float instead of half makes every chunk too short.
+    for (Imf::Compression c : {Imf::RLE_COMPRESSION, Imf::ZIPS_COMPRESSION, Imf::ZIP_COMPRESSION}) {
+        SCOPED_TRACE(c);
+        ExrSpec s;
+        s.height = 16;
+        s.compression = c;
+        writeExrFile(path("short.exr"), s, hdrValue);
+        Bytes b = readBytes(path("short.exr"));
+        const size_t channels = findAttributeValue(b, "channels", "chlist");
+        ASSERT_EQ(b[channels], 'B');
+        setI32(b, channels + 2, Imf::FLOAT);
+        expectMemoryError(b, "short.exr", c == Imf::RLE_COMPRESSION ? "holds corrupt RLE data (decompresses to "
+                                                                    : "data (decompresses to ");
+    }
+    ExrSpec s;
+    s.compression = Imf::PIZ_COMPRESSION;
+    writeExrFile(path("piz.exr"), s, hdrValue);
+    Bytes b = readBytes(path("piz.exr"));
+    const size_t table = findChunkTable(b, 1);
+    setI32(b, size_t(u64At(b, table)) + 4, 0);
+    expectMemoryError(b, "empty-chunk.exr", "chunk 0 of 1 has an impossible size (0 bytes for");
 }
 
 TEST_F(Loader, rejectsHugeHeaderBeforeAllocating) {

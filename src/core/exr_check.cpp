@@ -8,12 +8,15 @@
 // follow "OpenEXR File Layout" (openexr.com) and the constraints of the library's
 // Header::sanityCheck, so a file the library would reject is rejected here with a clearer
 // message, and a truncated file is always rejected (never decoded with missing chunks).
+#include <zlib.h>
+
 #include <algorithm>
 #include <bit>
 #include <cstdio>
 #include <cstring>
 #include <map>
 #include <set>
+#include <new>
 #include <string>
 
 #include "core/envmap_io_detail.h"
@@ -28,6 +31,9 @@ constexpr uint32_t kNonImageFlag = 0x800;  // deep data, in a single-part file
 constexpr uint32_t kMultiPartFlag = 0x1000;
 constexpr int kCompressionCount = 10;  // none .. DWAB, all that OpenEXR 3.1 knows
 constexpr int kNoCompression = 0;
+constexpr int kRleCompression = 1;
+constexpr int kZipsCompression = 2;
+constexpr int kZipCompression = 3;
 // Coordinates beyond this overflow the library's int arithmetic (max - min + 1, min * stride).
 constexpr int64_t kMaxCoordinate = int64_t(1) << 30;
 // Uncompressed bytes per pixel (of maxPixels) accepted over all of part 0's channels: RGBA float
@@ -60,6 +66,27 @@ int64_t levelExtent(int64_t extent, int level, bool roundUp) {
     return std::max<int64_t>(s, 1);
 }
 int64_t tilesAlong(int64_t extent, uint32_t tileSide) { return (extent + tileSide - 1) / tileSide; }
+
+// Inflates a zlib stream without keeping the output, to measure it; false if the stream is
+// corrupt or ends early. Stops once the output passes `limit` (then `out` > limit).
+bool zlibOutputSize(const uint8_t* in, size_t size, int64_t limit, int64_t& out) {
+    z_stream zs{};
+    if (inflateInit(&zs) != Z_OK) throw std::bad_alloc();
+    zs.next_in = const_cast<Bytef*>(in);
+    zs.avail_in = uInt(size);
+    Bytef scratch[1 << 14];
+    int rc = Z_OK;
+    out = 0;
+    while (rc == Z_OK && out <= limit) {
+        zs.next_out = scratch;
+        zs.avail_out = sizeof scratch;
+        rc = inflate(&zs, Z_NO_FLUSH);
+        out += int64_t(sizeof scratch - zs.avail_out);
+        if (rc == Z_BUF_ERROR && zs.avail_in == 0) break;  // the stream ends early
+    }
+    inflateEnd(&zs);
+    return rc == Z_STREAM_END || out > limit;
+}
 
 // Little-endian reads of the byte range [pos, end); running short is reported as truncation.
 class Reader {
@@ -163,6 +190,8 @@ private:
     void checkLimits(const ExrPart& part) const;
     void checkChunk(uint64_t offset, size_t tablesEnd, int64_t index, int partIndex, const ExrPart& part,
                     const int32_t (&coords)[4], int64_t rawBytes) const;
+    void checkDecompressedSize(int compression, const uint8_t* packed, size_t size, int64_t rawBytes,
+                               const std::string& what) const;
 
     const uint8_t* data_;
     size_t size_;
@@ -416,10 +445,43 @@ void Checker::checkChunk(uint64_t offset, size_t tablesEnd, int64_t index, int p
     for (int i = 0; i < (part.tiled ? 4 : 1); ++i)
         if (c.i32() != coords[i]) fail(file_, what + " has the wrong coordinates");
     const int32_t packed = c.i32();
-    if (packed < 0 || packed > rawBytes || (part.compression == kNoCompression && packed != rawBytes))
+    // An empty compressed chunk "decompresses" to nothing in several of the library's codecs,
+    // which then use their uninitialised output buffer as pixels.
+    if (packed < 0 || packed > rawBytes || (packed == 0 && rawBytes > 0) ||
+        (part.compression == kNoCompression && packed != rawBytes))
         fail(file_, what + " has an impossible size (" + std::to_string(packed) + " bytes for " +
                         std::to_string(rawBytes) + " uncompressed)");
     c.need(uint64_t(packed));
+    // Stored uncompressed when compression would not have made it smaller.
+    if (partIndex == 0 && packed < rawBytes)
+        checkDecompressedSize(part.compression, data_ + c.pos(), size_t(packed), rawBytes, what);
+}
+
+void Checker::checkDecompressedSize(int compression, const uint8_t* packed, size_t size, int64_t rawBytes,
+                                    const std::string& what) const {
+    // The library's RLE and zlib decoders accept data that decodes to fewer bytes than the chunk
+    // holds and then read the rest of their output buffer uninitialised. Both are cheap to
+    // measure here (the other codecs check their input sizes themselves).
+    int64_t out = 0;
+    bool ok = true;
+    if (compression == kRleCompression) {
+        // ImfRle.cpp: a negative count n is followed by -n literal bytes, else one byte repeated n + 1 times.
+        for (size_t i = 0; i < size && ok;) {
+            const int count = int8_t(packed[i]);
+            const size_t literal = count < 0 ? size_t(-count) : 1;
+            ok = literal <= size - i - 1;
+            i += 1 + literal;
+            out += count < 0 ? -count : count + 1;
+        }
+    } else if (compression == kZipsCompression || compression == kZipCompression) {
+        ok = zlibOutputSize(packed, size, rawBytes, out);
+    } else {
+        return;
+    }
+    if (!ok || out != rawBytes)
+        fail(file_, what + " holds corrupt " + exrCompressionName(compression) + " data (" +
+                        (ok ? "decompresses to " + std::to_string(out) + " bytes" : std::string("undecodable")) +
+                        ", expected " + std::to_string(rawBytes) + ")");
 }
 
 void Checker::checkChunks(size_t tableOffset, size_t tablesEnd, int partIndex, const ExrPart& part) {

@@ -159,10 +159,8 @@ void readRgbOrGrey(Imf::InputFile& file, const Selection& sel, const Imath::Box2
     }
 }
 
-void readSubsampledLumaChroma(const uint8_t* data, size_t size, const std::string& name, const Imath::Box2i& dw,
+void readSubsampledLumaChroma(Imf::RgbaInputFile& file, const std::string& name, const Imath::Box2i& dw,
                               EnvMap& map) {
-    MemoryIStream stream(data, size, name);
-    Imf::RgbaInputFile file(stream, Imf::globalThreadCount());
     if (file.dataWindow() != dw) fail(name, "inconsistent data window");
     std::vector<Imf::Rgba> pixels(map.pixelCount());
     // The base pointer is where pixel (0, 0) would be; computed on integers to avoid forming an
@@ -187,20 +185,20 @@ LoadedMap loadExr(const uint8_t* data, size_t size, const std::string& name, con
     const ExrPart& part = layout.parts[0];
     const Selection sel = selectChannels(part, name);
 
-    MemoryIStream stream(data, size, name);
-    Imf::InputFile file(stream, Imf::globalThreadCount());
-    const Imath::Box2i dw = file.header().dataWindow();
-    if (dw.min.x != part.minX || dw.min.y != part.minY || dw.max.x != part.maxX || dw.max.y != part.maxY)
-        fail(name, "inconsistent data window");
-
     LoadedMap loaded;
     EnvMap& map = loaded.map;
     map.width = int(part.width());
     map.height = int(part.height());
     map.rgb.assign(map.pixelCount() * 3, 0.0f);
+    const Imath::Box2i dw({part.minX, part.minY}, {part.maxX, part.maxY});
+    MemoryIStream stream(data, size, name);
     if (sel.set == ChannelSet::LumaChromaSubsampled) {
-        readSubsampledLumaChroma(data, size, name, dw, map);
+        Imf::RgbaInputFile file(stream, Imf::globalThreadCount());
+        readSubsampledLumaChroma(file, name, dw, map);
     } else {
+        Imf::InputFile file(stream, Imf::globalThreadCount());
+        // The library parsed the same header; a disagreement would mean our checks missed something.
+        if (file.header().dataWindow() != dw) fail(name, "inconsistent data window");
         readRgbOrGrey(file, sel, dw, map);
     }
 
