@@ -27,6 +27,7 @@ struct ReferenceCliOptions {
     uint64_t seed = 0;
     int threads = 0;
     std::string sampler = "stratified";
+    std::string estimator = "mis";
     std::string output;
     bool quiet = false;
 };
@@ -52,6 +53,7 @@ int runReference(const ReferenceCliOptions& o, GlobalOptions& g) {
     ro.seed = o.seed;
     ro.threads = o.threads;
     ro.sampler = o.sampler == "independent" ? PixelSampler::Independent : PixelSampler::Stratified;
+    ro.estimator = o.estimator == "light" ? Estimator::Light : Estimator::Mis;
     const auto t0 = std::chrono::steady_clock::now();
     int lastLine = 0;
     if (!o.quiet)
@@ -67,8 +69,9 @@ int runReference(const ReferenceCliOptions& o, GlobalOptions& g) {
     const ReferenceImage img = renderer.render(camera, ro);
     writeExrRgba(o.output, img.rgb, img.alpha);
     const int threads = o.threads > 0 ? o.threads : int(std::max(1u, std::thread::hardware_concurrency()));
-    std::printf("reference: %s, scene %s (%zu triangles), %dx%d, %d spp %s, seed %llu, %d threads\n", lm.map.source.c_str(),
-                scene.source.c_str(), scene.triangleCount(), camera.width, camera.height, o.spp, o.sampler.c_str(),
+    std::printf("reference: %s, scene %s (%zu triangles), %dx%d, %d spp %s %s, seed %llu, %d threads\n",
+                lm.map.source.c_str(), scene.source.c_str(), scene.triangleCount(), camera.width, camera.height, o.spp,
+                o.estimator.c_str(), o.sampler.c_str(),
                 (unsigned long long)o.seed, threads);
     std::printf("reference: %.3f s (%.4f s per spp), %.1f M shadow rays (%.2f M/s); wrote %s\n", img.seconds,
                 img.seconds / o.spp, img.shadowRays / 1e6, img.shadowRays / 1e6 / std::max(img.seconds, 1e-9),
@@ -90,6 +93,10 @@ void addReferenceCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
     cmd->add_option("--threads", o.threads, "Worker threads (0: all cores)")->check(CLI::Range(0, 1024));
     cmd->add_option("--sampler", o.sampler, "Per-pixel sample set: stratified or independent")
         ->check(CLI::IsMember({"stratified", "independent"}))
+        ->capture_default_str();
+    cmd->add_option("--estimator", o.estimator,
+                    "mis: map + BRDF samples, power heuristic (2 shadow rays per sample); light: map samples only")
+        ->check(CLI::IsMember({"mis", "light"}))
         ->capture_default_str();
     cmd->add_option("-o,--output", o.output, "Output .exr (RGBA: A = geometry mask)")->required();
     cmd->add_flag("-q,--quiet", o.quiet, "No progress lines on stderr");

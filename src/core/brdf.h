@@ -25,6 +25,7 @@
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
+#include "core/envmap.h"
 #include "core/frame.h"
 #include "core/scene.h"
 
@@ -57,6 +58,11 @@ struct ShadingTerms {
     bool specular = true;
 };
 
+inline double pow5(double x) {
+    const double x2 = x * x;
+    return x2 * x2 * x;
+}
+
 inline double ggxD(double nh, double alpha) {
     const double a2 = alpha * alpha;
     const double t = nh * nh * (a2 - 1.0) + 1.0;
@@ -86,12 +92,81 @@ inline glm::dvec3 brdfCos(const ShadingParams& p, const glm::dvec3& n, const glm
             h /= hl;
             const double nh = std::max(glm::dot(n, h), 0.0);
             const double vh = std::clamp(glm::dot(v, h), 0.0, 1.0);
-            const double fw = std::pow(1.0 - vh, 5.0);
+            const double fw = pow5(1.0 - vh);
             const glm::dvec3 F = p.f0 + (glm::dvec3(1.0) - p.f0) * fw;
             f += F * (ggxD(nh, p.alpha) * smithVisCorrelated(nl, nv, p.alpha));
         }
     }
     return f * nl;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Sampling f cos (for the reference's multiple importance sampling; the raster never samples).
+// A mixture: with probability qd a cosine-weighted direction (pdf cos / pi), else a GGX
+// half-vector h with pdf D(h) (n.h) reflected about h, whose density in l is
+// D(h) (n.h) / (4 (v.h)) (the Jacobian dh/dl = 1 / (4 (v.h)), Walter et al. 2007, eq. 14).
+// qd = Y(diffuse) / (Y(diffuse) + Y(F(n.v))): the lobes' rough share of the reflected energy.
+// Any qd in (0, 1) keeps the estimator unbiased; 0 or 1 only when a lobe is absent.
+
+// Orthonormal basis (t, b, n) around unit n (Duff et al. 2017, "Building an orthonormal basis,
+// revisited").
+inline void orthonormalBasis(const glm::dvec3& n, glm::dvec3& t, glm::dvec3& b) {
+    const double sign = std::copysign(1.0, n.z);
+    const double a = -1.0 / (sign + n.z);
+    const double c = n.x * n.y * a;
+    t = {1.0 + sign * n.x * n.x * a, sign * c, -sign * n.x};
+    b = {c, sign + n.y * n.y * a, -n.y};
+}
+
+inline double diffuseLobeProbability(const ShadingParams& p, double nv, ShadingTerms terms) {
+    if (!terms.specular) return 1.0;
+    if (!terms.diffuse) return 0.0;
+    const double fw = pow5(1.0 - std::clamp(nv, 0.0, 1.0));
+    const glm::dvec3 F = p.f0 + (glm::dvec3(1.0) - p.f0) * fw;
+    const double yd = luminance(p.diffuse.x, p.diffuse.y, p.diffuse.z), ys = luminance(F.x, F.y, F.z);
+    return yd + ys > 0 ? yd / (yd + ys) : 0.5;
+}
+
+// Density (solid angle) of brdfSample() producing l.
+inline double brdfPdf(const ShadingParams& p, const glm::dvec3& n, const glm::dvec3& v, const glm::dvec3& l,
+                      ShadingTerms terms = {}) {
+    const double nl = glm::dot(n, l);
+    if (nl <= 0.0) return 0.0;
+    const double nv = std::max(glm::dot(n, v), kMinCos);
+    const double qd = diffuseLobeProbability(p, nv, terms);
+    double pdf = qd * nl / kPi;
+    if (qd < 1.0) {
+        glm::dvec3 h = v + l;
+        const double hl = glm::length(h);
+        if (hl > 0.0) {
+            h /= hl;
+            const double nh = std::max(glm::dot(n, h), 0.0), vh = glm::dot(v, h);
+            if (vh > 0.0) pdf += (1.0 - qd) * ggxD(nh, p.alpha) * nh / (4.0 * vh);
+        }
+    }
+    return pdf;
+}
+
+// A direction l from three uniforms in [0, 1): u0 picks the lobe, (u1, u2) the direction.
+// Directions below the horizon of n (possible for the GGX lobe) are returned as they are;
+// brdfCos is 0 there.
+inline glm::dvec3 brdfSample(const ShadingParams& p, const glm::dvec3& n, const glm::dvec3& v, double u0, double u1,
+                             double u2, ShadingTerms terms = {}) {
+    glm::dvec3 t, b;
+    orthonormalBasis(n, t, b);
+    const double nv = std::max(glm::dot(n, v), kMinCos);
+    const double phi = kTwoPi * u2;
+    if (u0 < diffuseLobeProbability(p, nv, terms)) {
+        // Cosine-weighted: r = sqrt(u1) on the disc, projected up (Malley's method).
+        const double r = std::sqrt(u1);
+        return r * std::cos(phi) * t + r * std::sin(phi) * b + std::sqrt(std::max(0.0, 1.0 - u1)) * n;
+    }
+    // GGX: D(h) (n.h) has CDF in tan^2 theta_h = alpha^2 u / (1 - u).
+    const double a2 = p.alpha * p.alpha;
+    const double cosH = 1.0 / std::sqrt(1.0 + a2 * u1 / (1.0 - u1));
+    const double sinH = std::sqrt(std::max(0.0, 1.0 - cosH * cosH));
+    const glm::dvec3 h = sinH * std::cos(phi) * t + sinH * std::sin(phi) * b + cosH * n;
+    return 2.0 * glm::dot(v, h) * h - v;
 }
 
 }  // namespace envlight

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 namespace envlight {
 namespace {
@@ -68,6 +69,34 @@ TEST(Brdf, whiteMetalReflectsAtMostAllOfAUniformEnvironment) {
     const double a = hemisphereIntegral([&](const glm::dvec3& l) { return brdfCos(p, n, v, l).x; }, 800);
     EXPECT_LE(a, 1.0 + 1e-3);
     EXPECT_GT(a, 0.9);
+}
+
+
+TEST(Brdf, sampledDirectionsWithTheirPdfEstimateTheQuadratureAlbedo) {
+    // E over l ~ brdfSample of brdfCos(l) / brdfPdf(l) equals the integral of brdfCos over the
+    // directions the sampler can produce (all of the upper hemisphere: the cosine lobe covers
+    // it), i.e. the directional albedo. Checks that brdfPdf is the density brdfSample draws from.
+    // Samples are bounded by 1/qd (diffuse: fcos / (qd cos/pi) = rho/qd... plus the lobe); the
+    // 5-sigma band uses the measured standard error.
+    Material m;
+    m.baseColor = glm::vec3(0.6f, 0.5f, 0.4f);
+    m.roughness = 0.5f;
+    m.metallic = 0.3f;
+    const ShadingParams p = shadingParams(m);
+    const glm::dvec3 n(0, 1, 0), v = glm::normalize(glm::dvec3(0.5, 0.7, 0.1));
+    const double exact = hemisphereIntegral([&](const glm::dvec3& l) { return brdfCos(p, n, v, l).y; }, 800);
+    std::mt19937_64 g(11);
+    std::uniform_real_distribution<double> U(0.0, 1.0);
+    const int N = 200000;
+    double s1 = 0, s2 = 0;
+    for (int i = 0; i < N; ++i) {
+        const glm::dvec3 l = brdfSample(p, n, v, U(g), U(g), U(g));
+        const double pdf = brdfPdf(p, n, v, l);
+        const double x = pdf > 0 ? brdfCos(p, n, v, l).y / pdf : 0.0;
+        s1 += x, s2 += x * x;
+    }
+    const double mean = s1 / N, se = std::sqrt((s2 / N - mean * mean) / N);
+    EXPECT_NEAR(mean, exact, 5 * se + 1e-3 * exact);  // + the quadrature's own error
 }
 
 }  // namespace

@@ -89,4 +89,12 @@ glm::dvec3 EnvSampler::radiance(const glm::dvec3& d) const {
     return {p[0], p[1], p[2]};
 }
 
+glm::dvec3 EnvSampler::radianceAndPdf(const glm::dvec3& d, double& pdf) const {
+    int u, v;
+    pixelOf(d, u, v);
+    const float* p = map_.pixel(u, v);
+    pdf = total_ > 0 ? luminance(p[0], p[1], p[2]) / total_ : 0.0;
+    return {p[0], p[1], p[2]};
+}
+
 }  // namespace envlight

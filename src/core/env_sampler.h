@@ -47,6 +47,8 @@ public:
     double pdf(const glm::dvec3& d) const;
     // The map's radiance in direction d (nearest pixel: the piecewise-constant reading).
     glm::dvec3 radiance(const glm::dvec3& d) const;
+    // radiance(d) and pdf(d) with one pixel lookup.
+    glm::dvec3 radianceAndPdf(const glm::dvec3& d, double& pdf) const;
     // The pixel direction d falls in.
     void pixelOf(const glm::dvec3& d, int& u, int& v) const;
 

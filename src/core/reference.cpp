@@ -15,6 +15,7 @@
 namespace envlight {
 
 const char* pixelSamplerName(PixelSampler s) { return s == PixelSampler::Stratified ? "stratified" : "independent"; }
+const char* estimatorName(Estimator e) { return e == Estimator::Mis ? "mis" : "light"; }
 
 glm::dvec3 cameraRayDirection(const Camera& c, double px, double py) {
     const glm::dvec3 f = glm::normalize(c.target - c.eye);
@@ -49,30 +50,59 @@ glm::dvec3 ReferenceRenderer::radiance(const glm::dvec3& origin, const glm::dvec
 
     Pcg32 rng(o.seed, stream);
     const int S = o.spp;
-    double shiftX = 0, shiftY = 0;
-    if (o.sampler == PixelSampler::Stratified) shiftX = rng.uniform(), shiftY = rng.uniform();
+    const bool mis = o.estimator == Estimator::Mis;
+    // Per-pixel Cranley-Patterson shifts of the 2D sets (reference.h): one for the map samples,
+    // one for the BRDF samples.
+    double shift[4] = {0, 0, 0, 0};
+    if (o.sampler == PixelSampler::Stratified)
+        for (int k = 0; k < (mis ? 4 : 2); ++k) shift[k] = rng.uniform();
+    auto point = [&](int i, int k, double& a, double& b) {
+        if (o.sampler == PixelSampler::Stratified) {
+            a = (i + 0.5) / S + shift[k];
+            b = radicalInverse2(uint32_t(i)) + shift[k + 1];
+            a -= std::floor(a);
+            b -= std::floor(b);
+        } else {
+            a = rng.uniform();
+            b = rng.uniform();
+        }
+    };
     glm::dvec3 sum(0.0);
     int64_t rays = 0;
+    auto visible = [&](const glm::dvec3& l) {
+        ++rays;
+        return !rays_.occluded(shadowOrigin, l);
+    };
+    // Power heuristic weight of the technique with density pa against pb.
+    auto power = [](double pa, double pb) { return pa * pa / (pa * pa + pb * pb); };
     for (int i = 0; i < S; ++i) {
         double u1, u2;
-        if (o.sampler == PixelSampler::Stratified) {
-            // Cranley-Patterson rotated (i + 1/2)/S x radicalInverse2(i) (reference.h).
-            u1 = (i + 0.5) / S + shiftX;
-            u2 = radicalInverse2(uint32_t(i)) + shiftY;
-            u1 -= std::floor(u1);
-            u2 -= std::floor(u2);
-        } else {
-            u1 = rng.uniform();
-            u2 = rng.uniform();
-        }
+        point(i, 0, u1, u2);
         const EnvSample s = sampler_.sample(u1, u2);
-        if (!(s.pdf > 0)) continue;
-        if (glm::dot(ng, s.direction) <= 0) continue;  // behind the visible side (header)
-        const glm::dvec3 fcos = brdfCos(mat, ns, v, s.direction, o.terms);
-        if (fcos.x <= 0 && fcos.y <= 0 && fcos.z <= 0) continue;  // no shadow ray for a zero term
-        ++rays;
-        if (rays_.occluded(shadowOrigin, s.direction)) continue;
-        sum += fcos * s.radiance / s.pdf;
+        if (s.pdf > 0 && glm::dot(ng, s.direction) > 0) {  // behind the visible side: V = 0 (header)
+            const glm::dvec3 fcos = brdfCos(mat, ns, v, s.direction, o.terms);
+            // No shadow ray for a zero term.
+            if ((fcos.x > 0 || fcos.y > 0 || fcos.z > 0) && visible(s.direction)) {
+                const double w = mis ? power(s.pdf, brdfPdf(mat, ns, v, s.direction, o.terms)) : 1.0;
+                sum += fcos * s.radiance * (w / s.pdf);
+            }
+        }
+        if (!mis) continue;
+        // The lobe choice is an independent uniform: tied to the 2D set it would restrict each
+        // lobe to part of the set, which biases it.
+        const double u0 = rng.uniform();
+        double b1, b2;
+        point(i, 2, b1, b2);
+        const glm::dvec3 l = brdfSample(mat, ns, v, u0, b1, b2, o.terms);
+        if (glm::dot(ng, l) <= 0) continue;
+        const double pb = brdfPdf(mat, ns, v, l, o.terms);
+        if (!(pb > 0)) continue;
+        const glm::dvec3 fcos = brdfCos(mat, ns, v, l, o.terms);
+        if (!(fcos.x > 0 || fcos.y > 0 || fcos.z > 0)) continue;
+        double pa;
+        const glm::dvec3 Le = sampler_.radianceAndPdf(l, pa);
+        if (!(Le.x > 0 || Le.y > 0 || Le.z > 0) || !visible(l)) continue;
+        sum += fcos * Le * (power(pb, pa) / pb);
     }
     if (shadowRays) *shadowRays += rays;
     return sum / double(S);

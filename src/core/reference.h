@@ -45,8 +45,24 @@ enum class PixelSampler {
 };
 const char* pixelSamplerName(PixelSampler s);
 
+enum class Estimator {
+    // Map importance sampling only: L^ above. One shadow ray per sample.
+    Light,
+    // Multiple importance sampling (Veach 1997): each of the S samples is one map sample l_a
+    // (pdf p_a) plus one BRDF sample l_b (brdf.h, pdf p_b), weighted by the power heuristic
+    // w_a = p_a^2 / (p_a^2 + p_b^2) evaluated at each direction with both densities:
+    //   L^ = (1/S) sum_i [ w_a(l_a) g(l_a) / p_a(l_a) + w_b(l_b) g(l_b) / p_b(l_b) ],
+    //   g = f Le max(n.l, 0) V. Unbiased because w_a + w_b = 1 wherever g != 0 and each
+    // technique covers where its weight is non-zero. The BRDF technique saves glossy
+    // highlights of dim, wide map regions that the map's density rarely proposes. Two shadow
+    // rays per sample (the map radiance of l_b is a pixel lookup, as for camera rays).
+    Mis,
+};
+const char* estimatorName(Estimator e);
+
 struct ReferenceOptions {
     int spp = 64;
+    Estimator estimator = Estimator::Light;
     uint64_t seed = 0;
     int threads = 0;  // 0: hardware concurrency
     PixelSampler sampler = PixelSampler::Stratified;

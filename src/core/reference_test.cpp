@@ -285,6 +285,44 @@ TEST(Reference, errorFallsAsOneOverSqrtSppAgainstAHighSppReference) {
                 std::exp(5 * sdLog));
 }
 
+// MIS (reference.h) against light sampling alone on a glossy scene in the sky map: both are
+// unbiased, so the per-pixel differences average to 0 within 5 of their measured standard
+// errors; and MIS's diffuse furnace still gives the albedo (band from the measured spread).
+TEST(Reference, misAndLightSamplingAgreeAndMisFurnaceGivesTheAlbedo) {
+    Material gold;
+    gold.baseColor = glm::vec3(1.0f, 0.8f, 0.4f);
+    gold.metallic = 1.0f;
+    gold.roughness = 0.3f;
+    const Scene scene = sceneOf({flatSphere({0, 1, 0}, 1.0, 16, 32), horizontalQuad(-5, 5, -5, 5, 0)}, {gold});
+    const EnvMap map = makeDefaultSky(64, 32);
+    const ReferenceRenderer r(scene, map);
+    const Camera cam = smallCamera({0, 2, 5}, {0, 0.8, 0}, 40, 30);
+    ReferenceOptions o;
+    o.spp = 64;
+    o.sampler = PixelSampler::Independent;
+    const ReferenceImage light = r.render(cam, o);
+    o.estimator = Estimator::Mis;
+    o.seed = 9;
+    const ReferenceImage mis = r.render(cam, o);
+    double s1 = 0, s2 = 0;
+    int n = 0;
+    for (size_t k = 0; k < light.alpha.size(); ++k) {
+        if (light.alpha[k] != 1.0f) continue;
+        const double d = double(mis.rgb.rgb[3 * k + 1]) - light.rgb.rgb[3 * k + 1];
+        s1 += d, s2 += d * d, ++n;
+    }
+    const double mean = s1 / n, se = std::sqrt((s2 / n - mean * mean) / (n - 1));
+    EXPECT_NEAR(mean, 0.0, 5 * se);
+
+    const Scene white = sceneOf({flatSphere({0, 0, 0}, 1.0, 24, 48)}, {lambert(0.8f)});
+    const EnvMap constant = testutil::constantMap(16, 8, 1.0f);
+    const ReferenceRenderer rw(white, constant);
+    o.spp = 16;
+    o.terms = kDiffuseOnly;
+    const PixelStats st = geometryStats(rw.render(smallCamera({0, 0, 4}, {0, 0, 0}, 64, 48), o), 0.8);
+    EXPECT_NEAR(st.mean, 0.8, 5 * std::sqrt(st.var / st.n));
+}
+
 TEST(Reference, rejectsZeroSpp) {
     const Scene scene = sceneOf({horizontalQuad(-1, 1, -1, 1, 0)}, {lambert(0.5f)});
     const EnvMap map = testutil::constantMap(8, 4, 1.0f);
