@@ -17,6 +17,7 @@
 #include <ImfTiledOutputPart.h>
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <zlib.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -727,6 +728,25 @@ TEST_F(Loader, rejectsChunksThatDecodeShort) {
         setI32(b, channels + 2, Imf::FLOAT);
         expectMemoryError(b, "short.exr", c == Imf::RLE_COMPRESSION ? "holds corrupt RLE data (decompresses to "
                                                                     : "data (decompresses to ");
+    }
+    // Many chunks (measured on several threads): the first bad one is reported.
+    {
+        ExrSpec s;
+        s.height = 16 * 40;
+        writeExrFile(path("many.exr"), s, hdrValue);
+        Bytes b = readBytes(path("many.exr"));
+        const size_t table = findChunkTable(b, 40);
+        for (size_t chunk : {31u, 25u, 38u}) {
+            // A valid zlib stream of 10 bytes in place of the chunk's data.
+            const size_t at = size_t(u64At(b, table + 8 * chunk));
+            const Bytef raw[10] = {};
+            uLongf n = 64;
+            Bytef z[64];
+            ASSERT_EQ(compress(z, &n, raw, sizeof raw), Z_OK);
+            setI32(b, at + 4, int32_t(n));
+            std::copy(z, z + n, b.begin() + std::ptrdiff_t(at + 8));
+        }
+        expectMemoryError(b, "many.exr", "chunk 25 of 40 holds corrupt ZIP data (decompresses to 10 bytes, expected 3552)");
     }
     ExrSpec s;
     s.compression = Imf::PIZ_COMPRESSION;

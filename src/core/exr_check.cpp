@@ -11,13 +11,18 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <map>
-#include <set>
 #include <new>
+#include <set>
 #include <string>
+#include <system_error>
+#include <thread>
+#include <vector>
 
 #include "core/envmap_io_detail.h"
 
@@ -86,6 +91,27 @@ bool zlibOutputSize(const uint8_t* in, size_t size, int64_t limit, int64_t& out)
     }
     inflateEnd(&zs);
     return rc == Z_STREAM_END || out > limit;
+}
+
+bool measurable(int compression) {
+    return compression == kRleCompression || compression == kZipsCompression || compression == kZipCompression;
+}
+
+// The number of bytes `packed` decodes to (false if it cannot be decoded at all). The library's
+// RLE and zlib decoders accept data that decodes to fewer bytes than the chunk holds and then
+// read the rest of their output buffer uninitialised; the other codecs check sizes themselves.
+bool decodedSize(int compression, const uint8_t* packed, size_t size, int64_t limit, int64_t& out) {
+    out = 0;
+    if (compression != kRleCompression) return zlibOutputSize(packed, size, limit, out);
+    // ImfRle.cpp: a negative count n is followed by -n literal bytes, else one byte repeated n + 1 times.
+    for (size_t i = 0; i < size;) {
+        const int count = int8_t(packed[i]);
+        const size_t literal = count < 0 ? size_t(-count) : 1;
+        if (literal > size - i - 1) return false;
+        i += 1 + literal;
+        out += count < 0 ? -count : count + 1;
+    }
+    return true;
 }
 
 // Little-endian reads of the byte range [pos, end); running short is reported as truncation.
@@ -178,6 +204,8 @@ public:
     bool readHeader(size_t& pos, int partIndex, ExrPart& part);
     // Checks the part's chunk table at `tableOffset` and every chunk it points to.
     void checkChunks(size_t tableOffset, size_t tablesEnd, int partIndex, const ExrPart& part);
+    // Then checks that part 0's RLE and zlib chunks decode to exactly their size.
+    void checkDecodedSizes(const ExrPart& part);
 
 private:
     Reader valueReader(const std::string& attrName, const Attribute& a) const {
@@ -189,9 +217,8 @@ private:
     void readChannels(const Attribute& a, std::vector<ExrChannel>& out) const;
     void checkLimits(const ExrPart& part) const;
     void checkChunk(uint64_t offset, size_t tablesEnd, int64_t index, int partIndex, const ExrPart& part,
-                    const int32_t (&coords)[4], int64_t rawBytes) const;
-    void checkDecompressedSize(int compression, const uint8_t* packed, size_t size, int64_t rawBytes,
-                               const std::string& what) const;
+                    const int32_t (&coords)[4], int64_t rawBytes, bool decoded);
+
 
     const uint8_t* data_;
     size_t size_;
@@ -201,6 +228,13 @@ private:
     const LoadOptions& options_;
     std::map<std::string, Attribute> attrs_;  // of the header being read
     std::string prefix_;                      // "part N: " in multi-part files
+    struct Pending {
+        int64_t index;
+        const uint8_t* data;
+        size_t size;
+        int64_t rawBytes;
+    };
+    std::vector<Pending> pending_;  // part 0's chunks whose decoded size is still to be measured
 };
 
 void Checker::checkValue(const std::string& attrName, const Attribute& a) const {
@@ -435,7 +469,7 @@ void Checker::checkLimits(const ExrPart& part) const {
 }
 
 void Checker::checkChunk(uint64_t offset, size_t tablesEnd, int64_t index, int partIndex, const ExrPart& part,
-                         const int32_t (&coords)[4], int64_t rawBytes) const {
+                         const int32_t (&coords)[4], int64_t rawBytes, bool decoded) {
     const std::string what = prefix_ + "chunk " + std::to_string(index) + " of " + std::to_string(part.chunkCount);
     if (offset < tablesEnd || offset >= size_)
         fail(file_, "truncated or corrupt file (" + what + " lies outside the file)");
@@ -452,36 +486,49 @@ void Checker::checkChunk(uint64_t offset, size_t tablesEnd, int64_t index, int p
         fail(file_, what + " has an impossible size (" + std::to_string(packed) + " bytes for " +
                         std::to_string(rawBytes) + " uncompressed)");
     c.need(uint64_t(packed));
-    // Stored uncompressed when compression would not have made it smaller.
-    if (partIndex == 0 && packed < rawBytes)
-        checkDecompressedSize(part.compression, data_ + c.pos(), size_t(packed), rawBytes, what);
+    // (A chunk is stored uncompressed when compression would not have made it smaller.)
+    if (decoded && packed < rawBytes && measurable(part.compression))
+        pending_.push_back({index, data_ + c.pos(), size_t(packed), rawBytes});
 }
 
-void Checker::checkDecompressedSize(int compression, const uint8_t* packed, size_t size, int64_t rawBytes,
-                                    const std::string& what) const {
-    // The library's RLE and zlib decoders accept data that decodes to fewer bytes than the chunk
-    // holds and then read the rest of their output buffer uninitialised. Both are cheap to
-    // measure here (the other codecs check their input sizes themselves).
-    int64_t out = 0;
-    bool ok = true;
-    if (compression == kRleCompression) {
-        // ImfRle.cpp: a negative count n is followed by -n literal bytes, else one byte repeated n + 1 times.
-        for (size_t i = 0; i < size && ok;) {
-            const int count = int8_t(packed[i]);
-            const size_t literal = count < 0 ? size_t(-count) : 1;
-            ok = literal <= size - i - 1;
-            i += 1 + literal;
-            out += count < 0 ? -count : count + 1;
+void Checker::checkDecodedSizes(const ExrPart& part) {
+    // Measuring means decompressing, about as costly as the decode itself, so it runs on all
+    // cores; chunks are independent. The first bad chunk (lowest index) is reported.
+    std::atomic<size_t> next{0};
+    std::atomic<int64_t> firstBad{std::numeric_limits<int64_t>::max()};
+    auto work = [&] {
+        for (size_t i; (i = next++) < pending_.size();) {
+            const Pending& p = pending_[i];
+            int64_t out = 0;
+            bool ok = false;
+            try {
+                ok = decodedSize(part.compression, p.data, p.size, p.rawBytes, out) && out == p.rawBytes;
+            } catch (...) {
+            }
+            for (int64_t bad = firstBad; !ok && p.index < bad && !firstBad.compare_exchange_weak(bad, p.index);) {
+            }
         }
-    } else if (compression == kZipsCompression || compression == kZipCompression) {
-        ok = zlibOutputSize(packed, size, rawBytes, out);
-    } else {
-        return;
+    };
+    const size_t threads = std::min<size_t>({std::max(1u, std::thread::hardware_concurrency()), size_t(8),
+                                             pending_.size() / 16 + 1});
+    std::vector<std::thread> pool;
+    for (size_t t = 1; t < threads; ++t) {
+        try {
+            pool.emplace_back(work);
+        } catch (const std::system_error&) {
+            break;  // fewer threads, same result
+        }
     }
-    if (!ok || out != rawBytes)
-        fail(file_, what + " holds corrupt " + exrCompressionName(compression) + " data (" +
-                        (ok ? "decompresses to " + std::to_string(out) + " bytes" : std::string("undecodable")) +
-                        ", expected " + std::to_string(rawBytes) + ")");
+    work();
+    for (std::thread& t : pool) t.join();
+    if (firstBad == std::numeric_limits<int64_t>::max()) return;
+    const auto p = std::find_if(pending_.begin(), pending_.end(), [&](const Pending& q) { return q.index == firstBad; });
+    int64_t out = 0;
+    const bool decodable = decodedSize(part.compression, p->data, p->size, p->rawBytes, out);
+    fail(file_, "chunk " + std::to_string(p->index) + " of " + std::to_string(part.chunkCount) + " holds corrupt " +
+                    exrCompressionName(part.compression) + " data (" +
+                    (decodable ? "decompresses to " + std::to_string(out) + " bytes" : std::string("undecodable")) +
+                    ", expected " + std::to_string(p->rawBytes) + ")");
 }
 
 void Checker::checkChunks(size_t tableOffset, size_t tablesEnd, int partIndex, const ExrPart& part) {
@@ -502,7 +549,7 @@ void Checker::checkChunks(size_t tableOffset, size_t tablesEnd, int partIndex, c
                 raw = std::min(kSaturated, raw + rows * (part.width() / c.xSampling) * typeSize(c.type));
             }
             const int32_t coords[4] = {int32_t(y0), 0, 0, 0};
-            checkChunk(table.u64(), tablesEnd, index, partIndex, part, coords, raw);
+            checkChunk(table.u64(), tablesEnd, index, partIndex, part, coords, raw, partIndex == 0);
         }
         return;
     }
@@ -518,7 +565,9 @@ void Checker::checkChunks(size_t tableOffset, size_t tablesEnd, int partIndex, c
                     const int64_t th = std::min<int64_t>(part.tileHeight, h - ty * part.tileHeight);
                     const int64_t raw = std::min(kSaturated, tw * th * bytesPerPixel);
                     const int32_t coords[4] = {int32_t(tx), int32_t(ty), lx, ly};
-                    checkChunk(table.u64(), tablesEnd, index, partIndex, part, coords, raw);
+                    // Only level 0 of part 0 is ever decoded.
+                    checkChunk(table.u64(), tablesEnd, index, partIndex, part, coords, raw,
+                               partIndex == 0 && lx == 0 && ly == 0);
                 }
         }
 }
@@ -577,6 +626,7 @@ ExrLayout checkExrStructure(const uint8_t* data, size_t size, const std::string&
         checker.checkChunks(tableOffset, tablesEnd, int(i), layout.parts[i]);
         tableOffset += size_t(layout.parts[i].chunkCount) * 8;
     }
+    checker.checkDecodedSizes(layout.parts[0]);
     return layout;
 }
 
