@@ -525,7 +525,7 @@ void Checker::checkDecodedSizes(const ExrPart& part) {
     const auto p = std::find_if(pending_.begin(), pending_.end(), [&](const Pending& q) { return q.index == firstBad; });
     int64_t out = 0;
     const bool decodable = decodedSize(part.compression, p->data, p->size, p->rawBytes, out);
-    fail(file_, "chunk " + std::to_string(p->index) + " of " + std::to_string(part.chunkCount) + " holds corrupt " +
+    fail(file_, std::string(flags_ & kMultiPartFlag ? "part 0: " : "") + "chunk " + std::to_string(p->index) + " of " + std::to_string(part.chunkCount) + " holds corrupt " +
                     exrCompressionName(part.compression) + " data (" +
                     (decodable ? "decompresses to " + std::to_string(out) + " bytes" : std::string("undecodable")) +
                     ", expected " + std::to_string(p->rawBytes) + ")");

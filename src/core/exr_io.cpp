@@ -101,11 +101,9 @@ Selection selectChannels(const ExrPart& part, const std::string& name) {
             fail(name, "subsampled R, G, B channels are not supported");
         return {ChannelSet::Rgb, typeOf(part, {"R", "G", "B"}) + (has("A") ? " RGBA" : " RGB")};
     }
-    if (has("Y") && !has("RY") && !has("BY")) {
-        if (!fullRes("Y")) fail(name, "a subsampled Y channel is not supported");
-        return {ChannelSet::Grey, typeOf(part, {"Y"}) + " Y"};
-    }
-    if (has("Y") && has("RY") && has("BY") && fullRes("Y")) {
+    if (has("Y") && !fullRes("Y")) fail(name, "a subsampled Y channel is not supported");
+    if (has("Y") && !has("RY") && !has("BY")) return {ChannelSet::Grey, typeOf(part, {"Y"}) + " Y"};
+    if (has("Y") && has("RY") && has("BY")) {
         const std::string d = typeOf(part, {"Y", "RY", "BY"}) + " luminance-chroma";
         const ExrChannel& ry = *part.channel("RY");
         const ExrChannel& by = *part.channel("BY");
@@ -118,7 +116,7 @@ Selection selectChannels(const ExrPart& part, const std::string& name) {
                        " chroma subsampling is not supported (only 2x2 or none)");
     }
     fail(name, "no usable channels (found channels: " + listChannels(part) +
-                   "); expected R, G, B, or Y alone, or Y, RY, BY");
+                   "); expected R, G, B, or Y (grey), or Y, RY, BY (luminance-chroma)");
 }
 
 // A float RGB frame buffer over map.rgb; Slice::Make computes the data-window-offset base pointer
