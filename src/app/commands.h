@@ -18,6 +18,7 @@ void addBenchCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
 void addCompareCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
 void addReferenceCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
 void addLightsCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
+void addRenderCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
 
 // The main job on the embedded default data (what `envlight` with no arguments does).
 int runMainJob(GlobalOptions& g);

@@ -206,8 +206,10 @@ Scene makeDefaultScene() {
         Material{{1.0f, 0.78f, 0.34f}, 0.35f, 1.0f},     // 3: rough gold metal
         Material{{0.35f, 0.55f, 0.8f}, 1.0f, 0.0f},      // 4: diffuse light blue
     };
+    // The ground reaches far enough (100 x 100) that its edge lies near the horizon in views of
+    // the objects; the shadow maps are fitted to the objects, not to it (shadow_setup.h).
     Mesh ground;
-    const float g = 8.0f;
+    const float g = 50.0f;
     const glm::vec3 up(0, 1, 0);
     const uint32_t a = addVertex(ground, {-g, 0, -g}, up), b = addVertex(ground, {g, 0, -g}, up),
                    c = addVertex(ground, {g, 0, g}, up), d = addVertex(ground, {-g, 0, g}, up);

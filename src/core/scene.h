@@ -49,7 +49,7 @@ struct Camera {
     int width = 960, height = 540;
 };
 
-// The embedded scene: a 16 x 16 ground plane (y = 0) and five objects standing on it, close
+// The embedded scene: a 100 x 100 ground plane (y = 0) and five objects standing on it, close
 // enough that they shadow the ground and each other:
 //   sphere (glossy red dielectric, roughness 0.2), torus standing on its rim (rough gold metal,
 //   roughness 0.35), a rotated box (diffuse 0.8), a bowl (a thick hemispherical shell, open at

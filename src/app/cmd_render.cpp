@@ -1,0 +1,166 @@
+// `envlight render MAP`: the scene lit by the map's N directional lights, rasterised with one
+// shadow map per light (gpu/raster.h). Output by extension: .exr (linear RGBA float, A = geometry
+// mask, as `envlight reference` writes, so `envlight compare --mask geometry` works on it) or
+// .png (exposure, ACES filmic, sRGB). Both are written atomically; nothing is written on error.
+#include <CLI/CLI.hpp>
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+
+#include "app/camera_options.h"
+#include "app/commands.h"
+#include "app/lightset.h"
+#include "core/filmic.h"
+#include "core/image_compare.h"
+#include "core/image_io.h"
+#include "gpu/raster.h"
+#include "gpu/vk_check.h"
+
+namespace envlight::app {
+
+namespace {
+
+struct RenderCliOptions {
+    std::string map;
+    std::string method = "variance";
+    std::string split = "greedy";
+    int count = 64;
+    CameraArgs camera;
+    int shadowRes = 0;
+    bool soft = false, hard = false;
+    std::string exposure = "auto";
+    int msaa = 1;
+    int tapBudget = 0;
+    std::string output;
+};
+
+std::string lowerExtension(const std::string& path) {
+    std::string ext = std::filesystem::path(path).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    return ext;
+}
+
+void checkWritable(const std::string& path) {
+    namespace fs = std::filesystem;
+    fs::path dir = fs::path(path).parent_path();
+    if (dir.empty()) dir = ".";
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec) || ::access(dir.c_str(), W_OK) != 0)
+        throw InputError(path + ": cannot write: folder " + dir.string() + " does not exist or is not writable");
+}
+
+double msSince(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+int runRender(const RenderCliOptions& o, GlobalOptions& g) {
+    // Everything that can be checked cheaply is checked before the work starts.
+    const std::string ext = lowerExtension(o.output);
+    if (ext != ".exr" && ext != ".png")
+        throw std::invalid_argument("-o " + o.output + ": the output must end in .exr or .png");
+    if (o.count < 1) throw std::invalid_argument("--count must be >= 1 (got " + std::to_string(o.count) + ")");
+    if (o.split == "dfs" && (o.count & (o.count - 1)))
+        throw std::invalid_argument("--split dfs gives 2^k lights; --count " + std::to_string(o.count) +
+                                    " is not a power of two (use --split greedy for any count)");
+    double exposureEv = 0;
+    const bool autoExposure = o.exposure == "auto";
+    if (!autoExposure) {
+        char* end = nullptr;
+        exposureEv = std::strtod(o.exposure.c_str(), &end);
+        if (end == o.exposure.c_str() || *end != '\0' || !std::isfinite(exposureEv) || std::abs(exposureEv) > 64)
+            throw std::invalid_argument("--exposure: '" + o.exposure + "' is not 'auto' or a number of EV stops in [-64, 64]");
+    }
+    checkWritable(o.output);
+    const LoadedMap lm = loadMapArg(o.map, g);
+    const Scene scene = loadSceneArg(o.camera.scene);
+    for (const std::string& w : scene.warnings) std::fprintf(stderr, "envlight: %s\n", w.c_str());
+    const Camera camera = resolveCamera(o.camera, scene);
+
+    // Lights: SAT, cuts, lights (app/lightset.h).
+    const auto t0 = std::chrono::steady_clock::now();
+    LightGenerator gen(lm.map, parseWeighting(g.weighting), g);
+    LightSetOptions lo;
+    lo.method = *parseMethod(o.method);
+    lo.split = *parseSplit(o.split);
+    lo.count = o.count;
+    const LightSet ls = gen.generate(lo);
+    const double lightsMs = msSince(t0);
+    if (ls.partition.clamped) std::fprintf(stderr, "envlight: %s: %s\n", o.map.c_str(), ls.partition.warning.c_str());
+
+    gpu::RasterOptions ro;
+    ro.shadowResolution = o.shadowRes;
+    ro.softShadows = !o.hard;
+    ro.samples = o.msaa;
+    ro.tapBudget = o.tapBudget;
+    gpu::RasterRenderer renderer(context(g), ro);
+    renderer.setScene(scene);
+    renderer.setEnvironment(lm.map);
+    renderer.setLights(ls.lights);
+    renderer.setCamera(camera);
+    const auto t1 = std::chrono::steady_clock::now();
+    const gpu::RasterImage img = renderer.render();
+    const double renderMs = msSince(t1);
+    for (const std::string& n : renderer.notes()) std::fprintf(stderr, "envlight: note: %s\n", n.c_str());
+
+    const gpu::RasterStats& st = renderer.stats();
+    if (ext == ".exr") {
+        writeExrRgba(o.output, img.rgb, img.alpha);
+    } else {
+        if (autoExposure) exposureEv = autoExposureEv(img.rgb, img.alpha);
+        writePng(o.output, toneMapFilmic(img.rgb, exposureEv));
+    }
+
+    std::printf("render: %s %dx%d, scene %s (%zu triangles), %dx%d, %zu lights (%s, %s)\n", lm.map.source.c_str(),
+                lm.map.width, lm.map.height, scene.source.c_str(), scene.triangleCount(), camera.width, camera.height,
+                ls.lights.size(), methodName(lo.method), splitName(lo.split));
+    std::printf("render: lights %.1f ms (SAT %s %.1f ms, cuts %s %.1f ms, lights %.2f ms)\n", lightsMs,
+                gen.satHow().c_str(), gen.satMs(), gen.cutsHow().c_str(), ls.cutsMs, ls.lightsMs);
+    std::printf("render: shadow pass %.1f ms (%zu maps %dx%d, %.0f MiB), shading pass %.1f ms (%s), wall %.1f ms\n",
+                st.shadowMs, ls.lights.size(), st.shadowResolution, st.shadowResolution, st.shadowBytes / 1048576.0,
+                st.shadingMs,
+                st.soft ? ("soft: " + std::to_string(st.blockerTaps) + " blocker + " + std::to_string(st.filterTaps) +
+                           " filter taps per light").c_str()
+                        : "hard: one 2x2 PCF tap per light",
+                renderMs);
+    if (ext == ".png")
+        std::printf("render: wrote %s (exposure %+.2f EV%s, ACES filmic, sRGB)\n", o.output.c_str(), exposureEv,
+                    autoExposure ? " auto" : "");
+    else
+        std::printf("render: wrote %s (linear RGBA float, A = geometry)\n", o.output.c_str());
+    return kOk;
+}
+
+}  // namespace
+
+void addRenderCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
+    static RenderCliOptions o;
+    auto* cmd = app.add_subcommand("render", "Render a scene lit by the map's N directional lights, with shadow maps");
+    cmd->add_option("MAP", o.map, "Environment map (.exr, .hdr, builtin:sky[:WxH])")->required();
+    cmd->add_option("--method", o.method, "median or variance")
+        ->check(CLI::IsMember({"median", "variance"}))
+        ->capture_default_str();
+    cmd->add_option("--count,-n", o.count, "Number of lights (dfs: a power of two)")->capture_default_str();
+    cmd->add_option("--split", o.split, "greedy or dfs")->check(CLI::IsMember({"dfs", "greedy"}))->capture_default_str();
+    addSceneCameraOptions(cmd, o.camera);
+    cmd->add_option("--shadow-res", o.shadowRes, "Shadow map resolution (default: ~32 M texels over all lights)")
+        ->check(CLI::Range(16, 16384));
+    auto* soft = cmd->add_flag("--soft", o.soft, "Soft shadows sized by each light's region (default)");
+    cmd->add_flag("--hard", o.hard, "Hard shadows: one 2x2 PCF tap per light")->excludes(soft);
+    cmd->add_option("--exposure", o.exposure, "PNG exposure in EV stops, or auto (log-average of the geometry to 0.18)")
+        ->capture_default_str();
+    cmd->add_option("--msaa", o.msaa, "Samples per pixel: 1 (pixel centres, like `reference`) or 4")
+        ->check(CLI::IsMember({1, 4}))
+        ->capture_default_str();
+    cmd->add_option("--tap-budget", o.tapBudget, "Soft-shadow taps per pixel over all lights (default 1024)")
+        ->check(CLI::Range(1, 1 << 20));
+    cmd->add_option("-o,--output", o.output, "Output .exr (linear RGBA) or .png (tone-mapped)")->required();
+    cmd->callback([&g, &exitCode] { exitCode = runRender(o, g); });
+}
+
+}  // namespace envlight::app

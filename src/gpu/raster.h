@@ -1,0 +1,90 @@
+// The Vulkan raster renderer: a scene lit by N directional lights with one shadow map each,
+// rendered headless into a linear HDR image (read back to the host).
+//
+// Passes (one command buffer per render(), submitted and waited for):
+//   shadow   only when the lights, the geometry or the shadow resolution changed: per light,
+//            one render pass into its layer of a D32 2D-array image, an orthographic view
+//            fitted to the scene bounds along the light (core/shadow_setup.h), slope-scaled
+//            rasterisation depth bias;
+//   shading  geometry (Lambert + GGX of core/brdf.h summed over all lights, shadows by PCSS or
+//            2x2 PCF, two-sided) then the environment map as background where nothing was drawn.
+// Camera-only changes re-run the shading pass alone (shadowPasses() counts the rebuilds).
+//
+// Soft shadows: each light stands for a patch of sky; its angular radius a (energyAngularRadii
+// when the map is known, else regionAngularRadius) sets the penumbra: a blocker search over the
+// widest penumbra an occluder could cast, then a PCF disk of radius (receiver - blocker) tan a.
+// Tap counts follow tapsFor() (lavapipe's loop-iteration limit and the per-pixel cost).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/envmap.h"
+#include "core/lights.h"
+#include "core/scene.h"
+#include "gpu/device.h"
+
+namespace envlight::gpu {
+
+struct RasterOptions {
+    int shadowResolution = 0;  // 0: autoShadowResolution(N); lowered (with a note) to fit memory
+    bool softShadows = true;   // false: one bilinear PCF tap per light (--hard)
+    bool shadows = true;       // false: no occlusion at all (furnace tests)
+    bool specular = true;      // false: Lambert only (furnace tests)
+    int samples = 1;           // MSAA: 1 (pixel centres, like the reference renderer) or 4
+    int tapBudget = 0;         // soft-shadow taps per pixel over all lights; 0: kDefaultTapBudget
+};
+
+struct RasterImage {
+    EnvMap rgb;                // linear radiance, row 0 at the top
+    std::vector<float> alpha;  // 1 where geometry covers the pixel centre, 0 on the background
+};
+
+struct RasterStats {
+    double shadowMs = 0;    // GPU time of the last shadow pass (0 if this render had none)
+    double shadingMs = 0;   // GPU time of the last shading pass (geometry + background)
+    bool shadowRebuilt = false;  // the last render() ran the shadow pass
+    int shadowResolution = 0;
+    int blockerTaps = 0, filterTaps = 0;
+    bool soft = false;      // PCSS in use (soft requested and the tap budget allows it)
+    size_t shadowBytes = 0;
+};
+
+class RasterRenderer {
+public:
+    RasterRenderer(Context& ctx, const RasterOptions& options = {});
+    ~RasterRenderer();
+    RasterRenderer(const RasterRenderer&) = delete;
+    RasterRenderer& operator=(const RasterRenderer&) = delete;
+
+    // Uploads the geometry (shadow maps go stale). Throws InputError for a scene without
+    // triangles.
+    void setScene(const Scene& scene);
+    // The background, uploaded as an RGBA32F texture (halved until it fits the device's
+    // maxImageDimension2D and a quarter of the memory budget, with a note). Also refines the
+    // lights' penumbra sizes (energyAngularRadii) on the next setLights().
+    void setEnvironment(const EnvMap& map);
+    // Shadow maps go stale. Throws std::invalid_argument for no lights or more lights than the
+    // device's maxImageArrayLayers.
+    void setLights(const std::vector<Light>& lights);
+    // Only the shading pass re-runs. validateCamera() it first (core/scene.h).
+    void setCamera(const Camera& camera);
+    void setSoftShadows(bool soft);  // shading only
+
+    // Throws std::logic_error unless a scene, lights and a camera were set.
+    RasterImage render();
+
+    const RasterStats& stats() const { return stats_; }
+    int shadowPasses() const { return shadowPasses_; }
+    // Things the user should know (resolution lowered, map downsampled), newest last.
+    const std::vector<std::string>& notes() const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+    RasterStats stats_;
+    int shadowPasses_ = 0;
+};
+
+}  // namespace envlight::gpu

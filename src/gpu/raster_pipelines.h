@@ -1,0 +1,43 @@
+// The raster renderer's fixed Vulkan objects: render passes, descriptor layout, samplers and
+// the three graphics pipelines (shadow depth, shading, background). Created once per renderer.
+#pragma once
+
+#include "gpu/device.h"
+
+namespace envlight::gpu {
+
+constexpr VkFormat kColorFormat = VK_FORMAT_R32G32B32A32_SFLOAT;  // linear HDR + geometry alpha
+constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;           // both passes
+
+// Rasterisation depth bias of the shadow pass (in addition to the receiver-side bias of
+// shade.frag): the slope term adds one texel's worth of the caster's own depth slope; the
+// constant term is negligible for float depth (2^(e-23) units) and kept at 0.
+constexpr float kShadowSlopeBias = 1.0f;
+
+struct RasterPipelines {
+    VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT;
+    VkRenderPass shadowPass = VK_NULL_HANDLE;  // one D32 attachment: a layer of the shadow array
+    VkRenderPass mainPass = VK_NULL_HANDLE;    // colour + depth (+ resolve when multisampled)
+    VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
+    VkPipelineLayout shadowLayout = VK_NULL_HANDLE, shadeLayout = VK_NULL_HANDLE;
+    VkPipeline shadow = VK_NULL_HANDLE, shade = VK_NULL_HANDLE, background = VK_NULL_HANDLE;
+    VkSampler depthRaw = VK_NULL_HANDLE;      // nearest, for the blocker search
+    VkSampler depthCompare = VK_NULL_HANDLE;  // LESS_OR_EQUAL, bilinear where the format allows
+    VkSampler env = VK_NULL_HANDLE;           // nearest, repeat in phi, clamp in theta
+    bool linearDepthFilter = false;
+};
+
+// Descriptor bindings of setLayout (shade.frag, background.frag).
+enum RasterBinding : uint32_t {
+    kBindFrame = 0,
+    kBindLights = 1,
+    kBindShadowDepth = 2,
+    kBindShadowCompare = 3,
+    kBindEnv = 4,
+};
+
+// samples: 1 or a count the device supports for colour and depth attachments (else VulkanError).
+RasterPipelines createRasterPipelines(Context& ctx, VkSampleCountFlagBits samples);
+void destroyRasterPipelines(Context& ctx, RasterPipelines& p);
+
+}  // namespace envlight::gpu

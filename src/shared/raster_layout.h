@@ -1,0 +1,57 @@
+// Shared by C++ and GLSL: the raster renderer's frame constants, lights and push constants
+// (src/gpu/raster.cpp; shaders/shade.frag, shadow.vert, background.frag).
+#ifndef ENVLIGHT_RASTER_LAYOUT_H
+#define ENVLIGHT_RASTER_LAYOUT_H
+
+// RasterFrame.counts.w flags
+#define RASTER_FLAG_SOFT 1u       // PCSS soft shadows (else one bilinear 2x2 PCF tap per light)
+#define RASTER_FLAG_NO_SHADOW 2u  // lights are unoccluded (the furnace tests)
+#define RASTER_FLAG_NO_SPECULAR 4u
+
+// Hard cap on taps per light per pixel (blocker search + filter); the host lowers it for many
+// lights (raster.cpp: tap budget).
+#define RASTER_MAX_TAPS 32
+
+#ifdef __cplusplus
+#include <glm/mat4x4.hpp>
+#include <glm/vec4.hpp>
+namespace envlight::gpu {
+using mat4 = glm::mat4;
+using vec4 = glm::vec4;
+using uvec4 = glm::uvec4;
+#endif
+
+// Uniform block (std140: only vec4 / mat4 members, so std140 == C++ layout).
+struct RasterFrame {
+    mat4 viewProj;   // world -> clip (reversed Z: near -> 1, far -> 0)
+    vec4 eye;        // xyz: camera position
+    vec4 camRight;   // xyz: right * tan(fov/2) * aspect   (the reference's camera ray, reference.cpp)
+    vec4 camUp;      // xyz: up * tan(fov/2)
+    vec4 camForward; // xyz: unit view direction
+    vec4 viewport;   // width, height, 1/width, 1/height
+    uvec4 counts;    // x: lights, y: blocker-search taps, z: filter taps, w: RASTER_FLAG_*
+    vec4 shadow;     // x: shadow map resolution, y: max blocker-search radius (texels),
+                     // z: depth bias (texels of receiver slope), w: constant bias (texels)
+};
+
+// One directional light and its shadow map (layer = index). std430.
+struct RasterLight {
+    mat4 shadowClip;  // world -> light clip: x, y in [-1, 1] over the map, z in [0, 1] (0 = nearest the light)
+    vec4 direction;   // xyz: unit, toward the light; w: tan(angular radius of its region), 0 = a point
+    vec4 rgb;         // xyz: irradiance at normal incidence; w: world length of the depth range
+    vec4 texel;       // x, y: world size of one shadow texel along the map's u and v axes
+};
+
+// Push constants of the shading pass: the material of the current draw.
+struct RasterMaterial {
+    vec4 baseColorRoughness;  // rgb: baseColor, a: perceptual roughness
+    vec4 metallic;            // x: metallic
+};
+
+#ifdef __cplusplus
+static_assert(sizeof(RasterFrame) == 176, "RasterFrame layout");
+static_assert(sizeof(RasterLight) == 112, "RasterLight layout");
+static_assert(sizeof(RasterMaterial) == 32, "RasterMaterial layout");
+}  // namespace envlight::gpu
+#endif
+#endif
