@@ -17,6 +17,8 @@ void addDevicesCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
 void addBenchCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
 void addCompareCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
 void addReferenceCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
+// Adds `bench render` to the `bench` command (call after addBenchCommand).
+void addBenchRenderCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
 void addLightsCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
 void addRenderCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
 

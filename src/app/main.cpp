@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
     addBenchCommand(app, g, exitCode);
     addCompareCommand(app, g, exitCode);
     addReferenceCommand(app, g, exitCode);
+    addBenchRenderCommand(app, g, exitCode);
     addLightsCommand(app, g, exitCode);
     addRenderCommand(app, g, exitCode);
     app.footer(

@@ -135,3 +135,23 @@ TEST(ReferenceCli, badInputsFailWithOneLineAndNoOutputFile) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(BenchRenderCli, writesTablesCsvAndContactSheetForATinyRun) {
+    const fs::path dir = testDir() / "bench";
+    fs::remove_all(dir);
+    const CliRun r = run("bench render --map builtin:sky:64x32 --scenes builtin:default --counts 2,4 --size 32x18 "
+                         "--ref-spp 8 --repeat 1 --max-spp 16 --out-dir " + dir.string());
+    ASSERT_EQ(r.code, 0) << r.out;
+    for (const char* f : {"bench_render.md", "bench_render.csv", "contact_default.png", "reference_default.exr"})
+        EXPECT_TRUE(fs::exists(dir / f)) << f;
+    std::ifstream csv(dir / "bench_render.csv");
+    int rows = 0;
+    for (std::string line; std::getline(csv, line);) ++rows;
+    EXPECT_EQ(rows, 1 + 3 * 2);  // header + (median, variance, Monte Carlo) x 2 counts
+    EXPECT_NE(r.out.find("| 4 |"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("Monte Carlo reaches"), std::string::npos) << r.out;
+}
+
+}  // namespace
