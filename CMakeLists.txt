@@ -146,10 +146,11 @@ gtest_discover_tests(envlight_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
 # ---------------------------------------------------------------------------------------------
 if(ENVLIGHT_FUZZ)
   add_executable(fuzz_loader tools/fuzz_loader.cpp)
-  target_compile_options(fuzz_loader PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_compile_options(fuzz_loader PRIVATE ${ENVLIGHT_WARNINGS} -fsanitize=fuzzer,address,undefined)
   target_link_options(fuzz_loader PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(fuzz_loader PRIVATE envlight_core)
   # Writes the seed corpus (tools/fuzz/corpus, committed): fuzz_make_corpus tools/fuzz/corpus
   add_executable(fuzz_make_corpus tools/fuzz/make_corpus.cpp)
+  target_compile_options(fuzz_make_corpus PRIVATE ${ENVLIGHT_WARNINGS})
   target_link_libraries(fuzz_make_corpus PRIVATE envlight_core)
 endif()

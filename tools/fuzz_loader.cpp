@@ -7,8 +7,10 @@
 //
 //   CC=clang CXX=clang++ cmake -S . -B /tmp/build-fuzz -G Ninja -DENVLIGHT_VULKAN=OFF -DENVLIGHT_FUZZ=ON
 //   cmake --build /tmp/build-fuzz --target fuzz_loader
-//   mkdir -p /tmp/fuzz-work && /tmp/build-fuzz/fuzz_loader /tmp/fuzz-work tools/fuzz/corpus \
-//       -dict=tools/fuzz/loader.dict -max_total_time=300 -rss_limit_mb=2048 -timeout=10
+//   mkdir -p /tmp/fuzz-work
+//   /tmp/build-fuzz/fuzz_loader /tmp/fuzz-work tools/fuzz/corpus -dict=tools/fuzz/loader.dict
+//       -max_total_time=300 -rss_limit_mb=2048 -timeout=10
+// (New inputs go to /tmp/fuzz-work; the committed seeds in tools/fuzz/corpus stay as they are.)
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
