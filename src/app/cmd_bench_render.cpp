@@ -158,8 +158,12 @@ public:
         }
     }
 
-    // One Monte Carlo render at spp (cached).
-    std::pair<double, double> mcAt(int spp, bool keepImage = false, int n = 0) {
+    // One Monte Carlo render at spp (cached): its metrics and wall time.
+    struct McResult {
+        ImageMetrics err;
+        double ms = 0;
+    };
+    const McResult& mcAt(int spp, bool keepImage = false, int n = 0) {
         auto it = mcCache_.find(spp);
         if (it != mcCache_.end() && !keepImage) return it->second;
         ReferenceOptions ro;
@@ -167,23 +171,22 @@ public:
         ro.estimator = estimator_;
         ro.seed = 77 + uint64_t(spp);  // never the reference's seeds
         const ReferenceImage img = mc_->render(camera_, ro);
-        const double err = compareImages(ref_.rgb, img.rgb, mask_).relRmse;
-        mcCache_[spp] = {err, img.seconds * 1e3};
+        mcCache_[spp] = {compareImages(ref_.rgb, img.rgb, mask_), img.seconds * 1e3};
         if (keepImage) tiles_[{"Monte Carlo", n}] = img.rgb;
         return mcCache_[spp];
     }
 
     void renderMonteCarlo() {
         for (int n : o_.counts) {
-            const auto [err, ms] = mcAt(n, true, n);
+            const McResult& mc = mcAt(n, true, n);
             Row row;
             row.scene = label_;
             row.method = "Monte Carlo";
             row.n = n;
-            row.renderMs = ms;
-            row.err.relRmse = err;
-            std::fprintf(stderr, "bench render: %s: Monte Carlo %d spp: %.1f ms, relRMSE %.4f\n", label_.c_str(), n, ms,
-                         err);
+            row.renderMs = mc.ms;
+            row.err = mc.err;
+            std::fprintf(stderr, "bench render: %s: Monte Carlo %d spp: %.1f ms, relRMSE %.4f\n", label_.c_str(), n,
+                         mc.ms, mc.err.relRmse);
             rows.push_back(row);
         }
     }
@@ -203,16 +206,16 @@ public:
             s.target = r->err.relRmse;
             s.rasterMs = r->renderMs;
             int lo = 0, hi = 1;
-            while (mcAt(hi).first > s.target && hi < o_.maxSpp) lo = hi, hi *= 2;
-            s.reached = mcAt(hi).first <= s.target;
+            while (mcAt(hi).err.relRmse > s.target && hi < o_.maxSpp) lo = hi, hi *= 2;
+            s.reached = mcAt(hi).err.relRmse <= s.target;
             if (s.reached)
                 while (hi - lo > std::max(1, hi / 16)) {
                     const int mid = (lo + hi) / 2;
-                    (mcAt(mid).first <= s.target ? hi : lo) = mid;
+                    (mcAt(mid).err.relRmse <= s.target ? hi : lo) = mid;
                 }
             s.spp = hi;
-            s.mcErr = mcAt(hi).first;
-            s.mcMs = mcAt(hi).second;
+            s.mcErr = mcAt(hi).err.relRmse;
+            s.mcMs = mcAt(hi).ms;
             std::fprintf(stderr, "bench render: %s: Monte Carlo reaches %s-%d's relRMSE %.4f at %d spp: %.1f ms\n",
                          label_.c_str(), method.c_str(), nMax, s.target, s.spp, s.mcMs);
             searches.push_back(s);
@@ -256,7 +259,7 @@ private:
     ReferenceImage ref_;
     std::vector<uint8_t> mask_;
     double refMs_ = 0, refNoise_ = 0;
-    std::map<int, std::pair<double, double>> mcCache_;
+    std::map<int, McResult> mcCache_;
     std::map<std::pair<std::string, int>, EnvMap> tiles_;
 };
 
@@ -287,11 +290,11 @@ int runBenchRender(const BenchRenderOptions& o, GlobalOptions& g) {
 
     // CSV: one row per render.
     std::ostringstream csv;
-    csv << "scene,method,n,lights_ms,shadow_pass_ms,shading_pass_ms,render_ms,relrmse,psnr,bias,shadow_res\n";
+    csv << "scene,method,n,lights_ms,shadow_pass_ms,shading_pass_ms,render_ms,relrmse,relmse,psnr,bias,shadow_res\n";
     for (const auto& s : scenes)
         for (const Row& r : s->rows)
             csv << r.scene << "," << r.method << "," << r.n << "," << r.lightsMs << "," << r.shadowMs << ","
-                << r.shadingMs << "," << r.renderMs << "," << r.err.relRmse << "," << r.err.psnr << "," << r.err.bias
+                << r.shadingMs << "," << r.renderMs << "," << r.err.relRmse << "," << r.err.relMse << "," << r.err.psnr << "," << r.err.bias
                 << "," << r.shadowRes << "\n";
     writeFileAtomic((fs::path(o.outDir) / "bench_render.csv").string(), csv.str());
 
@@ -302,27 +305,28 @@ int runBenchRender(const BenchRenderOptions& o, GlobalOptions& g) {
        << ", raster on " << device << " (minimum of " << o.repeat << " renders), Monte Carlo on the CPU ("
        << estimatorName(o.estimator == "light" ? Estimator::Light : Estimator::Mis)
        << ", stratified). Error: relRMSE = sqrt(sum (t-r)^2 / sum r^2) over the geometry pixels against a "
-       << o.refSpp << "-spp Monte Carlo reference (`envlight compare --mask geometry`). Light generation: SAT "
+       << o.refSpp << "-spp Monte Carlo reference (`envlight compare --mask geometry`); relMSE = mean (t-r)^2 / (r^2 + "
+          "0.01), which a single bright glint cannot dominate. Light generation: SAT "
        << fmt("%.1f", gen.satMs()) << " ms (" << gen.satHow() << "), cuts " << gen.cutsHow() << ".\n\n";
     for (const auto& s : scenes) {
         md << "## Scene " << s->label() << " (" << s->scene().triangleCount() << " triangles)\n\n";
         md << "Reference: " << fmt("%.1f", s->refMs() / 1e3) << " s, its own estimated relRMSE "
            << fmt("%.2g", s->refNoise()) << ".\n\n";
-        md << "| lights / spp | median cut: ms (shadow + shading) | relRMSE | variance: ms (shadow + shading) | relRMSE "
-              "| Monte Carlo: ms | relRMSE |\n|---|---|---|---|---|---|---|\n";
+        md << "| lights / spp | median cut: ms (shadow + shading) | relRMSE | relMSE | variance: ms (shadow + shading) "
+              "| relRMSE | relMSE | Monte Carlo: ms | relRMSE | relMSE |\n|---|---|---|---|---|---|---|---|---|---|\n";
         for (int n : o.counts) {
             md << "| " << n;
             for (const std::string method : {"median cut", "variance", "Monte Carlo"}) {
                 const auto r = std::find_if(s->rows.begin(), s->rows.end(),
                                             [&](const Row& x) { return x.method == method && x.n == n; });
                 if (r == s->rows.end()) {
-                    md << " | | ";
+                    md << " | | | ";
                     continue;
                 }
                 md << " | " << fmt("%.1f", r->renderMs);
                 if (method != "Monte Carlo")
                     md << " (" << fmt("%.1f", r->shadowMs) << " + " << fmt("%.1f", r->shadingMs) << ")";
-                md << " | " << fmt("%.4f", r->err.relRmse);
+                md << " | " << fmt("%.4f", r->err.relRmse) << " | " << fmt("%.2e", r->err.relMse);
             }
             md << " |\n";
         }

@@ -26,6 +26,7 @@ constexpr int kCompareWithin = 0, kCompareBeyond = 1, kCompareError = 2;
 double defaultTolerance(const std::string& metric) {
     if (metric == "psnr") return 30.0;   // dB, at least
     if (metric == "bias") return 0.01;   // |bias|, at most
+    if (metric == "relmse") return 1e-3; // relMSE, at most
     return 0.05;                         // relRMSE, at most
 }
 
@@ -53,6 +54,7 @@ int runCompare(const CompareOptions& o, const GlobalOptions& g) {
     std::printf("relrmse %.6g\n", m.relRmse);
     std::printf("psnr %.4f\n", m.psnr);
     std::printf("bias %.6g\n", m.bias);
+    std::printf("relmse %.6g\n", m.relMse);
     std::printf("pixels %lld\n", (long long)m.pixels);
     std::printf("mask %s\n", o.mask.c_str());
     // NaN in TEST (set to 0 by the loader, counted here) is a defect of the render: never "within".
@@ -62,6 +64,7 @@ int runCompare(const CompareOptions& o, const GlobalOptions& g) {
     bool within;
     if (o.metric == "psnr") within = m.psnr >= tol;
     else if (o.metric == "bias") within = std::fabs(m.bias) <= tol;
+    else if (o.metric == "relmse") within = m.relMse <= tol;
     else within = m.relRmse <= tol;  // NaN (all-black reference) compares false: beyond
     within = within && testNan == 0;
     std::printf("%s %s %s %g\n", o.metric.c_str(), within ? "within" : "beyond",
@@ -77,17 +80,18 @@ void addCompareCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
     auto* cmd = app.add_subcommand(
         "compare",
         "Compare TEST.exr against REF.exr: relrmse = sqrt(sum (t-r)^2 / sum r^2), psnr = 10 log10(max(r)^2 / MSE), "
-        "bias = sum (t-r) / sum r. Exit 0 within tolerance, 1 beyond, 2 on error");
+        "bias = sum (t-r) / sum r, relmse = mean (t-r)^2 / (r^2 + 0.01). Exit 0 within tolerance, 1 beyond, 2 on error");
     cmd->add_option("REF", o.reference, "Reference image (.exr; its alpha channel is the geometry mask)")->required();
     cmd->add_option("TEST", o.test, "Image to compare (.exr)")->required();
     cmd->add_option("--mask", o.mask, "all pixels, or geometry only (alpha > 0.5 of REF, else of TEST)")
         ->check(CLI::IsMember({"all", "geometry"}))
         ->capture_default_str();
     cmd->add_option("--metric", o.metric, "Metric the tolerance applies to")
-        ->check(CLI::IsMember({"relrmse", "psnr", "bias"}))
+        ->check(CLI::IsMember({"relrmse", "psnr", "bias", "relmse"}))
         ->capture_default_str();
     cmd->add_option("--tolerance", o.tolerance,
-                    "relrmse: at most (default 0.05); psnr: at least, dB (default 30); bias: |bias| at most (default 0.01)");
+                    "relrmse: at most (default 0.05); psnr: at least, dB (default 30); bias: |bias| at most (default "
+                    "0.01); relmse: at most (default 0.001)");
     cmd->callback([&g, &exitCode] {
         // Every failure is exit 2 here (image-diff convention), so map exceptions ourselves.
         try {

@@ -29,7 +29,7 @@ ImageMetrics compareImages(const EnvMap& ref, const EnvMap& test, const std::vec
     if (!mask.empty() && mask.size() != ref.pixelCount())
         throw std::invalid_argument("mask size differs from the image size");
     // long double sums: millions of terms of very different magnitudes (a sun next to shadow).
-    long double sumD2 = 0, sumR2 = 0, sumD = 0, sumR = 0;
+    long double sumD2 = 0, sumR2 = 0, sumD = 0, sumR = 0, sumRel = 0;
     double peak = 0;
     int64_t n = 0;
     for (size_t p = 0; p < ref.pixelCount(); ++p) {
@@ -42,6 +42,7 @@ ImageMetrics compareImages(const EnvMap& ref, const EnvMap& test, const std::vec
             sumR2 += (long double)r * r;
             sumD += d;
             sumR += r;
+            sumRel += (long double)d * d / ((long double)r * r + kRelMseEpsilon);
             peak = std::max(peak, r);
         }
     }
@@ -50,10 +51,11 @@ ImageMetrics compareImages(const EnvMap& ref, const EnvMap& test, const std::vec
     m.peak = peak;
     const double nan = std::numeric_limits<double>::quiet_NaN();
     if (n == 0) {
-        m.relRmse = m.psnr = m.bias = m.mse = nan;
+        m.relRmse = m.psnr = m.bias = m.mse = m.relMse = nan;
         return m;
     }
     m.mse = double(sumD2 / (3.0L * n));
+    m.relMse = double(sumRel / (3.0L * n));
     m.relRmse = sumR2 > 0 ? double(std::sqrt(sumD2 / sumR2)) : nan;
     m.bias = sumR > 0 ? double(sumD / sumR) : nan;
     m.psnr = m.mse > 0 ? 10.0 * std::log10(peak * peak / m.mse) : std::numeric_limits<double>::infinity();

@@ -9,6 +9,10 @@
 //   PSNR    = 10 log10( peak^2 / MSE ),  MSE = sum (t - r)^2 / n,  peak = max over M of r
 //             (the reference's brightest masked value: HDR images have no fixed white)
 //   bias    = sum (t - r) / sum r  = (mean t - mean r) / mean r   (signed)
+//   relMSE  = (1/n) sum (t - r)^2 / (r^2 + eps),  eps = 0.01      per-value relative MSE
+//             (Rousselle et al. 2011): every pixel counts by its relative error, so one
+//             specular sun glint, which can hold most of sum (t - r)^2, does not decide it
+//             alone. eps (absolute, in the images' units) keeps black pixels finite.
 // PSNR is +inf for identical images; relRMSE and bias are NaN if sum r^2 (resp. sum r) is 0.
 //
 // Geometry mask: the alpha channel "A" of the reference EXR (envlight reference writes 1 where
@@ -24,10 +28,13 @@
 
 namespace envlight {
 
+constexpr double kRelMseEpsilon = 0.01;
+
 struct ImageMetrics {
     double relRmse = 0;
     double psnr = 0;
     double bias = 0;
+    double relMse = 0;
     double mse = 0;
     double peak = 0;
     int64_t pixels = 0;  // |M|

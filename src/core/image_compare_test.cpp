@@ -42,6 +42,9 @@ TEST(ImageCompare, uniformScaleGivesRelRmseAndBiasEqualToTheScaleError) {
     mean2 /= double(r.rgb.size());
     EXPECT_NEAR(m.psnr, 10 * std::log10(peak * peak / (e * e * mean2)), 1e-3);
     EXPECT_DOUBLE_EQ(m.peak, peak);
+    double rel = 0;
+    for (float x : r.rgb) rel += e * e * double(x) * x / (double(x) * x + kRelMseEpsilon);
+    EXPECT_NEAR(m.relMse, rel / double(r.rgb.size()), 1e-4 * rel / double(r.rgb.size()));
 }
 
 TEST(ImageCompare, maskLimitsTheMetricsToTheSelectedPixels) {
