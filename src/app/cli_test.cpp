@@ -1,6 +1,8 @@
 // The command line as a user runs it: exit codes, one-line errors, no partial output.
 #include <gtest/gtest.h>
 
+#include "app/cli_test_util.h"
+
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -10,29 +12,10 @@
 
 namespace {
 
-struct CliRun {
-    int code = -1;
-    std::string out;  // stdout + stderr
-};
+using envlight::testing::CliRun;
 
-CliRun run(const std::string& args, const std::string& env = "") {
-    const std::string cmd = env + " " + std::string(ENVLIGHT_BINARY) + " " + args + " 2>&1";
-    CliRun r;
-    FILE* p = popen(cmd.c_str(), "r");
-    if (!p) return r;
-    std::array<char, 4096> buf;
-    size_t n;
-    while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-    const int status = pclose(p);
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
-}
-
-int lines(const std::string& s) {
-    int n = 0;
-    for (char c : s) n += c == '\n';
-    return n;
-}
+CliRun run(const std::string& args, const std::string& env = "") { return envlight::testing::runCli(args, env); }
+int lines(const std::string& s) { return envlight::testing::lineCount(s); }
 
 TEST(Cli, mainJobRunsOnBuiltinSkyAndChecksGpuAgainstCpu) {
     const CliRun r = run("info builtin:sky:256x128");

@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "app/cli_test_util.h"
+
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -13,23 +15,9 @@
 namespace {
 namespace fs = std::filesystem;
 
-struct Result {
-    int code = -1;
-    std::string out;
-};
+using Result = envlight::testing::CliRun;
 
-Result run(const std::string& args, bool mergeStderr = true) {
-    const std::string cmd = std::string(ENVLIGHT_BINARY) + " " + args + (mergeStderr ? " 2>&1" : " 2>/dev/null");
-    Result r;
-    FILE* p = popen(cmd.c_str(), "r");
-    if (!p) return r;
-    std::array<char, 4096> buf;
-    size_t n;
-    while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-    const int status = pclose(p);
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
-}
+Result run(const std::string& args, bool mergeStderr = true) { return envlight::testing::runCli(args, "", mergeStderr); }
 
 std::string slurp(const fs::path& p) {
     std::ifstream f(p, std::ios::binary);
