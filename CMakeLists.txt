@@ -117,7 +117,50 @@ const size_t kEmbeddedShaderCount = sizeof(kEmbeddedShaders) / sizeof(kEmbeddedS
     target_link_libraries(envlight PRIVATE CLI11::CLI11)
   endif()
 
-  file(GLOB ENVLIGHT_GPU_TESTS CONFIGURE_DEPENDS src/gpu/*_test.cpp src/app/*_test.cpp)
+  # Interactive viewer (src/app/view, `envlight view`): GLFW window, Vulkan swapchain, Dear ImGui
+  # 1.86 panel. Debian's libimgui-dev ships the ImGui core as libimgui.a but the GLFW and Vulkan
+  # backends we need (VK_NO_PROTOTYPES: our run-time loader) only as example sources under
+  # /usr/share/doc; they are compiled from there (decompressed first if gzipped), warnings off.
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+  find_package(glfw3 3.3 REQUIRED CONFIG)
+  set(IMGUI_BACKENDS_DIR /usr/share/doc/libimgui-dev/examples/backends CACHE PATH "Dear ImGui backend sources")
+  set(ENVLIGHT_IMGUI_BACKENDS "")
+  foreach(b imgui_impl_glfw imgui_impl_vulkan)
+    if(EXISTS ${IMGUI_BACKENDS_DIR}/${b}.cpp)
+      list(APPEND ENVLIGHT_IMGUI_BACKENDS ${IMGUI_BACKENDS_DIR}/${b}.cpp)
+    elseif(EXISTS ${IMGUI_BACKENDS_DIR}/${b}.cpp.gz)
+      set(out ${CMAKE_BINARY_DIR}/imgui_backends/${b}.cpp)
+      add_custom_command(OUTPUT ${out}
+        COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/imgui_backends
+        COMMAND sh -c "gzip -dc \"$0\" > \"$1\"" ${IMGUI_BACKENDS_DIR}/${b}.cpp.gz ${out}
+        DEPENDS ${IMGUI_BACKENDS_DIR}/${b}.cpp.gz VERBATIM)
+      list(APPEND ENVLIGHT_IMGUI_BACKENDS ${out})
+    else()
+      message(FATAL_ERROR "${b}.cpp(.gz) not found in ${IMGUI_BACKENDS_DIR}: install libimgui-dev")
+    endif()
+  endforeach()
+  add_library(envlight_imgui_backends OBJECT ${ENVLIGHT_IMGUI_BACKENDS})
+  target_include_directories(envlight_imgui_backends PRIVATE ${IMGUI_INCLUDEDIR}/backends)
+  target_compile_definitions(envlight_imgui_backends PRIVATE IMGUI_IMPL_VULKAN_NO_PROTOTYPES VK_NO_PROTOTYPES)
+  target_compile_options(envlight_imgui_backends PRIVATE -w)  # third-party code: no warnings, so no -Werror
+  target_link_libraries(envlight_imgui_backends PRIVATE PkgConfig::IMGUI glfw Vulkan::Headers)
+
+  file(GLOB ENVLIGHT_VIEW_SOURCES CONFIGURE_DEPENDS src/app/view/*.cpp)
+  list(FILTER ENVLIGHT_VIEW_SOURCES EXCLUDE REGEX "_test\\.cpp$")
+  # The backend objects go into this archive, ahead of libimgui.a (whose own prebuilt backends
+  # call Vulkan prototypes and must not be linked).
+  add_library(envlight_view STATIC ${ENVLIGHT_VIEW_SOURCES} $<TARGET_OBJECTS:envlight_imgui_backends>)
+  target_compile_options(envlight_view PRIVATE ${ENVLIGHT_WARNINGS})
+  target_compile_definitions(envlight_view PUBLIC IMGUI_IMPL_VULKAN_NO_PROTOTYPES)
+  target_include_directories(envlight_view SYSTEM PUBLIC ${IMGUI_INCLUDEDIR}/backends)
+  target_link_libraries(envlight_view PUBLIC envlight_gpu PkgConfig::IMGUI glfw)
+  if(CLI11_FOUND)
+    target_link_libraries(envlight_view PRIVATE CLI11::CLI11)
+  endif()
+  target_link_libraries(envlight PRIVATE envlight_view)
+
+  file(GLOB ENVLIGHT_GPU_TESTS CONFIGURE_DEPENDS src/gpu/*_test.cpp src/app/*_test.cpp src/app/view/*_test.cpp)
   list(APPEND ENVLIGHT_TEST_SOURCES ${ENVLIGHT_GPU_TESTS})
 
   if(ENVLIGHT_BENCH)
@@ -134,7 +177,7 @@ target_compile_definitions(envlight_tests PRIVATE
   ENVLIGHT_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data"
   ENVLIGHT_BINARY="$<$<BOOL:${ENVLIGHT_VULKAN}>:$<TARGET_FILE:envlight>>")
 if(ENVLIGHT_VULKAN)
-  target_link_libraries(envlight_tests PRIVATE envlight_gpu GTest::gtest)
+  target_link_libraries(envlight_tests PRIVATE envlight_gpu envlight_view GTest::gtest)
   add_dependencies(envlight_tests envlight)
 else()
   target_link_libraries(envlight_tests PRIVATE envlight_core GTest::gtest)

@@ -7,6 +7,7 @@ PKGS=(
   build-essential cmake ninja-build pkg-config git
   libvulkan-dev vulkan-validationlayers mesa-vulkan-drivers vulkan-tools glslang-tools
   libglfw3-dev libglm-dev libopenexr-dev libstb-dev nlohmann-json3-dev libcli11-dev
+  libimgui-dev xvfb xauth
   libgtest-dev libgmock-dev libbenchmark-dev
   libembree-dev
   libtinyobjloader-dev libtinygltf-dev

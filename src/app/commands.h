@@ -21,6 +21,7 @@ void addReferenceCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
 void addBenchRenderCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
 void addLightsCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
 void addRenderCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
+void addViewCommand(CLI::App& app, GlobalOptions& g, int& exitCode);  // app/view/cmd_view.cpp
 
 // The main job on the embedded default data (what `envlight` with no arguments does).
 int runMainJob(GlobalOptions& g);

@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
     addBenchRenderCommand(app, g, exitCode);
     addLightsCommand(app, g, exitCode);
     addRenderCommand(app, g, exitCode);
+    addViewCommand(app, g, exitCode);
     app.footer(
         "With no subcommand, runs the main job on the built-in sky.\n"
         "Exit codes: 0 ok, 1 bad input or output, 2 usage, 3 no Vulkan, 4 Vulkan error, 5 internal error.");

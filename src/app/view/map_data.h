@@ -1,0 +1,42 @@
+// Everything the viewer derives from one environment map, built on the worker thread: the map,
+// its SAT (app/lightset.h's LightGenerator, always on the CPU here: the viewer's Vulkan context
+// belongs to the main thread, and on lavapipe the CPU build is the faster one anyway), the
+// irradiance reference of core/irradiance.h, and the nested partitions per (method, split).
+#pragma once
+
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <utility>
+
+#include "app/lightset.h"
+#include "core/irradiance.h"
+
+namespace envlight::view {
+
+// The slider's range: one partition of this many lights serves every count (nested sets).
+constexpr int kMaxLights = 1024;
+
+struct MapData {
+    std::string arg;             // as given: a path or builtin:sky[:WxH]
+    std::string label;           // for the panel: file name and size
+    app::GlobalOptions options;  // a copy, forced to the CPU path (see above)
+    EnvMap map;
+    std::unique_ptr<app::LightGenerator> generator;  // references `map`: declared after it
+    std::unique_ptr<IrradianceReference> irradiance;
+    double loadMs = 0, satMs = 0, irradianceMs = 0;
+
+    // One kMaxLights partition per (method, split), made on first use (worker thread only).
+    std::shared_ptr<const Partition> partition(Method method, Split split, double* ms = nullptr);
+
+private:
+    std::mutex mutex_;
+    std::map<std::pair<Method, Split>, std::shared_ptr<const Partition>> partitions_;
+};
+
+// Loads `arg` (loadMapArg: files, builtin:sky) and builds the SAT and the irradiance reference.
+// Throws what loading throws (InputError for a bad file) with a one-line message.
+std::shared_ptr<MapData> loadMapData(const std::string& arg, const app::GlobalOptions& g);
+
+}  // namespace envlight::view

@@ -1,0 +1,50 @@
+// Options of `envlight view` (cmd_view.cpp parses them).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/cuts.h"
+#include "core/tonemap.h"
+
+namespace envlight::view {
+
+struct ViewOptions {
+    std::string map = "builtin:sky";
+    std::string scene;  // empty or builtin:default: the embedded scene
+    int width = 1280, height = 720;
+    std::vector<int> counts = {64};  // the first is the initial slider value; more: scripted steps
+    Method method = Method::Variance;
+    Split split = Split::Greedy;
+    bool soft = true;
+    int shadowResolution = 512;  // 0: automatic
+    bool autoExposure = true;
+    double exposureEv = 0;
+    ToneCurve curve = ToneCurve::Aces;
+    bool background = true;
+
+    // Responsiveness. While the camera or the light count changes, the scene renders at
+    // window size / divisor: `interactiveScale` (1..8), or 0 for the smallest divisor whose
+    // predicted frame fits interactiveBudgetMs. When input stops it is re-rendered at the
+    // smallest divisor predicted within refineBudgetMs (full resolution on any real GPU; the
+    // panel's "full" button and screenshots always render at full resolution).
+    int interactiveScale = 0;
+    double interactiveBudgetMs = 100;
+    double refineBudgetMs = 2000;
+
+    // Scripted (headless) mode: with frames > 0, render `frames` frames for each value of
+    // `counts` once everything for it is ready, screenshot the last one, and exit.
+    int frames = 0;
+    std::string screenshot;   // out.png; several counts: out_<count>.png
+    bool timing = false;      // per-frame timing lines + a summary
+    double orbitDegrees = 0;  // scripted camera turn per frame (camera-only frames)
+    bool exerciseWindow = false;  // resize / minimise / restore before the counts
+    std::string scriptOpen;       // after the first count: open this file, as if dropped
+    double timeoutSeconds = 300;
+};
+
+// Screenshot file for one count: `path` itself when there is one count, else path with
+// "_<count>" before the extension (out.png -> out_16.png).
+std::string screenshotPath(const std::string& path, int count, size_t countsTotal);
+
+}  // namespace envlight::view

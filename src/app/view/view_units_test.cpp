@@ -1,0 +1,139 @@
+// The viewer's window-free parts: stable light slots over nested partitions, count snapping,
+// the orbit camera, screenshot names and the worker's ordering.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <thread>
+
+#include <glm/geometric.hpp>
+
+#include "app/view/light_slots.h"
+#include "app/view/orbit_camera.h"
+#include "app/view/panel.h"
+#include "app/view/view_options.h"
+#include "app/view/worker.h"
+#include "core/cuts.h"
+#include "core/sat.h"
+#include "core/sky.h"
+
+namespace envlight::view {
+namespace {
+
+bool sameSet(std::vector<Box> a, std::vector<Box> b) {
+    auto key = [](const Box& x, const Box& y) { return std::tie(x.x0, x.y0, x.x1, x.y1) < std::tie(y.x0, y.y0, y.x1, y.y1); };
+    std::sort(a.begin(), a.end(), key);
+    std::sort(b.begin(), b.end(), key);
+    return a == b;
+}
+
+class Slots : public ::testing::TestWithParam<std::pair<Method, Split>> {};
+
+TEST_P(Slots, NestedSetsKeepEverySlotButOne) {
+    const EnvMap map = makeDefaultSky(128, 64);
+    const SummedAreaTable sat = buildSatFast(map, kAllChannels, Weighting::Exact);
+    PartitionOptions po;
+    po.method = GetParam().first;
+    po.split = GetParam().second;
+    po.count = 128;
+    const Partition p = partitionMap(sat, po);
+    ASSERT_GE(maxCount(p), 64);  // dfs median cut stops where regions get to 1 pixel
+    std::vector<Box> prev;
+    for (int n = 1; n <= maxCount(p); ++n) {
+        const std::vector<Box> s = slotRegions(p, n);
+        ASSERT_EQ(int(s.size()), n);
+        EXPECT_TRUE(sameSet(s, p.leavesAtCount(n))) << n;
+        if (n > 1) {
+            // n - 1 -> n: slot n - 1 is new and exactly one earlier slot changed (the split one).
+            int changed = 0;
+            for (int i = 0; i < n - 1; ++i) changed += !(s[size_t(i)] == prev[size_t(i)]);
+            EXPECT_EQ(changed, 1) << n;
+        }
+        prev = s;
+    }
+    EXPECT_THROW(slotRegions(p, 0), std::invalid_argument);
+    EXPECT_THROW(slotRegions(p, maxCount(p) + 1), std::invalid_argument);
+}
+
+INSTANTIATE_TEST_SUITE_P(Methods, Slots,
+                         ::testing::Values(std::pair{Method::Variance, Split::Greedy},
+                                           std::pair{Method::MedianCut, Split::Greedy},
+                                           std::pair{Method::MedianCut, Split::Dfs}));
+
+TEST(Slots, DfsPowersOfTwoAreFullLevels) {
+    const EnvMap map = makeDefaultSky(128, 64);
+    const SummedAreaTable sat = buildSatFast(map, kAllChannels, Weighting::Exact);
+    PartitionOptions po;
+    po.method = Method::Variance;
+    po.split = Split::Dfs;
+    po.count = 64;
+    const Partition big = partitionMap(sat, po);
+    for (int n : {1, 2, 4, 8, 16, 32}) {
+        po.count = n;
+        EXPECT_TRUE(sameSet(slotRegions(big, n), partitionMap(sat, po).leaves)) << n;
+    }
+}
+
+TEST(Panel, SnapCount) {
+    EXPECT_EQ(snapCount(5, Split::Greedy, 1024), 5);
+    EXPECT_EQ(snapCount(0, Split::Greedy, 1024), 1);
+    EXPECT_EQ(snapCount(5000, Split::Greedy, 1024), 1024);
+    EXPECT_EQ(snapCount(5, Split::Dfs, 1024), 4);
+    EXPECT_EQ(snapCount(6, Split::Dfs, 1024), 8);  // log2(6) = 2.58
+    EXPECT_EQ(snapCount(1000, Split::Dfs, 1024), 1024);
+    EXPECT_EQ(snapCount(1000, Split::Dfs, 600), 512);
+    EXPECT_EQ(snapCount(1, Split::Dfs, 1024), 1);
+}
+
+TEST(OrbitCamera, RoundTripAndLimits) {
+    const Scene scene = makeDefaultScene();
+    const Camera c = defaultCamera(scene, 640, 360);
+    OrbitCamera o = OrbitCamera::from(c, scene);
+    const Camera back = o.toCamera(640, 360);
+    EXPECT_NEAR(glm::length(back.eye - c.eye), 0.0, 1e-9);
+    EXPECT_NEAR(glm::length(back.target - c.target), 0.0, 1e-12);
+    EXPECT_NO_THROW(validateCamera(back, scene));
+    // Turning keeps the distance; dragging far up stops short of the pole.
+    const double d = o.distance;
+    o.rotate(300, -5000, 360);
+    EXPECT_NEAR(glm::length(o.eye() - o.target), d, 1e-9);
+    EXPECT_LE(std::abs(o.pitch), OrbitCamera::kMaxPitch);
+    EXPECT_NO_THROW(validateCamera(o.toCamera(640, 360), scene));
+    // A wheel step is 10% closer; dolly stops at the limits.
+    o.dolly(1);
+    EXPECT_NEAR(o.distance, 0.9 * d, 1e-9);
+    o.dolly(-1e4);
+    EXPECT_NEAR(o.distance, o.maxDistance, 1e-9);
+    // Panning moves the target in the view plane: the viewing direction is unchanged.
+    OrbitCamera p = OrbitCamera::from(c, scene);
+    const glm::dvec3 f0 = glm::normalize(p.target - p.eye());
+    p.pan(100, 50, 360);
+    EXPECT_GT(glm::length(p.target - c.target), 0.01);
+    EXPECT_NEAR(glm::length(glm::normalize(p.target - p.eye()) - f0), 0.0, 1e-9);
+}
+
+TEST(ViewOptions, ScreenshotPath) {
+    EXPECT_EQ(screenshotPath("out.png", 16, 1), "out.png");
+    EXPECT_EQ(screenshotPath("out.png", 16, 3), "out_16.png");
+    EXPECT_EQ(screenshotPath("/tmp/a/shot.png", 1, 2), "/tmp/a/shot_1.png");
+}
+
+TEST(Worker, RunsJobsInOrderAndHandsResultsToDrain) {
+    std::atomic<int> wakes{0};
+    Worker w([&] { ++wakes; });
+    std::vector<int> got;
+    for (int i = 0; i < 5; ++i)
+        w.post([&w, &got, i] { w.toMain([&got, i] { got.push_back(i); }); });
+    for (int k = 0; k < 200 && got.size() < 5; ++k) {
+        w.drain();
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    EXPECT_EQ(got, (std::vector<int>{0, 1, 2, 3, 4}));
+    EXPECT_GE(wakes.load(), 5);
+    for (int k = 0; k < 200 && w.busy(); ++k) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    EXPECT_FALSE(w.busy());
+}
+
+}  // namespace
+}  // namespace envlight::view
