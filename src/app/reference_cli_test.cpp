@@ -2,13 +2,11 @@
 // within, 1 beyond, 2 error), one-line errors, no partial outputs.
 #include <gtest/gtest.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <sys/wait.h>
 
+#include "app/cli_test_util.h"
 #include "core/image_compare.h"
 #include "core/light_test_util.h"
 
@@ -16,29 +14,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-    int code = -1;
-    std::string out;
-};
+using envlight::testing::CliRun;
 
-CliRun run(const std::string& args) {
-    const std::string cmd = std::string(ENVLIGHT_BINARY) + " " + args + " 2>&1";
-    CliRun r;
-    FILE* p = popen(cmd.c_str(), "r");
-    if (!p) return r;
-    std::array<char, 4096> buf;
-    size_t n;
-    while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-    const int status = pclose(p);
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
-}
-
-int lines(const std::string& s) {
-    int n = 0;
-    for (char c : s) n += c == '\n';
-    return n;
-}
+CliRun run(const std::string& args) { return envlight::testing::runCli(args); }
+int lines(const std::string& s) { return envlight::testing::lineCount(s); }
 
 fs::path testDir() {
     const fs::path d = fs::temp_directory_path() / "envlight_reference_cli_test";
