@@ -205,8 +205,11 @@ public:
             s.n = nMax;
             s.target = r->err.relRmse;
             s.rasterMs = r->renderMs;
+            // Past the reference's own spp the measured error is the reference's noise, not the
+            // render's: the search stops there.
+            const int cap = std::min(o_.maxSpp, o_.refSpp);
             int lo = 0, hi = 1;
-            while (mcAt(hi).err.relRmse > s.target && hi < o_.maxSpp) lo = hi, hi *= 2;
+            while (mcAt(hi).err.relRmse > s.target && hi < cap) lo = hi, hi = std::min(2 * hi, cap);
             s.reached = mcAt(hi).err.relRmse <= s.target;
             if (s.reached)
                 while (hi - lo > std::max(1, hi / 16)) {
@@ -338,7 +341,8 @@ int runBenchRender(const BenchRenderOptions& o, GlobalOptions& g) {
                 md << "at " << sr.spp << " spp in " << fmt("%.1f", sr.mcMs) << " ms: **raster speedup "
                    << fmt("%.2f", sr.mcMs / sr.rasterMs) << "x** (Monte Carlo time / raster time)";
             else
-                md << "not within " << o.maxSpp << " spp (" << fmt("%.4f", sr.mcErr) << " there)";
+                md << "not within " << sr.spp << " spp (" << fmt("%.4f", sr.mcErr) << " there; the search stops at "
+                   << "min(--max-spp, --ref-spp))";
             if (sr.target < 2 * s->refNoise()) md << " (target below twice the reference's own noise: unreliable)";
             md << ".\n";
         }
@@ -370,7 +374,8 @@ void addBenchRenderCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
     cmd->add_option("--repeat", o.repeat, "Raster renders per measurement (minimum reported)")
         ->check(CLI::Range(1, 100))
         ->capture_default_str();
-    cmd->add_option("--max-spp", o.maxSpp, "Upper bound of the spp search")->check(CLI::Range(1, 1 << 24));
+    cmd->add_option("--max-spp", o.maxSpp, "Upper bound of the spp search (also never above --ref-spp)")
+        ->check(CLI::Range(1, 1 << 24));
     cmd->add_option("--estimator", o.estimator, "Monte Carlo estimator: mis or light")
         ->check(CLI::IsMember({"mis", "light"}))
         ->capture_default_str();
