@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <map>
+#include <tuple>
 #include <stdexcept>
 
 #include <glm/ext/matrix_clip_space.hpp>
@@ -64,6 +66,13 @@ struct RasterRenderer::Impl {
     std::vector<VkFramebuffer> shadowFramebuffers;
     int shadowRes = 0;
     bool shadowDirty = true;  // the maps must be redrawn
+    // incrementalShadows: the clip matrix each layer was last drawn with (empty: none valid).
+    std::vector<glm::mat4> layerClip;
+    int mapsDrawn = 0;
+    bool layersUndefined = false;  // a new array: layers never drawn still need a layout
+    // incrementalShadows: energyAngularRadii per light region (a pass over the region's pixels,
+    // so over the whole map per set: most of a slider step's time without it). Per map.
+    std::map<std::tuple<int, int, int, int, double, double, double>, double> radiusCache;
     bool lightsDirty = true;  // the light buffer must be rebuilt (fits, penumbrae)
 
     // Camera and targets
@@ -229,6 +238,7 @@ struct RasterRenderer::Impl {
         shadowBox = shadowBounds(scene);
         haveScene = true;
         shadowDirty = lightsDirty = true;
+        layerClip.clear();  // new geometry: every map is stale
     }
 
     // ------------------------------------------------------------------------------------------
@@ -251,9 +261,20 @@ struct RasterRenderer::Impl {
     }
 
     void prepareShadows() {
-        const int n = int(lights.size());
-        const int r = chooseShadowResolution(n);
-        if (!shadow || r != shadowRes || shadow->desc.layers != uint32_t(n)) {
+        int n = int(lights.size());
+        // Incremental: room for the next power of two, so a growing count keeps its maps.
+        int layers = n;
+        if (opt.incrementalShadows) {
+            layers = 1;
+            while (layers < n) layers *= 2;
+            if (shadow && shadow->desc.layers >= uint32_t(n)) layers = int(shadow->desc.layers);
+        }
+        const int r = chooseShadowResolution(layers);
+        if (!shadow || r != shadowRes || (opt.incrementalShadows ? shadow->desc.layers < uint32_t(n)
+                                                                  : shadow->desc.layers != uint32_t(n))) {
+            n = layers;  // every layer gets a view and a framebuffer
+            layerClip.clear();
+            layersUndefined = opt.incrementalShadows;
             vkDeviceWaitIdle(ctx.device);
             destroyShadowTargets();
             ImageDesc d;
@@ -281,8 +302,24 @@ struct RasterRenderer::Impl {
         }
     }
 
+    std::vector<double> penumbraRadii() {
+        if (envMap.width <= 0) return {};
+        if (!opt.incrementalShadows) return energyAngularRadii(envMap, lights);
+        auto key = [](const Light& L) {
+            return std::tuple(L.region.x0, L.region.y0, L.region.x1, L.region.y1, L.direction.x, L.direction.y, L.direction.z);
+        };
+        std::vector<Light> missing;
+        for (const Light& L : lights)
+            if (!radiusCache.count(key(L))) missing.push_back(L);
+        const std::vector<double> fresh = energyAngularRadii(envMap, missing);
+        for (size_t i = 0; i < missing.size(); ++i) radiusCache[key(missing[i])] = fresh[i];
+        std::vector<double> out;
+        for (const Light& L : lights) out.push_back(radiusCache[key(L)]);
+        return out;
+    }
+
     void uploadLights() {
-        const std::vector<double> radii = envMap.width > 0 ? energyAngularRadii(envMap, lights) : std::vector<double>{};
+        const std::vector<double> radii = penumbraRadii();
         std::vector<RasterLight> gpu(lights.size());
         shadowClips.resize(lights.size());
         for (size_t i = 0; i < lights.size(); ++i) {
@@ -425,7 +462,19 @@ struct RasterRenderer::Impl {
         const VkViewport vp{0, 0, float(shadowRes), float(shadowRes), 0, 1};
         const VkRect2D scissor{{0, 0}, {uint32_t(shadowRes), uint32_t(shadowRes)}};
         const VkDeviceSize zero = 0;
+        if (layersUndefined) {
+            // Layers beyond the light count are sampled through the array view too: give them
+            // a layout before any is drawn (their contents are never read).
+            imageBarrier(cmd, shadow.get(), VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+                         VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, 0, VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT, 0);
+            layersUndefined = false;
+        }
+        mapsDrawn = 0;
+        if (layerClip.size() < lights.size()) layerClip.resize(lights.size(), glm::mat4(0.0f));
         for (size_t i = 0; i < lights.size(); ++i) {
+            if (opt.incrementalShadows && layerClip[i] == shadowClips[i]) continue;  // still valid
+            layerClip[i] = shadowClips[i];
+            ++mapsDrawn;
             VkRenderPassBeginInfo bi{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
             bi.renderPass = pipes.shadowPass;
             bi.framebuffer = shadowFramebuffers[i];
@@ -490,6 +539,7 @@ void RasterRenderer::setEnvironment(const EnvMap& map) {
     if (map.width <= 0 || map.height <= 0 || map.rgb.size() != map.pixelCount() * 3)
         throw std::invalid_argument("environment map has no pixels");
     impl_->envMap = map;
+    impl_->radiusCache.clear();
     impl_->uploadEnvironment(map);
     impl_->lightsDirty = true;  // penumbra sizes from the map's energy (the maps stay valid)
 }
@@ -559,6 +609,7 @@ RasterImage RasterRenderer::render() {
     submitAndWait(m.ctx, cmd);
 
     stats_.shadowRebuilt = rebuildNow;
+    stats_.shadowMapsDrawn = rebuildNow ? m.mapsDrawn : 0;
     stats_.shadowMs = rebuildNow ? m.timer.elapsedNs(kTsShadow0, kTsShadow1) * 1e-6 : 0.0;
     stats_.shadingMs = m.timer.elapsedNs(kTsShade0, kTsShade1) * 1e-6;
     stats_.shadowResolution = m.shadowRes;

@@ -34,6 +34,11 @@ struct RasterOptions {
     bool specular = true;      // false: Lambert only (furnace tests)
     int samples = 1;           // MSAA: 1 (pixel centres, like the reference renderer) or 4
     int tapBudget = 0;         // soft-shadow taps per pixel over all lights; 0: kDefaultTapBudget
+    // Keep shadow maps across setLights(): a layer is redrawn only when its light's shadow
+    // frustum changed (or the geometry or resolution did), and the layer array grows in powers
+    // of two instead of following the count exactly. For the viewer's slider, whose nested light
+    // sets keep each light at its index (app/view/light_slots.h): N -> N+1 redraws two maps.
+    bool incrementalShadows = false;
 };
 
 struct RasterImage {
@@ -45,6 +50,7 @@ struct RasterStats {
     double shadowMs = 0;    // GPU time of the last shadow pass (0 if this render had none)
     double shadingMs = 0;   // GPU time of the last shading pass (geometry + background)
     bool shadowRebuilt = false;  // the last render() ran the shadow pass
+    int shadowMapsDrawn = 0;     // layers that pass redrew (all lights, unless incrementalShadows)
     int shadowResolution = 0;
     int blockerTaps = 0, filterTaps = 0;
     bool soft = false;      // PCSS in use (soft requested and the tap budget allows it)
