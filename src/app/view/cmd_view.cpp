@@ -39,7 +39,7 @@ struct ViewCliOptions {
     double timeout = 300;
     std::string interactiveScale = "auto";
     double interactiveBudget = 100;
-    double refineBudget = 2000;
+    double refineBudget = 1000;
 };
 
 // "1,16,256" and ranges "64-72" (every integer), in the given order.

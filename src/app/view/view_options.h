@@ -30,7 +30,7 @@ struct ViewOptions {
     // panel's "full" button and screenshots always render at full resolution).
     int interactiveScale = 0;
     double interactiveBudgetMs = 100;
-    double refineBudgetMs = 2000;
+    double refineBudgetMs = 1000;
 
     // Scripted (headless) mode: with frames > 0, render `frames` frames for each value of
     // `counts` once everything for it is ready, screenshot the last one, and exit.

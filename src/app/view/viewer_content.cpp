@@ -191,6 +191,7 @@ void Viewer::makeRenderer() {
     gpu::RasterOptions ro;
     ro.shadowResolution = ui_.shadowResolution;
     ro.softShadows = ui_.soft;
+    ro.incrementalShadows = true;  // slider steps redraw only the changed slots' maps
     renderer_.reset();  // its shadow maps go first: the new one may need the memory
     renderer_ = std::make_unique<gpu::RasterRenderer>(*ctx_, ro);
     renderer_->setScene(scene_);
@@ -350,7 +351,7 @@ void Viewer::renderScene(FrameTiming& t) {
     t.renderMs = msSince(t0);
     const gpu::RasterStats& st = renderer_->stats();
     t.shadowMs = st.shadowMs;
-    t.shadowMaps = st.shadowRebuilt ? int(lights_.size()) : 0;
+    t.shadowMaps = st.shadowMapsDrawn;
     t.shadingMs = st.shadingMs;
     t.rendered = true;
     t.lights = int(lights_.size());

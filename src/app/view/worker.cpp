@@ -1,5 +1,9 @@
 #include "app/view/worker.h"
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include <cstdio>
 #include <exception>
 
@@ -49,6 +53,10 @@ bool Worker::busy() const {
 }
 
 void Worker::run() {
+    // Below the main thread (and lavapipe's rasteriser threads, which inherit the default):
+    // a thumbnail or an irradiance number may wait a little, a frame should not. Linux applies
+    // setpriority to the calling thread alone. Failure only costs responsiveness.
+    (void)setpriority(PRIO_PROCESS, pid_t(syscall(SYS_gettid)), 5);
     for (;;) {
         std::function<void()> job;
         {
