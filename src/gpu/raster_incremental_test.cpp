@@ -1,0 +1,76 @@
+// RasterOptions::incrementalShadows (the viewer's slider path): only changed lights redraw
+// their maps, and the image is exactly what a renderer drawing every map gives.
+#include <gtest/gtest.h>
+
+#include "app/view/light_slots.h"
+#include "core/cuts.h"
+#include "core/lights.h"
+#include "core/sat.h"
+#include "core/sky.h"
+#include "gpu/raster.h"
+#include "gpu/test_context.h"
+
+namespace envlight::gpu {
+namespace {
+
+class RasterIncremental : public GpuTest {};
+
+TEST_F(RasterIncremental, RedrawsOnlyChangedMapsAndMatchesAFullRedraw) {
+    const EnvMap map = makeDefaultSky(256, 128);
+    const SummedAreaTable sat = buildSatFast(map, kAllChannels, Weighting::Exact);
+    PartitionOptions po;
+    po.method = Method::Variance;
+    po.split = Split::Greedy;
+    po.count = 32;
+    const Partition p = partitionMap(sat, po);
+    const Scene scene = makeDefaultScene();
+    auto lightsAt = [&](int n) { return computeLights(sat, view::slotRegions(p, n)); };
+
+    RasterOptions ro;
+    ro.shadowResolution = 128;
+    ro.softShadows = true;
+    ro.incrementalShadows = true;
+    RasterRenderer inc(ctx(), ro);
+    inc.setScene(scene);
+    inc.setEnvironment(map);
+    inc.setCamera(defaultCamera(scene, 96, 64));
+
+    inc.setLights(lightsAt(5));
+    inc.render();
+    EXPECT_EQ(inc.stats().shadowMapsDrawn, 5);
+    inc.setLights(lightsAt(6));  // within the 8-layer array: one slot changed, one new
+    inc.render();
+    EXPECT_EQ(inc.stats().shadowMapsDrawn, 2);
+    inc.setLights(lightsAt(6));  // the same set again
+    inc.render();
+    EXPECT_EQ(inc.stats().shadowMapsDrawn, 0);
+    inc.setLights(lightsAt(5));  // back down: slot 5 unused, the split slot reverts
+    inc.render();
+    EXPECT_EQ(inc.stats().shadowMapsDrawn, 1);
+    inc.setLights(lightsAt(12));  // past the array: a new one, every map drawn
+    const RasterImage a = inc.render();
+    EXPECT_EQ(inc.stats().shadowMapsDrawn, 12);
+    inc.setLights(lightsAt(11));
+    inc.render();
+    inc.setLights(lightsAt(12));  // 12's map of slot 11 was kept
+    const RasterImage b = inc.render();
+    EXPECT_EQ(inc.stats().shadowMapsDrawn, 1);
+
+    ro.incrementalShadows = false;
+    RasterRenderer full(ctx(), ro);
+    full.setScene(scene);
+    full.setEnvironment(map);
+    full.setCamera(defaultCamera(scene, 96, 64));
+    full.setLights(lightsAt(12));
+    const RasterImage want = full.render();
+    EXPECT_EQ(full.stats().shadowMapsDrawn, 12);
+    EXPECT_EQ(a.rgb.rgb, want.rgb.rgb);  // bit-identical: no stale or misplaced map
+    EXPECT_EQ(b.rgb.rgb, want.rgb.rgb);
+
+    inc.setScene(scene);  // new geometry: everything is stale
+    inc.render();
+    EXPECT_EQ(inc.stats().shadowMapsDrawn, 12);
+}
+
+}  // namespace
+}  // namespace envlight::gpu
