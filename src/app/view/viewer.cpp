@@ -50,12 +50,15 @@ Viewer::~Viewer() {
 }
 
 void Viewer::waitForEvents() {
-    // Scripted runs and pending work poll; an idle interactive viewer sleeps until input or a
-    // worker result (glfwPostEmptyEvent), waking now and then for ImGui's animations.
-    if (opt_.frames > 0 || sceneDirty_ || toneDirty_)
+    // Poll while there is a frame to make; otherwise sleep until input or a worker result
+    // (glfwPostEmptyEvent), waking now and then for ImGui's animations and the idle refinement.
+    // Sleeping while a map loads or a set is evaluated leaves the cores to the worker.
+    const bool renderable = map_ && !lights_.empty();
+    const bool scripted = opt_.frames > 0;
+    if (renderable && (sceneDirty_ || toneDirty_ || (scripted && scriptReady())))
         glfwPollEvents();
     else
-        glfwWaitEventsTimeout(0.25);
+        glfwWaitEventsTimeout(scripted ? 0.02 : 0.25);
 }
 
 bool Viewer::scriptReady() const {

@@ -331,7 +331,7 @@ void Viewer::renderScene(FrameTiming& t) {
     int d = divisor_;
     if (sceneDirty_ || divisor_ == 0) {
         d = chooseDivisor(interacting);
-        refined_ = !interacting;
+        refined_ = !interacting && msPerPixelLight_ > 0;  // a first look (no cost known yet) is refined next
     } else if (forceFull_) {
         forceFull_ = divisor_ != 1;
         if (!forceFull_) return;
