@@ -33,7 +33,8 @@ vec3 brdfCos(vec3 diffuse, vec3 f0, float alpha, vec3 n, vec3 v, vec3 l, float n
             h /= hl;
             const float nh = max(dot(n, h), 0.0);
             const float vh = clamp(dot(v, h), 0.0, 1.0);
-            const float fw = pow(1.0 - vh, 5.0);
+            const float w = 1.0 - vh, w2 = w * w;
+            const float fw = w2 * w2 * w;  // (1 - v.h)^5
             const vec3 F = f0 + (vec3(1.0) - f0) * fw;
             const float a2 = alpha * alpha;
             const float t = nh * nh * (a2 - 1.0) + 1.0;
@@ -46,75 +47,77 @@ vec3 brdfCos(vec3 diffuse, vec3 f0, float alpha, vec3 n, vec3 v, vec3 l, float n
     return f * nl;
 }
 
-// Point k of an n-point Vogel (sunflower) disk of radius 1, rotated by rot: evenly spread for
-// any n, so the tap budget can be any number.
-vec2 vogel(int k, int n, float rot) {
-    const float r = sqrt((float(k) + 0.5) / float(n));
-    const float a = float(k) * GOLDEN_ANGLE + rot;
-    return r * vec2(cos(a), sin(a));
-}
-
 // Shadow test with bilinear 2x2 PCF at texel offset o (receiver-plane depth: z follows the
-// receiver's plane across the kernel, so wide kernels on slopes do not self-shadow).
+// receiver's plane across the kernel, so wide kernels on slopes do not self-shadow). Explicit
+// zero gradients: the calls sit in non-uniform control flow, and the map has one level.
 float pcfTap(vec2 uv, float layer, float z, vec2 slope, float bias, vec2 o) {
-    const float texel = 1.0 / frame.shadow.x;
+    const float texel = frame.shadow.w;
     return textureGrad(shadowCompare, vec4(uv + o * texel, layer, z + dot(slope, o) - bias), vec2(0.0), vec2(0.0));
 }
 
-// Visibility of light i from point p with geometric normal ng (facing the viewer and the light).
-float visibility(uint i, vec3 p, vec3 ng, vec3 l, float nlg, float rot) {
-    const mat4 M = lights[i].shadowClip;
-    const vec4 c = M * vec4(p, 1.0);
+// Rotates the unit-disk tap t by the rotation (c, s).
+vec2 rotated(vec2 t, vec2 cs) { return vec2(cs.x * t.x - cs.y * t.y, cs.y * t.x + cs.x * t.y); }
+
+// Visibility of light i from point p with geometric normal ng (facing the viewer and the light,
+// nlg = ng . l > 0); cs rotates this pixel's tap disks for this light.
+float visibility(uint i, vec3 p, vec3 ng, float nlg, vec2 cs) {
+    const vec4 row0 = lights[i].clipRow0, row1 = lights[i].clipRow1, row2 = lights[i].clipRow2;
+    const vec4 texel = lights[i].texel;
+    // Normal offset: look up from a point one texel off the surface, scaled by sin(angle to the
+    // light). For grazing lights the surface covers a sliver of the map and its own depth varies
+    // by many units per texel, so no depth bias alone separates it from itself; stepping along
+    // the normal moves the lookup beside that sliver.
+    const vec4 q = vec4(p + ng * (max(texel.x, texel.y) * sqrt(max(1.0 - nlg * nlg, 0.0))), 1.0);
+    const vec3 c = vec3(dot(row0, q), dot(row1, q), dot(row2, q));
     const vec2 uv = c.xy * 0.5 + 0.5;
     const float z = c.z;
+    // Outside the map nothing casts (shadow_setup.h: the map covers every occluder's shadow).
     if (any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0))) || z < 0.0 || z > 1.0) return 1.0;
-    const float range = lights[i].rgb.w;
-    const vec2 tw = lights[i].texel.xy;  // world size of a texel along u, v
     const float layer = float(i);
-    // Receiver plane in light space: depth change per texel step along u and v (raster.cpp
-    // derives it; the light's u, v axes are the normalised rows of M).
-    const vec3 au = normalize(vec3(M[0][0], M[1][0], M[2][0]));
-    const vec3 av = normalize(vec3(M[0][1], M[1][1], M[2][1]));
-    const vec2 slope = vec2(dot(ng, au) * tw.x, dot(ng, av) * tw.y) / (max(nlg, 0.05) * range);
+    // Receiver plane: depth change per texel step along u and v; steep receivers clamped at
+    // n.l = 0.05 (the normal offset covers those).
+    const vec2 slope = vec2(dot(ng, row0.xyz) * texel.z, dot(ng, row1.xyz) * texel.w) / max(nlg, 0.05);
     // Slope-scaled bias: the 2x2 footprint's texel centres lie up to one texel from the tap in
     // each axis; plus a constant for the depth quantisation and the caster's own rasterisation.
-    const float bias = frame.shadow.z * (abs(slope.x) + abs(slope.y)) + frame.shadow.w * max(tw.x, tw.y) / range;
+    const float bias = frame.shadow.z * (abs(slope.x) + abs(slope.y)) + lights[i].direction.w;
 
-    const float tanA = lights[i].direction.w;
+    const float penumbraPerDepth = lights[i].rgb.w;
     const int nb = int(frame.counts.y), np = int(frame.counts.z);
-    if ((frame.counts.w & RASTER_FLAG_SOFT) == 0u || tanA <= 0.0 || np < 2)
+    if ((frame.counts.w & RASTER_FLAG_SOFT) == 0u || penumbraPerDepth <= 0.0 || np < 2)
         return pcfTap(uv, layer, z, slope, bias, vec2(0.0));
 
     // PCSS. Blocker search over the widest penumbra any occluder between the map's near plane
-    // and the receiver could cast: (z * range) tan(alpha) world units.
+    // and the receiver could cast: z x range x tan(a) world units.
     const float maxR = frame.shadow.y;
-    const vec2 searchR = min(vec2(z * range * tanA) / tw, vec2(maxR));
+    const vec2 searchR = min(vec2(z * penumbraPerDepth) / texel.xy, vec2(maxR));
     float blockerSum = 0.0;
     int blockers = 0;
-    const float texel = 1.0 / frame.shadow.x;
     for (int k = 0; k < nb; ++k) {
-        const vec2 o = vogel(k, nb, rot) * searchR;
-        const float d = textureLod(shadowDepth, vec3(uv + o * texel, layer), 0.0).r;
+        const vec2 o = rotated(frame.taps[k].xy, cs) * searchR;
+        const float d = textureLod(shadowDepth, vec3(uv + o * frame.shadow.w, layer), 0.0).r;
         if (d < z + dot(slope, o) - bias) {
             blockerSum += d;
             ++blockers;
         }
     }
     if (blockers == 0) return pcfTap(uv, layer, z, slope, bias, vec2(0.0));  // nothing in range: the centre decides
-    // A distant source of angular radius alpha: penumbra radius = (receiver - blocker) tan(alpha).
-    const float penumbra = max(z - blockerSum / float(blockers), 0.0) * range * tanA;
-    const vec2 filterR = clamp(vec2(penumbra) / tw, vec2(0.5), vec2(maxR));
+    // A distant source of angular radius a: penumbra radius = (receiver - blocker) tan(a).
+    const float penumbra = max(z - blockerSum / float(blockers), 0.0) * penumbraPerDepth;
+    const vec2 filterR = clamp(vec2(penumbra) / texel.xy, vec2(0.5), vec2(maxR));
     float vis = 0.0;
-    for (int k = 0; k < np; ++k) vis += pcfTap(uv, layer, z, slope, bias, vogel(k, np, rot + 1.0) * filterR);
+    for (int k = 0; k < np; ++k) vis += pcfTap(uv, layer, z, slope, bias, rotated(frame.taps[k].zw, cs) * filterR);
     return vis / float(np);
 }
 
 void main() {
     const vec3 v = normalize(frame.eye.xyz - worldPos);
     // Two-sided (brdf.h): both normals flipped toward the viewer, so any winding renders.
-    vec3 ng = normalize(cross(dFdx(worldPos), dFdy(worldPos)));
-    if (dot(ng, v) < 0.0) ng = -ng;
+    const vec3 g = cross(dFdx(worldPos), dFdy(worldPos));
     vec3 ns = normalize(worldNormal);
+    // The geometric normal from the screen-space derivatives of the (planar) triangle; the
+    // shading normal where those degenerate (a triangle seen exactly edge-on).
+    vec3 ng = dot(g, g) > 0.0 ? normalize(g) : ns;
+    if (dot(ng, v) < 0.0) ng = -ng;
     if (dot(ns, v) < 0.0) ns = -ns;
 
     const vec3 base = material.baseColorRoughness.rgb;
@@ -127,21 +130,23 @@ void main() {
     const bool specular = (flags & RASTER_FLAG_NO_SPECULAR) == 0u;
     const bool shadows = (flags & RASTER_FLAG_NO_SHADOW) == 0u;
 
-    // Per-pixel rotation of the tap disks (interleaved gradient noise, deterministic), shifted
+    // Per-pixel rotation of the tap disks (interleaved gradient noise, deterministic), advanced
     // per light by the golden angle so that the lights' sampling patterns do not line up.
-    const float ign = fract(52.9829189 * fract(dot(gl_FragCoord.xy, vec2(0.06711056, 0.00583715))));
-    const float rot0 = 2.0 * PI * ign;
+    const float rot0 = 2.0 * PI * fract(52.9829189 * fract(dot(gl_FragCoord.xy, vec2(0.06711056, 0.00583715))));
+    vec2 cs = vec2(cos(rot0), sin(rot0));
+    const vec2 golden = vec2(cos(GOLDEN_ANGLE), sin(GOLDEN_ANGLE));
 
     vec3 color = vec3(0.0);
     const uint n = frame.counts.x;
     for (uint i = 0u; i < n; ++i) {
+        cs = rotated(cs, golden);
         const vec3 l = lights[i].direction.xyz;
         const float nlg = dot(ng, l);
         const float nl = dot(ns, l);
         // Below the visible side's geometric horizon the light would pass through the surface.
         if (nlg <= 0.0 || nl <= 0.0) continue;
         const vec3 f = brdfCos(diffuse, f0, alpha, ns, v, l, nl, specular);
-        const float vis = shadows ? visibility(i, worldPos, ng, l, nlg, rot0 + float(i) * GOLDEN_ANGLE) : 1.0;
+        const float vis = shadows ? visibility(i, worldPos, ng, nlg, cs) : 1.0;
         color += f * lights[i].rgb.xyz * vis;
     }
     outColor = vec4(color, 1.0);

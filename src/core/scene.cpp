@@ -206,10 +206,10 @@ Scene makeDefaultScene() {
         Material{{1.0f, 0.78f, 0.34f}, 0.35f, 1.0f},     // 3: rough gold metal
         Material{{0.35f, 0.55f, 0.8f}, 1.0f, 0.0f},      // 4: diffuse light blue
     };
-    // The ground reaches far enough (100 x 100) that its edge lies near the horizon in views of
+    // The ground reaches far enough (400 x 400) that its edge lies near the horizon in views of
     // the objects; the shadow maps are fitted to the objects, not to it (shadow_setup.h).
     Mesh ground;
-    const float g = 50.0f;
+    const float g = 200.0f;
     const glm::vec3 up(0, 1, 0);
     const uint32_t a = addVertex(ground, {-g, 0, -g}, up), b = addVertex(ground, {g, 0, -g}, up),
                    c = addVertex(ground, {g, 0, g}, up), d = addVertex(ground, {-g, 0, g}, up);
@@ -255,10 +255,12 @@ Camera defaultCamera(const Scene& scene, int width, int height) {
     cam.height = height;
     cam.fovYDegrees = 40;
     if (scene.source == "builtin:default") {
-        // Front right and above: the builtin sky's sun is at front left (theta 0.9, phi 3.8),
-        // so shadows run right and back, across the view.
-        cam.eye = {4.2, 3.6, 6.8};
-        cam.target = {0.0, 0.45, -0.2};
+        // Front right and a little above: the builtin sky's sun is at front left (theta 0.9,
+        // phi 3.8), so shadows run right and back, across the view; the top of the frame shows
+        // the sky above the horizon.
+        cam.eye = {3.4, 2.3, 5.6};
+        cam.target = {-0.1, 0.55, -0.4};
+        cam.fovYDegrees = 45;
         return cam;
     }
     const glm::dvec3 lo(scene.boundsMin), hi(scene.boundsMax);

@@ -49,7 +49,7 @@ struct Camera {
     int width = 960, height = 540;
 };
 
-// The embedded scene: a 100 x 100 ground plane (y = 0) and five objects standing on it, close
+// The embedded scene: a 400 x 400 ground plane (y = 0) and five objects standing on it, close
 // enough that they shadow the ground and each other:
 //   sphere (glossy red dielectric, roughness 0.2), torus standing on its rim (rough gold metal,
 //   roughness 0.35), a rotated box (diffuse 0.8), a bowl (a thick hemispherical shell, open at
@@ -58,8 +58,9 @@ struct Camera {
 // source = "builtin:default". About 12k triangles.
 Scene makeDefaultScene();
 
-// A camera framing the scene. For the builtin scene, a fixed view from the front-right, above,
-// chosen so the shadows of the default sky's sun (builtin:sky) fall across the view; for any
+// A camera framing the scene. For the builtin scene, a fixed view from the front right, a little
+// above (45 degree fov), chosen so the shadows of the default sky's sun (builtin:sky) fall across
+// the view and the sky shows above the horizon; for any
 // other scene, the bounding sphere seen from direction (0.6, 0.5, 1) with a 40 degree fov.
 Camera defaultCamera(const Scene& scene, int width, int height);
 

@@ -105,8 +105,8 @@ TEST(Scene, defaultSceneHasGroundAndFiveClosedObjectsWithMixedMaterials) {
         for (const glm::vec3& p : m.positions) ASSERT_GE(p.y, -1e-5f);
     }
     EXPECT_FLOAT_EQ(s.boundsMin.y, 0.0f);
-    EXPECT_FLOAT_EQ(s.boundsMin.x, -50.0f);
-    EXPECT_FLOAT_EQ(s.boundsMax.x, 50.0f);
+    EXPECT_FLOAT_EQ(s.boundsMin.x, -200.0f);
+    EXPECT_FLOAT_EQ(s.boundsMax.x, 200.0f);
     EXPECT_GT(s.boundsMax.y, 1.0f);
 }
 

@@ -10,7 +10,7 @@
 
 namespace envlight {
 
-ShadowFit fitShadow(const glm::dvec3& towardLight, const Aabb& area, const Aabb& depth) {
+ShadowFit fitShadow(const glm::dvec3& towardLight, const Aabb& area, const Aabb& depth, double areaPad) {
     ShadowFit f;
     const glm::dvec3 l = glm::normalize(towardLight);
     // Any basis perpendicular to l: the map's rotation about l does not matter.
@@ -33,6 +33,7 @@ ShadowFit fitShadow(const glm::dvec3& towardLight, const Aabb& area, const Aabb&
         const double h = glm::dot(p, l);
         h0 = std::min(h0, h), h1 = std::max(h1, h);
     });
+    u0 -= areaPad, u1 += areaPad, v0 -= areaPad, v1 += areaPad;
     f.extentU = u1 - u0;
     f.extentV = v1 - v0;
     f.depthRange = h1 - h0;
@@ -50,6 +51,10 @@ ShadowFit fitShadow(const glm::dvec3& towardLight, const Aabb& area, const Aabb&
     m[3][3] = 1.0;
     f.clip = m;
     return f;
+}
+
+double penumbraPad(const Aabb& area, double angularRadius) {
+    return glm::length(area.hi - area.lo) * std::tan(std::clamp(angularRadius, 0.0, kMaxPenumbraAngle));
 }
 
 bool isFlatMesh(const Mesh& m) {

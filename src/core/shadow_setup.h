@@ -28,7 +28,13 @@ struct ShadowFit {
 struct Aabb {
     glm::dvec3 lo{0.0}, hi{0.0};
 };
-ShadowFit fitShadow(const glm::dvec3& towardLight, const Aabb& area, const Aabb& depth);
+// areaPad widens the rectangle by that many world units on every side: a soft shadow's penumbra
+// reaches (blocker-receiver distance) x tan(a) beyond the occluder's projection (penumbraPad()).
+ShadowFit fitShadow(const glm::dvec3& towardLight, const Aabb& area, const Aabb& depth, double areaPad = 0);
+// The pad for a light of angular radius a: diag(area) tan(min(a, kMaxPenumbraAngle)), the
+// penumbra of a blocker as far from its receiver as the casters' box is wide. (Longer shadows,
+// under low and wide lights, lose the outer part of their penumbra at the tip.)
+double penumbraPad(const Aabb& area, double angularRadius);
 
 // The boxes to fit to. depth: the whole scene (every caster and receiver must lie within the
 // depth range). area: the whole scene except its largest flat mesh (a ground plane), if there is

@@ -324,13 +324,22 @@ struct RasterRenderer::Impl {
         shadowClips.resize(lights.size());
         for (size_t i = 0; i < lights.size(); ++i) {
             const Light& L = lights[i];
-            const ShadowFit fit = fitShadow(L.direction, shadowBox.area, shadowBox.depth);
             const double a = std::min(radii.empty() ? regionAngularRadius(L) : radii[i], kMaxPenumbraAngle);
+            // Padded for the penumbra even with hard shadows, so --soft/--hard toggles the
+            // shading alone.
+            const ShadowFit fit = fitShadow(L.direction, shadowBox.area, shadowBox.depth, penumbraPad(shadowBox.area, a));
             RasterLight& g = gpu[i];
-            g.shadowClip = shadowClips[i] = glm::mat4(fit.clip);
-            g.direction = glm::vec4(glm::vec3(glm::normalize(L.direction)), float(std::tan(a)));
-            g.rgb = glm::vec4(float(L.rgb[0]), float(L.rgb[1]), float(L.rgb[2]), float(fit.depthRange));
-            g.texel = glm::vec4(float(fit.extentU / shadowRes), float(fit.extentV / shadowRes), 0, 0);
+            shadowClips[i] = glm::mat4(fit.clip);
+            auto row = [&](int r) { return glm::vec4(fit.clip[0][r], fit.clip[1][r], fit.clip[2][r], fit.clip[3][r]); };
+            g.clipRow0 = row(0);
+            g.clipRow1 = row(1);
+            g.clipRow2 = row(2);
+            const double tu = fit.extentU / shadowRes, tv = fit.extentV / shadowRes, range = fit.depthRange;
+            // Constant bias: half a texel of depth, in depth units.
+            g.direction = glm::vec4(glm::vec3(glm::normalize(L.direction)), float(0.5 * std::max(tu, tv) / range));
+            g.rgb = glm::vec4(float(L.rgb[0]), float(L.rgb[1]), float(L.rgb[2]), float(range * std::tan(a)));
+            // Receiver slope per texel: dot(n, axisU) tu / (n.l range), and axisU = row0 * (extentU / 2).
+            g.texel = glm::vec4(float(tu), float(tv), float(0.5 * fit.extentU * tu / range), float(0.5 * fit.extentV * tv / range));
         }
         const size_t bytes = gpu.size() * sizeof(RasterLight);
         if (!lightBuffer->buffer || lightBuffer->size < bytes) {
@@ -450,9 +459,19 @@ struct RasterRenderer::Impl {
         if (!opt.shadows) flags |= RASTER_FLAG_NO_SHADOW;
         if (!opt.specular) flags |= RASTER_FLAG_NO_SPECULAR;
         fr.counts = glm::uvec4(uint32_t(lights.size()), uint32_t(taps.blocker), uint32_t(taps.filter), flags);
-        // Blocker search / penumbra radius capped at 1/16 of the map; bias: 1 x the receiver
-        // slope (the 2x2 footprint) + half a texel.
-        fr.shadow = glm::vec4(float(shadowRes), std::max(4.0f, float(shadowRes) / 16.0f), 1.0f, 0.5f);
+        // Blocker search / penumbra radius capped at 1/8 of the map (beyond, the taps are too
+        // sparse to find thin blockers); slope bias 1 x the receiver slope (the 2x2 footprint).
+        fr.shadow = glm::vec4(float(shadowRes), std::max(4.0f, float(shadowRes) / 8.0f), 1.0f, 1.0f / float(shadowRes));
+        // Vogel (sunflower) disks: point k of n at radius sqrt((k + 1/2) / n), angle k x golden angle.
+        auto vogel = [](int k, int n) {
+            const double radius = std::sqrt((k + 0.5) / n), angle = k * 2.39996322972865332;
+            return glm::vec2(float(radius * std::cos(angle)), float(radius * std::sin(angle)));
+        };
+        for (int k = 0; k < RASTER_MAX_TAPS; ++k) {
+            const glm::vec2 blocker = k < taps.blocker ? vogel(k, taps.blocker) : glm::vec2(0.0f);
+            const glm::vec2 filter = k < taps.filter ? vogel(k, taps.filter) : glm::vec2(0.0f);
+            fr.taps[k] = glm::vec4(blocker, filter);
+        }
         return fr;
     }
 

@@ -21,7 +21,7 @@ using vec4 = glm::vec4;
 using uvec4 = glm::uvec4;
 #endif
 
-// Uniform block (std140: only vec4 / mat4 members, so std140 == C++ layout).
+// Uniform block (std140: only vec4 / mat4 members and vec4 arrays, so std140 == C++ layout).
 struct RasterFrame {
     mat4 viewProj;   // world -> clip (reversed Z: near -> 1, far -> 0)
     vec4 eye;        // xyz: camera position
@@ -30,16 +30,24 @@ struct RasterFrame {
     vec4 camForward; // xyz: unit view direction
     vec4 viewport;   // width, height, 1/width, 1/height
     uvec4 counts;    // x: lights, y: blocker-search taps, z: filter taps, w: RASTER_FLAG_*
-    vec4 shadow;     // x: shadow map resolution, y: max blocker-search radius (texels),
-                     // z: depth bias (texels of receiver slope), w: constant bias (texels)
+    vec4 shadow;     // x: shadow map resolution, y: max blocker-search / filter radius (texels),
+                     // z: slope bias (x the receiver's depth slope per texel), w: 1 / resolution
+    // Unit-disk tap positions (Vogel / sunflower: even for any count): xy the k-th of the
+    // blocker search's counts.y points, zw the k-th of the filter's counts.z points. Computed
+    // once on the host so the shader spends no sqrt/sin/cos per tap.
+    vec4 taps[RASTER_MAX_TAPS];
 };
 
 // One directional light and its shadow map (layer = index). std430.
 struct RasterLight {
-    mat4 shadowClip;  // world -> light clip: x, y in [-1, 1] over the map, z in [0, 1] (0 = nearest the light)
-    vec4 direction;   // xyz: unit, toward the light; w: tan(angular radius of its region), 0 = a point
-    vec4 rgb;         // xyz: irradiance at normal incidence; w: world length of the depth range
-    vec4 texel;       // x, y: world size of one shadow texel along the map's u and v axes
+    vec4 clipRow0;   // world -> light clip x in [-1, 1] (map u = x / 2 + 1/2) ...
+    vec4 clipRow1;   // ... y (map v) ...
+    vec4 clipRow2;   // ... and depth z in [0, 1], 0 nearest the light (an orthographic map)
+    vec4 direction;  // xyz: unit, toward the light; w: constant depth bias (half a texel, in depth units)
+    vec4 rgb;        // xyz: irradiance at normal incidence; w: depth range x tan(angular radius):
+                     // world penumbra radius per unit of depth difference (0: a point, hard)
+    vec4 texel;      // x, y: world size of one texel along u, v; z, w: receiver slope factors:
+                     // depth per texel step = dot(n_g, clipRowK.xyz) * texel.z|w / (n_g . l)
 };
 
 // Push constants of the shading pass: the material of the current draw.
@@ -49,8 +57,8 @@ struct RasterMaterial {
 };
 
 #ifdef __cplusplus
-static_assert(sizeof(RasterFrame) == 176, "RasterFrame layout");
-static_assert(sizeof(RasterLight) == 112, "RasterLight layout");
+static_assert(sizeof(RasterFrame) == 176 + 16 * RASTER_MAX_TAPS, "RasterFrame layout");
+static_assert(sizeof(RasterLight) == 96, "RasterLight layout");
 static_assert(sizeof(RasterMaterial) == 32, "RasterMaterial layout");
 }  // namespace envlight::gpu
 #endif

@@ -1,0 +1,461 @@
+// The raster renderer against what geometry and the light set say: furnace (a white Lambert
+// plane under a constant map reflects its albedo, up to exactly the light set's irradiance error),
+// shadows where occluders are, penumbrae sized by the light's region, shadow maps kept across
+// camera moves, the background equal to the map, and golden images of the default scene.
+#include <ImfRgbaFile.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include <glm/geometric.hpp>
+
+#include "core/cuts.h"
+#include "core/frame.h"
+#include "core/image_compare.h"
+#include "core/lights.h"
+#include "core/reference.h"
+#include "core/sat.h"
+#include "core/shadow_setup.h"
+#include "core/sky.h"
+#include "gpu/raster.h"
+#include "gpu/test_context.h"
+
+namespace envlight::gpu {
+namespace {
+
+EnvMap constantMap(int w, int h, float value) {
+    EnvMap m;
+    m.width = w;
+    m.height = h;
+    m.rgb.assign(size_t(w) * size_t(h) * 3, value);
+    m.source = "test:constant";
+    return m;
+}
+
+std::vector<Light> lightsOf(const EnvMap& map, int count, Method method = Method::Variance) {
+    const SummedAreaTable sat = buildSatFast(map);
+    PartitionOptions o;
+    o.method = method;
+    o.split = Split::Greedy;
+    o.count = count;
+    return computeLights(sat, partitionMap(sat, o).leaves);
+}
+
+// A square of side 2 * half through `centre`, facing `normal` (vertex normals = normal).
+Mesh square(glm::vec3 centre, glm::vec3 normal, float half, uint32_t material = 0) {
+    const glm::vec3 n = glm::normalize(normal);
+    const glm::vec3 helper = std::abs(n.y) < 0.9f ? glm::vec3(0, 1, 0) : glm::vec3(1, 0, 0);
+    const glm::vec3 a = glm::normalize(glm::cross(helper, n)), b = glm::cross(n, a);
+    Mesh m;
+    m.positions = {centre - half * a - half * b, centre + half * a - half * b, centre + half * a + half * b,
+                   centre - half * a + half * b};
+    m.normals.assign(4, n);
+    m.indices = {0, 1, 2, 0, 2, 3};
+    m.material = material;
+    return m;
+}
+
+// Axis-aligned box, flat normals, any winding (the renderer is two-sided).
+Mesh box(glm::vec3 lo, glm::vec3 hi, uint32_t material = 0) {
+    Mesh m;
+    for (int axis = 0; axis < 3; ++axis)
+        for (int side = 0; side < 2; ++side) {
+            glm::vec3 n(0.0f);
+            n[axis] = side ? 1.0f : -1.0f;
+            const int u = (axis + 1) % 3, w = (axis + 2) % 3;
+            const uint32_t base = uint32_t(m.positions.size());
+            for (int k = 0; k < 4; ++k) {
+                glm::vec3 p;
+                p[axis] = side ? hi[axis] : lo[axis];
+                p[u] = (k == 1 || k == 2) ? hi[u] : lo[u];
+                p[w] = k >= 2 ? hi[w] : lo[w];
+                m.positions.push_back(p);
+                m.normals.push_back(n);
+            }
+            m.indices.insert(m.indices.end(), {base, base + 1, base + 2, base, base + 2, base + 3});
+        }
+    m.material = material;
+    return m;
+}
+
+Scene sceneOf(std::vector<Mesh> meshes, Material mat = Material{glm::vec3(1.0f), 1.0f, 0.0f}) {
+    Scene s;
+    s.meshes = std::move(meshes);
+    s.materials = {mat};
+    s.source = "test";
+    s.computeBounds();
+    return s;
+}
+
+Camera lookAt(glm::dvec3 eye, glm::dvec3 target, int w, int h, double fov, glm::dvec3 up = {0, 1, 0}) {
+    Camera c;
+    c.eye = eye;
+    c.target = target;
+    c.up = up;
+    c.width = w;
+    c.height = h;
+    c.fovYDegrees = fov;
+    return c;
+}
+
+Light pointLight(glm::dvec3 towardLight, double irradiance, double solidAngle = 0) {
+    Light l;
+    l.direction = glm::normalize(towardLight);
+    l.rgb[0] = l.rgb[1] = l.rgb[2] = irradiance;
+    l.luminance = irradiance;
+    l.solidAngle = solidAngle;
+    return l;
+}
+
+// Slab test: the smallest t > 1e-6 at which o + t d enters (or is inside) [lo, hi], or -1.
+double hitBox(glm::dvec3 o, glm::dvec3 d, glm::dvec3 lo, glm::dvec3 hi) {
+    double t0 = 1e-6, t1 = INFINITY;
+    for (int k = 0; k < 3; ++k) {
+        if (std::abs(d[k]) < 1e-300) {
+            if (o[k] < lo[k] || o[k] > hi[k]) return -1;
+            continue;
+        }
+        double a = (lo[k] - o[k]) / d[k], b = (hi[k] - o[k]) / d[k];
+        if (a > b) std::swap(a, b);
+        t0 = std::max(t0, a);
+        t1 = std::min(t1, b);
+    }
+    return t0 <= t1 ? t0 : -1;
+}
+
+using Render = GpuTest;
+
+// ---------------------------------------------------------------------------------------------
+// Furnace. Under a constant map of radiance 1, E_map(n) = pi for every normal, so a Lambert
+// surface of albedo a reflects exactly a. With N lights the shader computes
+// a / pi * E_l(n), E_l(n) = sum_i rgb_i max(0, n . l_i): the difference from a is exactly
+// a |E_l(n) / pi - 1|, the light set's irradiance error at n, computed here in double. The
+// plane is the only geometry and shadows are on, so this also proves there is no self-shadowing
+// (acne) for lights at any angle, grazing ones included. Tolerance on top: 2e-5 relative for
+// float accumulation over 256 lights.
+TEST_F(Render, furnaceWhitePlaneReflectsItsAlbedoUpToTheLightSetsIrradianceError) {
+    const EnvMap map = constantMap(64, 32, 1.0f);
+    const float albedo = 0.8f;
+    const glm::vec3 normals[] = {{0, 1, 0}, {0, -1, 0}, {1, 0, 0}, {0.3f, 0.5f, -0.8f}};
+    for (const int n : {1, 4, 16, 64, 256}) {
+        const std::vector<Light> lights = lightsOf(map, n);
+        ASSERT_EQ(lights.size(), size_t(n));
+        RasterOptions ro;
+        ro.specular = false;
+        ro.shadowResolution = 256;
+        RasterRenderer r(ctx(), ro);
+        r.setLights(lights);
+        for (const glm::vec3& nf : normals) {
+            const glm::dvec3 nd = glm::normalize(glm::dvec3(nf));
+            r.setScene(sceneOf({square({0, 0, 0}, nf, 10.0f)}, Material{glm::vec3(albedo), 1.0f, 0.0f}));
+            const glm::dvec3 up = std::abs(nd.y) > 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
+            r.setCamera(lookAt(3.0 * nd, {0, 0, 0}, 32, 24, 30, up));
+            const RasterImage img = r.render();
+            double E = 0;
+            for (const Light& l : lights) E += l.rgb[0] * std::max(0.0, glm::dot(nd, l.direction));
+            const double expected = albedo * E / kPi;  // what N lights give
+            const double lightSetError = albedo * std::abs(E / kPi - 1.0);
+            for (size_t k = 0; k < img.alpha.size(); ++k) {
+                ASSERT_EQ(img.alpha[k], 1.0f);
+                for (int c = 0; c < 3; ++c) {
+                    const double L = img.rgb.rgb[3 * k + size_t(c)];
+                    ASSERT_NEAR(L, expected, 2e-5 * albedo) << "N=" << n << " normal " << nf.x << "," << nf.y << "," << nf.z;
+                    ASSERT_NEAR(L, albedo, lightSetError + 2e-5 * albedo) << "N=" << n;
+                }
+            }
+            if (n >= 64) {
+                EXPECT_LT(lightSetError, 0.05 * albedo) << "N=" << n;  // and it converges
+            }
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// A box above a plane and a point-like light (solid angle 0: a hard shadow in either mode):
+// ground pixels are black exactly where the ray from the ground point toward the light hits the
+// box, and lit (albedo 1: radiance n.l) elsewhere. Pixels within 2.5 shadow texels of the
+// shadow's edge are not judged (the map's resolution decides there).
+TEST_F(Render, boxAbovePlaneCastsAShadowExactlyWhereGeometrySays) {
+    const glm::dvec3 lo(-1, 1, -1), hi(1, 2, 1);
+    const Scene scene = sceneOf({square({0, 0, 0}, {0, 1, 0}, 4.0f), box(glm::vec3(lo), glm::vec3(hi))});
+    const Camera cam = lookAt({0.5, 9, 7}, {0, 0, 0}, 160, 120, 50);
+    for (const glm::dvec3 dir : {glm::dvec3(0, 1, 0), glm::dvec3(0.5, 1, 0.3)}) {
+        for (const bool soft : {true, false}) {
+            RasterOptions ro;
+            ro.specular = false;
+            ro.softShadows = soft;
+            ro.shadowResolution = 512;
+            RasterRenderer r(ctx(), ro);
+            r.setScene(scene);
+            const Light light = pointLight(dir, kPi);
+            r.setLights({light});
+            r.setCamera(cam);
+            const RasterImage img = r.render();
+            const ShadowBounds sb = shadowBounds(scene);
+            const ShadowFit fit = fitShadow(light.direction, sb.area, sb.depth, penumbraPad(sb.area, 0));
+            const double margin = 2.5 * std::max(fit.extentU, fit.extentV) / r.stats().shadowResolution;
+            auto shadowed = [&](glm::dvec3 p) { return hitBox(p, light.direction, lo, hi) > 0; };
+            int lit = 0, dark = 0;
+            for (int y = 0; y < cam.height; ++y)
+                for (int x = 0; x < cam.width; ++x) {
+                    const glm::dvec3 d = cameraRayDirection(cam, x + 0.5, y + 0.5);
+                    if (d.y >= 0) continue;
+                    const double tPlane = -cam.eye.y / d.y;
+                    const double tBox = hitBox(cam.eye, d, lo, hi);
+                    if (tBox > 0 && tBox < tPlane + 1e-3) continue;  // the box itself
+                    const glm::dvec3 p = cam.eye + tPlane * d;
+                    if (std::abs(p.x) > 3.9 || std::abs(p.z) > 3.9) continue;
+                    const bool s = shadowed(p);
+                    bool certain = true;
+                    for (int k = 0; k < 8 && certain; ++k) {
+                        const double a = k * kPi / 4;
+                        certain = shadowed(p + margin * glm::dvec3(std::cos(a), 0, std::sin(a))) == s;
+                    }
+                    if (!certain) continue;
+                    const float* px = img.rgb.pixel(x, y);
+                    if (s) {
+                        ++dark;
+                        ASSERT_EQ(px[0], 0.0f) << "pixel " << x << "," << y << " should be in shadow";
+                    } else {
+                        ++lit;
+                        ASSERT_NEAR(px[0], light.direction.y, 1e-4) << "pixel " << x << "," << y << " should be lit";
+                    }
+                }
+            EXPECT_GT(lit, 1000);
+            EXPECT_GT(dark, 100);
+        }
+    }
+}
+
+// A light whose region has angular radius a = 0.15 rad, straight above a box floating 1 unit over
+// the ground (top at 2). PCSS stores the box top as the blocker, so its penumbra radius on the
+// ground is R = (2 - 0) tan a. Judged along the signed distance d of a ground point from the
+// box's footprint edge (d < 0 under the box): umbra (black) for d < -R, full light for d > R
+// (each with a 3-texel margin), a partial band around the edge, and visibility that grows with d.
+// The camera looks from the side, through the gap under the box.
+TEST_F(Render, areaLightShadowHasAnUmbraAPenumbraOfTheRegionsWidthAndFullLightOutside) {
+    const double a = 0.15;
+    const Light light = pointLight({0, 1, 0}, kPi, kTwoPi * (1 - std::cos(a)));
+    ASSERT_NEAR(regionAngularRadius(light), a, 1e-12);
+    const glm::dvec3 lo(-1, 1, -1), hi(1, 2, 1);
+    const Scene scene = sceneOf({square({0, 0, 0}, {0, 1, 0}, 4.0f), box(glm::vec3(lo), glm::vec3(hi))});
+    const Camera cam = lookAt({5, 4, 0.3}, {0.9, 0, 0.2}, 160, 120, 40);
+    RasterOptions ro;
+    ro.specular = false;
+    ro.shadowResolution = 512;
+    RasterRenderer r(ctx(), ro);
+    r.setScene(scene);
+    r.setLights({light});
+    r.setCamera(cam);
+    const RasterImage img = r.render();
+    ASSERT_TRUE(r.stats().soft);
+    const double R = 2.0 * std::tan(a);
+    const ShadowBounds sb = shadowBounds(scene);
+    const ShadowFit fit = fitShadow(light.direction, sb.area, sb.depth, penumbraPad(sb.area, a));
+    const double margin = 3 * std::max(fit.extentU, fit.extentV) / 512;
+    int umbra = 0, lit = 0, partial = 0, band = 0;
+    const int bins = 8;
+    double binSum[bins] = {}, binCount[bins] = {};
+    for (int y = 0; y < cam.height; ++y)
+        for (int x = 0; x < cam.width; ++x) {
+            const glm::dvec3 dir = cameraRayDirection(cam, x + 0.5, y + 0.5);
+            if (dir.y >= 0) continue;
+            const double tPlane = -cam.eye.y / dir.y;
+            const double tBox = hitBox(cam.eye, dir, lo, hi);
+            if (tBox > 0 && tBox < tPlane) continue;
+            const glm::dvec3 p = cam.eye + tPlane * dir;
+            if (std::abs(p.x) > 3.9 || std::abs(p.z) > 3.9) continue;
+            // Signed distance to the footprint's edge: exact inside, the nearest side's outside.
+            const double d = std::max(std::abs(p.x), std::abs(p.z)) - 1.0;
+            const float v = img.rgb.pixel(x, y)[0];
+            ASSERT_GE(v, 0.0f);
+            ASSERT_LE(v, 1.0f + 1e-4f);
+            if (d < -(R + margin)) {
+                ++umbra;
+                ASSERT_LT(v, 1e-4f) << x << "," << y << " d " << d;
+            } else if (d > R + margin) {
+                ++lit;
+                ASSERT_NEAR(v, 1.0f, 1e-4) << x << "," << y << " d " << d;
+            } else if (std::abs(d) < R / 2) {
+                ++band;
+                partial += v > 0.05f && v < 0.95f;
+            }
+            if (std::abs(d) < R) {
+                const int k = std::min(bins - 1, int((d + R) / (2 * R) * bins));
+                binSum[k] += v, binCount[k] += 1;
+            }
+        }
+    EXPECT_GT(umbra, 50);
+    EXPECT_GT(lit, 1000);
+    EXPECT_GT(band, 50);
+    EXPECT_GT(partial, band / 2) << "the band around the edge should be mostly partial";
+    for (int k = 1; k < bins; ++k) {
+        ASSERT_GT(binCount[k], 0);
+        EXPECT_GE(binSum[k] / binCount[k], binSum[k - 1] / binCount[k - 1] - 0.03) << "bin " << k;
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+TEST_F(Render, shadowMapsAreRebuiltForNewLightsOrGeometryButNotForCameraMoves) {
+    const Scene scene = sceneOf({square({0, 0, 0}, {0, 1, 0}, 4.0f), box({-1, 1, -1}, {1, 2, 1})});
+    RasterOptions ro;
+    ro.shadowResolution = 128;
+    RasterRenderer r(ctx(), ro);
+    r.setScene(scene);
+    r.setLights({pointLight({0.2, 1, 0.1}, 3.0)});
+    const Camera a = lookAt({0, 6, 6}, {0, 0, 0}, 48, 32, 50), b = lookAt({5, 3, -2}, {0, 0.5, 0}, 64, 40, 40);
+    r.setCamera(a);
+    const RasterImage first = r.render();
+    EXPECT_EQ(r.shadowPasses(), 1);
+    EXPECT_TRUE(r.stats().shadowRebuilt);
+    r.setCamera(b);  // another view and another size
+    r.render();
+    r.setCamera(a);
+    const RasterImage again = r.render();
+    EXPECT_EQ(r.shadowPasses(), 1);
+    EXPECT_FALSE(r.stats().shadowRebuilt);
+    EXPECT_EQ(r.stats().shadowMs, 0.0);
+    EXPECT_EQ(first.rgb.rgb, again.rgb.rgb);  // the kept maps give the same image, bit for bit
+    r.setSoftShadows(false);                  // shading-only change
+    r.render();
+    EXPECT_EQ(r.shadowPasses(), 1);
+    r.setLights({pointLight({-0.3, 1, 0.2}, 3.0)});
+    r.render();
+    EXPECT_EQ(r.shadowPasses(), 2);
+    r.setScene(scene);
+    r.render();
+    EXPECT_EQ(r.shadowPasses(), 3);
+    r.render();
+    EXPECT_EQ(r.shadowPasses(), 3);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Every background pixel is the map's pixel in the direction of the pixel-centre camera ray
+// (reference.h's cameraRayDirection, nearest pixel: the map read as piecewise constant). Where
+// the direction lies within 1 % of a texel of a pixel edge, either neighbour is accepted (float
+// vs double direction).
+TEST_F(Render, backgroundPixelsEqualTheMapsRadianceInTheirDirection) {
+    const int W = 32, H = 16;
+    EnvMap map = constantMap(W, H, 0);
+    for (int v = 0; v < H; ++v)
+        for (int u = 0; u < W; ++u) {
+            float* p = map.pixel(u, v);
+            p[0] = float(u + 1), p[1] = float(v + 1), p[2] = float(u * H + v);
+        }
+    // Geometry only far behind every camera.
+    const Scene scene = sceneOf({square({-500, 5, 300}, {0, 1, 0}, 0.01f)});
+    RasterOptions ro;
+    ro.shadowResolution = 64;
+    RasterRenderer r(ctx(), ro);
+    r.setScene(scene);
+    r.setEnvironment(map);
+    r.setLights({pointLight({0, 1, 0}, 1.0)});
+    const Camera cams[] = {lookAt({0, 5, 0}, {0, 5, -1}, 64, 48, 90),             // the phi seam at -Z
+                           lookAt({0, 5, 0}, {1, 5, 0.2}, 64, 48, 120),           // +X, wide
+                           lookAt({0, 5, 0}, {0.01, 6, 0}, 48, 48, 100, {0, 0, -1}),  // the zenith pole
+                           lookAt({0, 5, 0}, {0.3, 4, 0.1}, 48, 48, 60, {0, 0, 1})};  // down, toward -Y
+    for (const Camera& cam : cams) {
+        r.setCamera(cam);
+        const RasterImage img = r.render();
+        for (int y = 0; y < cam.height; ++y)
+            for (int x = 0; x < cam.width; ++x) {
+                ASSERT_EQ(img.alpha[size_t(y) * cam.width + x], 0.0f);
+                const glm::dvec3 d = cameraRayDirection(cam, x + 0.5, y + 0.5);
+                double theta, phi;
+                thetaPhiFromDirection(d, theta, phi);
+                const double fu = phi / kTwoPi * W, fv = theta / kPi * H;
+                const float* px = img.rgb.pixel(x, y);
+                const int u = int(px[0]) - 1, v = int(px[1]) - 1;
+                ASSERT_EQ(px[2], float(u * H + v)) << "not a map pixel";
+                auto near = [](double f, int i, int n) {
+                    const double c = std::clamp(f, 0.0, double(n) - 1e-9);
+                    if (int(std::floor(c)) == i) return true;
+                    const double frac = c - std::floor(c);
+                    const int other = frac < 0.5 ? int(std::floor(c)) - 1 : int(std::floor(c)) + 1;
+                    return std::min(frac, 1 - frac) < 0.01 && (other + n) % n == i;
+                };
+                ASSERT_TRUE(near(fu, u, W)) << x << "," << y << ": u " << u << " for " << fu;
+                ASSERT_TRUE(near(fv, v, H)) << x << "," << y << ": v " << v << " for " << fv;
+            }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Golden images of the default scene (160x90, builtin sky 256x128, shadow maps 512). Compared
+// by relative RMSE over all pixels (image_compare.h). Tolerances: lavapipe renders these
+// bit-identically run to run; another driver or GPU differs by interpolation and texture-filter
+// precision (Vulkan only requires 4 bits of sub-texel precision for the bilinear PCF weights,
+// lavapipe uses 8), transcendental functions (acos/atan/pow to a few ulp) and the rare coverage
+// flip of a silhouette pixel. Such differences average out over the frame to well under 1e-3
+// relative RMSE; 2e-3 still catches any real change (one light lost moves it by ~1e-2, a
+// shadow-bias change by several 1e-3). ENVLIGHT_UPDATE_GOLDEN=1 rewrites the files instead of
+// comparing (never set in a normal run).
+// Goldens are stored as half-float RGB (ZIP): half's 2^-11 relative rounding (RMS ~3e-4) is well
+// below the tolerance and the files stay small.
+void writeHalfExr(const std::string& path, const EnvMap& img) {
+    std::vector<Imf::Rgba> px(img.pixelCount());
+    for (size_t k = 0; k < px.size(); ++k) px[k] = Imf::Rgba(img.rgb[3 * k], img.rgb[3 * k + 1], img.rgb[3 * k + 2], 1.0f);
+    Imf::RgbaOutputFile out(path.c_str(), img.width, img.height, Imf::WRITE_RGB, 1.0f, Imath::V2f(0, 0), 1.0f,
+                            Imf::INCREASING_Y, Imf::ZIP_COMPRESSION);
+    out.setFrameBuffer(px.data(), 1, size_t(img.width));
+    out.writePixels(img.height);
+}
+
+struct GoldenCase {
+    const char* file;
+    Method method;
+    int count;
+    bool soft;
+};
+
+TEST_F(Render, defaultSceneMatchesGoldenImages) {
+    const std::filesystem::path dir = std::filesystem::path(ENVLIGHT_TEST_DATA).parent_path() / "golden";
+    const bool update = std::getenv("ENVLIGHT_UPDATE_GOLDEN") && std::string(std::getenv("ENVLIGHT_UPDATE_GOLDEN")) == "1";
+    const EnvMap sky = makeDefaultSky(256, 128);
+    const Scene scene = makeDefaultScene();
+    const GoldenCase cases[] = {{"default_median_16.exr", Method::MedianCut, 16, true},
+                                {"default_variance_64.exr", Method::Variance, 64, true},
+                                {"default_variance_256_hard.exr", Method::Variance, 256, false}};
+    for (const GoldenCase& gc : cases) {
+        RasterOptions ro;
+        ro.shadowResolution = 512;
+        ro.softShadows = gc.soft;
+        RasterRenderer r(ctx(), ro);
+        r.setScene(scene);
+        r.setEnvironment(sky);
+        r.setLights(lightsOf(sky, gc.count, gc.method));
+        r.setCamera(defaultCamera(scene, 160, 90));
+        const RasterImage img = r.render();
+        const std::string path = (dir / gc.file).string();
+        if (update) {
+            std::filesystem::create_directories(dir);
+            writeHalfExr(path, img.rgb);
+            std::printf("updated %s\n", path.c_str());
+            continue;
+        }
+        ASSERT_TRUE(std::filesystem::exists(path)) << path << " missing: run with ENVLIGHT_UPDATE_GOLDEN=1";
+        const RgbaImage golden = readExrRgba(path);
+        ASSERT_EQ(golden.rgb.width, img.rgb.width);
+        ASSERT_EQ(golden.rgb.height, img.rgb.height);
+        const ImageMetrics m = compareImages(golden.rgb, img.rgb);
+        EXPECT_LT(m.relRmse, 2e-3) << gc.file << ": PSNR " << m.psnr << ", bias " << m.bias;
+        EXPECT_LT(std::abs(m.bias), 1e-3) << gc.file;
+    }
+}
+
+TEST_F(Render, rejectsEmptyLightSetsAndScenesWithoutTriangles) {
+    RasterRenderer r(ctx());
+    EXPECT_THROW(r.setLights({}), std::invalid_argument);
+    Scene empty;
+    empty.source = "empty";
+    empty.meshes.push_back(Mesh{});
+    empty.materials = {Material{}};
+    EXPECT_THROW(r.setScene(empty), InputError);
+    EXPECT_THROW(r.render(), std::logic_error);
+}
+
+}  // namespace
+}  // namespace envlight::gpu
