@@ -1,0 +1,139 @@
+// `envlight render` as a user runs it: outputs by extension, timings, one-line errors with the
+// documented exit codes, and never a partial or stale output file.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "app/cli_test_util.h"
+#include "core/envmap_io.h"
+#include "core/image_compare.h"
+
+namespace {
+
+using envlight::testing::CliRun;
+using envlight::testing::lineCount;
+using envlight::testing::runCli;
+namespace fs = std::filesystem;
+
+struct TempDir {
+    fs::path path;
+    TempDir() {
+        path = fs::temp_directory_path() /
+               ("envlight_render_cli_" + std::to_string(::getpid()) + "_" +
+                ::testing::UnitTest::GetInstance()->current_test_info()->name());
+        fs::remove_all(path);
+        fs::create_directories(path);
+    }
+    ~TempDir() { fs::remove_all(path); }
+    std::string file(const std::string& name) const { return (path / name).string(); }
+    std::string write(const std::string& name, const std::string& text) const {
+        std::ofstream(path / name) << text;
+        return file(name);
+    }
+};
+
+// Lines of an error message, not counting CLI11's "Run with --help" hint after usage errors.
+int errorLines(const std::string& out) {
+    const std::string hint = "Run with --help for more information.\n";
+    std::string s = out;
+    for (size_t p; (p = s.find(hint)) != std::string::npos;) s.erase(p, hint.size());
+    return lineCount(s);
+}
+
+const char* kSmall = "builtin:sky:128x64 --count 8 --size 64x36 --shadow-res 128";
+
+TEST(RenderCli, writesLinearExrWithGeometryAlphaAndTonemappedPngAndPrintsTimings) {
+    TempDir dir;
+    const CliRun exr = runCli(std::string("render ") + kSmall + " -o " + dir.file("out.exr"));
+    ASSERT_EQ(exr.code, 0) << exr.out;
+    EXPECT_NE(exr.out.find("shadow pass"), std::string::npos) << exr.out;
+    EXPECT_NE(exr.out.find("shading pass"), std::string::npos) << exr.out;
+    EXPECT_NE(exr.out.find("lights "), std::string::npos) << exr.out;
+    const envlight::RgbaImage img = envlight::readExrRgba(dir.file("out.exr"));
+    EXPECT_EQ(img.rgb.width, 64);
+    EXPECT_EQ(img.rgb.height, 36);
+    ASSERT_EQ(img.alpha.size(), 64u * 36u);
+    int geometry = 0;
+    for (float a : img.alpha) geometry += a > 0.5f;
+    EXPECT_GT(geometry, 64 * 36 / 2);  // the default view is mostly ground and objects
+    EXPECT_LT(geometry, 64 * 36);      // and shows some sky
+
+    const CliRun png = runCli(std::string("render ") + kSmall + " --hard --exposure -4.5 -o " + dir.file("out.png"));
+    ASSERT_EQ(png.code, 0) << png.out;
+    EXPECT_NE(png.out.find("-4.50 EV"), std::string::npos) << png.out;
+    std::ifstream f(dir.file("out.png"), std::ios::binary);
+    char sig[8] = {};
+    f.read(sig, 8);
+    EXPECT_EQ(std::string(sig + 1, 3), "PNG");
+}
+
+TEST(RenderCli, badInputsFailWithOneLineTheDocumentedCodeAndNoOutputFile) {
+    TempDir dir;
+    const std::string out = dir.file("out.png");
+    const std::string broken = dir.write("broken.obj", "v 0 0 0\nv 1 0 0\nf 1 2 7\n");
+    const std::string empty = dir.write("empty.obj", "# no faces\nv 0 0 0\n");
+    const std::string text = dir.write("scene.txt", "not a scene");
+    struct Case {
+        std::string args;
+        int code;
+        const char* says;
+    };
+    const Case cases[] = {
+        {"--scene " + dir.file("missing.obj"), 1, "missing.obj"},
+        {"--scene " + broken, 1, "broken.obj"},
+        {"--scene " + empty, 1, "no triangles"},
+        {"--scene " + text, 1, "unsupported"},
+        {"--eye -1.7,0.8,0.6", 1, "inside closed mesh"},  // the sphere's centre
+        {"--eye 1,2,3 --target 1,2,3", 1, "same point"},
+        {"--fov 0", 2, "fov"},
+        {"--fov 180", 2, "fov"},
+        {"--size 0x10", 2, "size"},
+        {"--count 0", 2, "count"},
+        {"--exposure bright", 2, "exposure"},
+        {"--soft --hard", 2, "excludes"},
+    };
+    for (const Case& c : cases) {
+        const CliRun r = runCli(std::string("render ") + kSmall + " " + c.args + " -o " + out);
+        EXPECT_EQ(r.code, c.code) << c.args << ": " << r.out;
+        EXPECT_EQ(errorLines(r.out), 1) << c.args << ": " << r.out;
+        EXPECT_NE(r.out.find(c.says), std::string::npos) << c.args << ": " << r.out;
+        EXPECT_FALSE(fs::exists(out)) << c.args;
+    }
+    // Output problems: an unknown extension is a usage error; an unwritable folder bad output.
+    const CliRun ext = runCli(std::string("render ") + kSmall + " -o " + dir.file("out.jpg"));
+    EXPECT_EQ(ext.code, 2) << ext.out;
+    EXPECT_FALSE(fs::exists(dir.file("out.jpg")));
+    const CliRun folder = runCli(std::string("render ") + kSmall + " -o " + dir.file("nowhere/out.exr"));
+    EXPECT_EQ(folder.code, 1) << folder.out;
+    EXPECT_EQ(errorLines(folder.out), 1) << folder.out;
+    // A missing map.
+    const CliRun map = runCli("render " + dir.file("nomap.exr") + " -o " + out);
+    EXPECT_EQ(map.code, 1) << map.out;
+    EXPECT_FALSE(fs::exists(out));
+    // Nothing but the outputs we asked for was left behind (no temporaries).
+    for (const auto& e : fs::directory_iterator(dir.path)) {
+        const std::string name = e.path().filename().string();
+        EXPECT_TRUE(name == "broken.obj" || name == "empty.obj" || name == "scene.txt") << name;
+    }
+}
+
+TEST(RenderCli, rendersAnObjSceneWithItsMaterials) {
+    TempDir dir;
+    dir.write("m.mtl", "newmtl red\nKd 0.9 0.1 0.1\nPr 0.5\n");
+    const std::string obj = dir.write("quad.obj",
+                                      "mtllib m.mtl\nv -1 0 -1\nv 1 0 -1\nv 1 0 1\nv -1 0 1\n"
+                                      "usemtl red\nf 1 2 3 4\n");
+    const CliRun r = runCli("render builtin:sky:64x32 --count 4 --size 32x32 --shadow-res 64 --scene " + obj +
+                            " --eye 0,3,0.01 --target 0,0,0 --fov 40 -o " + dir.file("q.exr"));
+    ASSERT_EQ(r.code, 0) << r.out;
+    const envlight::RgbaImage img = envlight::readExrRgba(dir.file("q.exr"));
+    const float* centre = img.rgb.pixel(16, 16);
+    EXPECT_EQ(img.alpha[16 * 32 + 16], 1.0f);
+    EXPECT_GT(centre[0], 3 * centre[1]);  // red
+}
+
+}  // namespace
