@@ -173,6 +173,28 @@ TEST_F(Render, furnaceWhitePlaneReflectsItsAlbedoUpToTheLightSetsIrradianceError
     }
 }
 
+// lavapipe ends a shader invocation after 65535 loop iterations; lights beyond that would vanish
+// silently. 1024 lights with the largest tap count (32 per light: 1024 x 33 iterations) must
+// still all arrive: the furnace value with every one of them.
+TEST_F(Render, aThousandLightsWithFullSoftShadowTapsAllContribute) {
+    const EnvMap map = constantMap(64, 32, 1.0f);
+    const std::vector<Light> lights = lightsOf(map, 1024);
+    RasterOptions ro;
+    ro.specular = false;
+    ro.shadowResolution = 64;
+    ro.tapBudget = 1 << 20;
+    RasterRenderer r(ctx(), ro);
+    r.setLights(lights);
+    r.setScene(sceneOf({square({0, 0, 0}, {0, 1, 0}, 10.0f)}));
+    r.setCamera(lookAt({0, 3, 0}, {0, 0, 0}, 8, 8, 30, {1, 0, 0}));
+    const RasterImage img = r.render();
+    ASSERT_TRUE(r.stats().soft);
+    ASSERT_EQ(r.stats().blockerTaps + r.stats().filterTaps, 32);
+    double E = 0;
+    for (const Light& l : lights) E += l.rgb[0] * std::max(0.0, l.direction.y);
+    for (size_t k = 0; k < img.alpha.size(); ++k) ASSERT_NEAR(img.rgb.rgb[3 * k], E / kPi, 1e-4);
+}
+
 // ---------------------------------------------------------------------------------------------
 // A box above a plane and a point-like light (solid angle 0: a hard shadow in either mode):
 // ground pixels are black exactly where the ray from the ground point toward the light hits the
