@@ -121,6 +121,13 @@ TEST(RenderCli, badInputsFailWithOneLineTheDocumentedCodeAndNoOutputFile) {
     }
 }
 
+TEST(RenderCli, lowersAShadowResolutionThatDoesNotFitAndSaysSo) {
+    TempDir dir;
+    const CliRun r = runCli("render builtin:sky:64x32 --count 64 --size 16x9 --shadow-res 16384 -o " + dir.file("o.exr"));
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("note: shadow maps lowered from 16384 to"), std::string::npos) << r.out;
+}
+
 TEST(RenderCli, rendersAnObjSceneWithItsMaterials) {
     TempDir dir;
     dir.write("m.mtl", "newmtl red\nKd 0.9 0.1 0.1\nPr 0.5\n");

@@ -468,6 +468,34 @@ TEST_F(Render, defaultSceneMatchesGoldenImages) {
     }
 }
 
+// 4x MSAA resolves to the single-sample value inside surfaces (the shading is per pixel) and to
+// a blend of the two sides on silhouettes.
+TEST_F(Render, multisampledRenderMatchesSingleSampleInsideSurfacesAndBlendsEdges) {
+    const Scene scene = sceneOf({square({0, 0, 0}, {0, 1, 0}, 4.0f), box({-1, 1, -1}, {1, 2, 1})});
+    const Camera cam = lookAt({0.5, 9, 7}, {0, 0, 0}, 96, 72, 50);
+    RasterImage img[2];
+    for (int k = 0; k < 2; ++k) {
+        RasterOptions ro;
+        ro.samples = k ? 4 : 1;
+        ro.shadowResolution = 256;
+        RasterRenderer r(ctx(), ro);
+        r.setScene(scene);
+        r.setLights({pointLight({0.5, 1, 0.3}, kPi)});
+        r.setCamera(cam);
+        img[k] = r.render();
+    }
+    int same = 0, blended = 0;
+    for (size_t p = 0; p < img[0].alpha.size(); ++p) {
+        const float a = img[1].alpha[p];
+        ASSERT_GE(a, 0.0f);
+        ASSERT_LE(a, 1.0f);
+        if (a > 0.0f && a < 1.0f) ++blended;  // a silhouette against the background
+        same += img[0].rgb.rgb[3 * p] == img[1].rgb.rgb[3 * p];
+    }
+    EXPECT_GT(same, int(img[0].alpha.size()) * 3 / 4);
+    EXPECT_GT(blended, 10);
+}
+
 TEST_F(Render, rejectsEmptyLightSetsAndScenesWithoutTriangles) {
     RasterRenderer r(ctx());
     EXPECT_THROW(r.setLights({}), std::invalid_argument);
