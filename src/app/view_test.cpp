@@ -50,9 +50,11 @@ fs::path testDir(const std::string& name) {
     return d;
 }
 
-// The viewer under a private X server (-a: a free display number, so tests may run in parallel).
+// The viewer under a private X server: -a takes a free display number, searching from one that
+// depends on the process, so that tests running in parallel (ctest -j) do not race for :99.
 ViewRun runView(const fs::path& dir, const std::string& args) {
-    const std::string cmd = "ENVLIGHT_VALIDATION=1 timeout 120 xvfb-run -a -s '-screen 0 1280x800x24' " +
+    const std::string server = std::to_string(100 + ::getpid() % 800);
+    const std::string cmd = "ENVLIGHT_VALIDATION=1 timeout 120 xvfb-run -a -n " + server + " -s '-screen 0 1280x800x24' " +
                             std::string(ENVLIGHT_BINARY) + " view " + args + " > '" + (dir / "out.txt").string() +
                             "' 2> '" + (dir / "err.txt").string() + "'";
     ViewRun r;

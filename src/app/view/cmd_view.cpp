@@ -25,7 +25,7 @@ struct ViewCliOptions {
     std::string counts = "64";
     std::string method = "variance";
     std::string split = "greedy";
-    bool hard = false;
+    bool hard = false, soft = false;
     int shadowRes = 512;
     std::string exposure = "auto";
     std::string tonemap = "aces";
@@ -79,7 +79,7 @@ int runView(const ViewCliOptions& o, GlobalOptions& g) {
             throw std::invalid_argument("--split dfs gives 2^k lights; --count " + std::to_string(c) +
                                         " is not a power of two");
     }
-    v.soft = !o.hard;
+    if (o.hard || o.soft) v.soft = o.soft;
     v.shadowResolution = o.shadowRes;
     v.autoExposure = o.exposure == "auto";
     if (!v.autoExposure) {
@@ -137,7 +137,8 @@ void addViewCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
     cmd->add_option("--split", o.split, "greedy (any count) or dfs (powers of two)")
         ->check(CLI::IsMember({"dfs", "greedy"}))
         ->capture_default_str();
-    cmd->add_flag("--hard", o.hard, "Hard shadows (one PCF tap per light) instead of soft");
+    auto* soft = cmd->add_flag("--soft", o.soft, "Soft shadows (PCSS; default except on CPU devices such as lavapipe)");
+    cmd->add_flag("--hard", o.hard, "Hard shadows: one 2x2 PCF tap per light (default on CPU devices)")->excludes(soft);
     cmd->add_option("--shadow-res", o.shadowRes, "Shadow map resolution; 0: automatic (the renderer's)")
         ->check(CLI::Range(0, 16384))
         ->capture_default_str();

@@ -1,6 +1,7 @@
 // Options of `envlight view` (cmd_view.cpp parses them).
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,7 +17,9 @@ struct ViewOptions {
     std::vector<int> counts = {64};  // the first is the initial slider value; more: scripted steps
     Method method = Method::Variance;
     Split split = Split::Greedy;
-    bool soft = true;
+    // Soft (PCSS) or hard shadows; unset: hard on CPU devices (lavapipe), where soft shadows cost
+    // about 3x per frame (see README "Viewer"), soft elsewhere.
+    std::optional<bool> soft;
     int shadowResolution = 512;  // 0: automatic
     bool autoExposure = true;
     double exposureEv = 0;

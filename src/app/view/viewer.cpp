@@ -16,7 +16,6 @@ Viewer::Viewer(const ViewOptions& o, app::GlobalOptions& g) : opt_(o), g_(g) {
     ui_.count = o.counts.front();
     ui_.method = o.method;
     ui_.split = o.split;
-    ui_.soft = o.soft;
     ui_.shadowResolution = o.shadowResolution;
     ui_.exposureEv = float(o.exposureEv);
     ui_.curve = o.curve;
@@ -34,6 +33,7 @@ Viewer::Viewer(const ViewOptions& o, app::GlobalOptions& g) : opt_(o), g_(g) {
     co.needGraphics = true;
     co.needSwapchain = true;
     ctx_ = gpu::createContext(co);
+    ui_.soft = o.soft.value_or(ctx_->info.type != VK_PHYSICAL_DEVICE_TYPE_CPU);
     display_ = std::make_unique<Display>(*ctx_, *window_);
     sceneTexture_ = display_->quads().createTexture();
     thumbTexture_ = display_->quads().createTexture();
