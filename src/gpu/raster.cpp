@@ -560,7 +560,9 @@ void RasterRenderer::setEnvironment(const EnvMap& map) {
     impl_->envMap = map;
     impl_->radiusCache.clear();
     impl_->uploadEnvironment(map);
-    impl_->lightsDirty = true;  // penumbra sizes from the map's energy (the maps stay valid)
+    // The penumbra sizes come from the map's energy, and the shadow rectangles are padded by
+    // them (penumbraPad), so the maps are redrawn too (incremental mode: those whose pad moved).
+    impl_->lightsDirty = impl_->shadowDirty = true;
 }
 
 void RasterRenderer::setLights(const std::vector<Light>& lights) {

@@ -69,7 +69,8 @@ public:
     void setScene(const Scene& scene);
     // The background, uploaded as an RGBA32F texture (halved until it fits the device's
     // maxImageDimension2D and a quarter of the memory budget, with a note). Also refines the
-    // lights' penumbra sizes (energyAngularRadii) on the next setLights().
+    // lights' penumbra sizes (energyAngularRadii), which pad the shadow rectangles: the shadow
+    // maps are redrawn on the next render().
     void setEnvironment(const EnvMap& map);
     // Shadow maps go stale. Throws std::invalid_argument for no lights or more lights than the
     // device's maxImageArrayLayers.

@@ -352,6 +352,10 @@ TEST_F(Render, shadowMapsAreRebuiltForNewLightsOrGeometryButNotForCameraMoves) {
     EXPECT_EQ(r.shadowPasses(), 3);
     r.render();
     EXPECT_EQ(r.shadowPasses(), 3);
+    // A new map changes the penumbra sizes and with them the maps' padded rectangles.
+    r.setEnvironment(constantMap(16, 8, 1.0f));
+    r.render();
+    EXPECT_EQ(r.shadowPasses(), 4);
 }
 
 // ---------------------------------------------------------------------------------------------
