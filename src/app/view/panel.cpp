@@ -118,7 +118,7 @@ PanelActions drawPanel(PanelState& s, const PanelInfo& info, QuadRenderer& quads
     PanelActions a;
     ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
     // Fixed width, height from the contents (ImGui keeps it on screen).
-    ImGui::SetNextWindowSizeConstraints(ImVec2(340, 0), ImVec2(340, 1e6f));
+    ImGui::SetNextWindowSizeConstraints(ImVec2(kPanelWidth, 0), ImVec2(kPanelWidth, 1e6f));
     ImGui::SetNextWindowBgAlpha(0.92f);
     ImGui::Begin("envlight view", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
     ImGui::PushItemWidth(200);

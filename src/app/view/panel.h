@@ -15,6 +15,8 @@
 
 namespace envlight::view {
 
+constexpr int kPanelWidth = 340;  // window pixels
+
 // Shadow resolutions offered; 0 = the renderer's automatic choice (autoShadowResolution).
 inline constexpr std::array<int, 6> kShadowResolutions = {0, 256, 512, 1024, 1536, 2048};
 

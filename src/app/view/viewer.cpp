@@ -67,6 +67,7 @@ bool Viewer::scriptReady() const {
     if (lightsFrom_ != partition_ || lightsCount_ != snapCount(ui_.count, partitionSplit_, maxCount(*partition_)))
         return false;
     if (analysisShown_ != analysisTicket_.load() || sceneDirty_ || hdr_.rgb.width <= 0) return false;
+    if (framesSinceAnalysis_ < 2) return false;  // the panel has taken the new thumbnail's size
     return !opt_.exerciseWindow || exercisePhase_ >= 5;
 }
 
@@ -175,6 +176,7 @@ int Viewer::run() {
         Rgb8Image shot;
         const auto tp = Clock::now();
         const bool shown = display_->endFrame(shoot ? &shot : nullptr);
+        if (shown) ++framesSinceAnalysis_;
         t.presentMs = msSince(tp);
         t.totalMs = msSince(t0);
         const double sinceLast = msSince(lastFrame_);

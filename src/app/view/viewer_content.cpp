@@ -124,7 +124,10 @@ void Viewer::sceneChanged() {
         if (!m.positions.empty()) meshBounds_.push_back({lo, hi});
     }
     const VkExtent2D e = display_->extent();
-    orbit_ = OrbitCamera::from(defaultCamera(scene_, int(std::max(e.width, 1u)), int(std::max(e.height, 1u))), scene_);
+    const int w = int(std::max(e.width, 1u)), h = int(std::max(e.height, 1u));
+    orbit_ = OrbitCamera::from(defaultCamera(scene_, w, h), scene_);
+    // Centre the scene in the part of the window the panel leaves free (when there is room).
+    if (w >= 3 * kPanelWidth) orbit_.pan(0.3 * kPanelWidth, 0, h);
     sceneDirty_ = true;
 }
 
@@ -183,6 +186,7 @@ void Viewer::requestAnalysis() {
                 dst[4 * k + 3] = 255;
             }
             analysisShown_ = ticket;
+            framesSinceAnalysis_ = 0;
         });
     });
 }
@@ -403,7 +407,7 @@ PanelInfo Viewer::panelInfo() const {
     p.thumbnail = thumbTexture_;
     p.timing = lastTiming_;
     p.fps = fps_;
-    p.divisor = std::max(divisor_, 1);
+    p.divisor = forceFull_ ? 1 : std::max(divisor_, 1);
     p.fullResolutionMs = msPerPixelLight_ > 0 ? predictMs(1) : 0;
     return p;
 }

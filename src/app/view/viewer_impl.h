@@ -108,6 +108,7 @@ private:
     uint64_t mapTicket_ = 0, sceneTicket_ = 0, partitionTicket_ = 0;
     std::atomic<uint64_t> analysisTicket_{0};
     uint64_t analysisShown_ = 0;  // ticket of the analysis on screen
+    int framesSinceAnalysis_ = 0; // presented frames since it arrived (ImGui sizes windows a frame late)
     std::string loading_;
     std::string error_;
     std::string irradiance_;
