@@ -59,7 +59,10 @@ TEST_P(Slots, NestedSetsKeepEverySlotButOne) {
 INSTANTIATE_TEST_SUITE_P(Methods, Slots,
                          ::testing::Values(std::pair{Method::Variance, Split::Greedy},
                                            std::pair{Method::MedianCut, Split::Greedy},
-                                           std::pair{Method::MedianCut, Split::Dfs}));
+                                           std::pair{Method::MedianCut, Split::Dfs}),
+                         [](const ::testing::TestParamInfo<std::pair<Method, Split>>& p) {
+                             return std::string(methodName(p.param.first)) + "_" + splitName(p.param.second);
+                         });
 
 TEST(Slots, DfsPowersOfTwoAreFullLevels) {
     const EnvMap map = makeDefaultSky(128, 64);

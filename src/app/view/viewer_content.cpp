@@ -102,6 +102,7 @@ void Viewer::requestScene(const std::string& path) {
                 scene_ = *s;
                 for (const std::string& w : scene_.warnings) std::fprintf(stderr, "envlight: view: %s\n", w.c_str());
                 sceneChanged();
+                autoEvPending_ = true;  // like a new map: other geometry, other brightness
                 error_.clear();
             });
         } catch (const std::exception& e) {
