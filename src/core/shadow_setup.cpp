@@ -145,7 +145,7 @@ std::vector<double> energyAngularRadii(const EnvMap& map, const std::vector<Ligh
 }
 
 int autoShadowResolution(int lights) {
-    const double perMap = std::sqrt(32.0 * 1024 * 1024 / std::max(lights, 1));
+    const double perMap = std::sqrt(64.0 * 1024 * 1024 / std::max(lights, 1));
     return std::clamp(int(perMap / 128) * 128, 256, 2048);
 }
 

@@ -65,9 +65,11 @@ std::vector<double> energyAngularRadii(const EnvMap& map, const std::vector<Ligh
 // tan a), and at 40 degrees and more the shadow is a faint gradient anyway.
 constexpr double kMaxPenumbraAngle = 0.7;
 
-// Default shadow map resolution for n lights: about 32 M texels (128 MiB of 32-bit depth) in
-// all, per map a multiple of 128 in [256, 2048]: 2048 up to 8 lights, 1408 at 16, 640 at 64,
-// 256 at 256 and above.
+// Default shadow map resolution for n lights: about 64 M texels (256 MiB of 32-bit depth) in
+// all, per map a multiple of 128 in [256, 2048]: 2048 up to 16 lights, 1024 at 64, 512 at 256,
+// 256 from 1024 on. (Measured against the Monte Carlo reference on the default scene, 320x180:
+// at 256 lights 256^2 maps double the error of 512^2 ones; at 64 lights 1024^2 beats 640^2 by
+// a quarter.)
 int autoShadowResolution(int lights);
 
 // Taps per light per pixel for soft shadows. lavapipe ends a shader invocation after 65535 loop

@@ -108,13 +108,14 @@ TEST(ShadowSetup, tapCountsStayUnderTheLoopLimitAndTheBudget) {
     EXPECT_FALSE(tapsFor(1024, kDefaultTapBudget).soft);
 }
 
-TEST(ShadowSetup, autoResolutionSpendsAboutThirtyTwoMillionTexels) {
+TEST(ShadowSetup, autoResolutionSpendsAboutSixtyFourMillionTexels) {
     EXPECT_EQ(autoShadowResolution(1), 2048);
-    EXPECT_EQ(autoShadowResolution(16), 1408);
-    EXPECT_EQ(autoShadowResolution(64), 640);
-    EXPECT_EQ(autoShadowResolution(256), 256);
+    EXPECT_EQ(autoShadowResolution(16), 2048);
+    EXPECT_EQ(autoShadowResolution(64), 1024);
+    EXPECT_EQ(autoShadowResolution(256), 512);
     EXPECT_EQ(autoShadowResolution(1024), 256);
-    for (int n : {16, 64, 200}) EXPECT_LE(double(autoShadowResolution(n)) * autoShadowResolution(n) * n, 32.0 * 1024 * 1024);
+    EXPECT_EQ(autoShadowResolution(2048), 256);
+    for (int n : {16, 64, 200, 1024}) EXPECT_LE(double(autoShadowResolution(n)) * autoShadowResolution(n) * n, 64.0 * 1024 * 1024);
 }
 
 }  // namespace
