@@ -72,8 +72,9 @@ constexpr double kMaxPenumbraAngle = 0.7;
 // a quarter.)
 int autoShadowResolution(int lights);
 
-// Taps per light per pixel for soft shadows. lavapipe ends a shader invocation after 65535 loop
-// iterations in all, and the shading cost is lights x taps per pixel, so:
+// Taps per light per pixel for soft shadows. llvmpipe stops a loop after 65535 iterations (per
+// loop in Mesa 22.3, measured; the budget below also holds where a driver counts all of an
+// invocation's iterations together), and the shading cost is lights x taps per pixel, so:
 //   taps = min(RASTER_MAX_TAPS, tapBudget / lights, 60000 / lights - 1)
 //   soft = taps >= 4: blocker = max(2, taps / 4), filter = taps - blocker
 //   else one bilinear 2x2 PCF tap per light (at that many lights each region is small, and
