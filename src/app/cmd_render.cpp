@@ -148,7 +148,7 @@ void addRenderCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
     cmd->add_option("--count,-n", o.count, "Number of lights (dfs: a power of two)")->capture_default_str();
     cmd->add_option("--split", o.split, "greedy or dfs")->check(CLI::IsMember({"dfs", "greedy"}))->capture_default_str();
     addSceneCameraOptions(cmd, o.camera);
-    cmd->add_option("--shadow-res", o.shadowRes, "Shadow map resolution (default: ~64 M texels over all lights)")
+    cmd->add_option("--shadow-res", o.shadowRes, "Shadow map resolution (default: 1024 up to 64 lights, then ~64 M texels in all)")
         ->check(CLI::Range(16, 16384));
     auto* soft = cmd->add_flag("--soft", o.soft, "Soft shadows sized by each light's region (default)");
     cmd->add_flag("--hard", o.hard, "Hard shadows: one 2x2 PCF tap per light")->excludes(soft);

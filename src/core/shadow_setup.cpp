@@ -146,14 +146,14 @@ std::vector<double> energyAngularRadii(const EnvMap& map, const std::vector<Ligh
 
 int autoShadowResolution(int lights) {
     const double perMap = std::sqrt(64.0 * 1024 * 1024 / std::max(lights, 1));
-    return std::clamp(int(perMap / 128) * 128, 256, 2048);
+    return std::clamp(int(perMap / 128) * 128, 256, 1024);
 }
 
 TapCounts tapsFor(int lights, int tapBudget) {
     const int n = std::max(lights, 1);
     const int taps = std::min({RASTER_MAX_TAPS, tapBudget / n, 60000 / n - 1});
     TapCounts t;
-    if (taps >= 4) {
+    if (taps >= 8) {
         t.soft = true;
         t.blocker = std::max(2, taps / 4);
         t.filter = taps - t.blocker;

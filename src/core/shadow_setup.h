@@ -65,20 +65,24 @@ std::vector<double> energyAngularRadii(const EnvMap& map, const std::vector<Ligh
 // tan a), and at 40 degrees and more the shadow is a faint gradient anyway.
 constexpr double kMaxPenumbraAngle = 0.7;
 
-// Default shadow map resolution for n lights: about 64 M texels (256 MiB of 32-bit depth) in
-// all, per map a multiple of 128 in [256, 2048]: 2048 up to 16 lights, 1024 at 64, 512 at 256,
-// 256 from 1024 on. (Measured against the Monte Carlo reference on the default scene, 320x180:
-// at 256 lights 256^2 maps double the error of 512^2 ones; at 64 lights 1024^2 beats 640^2 by
-// a quarter.)
+// Default shadow map resolution for n lights: at most 64 M texels (256 MiB of 32-bit depth) in
+// all, per map a multiple of 128 in [256, 1024]: 1024 up to 64 lights, 512 at 256, 256 from
+// 1024 on. Measured against the Monte Carlo reference on the default scene (320x180): at 256
+// lights 256^2 maps double the error of 512^2 ones, at 64 lights 1024^2 beats 640^2 by a
+// quarter, at 16 lights 1024^2 and 2048^2 are equal (the light set's error dominates) while
+// the larger maps cost 3-4x the soft-shadow time on lavapipe (PCSS taps are memory-bound).
 int autoShadowResolution(int lights);
 
 // Taps per light per pixel for soft shadows. llvmpipe stops a loop after 65535 iterations (per
 // loop in Mesa 22.3, measured; the budget below also holds where a driver counts all of an
 // invocation's iterations together), and the shading cost is lights x taps per pixel, so:
 //   taps = min(RASTER_MAX_TAPS, tapBudget / lights, 60000 / lights - 1)
-//   soft = taps >= 4: blocker = max(2, taps / 4), filter = taps - blocker
-//   else one bilinear 2x2 PCF tap per light (at that many lights each region is small, and
-//   the lights' overlapping hard shadows already form the penumbra).
+//   soft = taps >= 8: blocker = max(2, taps / 4), filter = taps - blocker
+//   else one bilinear 2x2 PCF tap per light: at that many lights (> 128 with the default
+//   budget) each region is small and the lights' overlapping hard shadows already form the
+//   penumbra. Measured against the reference at 256 lights, 2 + 2 soft taps were 4 % closer
+//   than hard ones (within the reference's noise) for twice the shading time; at 64 lights,
+//   4 + 12 taps were 32 % closer.
 struct TapCounts {
     int blocker = 0, filter = 0;
     bool soft = false;

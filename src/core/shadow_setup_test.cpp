@@ -105,12 +105,14 @@ TEST(ShadowSetup, tapCountsStayUnderTheLoopLimitAndTheBudget) {
     }
     EXPECT_TRUE(tapsFor(16, kDefaultTapBudget).soft);
     EXPECT_EQ(tapsFor(16, kDefaultTapBudget).blocker + tapsFor(16, kDefaultTapBudget).filter, 32);
+    EXPECT_TRUE(tapsFor(128, kDefaultTapBudget).soft);
+    EXPECT_FALSE(tapsFor(256, kDefaultTapBudget).soft);
     EXPECT_FALSE(tapsFor(1024, kDefaultTapBudget).soft);
 }
 
-TEST(ShadowSetup, autoResolutionSpendsAboutSixtyFourMillionTexels) {
-    EXPECT_EQ(autoShadowResolution(1), 2048);
-    EXPECT_EQ(autoShadowResolution(16), 2048);
+TEST(ShadowSetup, autoResolutionSpendsAtMostSixtyFourMillionTexels) {
+    EXPECT_EQ(autoShadowResolution(1), 1024);
+    EXPECT_EQ(autoShadowResolution(16), 1024);
     EXPECT_EQ(autoShadowResolution(64), 1024);
     EXPECT_EQ(autoShadowResolution(256), 512);
     EXPECT_EQ(autoShadowResolution(1024), 256);
