@@ -21,13 +21,21 @@ for p in "${PKGS[@]}"; do
   fi
 done
 
-if [ ${#missing[@]} -eq 0 ]; then
-  echo "install-deps: all ${#PKGS[@]} packages present"
-  exit 0
-fi
-
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
-echo "install-deps: installing ${missing[*]}"
-$SUDO apt-get update
-DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y --no-install-recommends "${missing[@]}"
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#PKGS[@]} packages present"
+else
+  echo "install-deps: installing ${missing[*]}"
+  $SUDO apt-get update
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y --no-install-recommends "${missing[@]}"
+fi
+
+# The viewer compiles Dear ImGui's GLFW and Vulkan backends from the sources libimgui-dev ships
+# under /usr/share/doc. Slim Debian images exclude /usr/share/doc from dpkg; bring them back.
+b=/usr/share/doc/libimgui-dev/examples/backends/imgui_impl_vulkan.cpp
+if [ ! -e "$b" ] && [ ! -e "$b.gz" ]; then
+  echo "install-deps: restoring the Dear ImGui backend sources excluded from /usr/share/doc"
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y --reinstall \
+    -o Dpkg::Options::="--path-include=/usr/share/doc/libimgui-dev/*" libimgui-dev
+fi
