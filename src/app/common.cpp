@@ -18,6 +18,8 @@ gpu::Context& context(const GlobalOptions& g) {
         gpu::ContextOptions o;
         o.deviceIndex = g.device;
         o.validation = g.validation;
+        // render and view draw with the same context: ask for a queue that does both.
+        o.needGraphics = true;
         gContext = gpu::createContext(o);
     }
     return *gContext;
