@@ -108,7 +108,8 @@ TEST(LightsCli, badCountsAreUsageErrors) {
 }
 
 TEST(LightsCli, moreLightsThanPixelsIsClampedWithAWarning) {
-    const Result r = run("lights builtin:sky:8x4 --count 100 -o /dev/null");
+    const fs::path d = freshDir("clamped");
+    const Result r = run("lights builtin:sky:8x4 --count 100 -o " + (d / "l.json").string());
     EXPECT_EQ(r.code, 0) << r.out;
     EXPECT_NE(r.out.find("at most 32"), std::string::npos) << r.out;
 }
