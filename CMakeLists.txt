@@ -36,15 +36,15 @@ find_package(nlohmann_json REQUIRED CONFIG)
 find_package(CLI11 CONFIG QUIET)
 find_package(GTest REQUIRED)
 find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
-# Ray casting for the Monte Carlo reference renderer (src/core/ray_scene.cpp); Debian libembree-dev.
+# Ray casting for the Monte Carlo reference renderer (src/core/reference/ray_scene.cpp); Debian libembree-dev.
 find_package(embree 3 REQUIRED CONFIG)
-# Scene loaders (src/core/scene_io.cpp): Debian ships both as shared libraries.
+# Scene loaders (src/core/scene/scene_io.cpp): Debian ships both as shared libraries.
 find_package(tinyobjloader CONFIG REQUIRED)
 find_package(TinyGLTF CONFIG REQUIRED)
 
 # ---------------------------------------------------------------------------------------------
 # Core: maps, SATs, cuts, lights, exports. No Vulkan here.
-file(GLOB ENVLIGHT_CORE_SOURCES CONFIGURE_DEPENDS src/core/*.cpp)
+file(GLOB_RECURSE ENVLIGHT_CORE_SOURCES CONFIGURE_DEPENDS src/core/*.cpp)
 list(FILTER ENVLIGHT_CORE_SOURCES EXCLUDE REGEX "_test\\.cpp$")
 add_library(envlight_core STATIC ${ENVLIGHT_CORE_SOURCES})
 target_include_directories(envlight_core PUBLIC src ${STB_INCLUDE_DIR})
@@ -54,7 +54,7 @@ target_link_libraries(envlight_core PUBLIC OpenEXR::OpenEXR glm::glm nlohmann_js
 target_link_libraries(envlight_core PRIVATE embree)
 target_link_libraries(envlight_core PRIVATE tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF)
 
-file(GLOB ENVLIGHT_TEST_SOURCES CONFIGURE_DEPENDS src/core/*_test.cpp)
+file(GLOB_RECURSE ENVLIGHT_TEST_SOURCES CONFIGURE_DEPENDS src/core/*_test.cpp)
 
 # ---------------------------------------------------------------------------------------------
 if(ENVLIGHT_VULKAN)

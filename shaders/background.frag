@@ -2,7 +2,7 @@
 #extension GL_GOOGLE_include_directive : require
 #include "raster_layout.h"
 // The environment map seen through the camera: the reference renderer's camera ray
-// (cameraRayDirection in core/reference.cpp) through this pixel's centre, looked up in the
+// (cameraRayDirection in core/reference/reference.cpp) through this pixel's centre, looked up in the
 // lat-long frame of core/frame.h with NEAREST filtering (the map read as piecewise constant,
 // as the reference does). Alpha 0 marks background pixels.
 layout(set = 0, binding = 0, std140) uniform FrameBlock { RasterFrame frame; };

@@ -3,7 +3,7 @@
 #extension GL_EXT_buffer_reference : require
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 // Evaluates candidate cuts: one invocation per work item of at most CUT_RUN positions, each
-// cost read in O(1) from the double SATs. Mirrors core/cuts.cpp (medianCost, varianceCost,
+// cost read in O(1) from the double SATs. Mirrors core/lights/cuts.cpp (medianCost, varianceCost,
 // boxMoments, SummedAreaTable::boxSum) operation for operation, with `precise`, so on equal
 // tables the costs are equal; the host reduces the items of a region with the same tie rules.
 layout(buffer_reference, std430, buffer_reference_align = 8) readonly buffer Doubles { double d[]; };

@@ -1,4 +1,4 @@
-// Shared by the SAT kernels. Mirrors core/sat.cpp pixelWeights() operation for operation
+// Shared by the SAT kernels. Mirrors core/lights/sat.cpp pixelWeights() operation for operation
 // (`precise` forbids fused multiply-adds), so GPU and CPU weights are bit-identical and the
 // builds differ only in summation order.
 #extension GL_EXT_buffer_reference : require

@@ -1,13 +1,13 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
 #include "raster_layout.h"
-// Shading pass: Lambert + GGX (core/brdf.h, term by term) summed over every light, each
+// Shading pass: Lambert + GGX (core/scene/brdf.h, term by term) summed over every light, each
 // attenuated by its shadow map. Linear HDR out; alpha 1 marks geometry.
 //
 // Loop budget: llvmpipe stops a loop after 65535 iterations (Mesa 22.3 counts per loop; older
 // versions may count per invocation), so the host picks the tap counts (frame.counts.y, .z)
 // such that lights * (1 + blocker + filter taps) stays below 60000 (tapsFor(),
-// core/shadow_setup.h), and the light count is at most maxImageArrayLayers.
+// core/scene/shadow_setup.h), and the light count is at most maxImageArrayLayers.
 layout(set = 0, binding = 0, std140) uniform FrameBlock { RasterFrame frame; };
 layout(set = 0, binding = 1, std430) readonly buffer LightBlock { RasterLight lights[]; };
 layout(set = 0, binding = 2) uniform sampler2DArray shadowDepth;         // raw depth, nearest

@@ -16,7 +16,7 @@
 #include <cstdint>
 #include <cstring>
 
-#include "core/envmap_io.h"
+#include "core/io/envmap_io.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     envlight::LoadOptions options;

@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <stdexcept>
 
-#include "core/envmap_io.h"
+#include "core/io/envmap_io.h"
 
 namespace envlight::app {
 

@@ -15,7 +15,7 @@
 
 #include "app/commands.h"
 #include "app/lightset.h"
-#include "core/envmap_io.h"
+#include "core/io/envmap_io.h"
 #include "core/sky.h"
 #include <unistd.h>
 #include "gpu/sat_gpu.h"

@@ -28,10 +28,10 @@
 #include "app/camera_options.h"
 #include "app/commands.h"
 #include "app/lightset.h"
-#include "core/contact_sheet.h"
-#include "core/image_compare.h"
-#include "core/image_io.h"
-#include "core/reference.h"
+#include "core/image/contact_sheet.h"
+#include "core/image/image_compare.h"
+#include "core/io/image_io.h"
+#include "core/reference/reference.h"
 #include "gpu/raster.h"
 
 namespace envlight::app {

@@ -1,5 +1,5 @@
 // `envlight compare REF TEST`: relative RMSE, PSNR and bias of a render against a reference
-// (metric definitions in core/image_compare.h). Exit codes follow image-diff tools, unlike the
+// (metric definitions in core/image/image_compare.h). Exit codes follow image-diff tools, unlike the
 // rest of the CLI: 0 within tolerance, 1 beyond it, 2 on any error (unreadable file, size
 // mismatch, no mask, usage).
 #include <CLI/CLI.hpp>
@@ -8,7 +8,7 @@
 #include <cstdio>
 
 #include "app/commands.h"
-#include "core/image_compare.h"
+#include "core/image/image_compare.h"
 
 namespace envlight::app {
 

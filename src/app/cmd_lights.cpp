@@ -9,10 +9,10 @@
 
 #include "app/commands.h"
 #include "app/lightset.h"
-#include "core/export.h"
-#include "core/image_io.h"
-#include "core/irradiance.h"
-#include "core/preview.h"
+#include "core/lights/export.h"
+#include "core/io/image_io.h"
+#include "core/lights/irradiance.h"
+#include "core/image/preview.h"
 #include "gpu/vk_check.h"
 
 namespace envlight::app {

@@ -1,4 +1,4 @@
-// `envlight reference MAP`: the Monte Carlo ground truth (core/reference.h) of the scene the
+// `envlight reference MAP`: the Monte Carlo ground truth (core/reference/reference.h) of the scene the
 // raster renderer draws, lit by the whole map. Writes a float RGBA EXR whose A channel is the
 // geometry mask (1 where the camera ray hit geometry) that `envlight compare --mask geometry`
 // reads.
@@ -13,8 +13,8 @@
 
 #include "app/camera_options.h"
 #include "app/commands.h"
-#include "core/image_compare.h"
-#include "core/reference.h"
+#include "core/image/image_compare.h"
+#include "core/reference/reference.h"
 
 namespace envlight::app {
 

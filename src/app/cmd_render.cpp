@@ -16,9 +16,9 @@
 #include "app/camera_options.h"
 #include "app/commands.h"
 #include "app/lightset.h"
-#include "core/filmic.h"
-#include "core/image_compare.h"
-#include "core/image_io.h"
+#include "core/image/filmic.h"
+#include "core/image/image_compare.h"
+#include "core/io/image_io.h"
 #include "gpu/raster.h"
 #include "gpu/vk_check.h"
 

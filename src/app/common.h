@@ -4,8 +4,8 @@
 #include <memory>
 #include <string>
 
-#include "core/envmap_io.h"
-#include "core/sat.h"
+#include "core/io/envmap_io.h"
+#include "core/lights/sat.h"
 #include "gpu/device.h"
 
 namespace envlight::gpu {

@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "app/common.h"
-#include "core/cuts.h"
-#include "core/lights.h"
+#include "core/lights/cuts.h"
+#include "core/lights/lights.h"
 
 namespace envlight::app {
 

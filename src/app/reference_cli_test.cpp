@@ -7,8 +7,8 @@
 #include <string>
 
 #include "app/cli_test_util.h"
-#include "core/image_compare.h"
-#include "core/light_test_util.h"
+#include "core/image/image_compare.h"
+#include "core/lights/light_test_util.h"
 
 namespace {
 

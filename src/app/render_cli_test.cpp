@@ -9,8 +9,8 @@
 #include <string>
 
 #include "app/cli_test_util.h"
-#include "core/envmap_io.h"
-#include "core/image_compare.h"
+#include "core/io/envmap_io.h"
+#include "core/image/image_compare.h"
 
 namespace {
 

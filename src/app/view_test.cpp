@@ -111,7 +111,7 @@ double stddev(const Image& img, const Rect& r) {
     return std::sqrt(std::max(0.0, s2 / double(n) - m * m));
 }
 
-// Pixels of core/preview.h's colours: region lines (0, 255, 0), light markers (255, 0, 0).
+// Pixels of core/image/preview.h's colours: region lines (0, 255, 0), light markers (255, 0, 0).
 int countColour(const Image& img, const Rect& r, int cr, int cg, int cb) {
     int n = 0;
     for (int y = r.y0; y < r.y1; ++y)

@@ -86,7 +86,7 @@ void GpuCutEvaluator::bestCuts(Method method, const std::vector<Box>& regions, s
 
     std::vector<CutResult> res(items.size());
     readbackFromBuffer(ctx_, results_.get(), res.data(), res.size() * sizeof(CutResult));
-    // Host reduction with the full tie key of core/cuts.h: (cost, axis rank, |2k-(lo+hi)|, k).
+    // Host reduction with the full tie key of core/lights/cuts.h: (cost, axis rank, |2k-(lo+hi)|, k).
     for (size_t r = 0; r < regions.size(); ++r) {
         const Box& b = regions[r];
         bool found = false;

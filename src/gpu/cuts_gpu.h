@@ -1,14 +1,14 @@
 // GPU cut evaluation: every candidate position of a batch of regions is costed in parallel by
 // shaders/cuts.comp from the device-resident double SATs, each invocation reducing a run of
 // CUT_RUN positions; the host reduces the runs of each region with the tie rules of
-// core/cuts.h. Plugs into partitionMap() as a CutEvaluator.
+// core/lights/cuts.h. Plugs into partitionMap() as a CutEvaluator.
 //
 // Agreement with the CPU double path: the kernel mirrors the CPU's cost arithmetic, so the
 // only difference is the tables' rounding. Where the two choose different cuts, both cuts'
 // costs agree within cutCostErrorBound() (the tie was within the tables' precision).
 #pragma once
 
-#include "core/cuts.h"
+#include "core/lights/cuts.h"
 #include "gpu/sat_gpu.h"
 
 namespace envlight::gpu {

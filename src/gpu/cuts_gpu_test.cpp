@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <random>
 
-#include "core/envmap_io.h"
+#include "core/io/envmap_io.h"
 #include "core/sky.h"
 #include "gpu/test_context.h"
 

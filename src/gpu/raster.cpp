@@ -11,9 +11,9 @@
 #include <glm/ext/matrix_transform.hpp>
 #include <glm/geometric.hpp>
 
-#include "core/envmap_io.h"
+#include "core/io/envmap_io.h"
 #include "core/frame.h"
-#include "core/shadow_setup.h"
+#include "core/scene/shadow_setup.h"
 #include "gpu/images.h"
 #include "gpu/raster_pipelines.h"
 #include "gpu/resources.h"

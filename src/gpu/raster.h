@@ -4,9 +4,9 @@
 // Passes (one command buffer per render(), submitted and waited for):
 //   shadow   only when the lights, the geometry or the shadow resolution changed: per light,
 //            one render pass into its layer of a D32 2D-array image, an orthographic view
-//            fitted to the scene bounds along the light (core/shadow_setup.h), slope-scaled
+//            fitted to the scene bounds along the light (core/scene/shadow_setup.h), slope-scaled
 //            rasterisation depth bias;
-//   shading  geometry (Lambert + GGX of core/brdf.h summed over all lights, shadows by PCSS or
+//   shading  geometry (Lambert + GGX of core/scene/brdf.h summed over all lights, shadows by PCSS or
 //            2x2 PCF, two-sided) then the environment map as background where nothing was drawn.
 // Camera-only changes re-run the shading pass alone (shadowPasses() counts the rebuilds).
 //
@@ -21,8 +21,8 @@
 #include <vector>
 
 #include "core/envmap.h"
-#include "core/lights.h"
-#include "core/scene.h"
+#include "core/lights/lights.h"
+#include "core/scene/scene.h"
 #include "gpu/device.h"
 
 namespace envlight::gpu {
@@ -37,7 +37,7 @@ struct RasterOptions {
     // Keep shadow maps across setLights(): a layer is redrawn only when its light's shadow
     // frustum changed (or the geometry or resolution did), and the layer array grows in powers
     // of two instead of following the count exactly. For the viewer's slider, whose nested light
-    // sets keep each light at its index (app/view/light_slots.h): N -> N+1 redraws two maps.
+    // sets keep each light at its index (core/lights/light_slots.h): N -> N+1 redraws two maps.
     bool incrementalShadows = false;
 };
 
@@ -75,7 +75,7 @@ public:
     // Shadow maps go stale. Throws std::invalid_argument for no lights or more lights than the
     // device's maxImageArrayLayers.
     void setLights(const std::vector<Light>& lights);
-    // Only the shading pass re-runs. validateCamera() it first (core/scene.h).
+    // Only the shading pass re-runs. validateCamera() it first (core/scene/scene.h).
     void setCamera(const Camera& camera);
     void setSoftShadows(bool soft);  // shading only
 

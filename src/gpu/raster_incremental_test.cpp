@@ -2,10 +2,10 @@
 // their maps, and the image is exactly what a renderer drawing every map gives.
 #include <gtest/gtest.h>
 
-#include "app/view/light_slots.h"
-#include "core/cuts.h"
-#include "core/lights.h"
-#include "core/sat.h"
+#include "core/lights/light_slots.h"
+#include "core/lights/cuts.h"
+#include "core/lights/lights.h"
+#include "core/lights/sat.h"
 #include "core/sky.h"
 #include "gpu/raster.h"
 #include "gpu/test_context.h"
@@ -24,7 +24,7 @@ TEST_F(RasterIncremental, RedrawsOnlyChangedMapsAndMatchesAFullRedraw) {
     po.count = 32;
     const Partition p = partitionMap(sat, po);
     const Scene scene = makeDefaultScene();
-    auto lightsAt = [&](int n) { return computeLights(sat, view::slotRegions(p, n)); };
+    auto lightsAt = [&](int n) { return computeLights(sat, slotRegions(p, n)); };
 
     RasterOptions ro;
     ro.shadowResolution = 128;

@@ -9,11 +9,11 @@
 #include <cmath>
 
 #include "core/frame.h"
-#include "core/image_compare.h"
-#include "core/lights.h"
-#include "core/reference.h"
-#include "core/reference_test_util.h"
-#include "core/sat.h"
+#include "core/image/image_compare.h"
+#include "core/lights/lights.h"
+#include "core/reference/reference.h"
+#include "core/reference/reference_test_util.h"
+#include "core/lights/sat.h"
 #include "gpu/raster.h"
 #include "gpu/test_context.h"
 

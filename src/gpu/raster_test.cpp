@@ -12,13 +12,13 @@
 
 #include <glm/geometric.hpp>
 
-#include "core/cuts.h"
+#include "core/lights/cuts.h"
 #include "core/frame.h"
-#include "core/image_compare.h"
-#include "core/lights.h"
-#include "core/reference.h"
-#include "core/sat.h"
-#include "core/shadow_setup.h"
+#include "core/image/image_compare.h"
+#include "core/lights/lights.h"
+#include "core/reference/reference.h"
+#include "core/lights/sat.h"
+#include "core/scene/shadow_setup.h"
 #include "core/sky.h"
 #include "gpu/raster.h"
 #include "gpu/test_context.h"

@@ -25,7 +25,7 @@
 #include <memory>
 #include <string>
 
-#include "core/sat.h"
+#include "core/lights/sat.h"
 #include "gpu/resources.h"
 #include "gpu/shaders.h"
 

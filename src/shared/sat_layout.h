@@ -51,7 +51,7 @@ using uint = uint32_t;
 #endif
 
 // rowTab: per row 5 doubles (solidAngle, theta', theta'^2, sin theta, cos theta);
-// colTab: per column 4 doubles (phi', phi'^2, sin phi, cos phi); see core/sat.h WeightTables.
+// colTab: per column 4 doubles (phi', phi'^2, sin phi, cos phi); see core/lights/sat.h WeightTables.
 #define SAT_ROW_STRIDE 5
 #define SAT_COL_STRIDE 4
 

@@ -11,7 +11,7 @@
 
 #include "app/view/quads.h"
 #include "app/view/window.h"
-#include "core/image_io.h"
+#include "core/io/image_io.h"
 #include "gpu/swapchain.h"
 
 namespace envlight::view {

@@ -1,7 +1,7 @@
 // Everything the viewer derives from one environment map, built on the worker thread: the map,
 // its SAT (app/lightset.h's LightGenerator, always on the CPU here: the viewer's Vulkan context
 // belongs to the main thread, and on lavapipe the CPU build is the faster one anyway), the
-// irradiance reference of core/irradiance.h, and the nested partitions per (method, split).
+// irradiance reference of core/lights/irradiance.h, and the nested partitions per (method, split).
 #pragma once
 
 #include <map>
@@ -11,7 +11,7 @@
 #include <utility>
 
 #include "app/lightset.h"
-#include "core/irradiance.h"
+#include "core/lights/irradiance.h"
 
 namespace envlight::view {
 

@@ -5,7 +5,7 @@
 
 #include <glm/vec3.hpp>
 
-#include "core/scene.h"
+#include "core/scene/scene.h"
 
 namespace envlight::view {
 

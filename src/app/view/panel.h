@@ -10,8 +10,8 @@
 
 #include "app/view/frame_timing.h"
 #include "app/view/quads.h"
-#include "core/cuts.h"
-#include "core/tonemap.h"
+#include "core/lights/cuts.h"
+#include "core/image/tonemap.h"
 
 namespace envlight::view {
 

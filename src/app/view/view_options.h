@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "core/cuts.h"
-#include "core/tonemap.h"
+#include "core/lights/cuts.h"
+#include "core/image/tonemap.h"
 
 namespace envlight::view {
 

@@ -4,10 +4,10 @@
 #include <cstdio>
 
 #include "app/camera_options.h"
-#include "app/view/light_slots.h"
+#include "core/lights/light_slots.h"
 #include "app/view/viewer_impl.h"
 #include "core/frame.h"
-#include "core/image_io.h"
+#include "core/io/image_io.h"
 #include "gpu/vk_check.h"
 
 namespace envlight::view {

@@ -9,10 +9,10 @@
 #include <glm/common.hpp>
 #include <glm/vector_relational.hpp>
 
-#include "app/view/light_slots.h"
+#include "core/lights/light_slots.h"
 #include "app/view/viewer_impl.h"
-#include "core/filmic.h"
-#include "core/preview.h"
+#include "core/image/filmic.h"
+#include "core/image/preview.h"
 
 namespace envlight::view {
 

@@ -24,8 +24,8 @@
 #include "app/view/view_options.h"
 #include "app/view/window.h"
 #include "app/view/worker.h"
-#include "core/scene.h"
-#include "core/tonemap.h"
+#include "core/scene/scene.h"
+#include "core/image/tonemap.h"
 #include "gpu/raster.h"
 
 namespace envlight::view {

@@ -1,0 +1,131 @@
+#include "core/image/image_compare.h"
+
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfInputFile.h>
+#include <ImfOutputFile.h>
+#include <ImfThreading.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <stdexcept>
+
+namespace envlight {
+
+ImageMetrics compareImages(const EnvMap& ref, const EnvMap& test, const std::vector<uint8_t>& mask) {
+    if (ref.width != test.width || ref.height != test.height)
+        throw std::invalid_argument("image sizes differ: " + std::to_string(ref.width) + "x" +
+                                    std::to_string(ref.height) + " vs " + std::to_string(test.width) + "x" +
+                                    std::to_string(test.height));
+    if (ref.rgb.size() != ref.pixelCount() * 3 || test.rgb.size() != test.pixelCount() * 3)
+        throw std::invalid_argument("inconsistent image buffers");
+    if (!mask.empty() && mask.size() != ref.pixelCount())
+        throw std::invalid_argument("mask size differs from the image size");
+    // long double sums: millions of terms of very different magnitudes (a sun next to shadow).
+    long double sumD2 = 0, sumR2 = 0, sumD = 0, sumR = 0, sumRel = 0;
+    double peak = 0;
+    int64_t n = 0;
+    for (size_t p = 0; p < ref.pixelCount(); ++p) {
+        if (!mask.empty() && !mask[p]) continue;
+        ++n;
+        for (int c = 0; c < 3; ++c) {
+            const double r = ref.rgb[3 * p + size_t(c)], t = test.rgb[3 * p + size_t(c)];
+            const double d = t - r;
+            sumD2 += (long double)d * d;
+            sumR2 += (long double)r * r;
+            sumD += d;
+            sumR += r;
+            sumRel += (long double)d * d / ((long double)r * r + kRelMseEpsilon);
+            peak = std::max(peak, r);
+        }
+    }
+    ImageMetrics m;
+    m.pixels = n;
+    m.peak = peak;
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    if (n == 0) {
+        m.relRmse = m.psnr = m.bias = m.mse = m.relMse = nan;
+        return m;
+    }
+    m.mse = double(sumD2 / (3.0L * n));
+    m.relMse = double(sumRel / (3.0L * n));
+    m.relRmse = sumR2 > 0 ? double(std::sqrt(sumD2 / sumR2)) : nan;
+    m.bias = sumR > 0 ? double(sumD / sumR) : nan;
+    m.psnr = m.mse > 0 ? 10.0 * std::log10(peak * peak / m.mse) : std::numeric_limits<double>::infinity();
+    return m;
+}
+
+RgbaImage readExrRgba(const std::string& path, const LoadOptions& options) {
+    RgbaImage img;
+    LoadedMap lm = loadEnvMap(path, options);  // vets the file; throws InputError
+    img.rgb = std::move(lm.map);
+    img.repairs = lm.repairs;
+    if (lm.format.find("OpenEXR") == std::string::npos) return img;  // .hdr: no alpha
+    try {
+        Imf::InputFile file(path.c_str(), Imf::globalThreadCount());
+        if (!file.header().channels().findChannel("A")) return img;
+        const Imath::Box2i dw = file.header().dataWindow();
+        const int w = dw.max.x - dw.min.x + 1, h = dw.max.y - dw.min.y + 1;
+        if (w != img.rgb.width || h != img.rgb.height) throw InputError(path + ": alpha channel size differs from RGB");
+        img.alpha.assign(size_t(w) * size_t(h), 0.0f);
+        Imf::FrameBuffer fb;
+        fb.insert("A", Imf::Slice::Make(Imf::FLOAT, img.alpha.data(), dw, sizeof(float), size_t(w) * sizeof(float)));
+        file.setFrameBuffer(fb);
+        file.readPixels(dw.min.y, dw.max.y);
+    } catch (const InputError&) {
+        throw;
+    } catch (const std::exception& e) {
+        std::string msg = e.what();
+        std::replace(msg.begin(), msg.end(), '\n', ' ');
+        throw InputError(path + ": cannot read the alpha channel: " + msg);
+    }
+    for (float& a : img.alpha)
+        if (!std::isfinite(a)) a = 0.0f;
+    return img;
+}
+
+void writeExrRgba(const std::string& path, const EnvMap& map, const std::vector<float>& alpha) {
+    if (map.width <= 0 || map.height <= 0 || map.rgb.size() != map.pixelCount() * 3 ||
+        (!alpha.empty() && alpha.size() != map.pixelCount()))
+        throw InputError(path + ": cannot write an empty or inconsistent image");
+    static std::atomic<unsigned> counter{0};
+    const std::string tmp = path + ".tmp-" + std::to_string(long(::getpid())) + "-" + std::to_string(counter++);
+    std::string error;
+    try {
+        Imf::Header header(map.width, map.height);
+        header.compression() = Imf::ZIP_COMPRESSION;
+        for (const char* c : {"R", "G", "B"}) header.channels().insert(c, Imf::Channel(Imf::FLOAT));
+        if (!alpha.empty()) header.channels().insert("A", Imf::Channel(Imf::FLOAT));
+        Imf::OutputFile file(tmp.c_str(), header, Imf::globalThreadCount());
+        Imf::FrameBuffer fb;
+        // The library only reads through these pointers when writing.
+        char* base = reinterpret_cast<char*>(const_cast<float*>(map.rgb.data()));
+        const size_t row = size_t(map.width) * 3 * sizeof(float);
+        for (int c = 0; c < 3; ++c)
+            fb.insert(c == 0 ? "R" : c == 1 ? "G" : "B",
+                      Imf::Slice(Imf::FLOAT, base + size_t(c) * sizeof(float), 3 * sizeof(float), row));
+        if (!alpha.empty())
+            fb.insert("A", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(const_cast<float*>(alpha.data())),
+                                      sizeof(float), size_t(map.width) * sizeof(float)));
+        file.setFrameBuffer(fb);
+        file.writePixels(map.height);
+    } catch (const std::exception& e) {
+        error = e.what();
+    }
+    if (error.empty() && std::rename(tmp.c_str(), path.c_str()) != 0)
+        error = std::string("cannot rename the temporary file into place: ") + std::strerror(errno);
+    if (!error.empty()) {
+        std::remove(tmp.c_str());
+        std::replace(error.begin(), error.end(), '\n', ' ');
+        throw InputError(path + ": cannot write: " + error);
+    }
+}
+
+}  // namespace envlight

@@ -1,0 +1,62 @@
+// Comparing a rendered image against a reference, and RGBA EXR I/O for renders with a
+// geometry mask.
+//
+// Metrics, over the pixels p of the mask M (all pixels, or the geometry pixels) and the three
+// channels c, with r = reference, t = test, n = 3 |M|:
+//   relRMSE = sqrt( sum (t - r)^2 / sum r^2 )         relative RMSE, one global ratio: unlike a
+//                                                      per-pixel relative error, dark pixels do
+//                                                      not dominate it and it needs no epsilon
+//   PSNR    = 10 log10( peak^2 / MSE ),  MSE = sum (t - r)^2 / n,  peak = max over M of r
+//             (the reference's brightest masked value: HDR images have no fixed white)
+//   bias    = sum (t - r) / sum r  = (mean t - mean r) / mean r   (signed)
+//   relMSE  = (1/n) sum (t - r)^2 / (r^2 + eps),  eps = 0.01      per-value relative MSE
+//             (Rousselle et al. 2011): every pixel counts by its relative error, so one
+//             specular sun glint, which can hold most of sum (t - r)^2, does not decide it
+//             alone. eps (absolute, in the images' units) keeps black pixels finite.
+// PSNR is +inf for identical images; relRMSE and bias are NaN if sum r^2 (resp. sum r) is 0.
+//
+// Geometry mask: the alpha channel "A" of the reference EXR (envlight reference writes 1 where
+// the camera ray hit geometry, 0 on the background); a pixel is in the mask when A > 0.5.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/envmap.h"
+#include "core/io/envmap_io.h"
+
+namespace envlight {
+
+constexpr double kRelMseEpsilon = 0.01;
+
+struct ImageMetrics {
+    double relRmse = 0;
+    double psnr = 0;
+    double bias = 0;
+    double relMse = 0;
+    double mse = 0;
+    double peak = 0;
+    int64_t pixels = 0;  // |M|
+};
+
+// `mask`: empty = all pixels, else one byte per pixel (non-zero = in). Throws
+// std::invalid_argument if the sizes differ.
+ImageMetrics compareImages(const EnvMap& reference, const EnvMap& test, const std::vector<uint8_t>& mask = {});
+
+struct RgbaImage {
+    EnvMap rgb;
+    std::vector<float> alpha;  // empty when the file has no "A" channel
+    RepairReport repairs;      // of the RGB channels (NaN / negative values set to 0)
+};
+
+// RGB through loadEnvMap (which vets the file: every check and repair of the map loader), then
+// the "A" channel if present. Throws InputError.
+RgbaImage readExrRgba(const std::string& path, const LoadOptions& options = {});
+
+// Float RGBA OpenEXR (ZIP), written to a temporary file in the same directory and renamed into
+// place: a failure never leaves a partial file. alpha: one value per pixel, or empty for RGB
+// only. Throws InputError.
+void writeExrRgba(const std::string& path, const EnvMap& rgb, const std::vector<float>& alpha);
+
+}  // namespace envlight

@@ -1,0 +1,87 @@
+#include "core/image/image_compare.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "core/lights/light_test_util.h"
+
+namespace envlight {
+namespace {
+
+namespace fs = std::filesystem;
+
+EnvMap gradient(int w, int h) {
+    EnvMap m = testutil::constantMap(w, h, 0.0f);
+    for (size_t i = 0; i < m.rgb.size(); ++i) m.rgb[i] = float(0.1 + 0.01 * double(i % 97));
+    return m;
+}
+
+TEST(ImageCompare, identicalImagesHaveZeroErrorAndInfinitePsnr) {
+    const EnvMap a = gradient(8, 6);
+    const ImageMetrics m = compareImages(a, a);
+    EXPECT_EQ(m.relRmse, 0.0);
+    EXPECT_EQ(m.bias, 0.0);
+    EXPECT_TRUE(std::isinf(m.psnr));
+    EXPECT_EQ(m.pixels, 48);
+}
+
+TEST(ImageCompare, uniformScaleGivesRelRmseAndBiasEqualToTheScaleError) {
+    // t = (1 + e) r: sum (t-r)^2 / sum r^2 = e^2, sum (t-r) / sum r = e,
+    // MSE = e^2 mean(r^2), PSNR = 10 log10(max(r)^2 / MSE).
+    const EnvMap r = gradient(8, 6);
+    EnvMap t = r;
+    const double e = 0.03;
+    for (float& x : t.rgb) x = float(x * (1 + e));
+    const ImageMetrics m = compareImages(r, t);
+    EXPECT_NEAR(m.relRmse, e, 1e-6);
+    EXPECT_NEAR(m.bias, e, 1e-6);
+    double mean2 = 0, peak = 0;
+    for (float x : r.rgb) mean2 += double(x) * x, peak = std::max(peak, double(x));
+    mean2 /= double(r.rgb.size());
+    EXPECT_NEAR(m.psnr, 10 * std::log10(peak * peak / (e * e * mean2)), 1e-3);
+    EXPECT_DOUBLE_EQ(m.peak, peak);
+    double rel = 0;
+    for (float x : r.rgb) rel += e * e * double(x) * x / (double(x) * x + kRelMseEpsilon);
+    EXPECT_NEAR(m.relMse, rel / double(r.rgb.size()), 1e-4 * rel / double(r.rgb.size()));
+}
+
+TEST(ImageCompare, maskLimitsTheMetricsToTheSelectedPixels) {
+    const EnvMap r = gradient(4, 2);
+    EnvMap t = r;
+    t.pixel(0, 0)[0] += 100.0f;  // a huge error outside the mask
+    std::vector<uint8_t> mask(8, 1);
+    mask[0] = 0;
+    const ImageMetrics m = compareImages(r, t, mask);
+    EXPECT_EQ(m.relRmse, 0.0);
+    EXPECT_EQ(m.pixels, 7);
+    EXPECT_GT(compareImages(r, t).relRmse, 1.0);
+}
+
+TEST(ImageCompare, sizeMismatchIsAnError) {
+    EXPECT_THROW(compareImages(gradient(4, 2), gradient(2, 4)), std::invalid_argument);
+}
+
+TEST(ImageCompare, rgbaExrRoundTripsColourAndAlphaExactly) {
+    const fs::path dir = fs::temp_directory_path() / "envlight_compare_test";
+    fs::create_directories(dir);
+    const EnvMap r = gradient(5, 3);
+    std::vector<float> alpha(15, 0.0f);
+    alpha[3] = alpha[7] = 1.0f;
+    writeExrRgba((dir / "a.exr").string(), r, alpha);
+    const RgbaImage back = readExrRgba((dir / "a.exr").string());
+    EXPECT_EQ(back.rgb.rgb, r.rgb);
+    EXPECT_EQ(back.alpha, alpha);
+    writeExrRgba((dir / "b.exr").string(), r, {});
+    EXPECT_TRUE(readExrRgba((dir / "b.exr").string()).alpha.empty());
+}
+
+TEST(ImageCompare, failedWriteLeavesNoFile) {
+    const fs::path dir = fs::temp_directory_path() / "envlight_compare_test" / "missing_dir";
+    EXPECT_THROW(writeExrRgba((dir / "x.exr").string(), gradient(2, 2), {}), InputError);
+    EXPECT_FALSE(fs::exists(dir));
+}
+
+}  // namespace
+}  // namespace envlight

@@ -1,0 +1,234 @@
+// The loader's front door: reading the file, dispatch by magic bytes, turning every failure into
+// a one-line InputError, and the pixel repairs. The formats live in exr_io.cpp and hdr_io.cpp.
+#include "core/io/envmap_io.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <memory>
+#include <new>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "core/io/envmap_io_detail.h"
+
+namespace envlight {
+namespace detail {
+
+namespace {
+// Messages quote names read from files (channels, attributes, formats), which may hold any byte;
+// control characters are escaped so that a message stays one printable line.
+std::string printable(const std::string& s) {
+    std::string out;
+    for (const char ch : s) {
+        const auto c = static_cast<unsigned char>(ch);
+        if (c < 0x20 || c == 0x7f) {
+            char hex[8];
+            std::snprintf(hex, sizeof hex, "\\x%02x", c);
+            out += hex;
+        } else {
+            out += ch;
+        }
+    }
+    return out;
+}
+}  // namespace
+
+void fail(const std::string& name, const std::string& cause) {
+    throw InputError(printable(name) + ": " + printable(cause));
+}
+
+void checkMapSize(int64_t width, int64_t height, const std::string& name, const LoadOptions& options) {
+    const std::string size = std::to_string(width) + " x " + std::to_string(height);
+    if (width <= 0 || height <= 0) fail(name, "image has zero width or height (" + size + ")");
+    // Checked first, so that width * height below cannot overflow.
+    if (width > kMaxDimension || height > kMaxDimension)
+        fail(name, "image size " + size + " is larger than " + std::to_string(kMaxDimension) +
+                       " pixels along an axis (corrupt header?)");
+    if (width * height > options.maxPixels)
+        fail(name, "image size " + size + " is more than the limit of " + std::to_string(options.maxPixels) +
+                       " pixels (corrupt header, or raise LoadOptions::maxPixels)");
+}
+
+}  // namespace detail
+
+namespace {
+
+using detail::fail;
+
+// Library messages can span lines and run long; ours are one line.
+std::string oneLine(const char* what) {
+    std::string s;
+    for (const char* p = what; *p && s.size() < 300; ++p) {
+        const unsigned char c = static_cast<unsigned char>(*p);
+        if (c < 0x20 || c == 0x7f) {
+            if (!s.empty() && s.back() != ' ') s += ' ';
+        } else {
+            s += char(c);
+        }
+    }
+    while (!s.empty() && s.back() == ' ') s.pop_back();
+    return s.empty() ? "unknown error" : s;
+}
+
+bool startsWith(const uint8_t* data, size_t size, const char* magic) {
+    const size_t n = std::strlen(magic);
+    return size >= n && std::memcmp(data, magic, n) == 0;
+}
+
+// "not an OpenEXR ... (starts with 0x89 0x50 0x4e 0x47, a PNG image)".
+std::string describeUnknown(const uint8_t* data, size_t size) {
+    std::string s = "not an OpenEXR or Radiance HDR image (starts with";
+    for (size_t i = 0; i < std::min<size_t>(size, 4); ++i) {
+        char hex[8];
+        std::snprintf(hex, sizeof hex, " 0x%02x", data[i]);
+        s += hex;
+    }
+    struct Known {
+        const char* magic;
+        size_t length;  // explicit: the TIFF magic holds a NUL
+        const char* what;
+    };
+    static const Known known[] = {{"\x89PNG", 4, "PNG"}, {"\xff\xd8\xff", 3, "JPEG"}, {"II*\0", 4, "TIFF"},
+                                  {"MM\0*", 4, "TIFF"},  {"PF\n", 3, "PFM"},        {"Pf\n", 3, "PFM"},
+                                  {"DDS ", 4, "DDS"},    {"\xabKTX", 4, "KTX"},     {"GIF8", 4, "GIF"},
+                                  {"BM", 2, "BMP"},      {"RIFF", 4, "RIFF"}};
+    for (const Known& k : known)
+        if (size >= k.length && std::memcmp(data, k.magic, k.length) == 0) {
+            s += std::string(", a ") + k.what + " file?";
+            break;
+        }
+    return s + ")";
+}
+
+std::vector<uint8_t> readWholeFile(const std::string& path, const LoadOptions& options) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const fs::file_status st = fs::status(path, ec);
+    if (st.type() == fs::file_type::not_found) fail(path, "no such file");
+    if (ec) fail(path, "cannot access the file (" + ec.message() + ")");
+    if (st.type() == fs::file_type::directory) fail(path, "is a directory, not an image file");
+    if (st.type() != fs::file_type::regular) fail(path, "not a regular file");
+
+    std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
+    if (!f) fail(path, std::string("cannot open the file (") + std::strerror(errno) + ")");
+    const uintmax_t size = fs::file_size(path, ec);
+    if (ec) fail(path, "cannot read the file size (" + ec.message() + ")");
+    if (size == 0) fail(path, "empty file");
+    // A file bigger than any map within the pixel limit could be (uncompressed RGBA float is 16
+    // bytes a pixel, 64 allows for extra channels and metadata) is refused before reading it.
+    const uintmax_t limit = uintmax_t(std::min<int64_t>(options.maxPixels, int64_t(1) << 40)) * 64 + (1u << 20);
+    if (size > limit || size > std::numeric_limits<size_t>::max() / 2)
+        fail(path, "file of " + std::to_string(size) + " bytes is too large for the pixel limit");
+
+    std::vector<uint8_t> bytes(size_t(size) + 1);  // +1 notices a file that grew meanwhile
+    size_t got = 0;
+    while (got < bytes.size()) {
+        const size_t n = std::fread(bytes.data() + got, 1, bytes.size() - got, f.get());
+        if (n == 0) break;
+        got += n;
+    }
+    if (std::ferror(f.get())) fail(path, std::string("read error (") + std::strerror(errno) + ")");
+    if (got == 0) fail(path, "empty file");
+    bytes.resize(got);
+    return bytes;
+}
+
+std::string plural(int64_t n, const char* singular, const char* many) {
+    return std::to_string(n) + " " + (n == 1 ? singular : many);
+}
+
+}  // namespace
+
+std::string RepairReport::summary() const {
+    if (!any()) return "no values repaired";
+    return "repaired " + plural(negative, "negative value", "negative values") + " and " + std::to_string(nan) +
+           " NaN (set to 0), clamped " + plural(infinite, "infinite value", "infinite values");
+}
+
+LoadedMap loadEnvMap(const std::string& path, const LoadOptions& options) {
+    const std::vector<uint8_t> bytes = readWholeFile(path, options);
+    return loadEnvMapFromMemory(bytes.data(), bytes.size(), path, options);
+}
+
+LoadedMap loadEnvMapFromMemory(const void* data, size_t size, const std::string& name, const LoadOptions& options) {
+    if (options.maxPixels < 1) throw std::invalid_argument("LoadOptions::maxPixels must be at least 1");
+    const auto* bytes = static_cast<const uint8_t*>(data);
+    if (!bytes || size == 0) fail(name, "empty file");
+
+    LoadedMap loaded;
+    try {
+        if (startsWith(bytes, size, "\x76\x2f\x31\x01")) {
+            loaded = detail::loadExr(bytes, size, name, options);
+        } else if (startsWith(bytes, size, "#?RADIANCE") || startsWith(bytes, size, "#?RGBE")) {
+            loaded = detail::loadHdr(bytes, size, name, options);
+        } else {
+            fail(name, describeUnknown(bytes, size));
+        }
+    } catch (const InputError&) {
+        throw;
+    } catch (const std::bad_alloc&) {
+        fail(name, "out of memory while decoding");
+    } catch (const std::exception& e) {
+        // The libraries' messages (Iex::BaseExc is a std::exception) usually say what is wrong.
+        fail(name, "cannot decode: " + oneLine(e.what()));
+    } catch (...) {
+        fail(name, "cannot decode (unknown error)");
+    }
+    loaded.map.source = name;
+    loaded.repairs = repairPixels(loaded.map, options.clampInfinite, name);
+    return loaded;
+}
+
+RepairReport repairPixels(EnvMap& map, bool clampInfinite, const std::string& name) {
+    if (map.width < 0 || map.height < 0 || map.rgb.size() != map.pixelCount() * 3)
+        throw std::invalid_argument("repairPixels: map size and pixel data disagree");
+    const size_t n = map.pixelCount();
+    float* px = map.rgb.data();
+
+    // Pass 1: the clamp targets, and whether +Inf is there at all (an error unless clamping).
+    float largest[3] = {0, 0, 0};
+    int64_t infinitePixels = 0;
+    for (size_t i = 0; i < n; ++i) {
+        bool infinite = false;
+        for (int c = 0; c < 3; ++c) {
+            const float v = px[i * 3 + size_t(c)];
+            if (std::isfinite(v)) {
+                largest[c] = std::max(largest[c], v);
+            } else if (v > 0) {
+                infinite = true;
+            }
+        }
+        infinitePixels += infinite;
+    }
+    if (infinitePixels > 0 && !clampInfinite)
+        fail(name, plural(infinitePixels, "pixel is", "pixels are") +
+                       " +Inf (a half-float overflow?); rerun with --clamp-inf to clamp them to the largest finite value");
+    // A channel with no positive finite value gets the largest half, which is what overflowed.
+    for (float& l : largest)
+        if (!(l > 0)) l = 65504.0f;
+
+    // Pass 2: the repairs. -Inf is "negative"; -0 is left alone (it is not below zero).
+    RepairReport report;
+    for (size_t i = 0; i < n * 3; ++i) {
+        float& v = px[i];
+        if (std::isnan(v)) {
+            v = 0;
+            ++report.nan;
+        } else if (v < 0) {
+            v = 0;
+            ++report.negative;
+        } else if (std::isinf(v)) {
+            v = largest[i % 3];
+            ++report.infinite;
+        }
+    }
+    return report;
+}
+
+}  // namespace envlight

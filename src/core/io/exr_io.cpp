@@ -1,0 +1,307 @@
+// OpenEXR reading (through the OpenEXR C++ library, after exr_check.cpp has vetted the file) and
+// writing.
+#include <ImfChannelList.h>
+#include <ImfChromaticities.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfIO.h>
+#include <ImfInputFile.h>
+#include <ImfOutputFile.h>
+#include <ImfRgbaFile.h>
+#include <ImfRgbaYca.h>
+#include <ImfStandardAttributes.h>
+#include <ImfThreading.h>
+#include <Iex.h>
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <mutex>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "core/io/envmap_io_detail.h"
+
+namespace envlight::detail {
+namespace {
+
+// Reads from the file's bytes in memory. Reading or seeking past the end throws, which the
+// library turns into a failed read (never a read of bytes that are not there).
+class MemoryIStream final : public Imf::IStream {
+public:
+    MemoryIStream(const uint8_t* data, size_t size, const std::string& name)
+        : Imf::IStream(name.c_str()), data_(data), size_(size) {}
+
+    bool read(char c[], int n) override {
+        if (n < 0 || uint64_t(n) > size_ - pos_) throw Iex::InputExc("unexpected end of file");
+        std::memcpy(c, data_ + pos_, size_t(n));
+        pos_ += size_t(n);
+        return pos_ < size_;
+    }
+    uint64_t tellg() override { return pos_; }
+    void seekg(uint64_t pos) override {
+        if (pos > size_) throw Iex::InputExc("seek past the end of the file");
+        pos_ = size_t(pos);
+    }
+
+private:
+    const uint8_t* data_;
+    size_t size_;
+    size_t pos_ = 0;
+};
+
+// The library's own size limits, as a second line behind exr_check.cpp. They are process-wide,
+// so they are set once to the loaders' fixed bounds rather than per call.
+void setLibraryLimits() {
+    static std::once_flag once;
+    std::call_once(once, [] {
+        Imf::Header::setMaxImageSize(int(kMaxDimension), int(kMaxDimension));
+        Imf::Header::setMaxTileSize(int(kMaxTileSide), int(kMaxTileSide));
+    });
+}
+
+enum class ChannelSet { Rgb, Grey, LumaChromaSubsampled, LumaChromaFull };
+
+struct Selection {
+    ChannelSet set;
+    std::string description;  // "half RGBA", "float Y", ...
+};
+
+std::string listChannels(const ExrPart& part) {
+    std::vector<std::string> names;
+    for (const ExrChannel& c : part.channels) names.push_back(c.name);
+    std::sort(names.begin(), names.end());
+    std::string s;
+    for (size_t i = 0; i < names.size(); ++i) {
+        if (i == 12) return s + ", ... (" + std::to_string(names.size()) + " in all)";
+        s += (i ? ", " : "") + names[i];
+    }
+    return s.empty() ? "none" : s;
+}
+
+const char* typeName(int type) { return type == kExrHalf ? "half" : type == kExrFloat ? "float" : "uint"; }
+
+std::string typeOf(const ExrPart& part, std::initializer_list<const char*> names) {
+    const int first = part.channel(*names.begin())->type;
+    for (const char* n : names)
+        if (part.channel(n)->type != first) return "mixed-type";
+    return typeName(first);
+}
+
+Selection selectChannels(const ExrPart& part, const std::string& name) {
+    auto has = [&](const char* n) { return part.channel(n) != nullptr; };
+    auto fullRes = [&](const char* n) { return part.channel(n)->xSampling == 1 && part.channel(n)->ySampling == 1; };
+    if (has("R") && has("G") && has("B")) {
+        if (!fullRes("R") || !fullRes("G") || !fullRes("B"))
+            fail(name, "subsampled R, G, B channels are not supported");
+        return {ChannelSet::Rgb, typeOf(part, {"R", "G", "B"}) + (has("A") ? " RGBA" : " RGB")};
+    }
+    if (has("Y") && !fullRes("Y")) fail(name, "a subsampled Y channel is not supported");
+    if (has("Y") && !has("RY") && !has("BY")) return {ChannelSet::Grey, typeOf(part, {"Y"}) + " Y"};
+    if (has("Y") && has("RY") && has("BY")) {
+        const std::string d = typeOf(part, {"Y", "RY", "BY"}) + " luminance-chroma";
+        const ExrChannel& ry = *part.channel("RY");
+        const ExrChannel& by = *part.channel("BY");
+        // RgbaOutputFile writes chroma at half resolution both ways; RgbaInputFile reads exactly
+        // that, with its reconstruction filter. Full-resolution chroma we convert ourselves.
+        if (ry.xSampling == 2 && ry.ySampling == 2 && by.xSampling == 2 && by.ySampling == 2)
+            return {ChannelSet::LumaChromaSubsampled, d};
+        if (fullRes("RY") && fullRes("BY")) return {ChannelSet::LumaChromaFull, d};
+        fail(name, "luminance-chroma with " + std::to_string(ry.xSampling) + "x" + std::to_string(ry.ySampling) +
+                       " chroma subsampling is not supported (only 2x2 or none)");
+    }
+    fail(name, "no usable channels (found channels: " + listChannels(part) +
+                   "); expected R, G, B, or Y (grey), or Y, RY, BY (luminance-chroma)");
+}
+
+// A float RGB frame buffer over map.rgb; Slice::Make computes the data-window-offset base pointer
+// without out-of-bounds pointer arithmetic.
+void insertSlice(Imf::FrameBuffer& fb, const char* channel, float* first, const Imath::Box2i& dw, int width) {
+    fb.insert(channel, Imf::Slice::Make(Imf::FLOAT, first, dw, 3 * sizeof(float), size_t(width) * 3 * sizeof(float)));
+}
+
+void readRgbOrGrey(Imf::InputFile& file, const Selection& sel, const Imath::Box2i& dw, EnvMap& map) {
+    Imf::FrameBuffer fb;
+    float* p = map.rgb.data();
+    if (sel.set == ChannelSet::Grey) {
+        insertSlice(fb, "Y", p, dw, map.width);
+    } else {
+        insertSlice(fb, sel.set == ChannelSet::Rgb ? "R" : "RY", p, dw, map.width);
+        insertSlice(fb, sel.set == ChannelSet::Rgb ? "G" : "Y", p + 1, dw, map.width);
+        insertSlice(fb, sel.set == ChannelSet::Rgb ? "B" : "BY", p + 2, dw, map.width);
+    }
+    file.setFrameBuffer(fb);
+    file.readPixels(dw.min.y, dw.max.y);
+
+    const size_t n = map.pixelCount();
+    if (sel.set == ChannelSet::Grey) {
+        for (size_t i = 0; i < n; ++i) p[i * 3 + 1] = p[i * 3 + 2] = p[i * 3];
+    } else if (sel.set == ChannelSet::LumaChromaFull) {
+        // RY = (R - Y) / Y and BY = (B - Y) / Y, as in Imf::RgbaYca::YCAtoRGBA.
+        const Imf::Chromaticities cr =
+            Imf::hasChromaticities(file.header()) ? Imf::chromaticities(file.header()) : Imf::Chromaticities();
+        const Imath::V3f yw = Imf::RgbaYca::computeYw(cr);
+        for (size_t i = 0; i < n; ++i) {
+            float* px = p + i * 3;
+            const float ry = px[0], y = px[1], by = px[2];
+            const float r = (ry + 1) * y, b = (by + 1) * y;
+            px[0] = r;
+            px[1] = (y - r * yw.x - b * yw.z) / yw.y;
+            px[2] = b;
+        }
+    }
+}
+
+void readSubsampledLumaChroma(Imf::RgbaInputFile& file, const std::string& name, const Imath::Box2i& dw,
+                              EnvMap& map) {
+    if (file.dataWindow() != dw) fail(name, "inconsistent data window");
+    std::vector<Imf::Rgba> pixels(map.pixelCount());
+    // The base pointer is where pixel (0, 0) would be; computed on integers to avoid forming an
+    // out-of-bounds pointer ourselves (the library only ever adds the data window back).
+    const uintptr_t offset = uintptr_t(int64_t(dw.min.y) * map.width + dw.min.x) * sizeof(Imf::Rgba);
+    file.setFrameBuffer(reinterpret_cast<Imf::Rgba*>(reinterpret_cast<uintptr_t>(pixels.data()) - offset), 1,
+                        size_t(map.width));
+    file.readPixels(dw.min.y, dw.max.y);
+    float* p = map.rgb.data();
+    for (const Imf::Rgba& px : pixels) {
+        *p++ = float(px.r);
+        *p++ = float(px.g);
+        *p++ = float(px.b);
+    }
+}
+
+}  // namespace
+
+LoadedMap loadExr(const uint8_t* data, size_t size, const std::string& name, const LoadOptions& options) {
+    setLibraryLimits();
+    const ExrLayout layout = checkExrStructure(data, size, name, options);
+    const ExrPart& part = layout.parts[0];
+    const Selection sel = selectChannels(part, name);
+
+    LoadedMap loaded;
+    EnvMap& map = loaded.map;
+    map.width = int(part.width());
+    map.height = int(part.height());
+    map.rgb.assign(map.pixelCount() * 3, 0.0f);
+    const Imath::Box2i dw({part.minX, part.minY}, {part.maxX, part.maxY});
+    MemoryIStream stream(data, size, name);
+    if (sel.set == ChannelSet::LumaChromaSubsampled) {
+        Imf::RgbaInputFile file(stream, Imf::globalThreadCount());
+        readSubsampledLumaChroma(file, name, dw, map);
+    } else {
+        Imf::InputFile file(stream, Imf::globalThreadCount());
+        // The library parsed the same header; a disagreement would mean our checks missed something.
+        if (file.header().dataWindow() != dw) fail(name, "inconsistent data window");
+        readRgbOrGrey(file, sel, dw, map);
+    }
+
+    loaded.format = "OpenEXR " + sel.description + " " + exrCompressionName(part.compression) +
+                    (part.tiled ? " tiled " : " scanline ") + std::to_string(map.width) + "x" +
+                    std::to_string(map.height);
+    if (layout.multiPart) loaded.format += " (part 0 of " + std::to_string(layout.parts.size()) + ")";
+    return loaded;
+}
+
+namespace {
+
+// Writes to a file descriptor. Errors are remembered as well as thrown, because OutputFile
+// writes its chunk table in its destructor, which swallows exceptions.
+class FdOStream final : public Imf::OStream {
+public:
+    FdOStream(int fd, const std::string& name) : Imf::OStream(name.c_str()), fd_(fd) {}
+
+    void write(const char c[], int n) override {
+        while (n > 0) {
+            const ssize_t w = ::pwrite(fd_, c, size_t(n), off_t(pos_));
+            if (w < 0 && errno == EINTR) continue;
+            if (w <= 0) {
+                error_ = w < 0 ? errno : EIO;
+                throw Iex::ErrnoExc(std::strerror(error_));
+            }
+            c += w;
+            n -= int(w);
+            pos_ += uint64_t(w);
+        }
+    }
+    uint64_t tellp() override { return pos_; }
+    void seekp(uint64_t pos) override { pos_ = pos; }
+    int error() const { return error_; }
+
+private:
+    int fd_;
+    uint64_t pos_ = 0;
+    int error_ = 0;
+};
+
+// Creates "path.tmp-XXXXXX" exclusively, with the usual 0666-minus-umask permissions (mkstemp
+// would make it 0600, and the rename would keep that).
+int createTemporary(const std::string& path, std::string& tmp) {
+    static std::atomic<unsigned> counter{0};
+    std::random_device rd;
+    for (int attempt = 0; attempt < 100; ++attempt) {
+        char suffix[16];
+        std::snprintf(suffix, sizeof suffix, "%06x", (rd() ^ (counter++ * 0x9e3779b9u)) & 0xffffffu);
+        tmp = path + ".tmp-" + suffix;
+        const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+        if (fd >= 0 || errno != EEXIST) return fd;
+    }
+    errno = EEXIST;
+    return -1;
+}
+
+}  // namespace
+
+}  // namespace envlight::detail
+
+namespace envlight {
+
+void writeExr(const std::string& path, const EnvMap& map) {
+    using detail::fail;
+    if (map.width <= 0 || map.height <= 0 || map.rgb.size() != map.pixelCount() * 3)
+        fail(path, "cannot write an empty or inconsistent map (" + std::to_string(map.width) + " x " +
+                       std::to_string(map.height) + ", " + std::to_string(map.rgb.size()) + " values)");
+    std::string tmp;
+    const int fd = detail::createTemporary(path, tmp);
+    if (fd < 0) fail(path, "cannot create a temporary file " + tmp + " (" + std::strerror(errno) + ")");
+
+    std::string error;
+    try {
+        detail::FdOStream stream(fd, tmp);
+        {
+            Imf::Header header(map.width, map.height);
+            header.compression() = Imf::ZIP_COMPRESSION;
+            for (const char* c : {"R", "G", "B"}) header.channels().insert(c, Imf::Channel(Imf::FLOAT));
+            Imf::OutputFile file(stream, header, Imf::globalThreadCount());
+            Imf::FrameBuffer fb;
+            // The library only reads through these pointers when writing.
+            char* base = reinterpret_cast<char*>(const_cast<float*>(map.rgb.data()));
+            const size_t row = size_t(map.width) * 3 * sizeof(float);
+            for (int c = 0; c < 3; ++c)
+                fb.insert(c == 0 ? "R" : c == 1 ? "G" : "B",
+                          Imf::Slice(Imf::FLOAT, base + size_t(c) * sizeof(float), 3 * sizeof(float), row));
+            file.setFrameBuffer(fb);
+            file.writePixels(map.height);
+        }  // the destructor writes the chunk table
+        if (stream.error()) error = std::strerror(stream.error());
+    } catch (const std::exception& e) {
+        error = e.what();
+    } catch (...) {
+        error = "unknown error";
+    }
+    if (error.empty() && ::fsync(fd) != 0) error = std::string("fsync: ") + std::strerror(errno);
+    if (::close(fd) != 0 && error.empty()) error = std::string("close: ") + std::strerror(errno);
+    if (error.empty() && std::rename(tmp.c_str(), path.c_str()) != 0)
+        error = "cannot rename " + tmp + " into place (" + std::strerror(errno) + ")";
+    if (!error.empty()) {
+        ::unlink(tmp.c_str());
+        std::replace(error.begin(), error.end(), '\n', ' ');
+        fail(path, "cannot write: " + error);
+    }
+}
+
+}  // namespace envlight

@@ -1,0 +1,212 @@
+#include "core/lights/export.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include <glm/geometric.hpp>
+#include <nlohmann/json.hpp>
+
+namespace envlight {
+namespace {
+
+using nlohmann::json;
+
+const char* weightingText(Weighting w) { return w == Weighting::Exact ? "exact" : "report"; }
+
+constexpr const char* kFrameText =
+    "envlight lat-long frame: +Y up, map centre along +Z, u = W/4 along +X; direction points toward the "
+    "light; rgb is irradiance at normal incidence (sum of radiance * solid angle), in map units";
+
+// Round-trip decimal for the text formats.
+std::string num(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    return buf;
+}
+
+// One line, for comments: no control characters.
+std::string oneLine(const std::string& s) {
+    std::string out;
+    for (char c : s) out += (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) ? '?' : c;
+    return out;
+}
+
+std::string xmlComment(const std::string& s) {
+    std::string out;
+    for (char c : oneLine(s)) {
+        // "--" may not appear inside an XML comment.
+        if (c == '-' && !out.empty() && out.back() == '-') out += ' ';
+        out += c;
+    }
+    if (!out.empty() && out.back() == '-') out += ' ';
+    return out;
+}
+
+json vec3(const glm::dvec3& v) { return json::array({v.x, v.y, v.z}); }
+json rgb3(const double* c) { return json::array({c[0], c[1], c[2]}); }
+
+std::string header(const ExportInfo& info, const std::vector<Light>& lights) {
+    return std::to_string(lights.size()) + " directional lights from " + oneLine(info.source) + " (" +
+           std::to_string(info.width) + "x" + std::to_string(info.height) + ", " + methodName(info.method) + " " +
+           splitName(info.split) + ", " + centroidName(info.centroid) + " centroid, " + weightingText(info.weighting) +
+           " weighting, " + std::to_string(info.countRequested) + " requested)";
+}
+
+// Hamilton product, [x, y, z, w].
+std::array<double, 4> qmul(const std::array<double, 4>& a, const std::array<double, 4>& b) {
+    return {a[3] * b[0] + b[3] * a[0] + a[1] * b[2] - a[2] * b[1], a[3] * b[1] + b[3] * a[1] + a[2] * b[0] - a[0] * b[2],
+            a[3] * b[2] + b[3] * a[2] + a[0] * b[1] - a[1] * b[0], a[3] * b[3] - a[0] * b[0] - a[1] * b[1] - a[2] * b[2]};
+}
+
+// Shortest-arc rotation from unit a to unit b: q = (a x b, 1 + a.b), normalised. Accurate
+// while a.b >= 0; see rotationFromMinusZ for the other half of the sphere.
+std::array<double, 4> shortestArc(const glm::dvec3& a, const glm::dvec3& b) {
+    const glm::dvec3 c = glm::cross(a, b);
+    std::array<double, 4> q{c.x, c.y, c.z, 1.0 + glm::dot(a, b)};
+    const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    for (double& x : q) x /= n;
+    return q;
+}
+
+}  // namespace
+
+std::array<double, 4> rotationFromMinusZ(const glm::dvec3& travel) {
+    const double len = std::sqrt(glm::dot(travel, travel));
+    if (!(len > 0) || !std::isfinite(len)) throw std::invalid_argument("rotationFromMinusZ: zero or non-finite direction");
+    const glm::dvec3 t = travel / len;
+    const glm::dvec3 minusZ{0, 0, -1};
+    // 1 + a.b cancels as b approaches -a; there, first turn -Z to +Z (pi about Y), then take
+    // the well-conditioned short arc from +Z.
+    if (glm::dot(minusZ, t) >= 0) return shortestArc(minusZ, t);
+    const std::array<double, 4> flip{0, 1, 0, 0};
+    return qmul(shortestArc({0, 0, 1}, t), flip);
+}
+
+std::string exportJson(const ExportInfo& info, const std::vector<Light>& lights) {
+    json j;
+    j["format"] = "envlight-lights";
+    j["version"] = 1;
+    j["source"] = info.source;
+    j["width"] = info.width;
+    j["height"] = info.height;
+    j["method"] = methodName(info.method);
+    j["split"] = splitName(info.split);
+    j["centroid"] = centroidName(info.centroid);
+    j["weighting"] = weightingText(info.weighting);
+    j["count_requested"] = info.countRequested;
+    j["count_produced"] = lights.size();
+    j["frame"] = kFrameText;
+    double total[3] = {0, 0, 0}, lum = 0, sa = 0;
+    json arr = json::array();
+    for (const Light& l : lights) {
+        for (int c = 0; c < 3; ++c) total[c] += l.rgb[c];
+        lum += l.luminance;
+        sa += l.solidAngle;
+        arr.push_back({{"direction", vec3(l.direction)},
+                       {"rgb", rgb3(l.rgb)},
+                       {"luminance", l.luminance},
+                       {"solid_angle", l.solidAngle},
+                       {"region", {{"x0", l.region.x0}, {"y0", l.region.y0}, {"x1", l.region.x1}, {"y1", l.region.y1}}},
+                       {"theta_phi", json::array({l.theta, l.phi})},
+                       {"bounds",
+                        {{"theta_min", l.thetaMin}, {"theta_max", l.thetaMax}, {"phi_min", l.phiMin}, {"phi_max", l.phiMax}}}});
+    }
+    j["totals"] = {{"rgb", rgb3(total)}, {"luminance", lum}, {"solid_angle", sa}};
+    j["lights"] = std::move(arr);
+    // A source path need not be UTF-8; replace invalid bytes rather than throw.
+    return j.dump(2, ' ', false, json::error_handler_t::replace) + "\n";
+}
+
+std::vector<Light> parseLightsJson(const std::string& text) {
+    try {
+        const json j = json::parse(text);
+        if (j.at("format").get<std::string>() != "envlight-lights") throw std::invalid_argument("not an envlight-lights file");
+        std::vector<Light> out;
+        for (const json& e : j.at("lights")) {
+            Light l;
+            const json& d = e.at("direction");
+            l.direction = {d.at(0).get<double>(), d.at(1).get<double>(), d.at(2).get<double>()};
+            for (int c = 0; c < 3; ++c) l.rgb[c] = e.at("rgb").at(size_t(c)).get<double>();
+            l.luminance = e.at("luminance").get<double>();
+            l.solidAngle = e.at("solid_angle").get<double>();
+            const json& r = e.at("region");
+            l.region = {r.at("x0").get<int>(), r.at("y0").get<int>(), r.at("x1").get<int>(), r.at("y1").get<int>()};
+            l.theta = e.at("theta_phi").at(0).get<double>();
+            l.phi = e.at("theta_phi").at(1).get<double>();
+            const json& b = e.at("bounds");
+            l.thetaMin = b.at("theta_min").get<double>();
+            l.thetaMax = b.at("theta_max").get<double>();
+            l.phiMin = b.at("phi_min").get<double>();
+            l.phiMax = b.at("phi_max").get<double>();
+            out.push_back(l);
+        }
+        return out;
+    } catch (const json::exception& e) {
+        throw std::invalid_argument(std::string("malformed light-set JSON: ") + e.what());
+    }
+}
+
+std::string exportGltf(const ExportInfo& info, const std::vector<Light>& lights, const GltfOptions& opt) {
+    if (!(opt.luxPerUnit >= 0) || !std::isfinite(opt.luxPerUnit)) throw std::invalid_argument("luxPerUnit must be finite and >= 0");
+    json defs = json::array(), nodes = json::array(), sceneNodes = json::array();
+    for (size_t i = 0; i < lights.size(); ++i) {
+        const Light& l = lights[i];
+        const double m = std::max({l.rgb[0], l.rgb[1], l.rgb[2]});
+        json color = json::array({1.0, 1.0, 1.0});
+        double intensity = 0;
+        if (m > 0) {
+            color = json::array({std::max(0.0, l.rgb[0] / m), std::max(0.0, l.rgb[1] / m), std::max(0.0, l.rgb[2] / m)});
+            intensity = m * opt.luxPerUnit;
+        }
+        const std::string name = "envlight_" + std::to_string(i);
+        defs.push_back({{"name", name}, {"type", "directional"}, {"color", color}, {"intensity", intensity}});
+        const std::array<double, 4> q = rotationFromMinusZ(-l.direction);
+        nodes.push_back({{"name", name},
+                         {"rotation", json::array({q[0], q[1], q[2], q[3]})},
+                         {"extensions", {{"KHR_lights_punctual", {{"light", i}}}}}});
+        sceneNodes.push_back(i);
+    }
+    json j;
+    j["asset"] = {{"version", "2.0"}, {"generator", "envlight"}};
+    j["extensionsUsed"] = json::array({"KHR_lights_punctual"});
+    j["extensions"] = {{"KHR_lights_punctual", {{"lights", defs}}}};
+    j["scene"] = 0;
+    j["scenes"] = json::array({{{"name", "envlight"}, {"nodes", sceneNodes}}});
+    j["nodes"] = nodes;
+    j["extras"] = {{"envlight", header(info, lights)}, {"lux_per_unit", opt.luxPerUnit}};
+    return j.dump(2, ' ', false, json::error_handler_t::replace) + "\n";
+}
+
+std::string exportPbrt(const ExportInfo& info, const std::vector<Light>& lights) {
+    std::string s = "# envlight: " + header(info, lights) + "\n";
+    s += "# Directions in the envlight frame (+Y up, map centre +Z); add a transform for a Z-up scene.\n";
+    s += "# \"rgb L\" = irradiance at normal incidence (pbrt-v4 normalises by the illuminant only).\n";
+    for (const Light& l : lights) {
+        s += "LightSource \"distant\" \"point3 from\" [ " + num(l.direction.x) + " " + num(l.direction.y) + " " +
+             num(l.direction.z) + " ] \"point3 to\" [ 0 0 0 ] \"rgb L\" [ " + num(l.rgb[0]) + " " + num(l.rgb[1]) + " " +
+             num(l.rgb[2]) + " ]\n";
+    }
+    return s;
+}
+
+std::string exportMitsuba(const ExportInfo& info, const std::vector<Light>& lights) {
+    std::string s = "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n";
+    s += "<!-- envlight: " + xmlComment(header(info, lights)) + " -->\n";
+    s += "<!-- direction = travel direction (away from the light); irradiance on a surface facing it -->\n";
+    s += "<scene version=\"3.0.0\">\n";
+    for (size_t i = 0; i < lights.size(); ++i) {
+        const Light& l = lights[i];
+        const glm::dvec3 t = -l.direction;
+        s += "    <emitter type=\"directional\" id=\"envlight_" + std::to_string(i) + "\">\n";
+        s += "        <vector name=\"direction\" x=\"" + num(t.x) + "\" y=\"" + num(t.y) + "\" z=\"" + num(t.z) + "\"/>\n";
+        s += "        <rgb name=\"irradiance\" value=\"" + num(l.rgb[0]) + ", " + num(l.rgb[1]) + ", " + num(l.rgb[2]) +
+             "\"/>\n";
+        s += "    </emitter>\n";
+    }
+    s += "</scene>\n";
+    return s;
+}
+
+}  // namespace envlight

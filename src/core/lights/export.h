@@ -1,0 +1,93 @@
+// Light-set exports, each to a std::string (the CLI writes the files atomically).
+//
+// Common semantics: Light::direction points TOWARD the light in envlight's frame (frame.h:
+// +Y up, the map centre looks along +Z, u = W/4 along +X); light travels along -direction.
+// Light::rgb is the irradiance the light delivers to a surface facing it, in map units.
+// No format gets a change of frame: a renderer whose scene is Z-up needs its own transform.
+//
+// JSON ("envlight-lights" version 1) schema:
+//   {
+//     "format": "envlight-lights", "version": 1,
+//     "source": string,                 // map path or "builtin:sky WxH"
+//     "width": int, "height": int,      // map size in pixels
+//     "method": "median" | "variance", "split": "dfs" | "greedy",
+//     "centroid": "sphere" | "thetaphi", "weighting": "exact" | "report",
+//     "count_requested": int, "count_produced": int,
+//     "frame": string,                  // the frame and unit conventions in words
+//     "totals": { "rgb": [r, g, b], "luminance": number, "solid_angle": number },
+//     "lights": [ {
+//         "direction": [x, y, z],       // unit, toward the light
+//         "rgb": [r, g, b],             // sum of radiance * dOmega over the region
+//         "luminance": number,          // Y(rgb)
+//         "solid_angle": number,        // steradians covered by the region
+//         "region": { "x0": int, "y0": int, "x1": int, "y1": int },  // half-open pixels
+//         "theta_phi": [theta, phi],    // radians, of direction (theta from +Y, phi in [0, 2pi))
+//         "bounds": { "theta_min": n, "theta_max": n, "phi_min": n, "phi_max": n }  // region edges
+//     }, ... ]
+//   }
+//   Numbers are written with round-trip precision.
+//
+// glTF 2.0 + KHR_lights_punctual: one node per light, type "directional". Such a light shines
+//   along its node's local -Z; the node's rotation (unit quaternion [x, y, z, w]) maps -Z onto
+//   the travel direction -direction (glTF is +Y up, right-handed, like our frame; the twist about
+//   the axis is irrelevant for a directional light). glTF directional intensity is illuminance in
+//   lux (lm/m^2); colour is linear RGB in [0, 1]. We write color = rgb / max(rgb) and
+//   intensity = max(rgb) * luxPerUnit, so color * intensity = rgb * luxPerUnit. Default
+//   luxPerUnit = 1: a map in cd/m^2 ("nits", photometric) integrates to lux directly. For a
+//   radiometric map in W/(m^2 sr) use 683 (lm/W at 555 nm; approximate for other spectra).
+//   A zero light gets color [1, 1, 1], intensity 0.
+//
+// pbrt-v4: `LightSource "distant" "point3 from" [d] "point3 to" [0 0 0] "rgb L" [r g b]`.
+//   pbrt's distant light arrives from `from` (w = normalize(from - to)), so from = direction.
+//   pbrt-v4 (DistantLight::Create) divides the spectrum by SpectrumToPhotometric(L), which for
+//   an "rgb L" uses only the colour space's illuminant, not the rgb, so "rgb L" [r g b] with
+//   scale 1 and no "illuminance" renders as irradiance (r, g, b) at normal incidence in the
+//   film's RGB, i.e. exactly our rgb. We write no "scale" and no "illuminance" (the latter
+//   would re-normalise to an upward-facing patch). pbrt-v4's "imagemap" infinite light uses an
+//   equal-area octahedral map, not lat-long, so the source map itself is not directly usable
+//   there; the directions are in our frame, pbrt scenes are often Z-up (add a transform).
+//
+// Mitsuba 3: `<emitter type="directional">` with `<vector name="direction">` = the travel
+//   direction (-ours) and `<rgb name="irradiance">` = our rgb (Mitsuba's irradiance is the
+//   power per unit area on a surface perpendicular to the direction), in `<scene version="3.0.0">`.
+//   Mitsuba's envmap emitter uses the same lat-long frame as ours with an identity to_world.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "core/lights/cuts.h"
+#include "core/lights/lights.h"
+#include "core/lights/sat.h"
+
+namespace envlight {
+
+struct ExportInfo {
+    std::string source;
+    int width = 0, height = 0;
+    Method method = Method::MedianCut;
+    Split split = Split::Dfs;
+    Centroid centroid = Centroid::Sphere;
+    Weighting weighting = Weighting::Exact;
+    int countRequested = 0;
+};
+
+std::string exportJson(const ExportInfo& info, const std::vector<Light>& lights);
+// Lights back from exportJson's text (direction, rgb, luminance, solid angle, region, angles,
+// bounds). Throws std::invalid_argument with a one-line message on malformed input.
+std::vector<Light> parseLightsJson(const std::string& text);
+
+struct GltfOptions {
+    double luxPerUnit = 1.0;
+};
+std::string exportGltf(const ExportInfo& info, const std::vector<Light>& lights, const GltfOptions& options = {});
+// Unit quaternion [x, y, z, w] rotating local -Z onto `travel` (any non-zero vector).
+std::array<double, 4> rotationFromMinusZ(const glm::dvec3& travel);
+
+std::string exportPbrt(const ExportInfo& info, const std::vector<Light>& lights);
+std::string exportMitsuba(const ExportInfo& info, const std::vector<Light>& lights);
+
+}  // namespace envlight

@@ -1,0 +1,103 @@
+#include "core/scene/brdf.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace envlight {
+namespace {
+
+// Midpoint quadrature over the hemisphere around +Y in (cos theta, phi), dOmega = dcos dphi.
+template <class F>
+double hemisphereIntegral(F&& f, int n = 400) {
+    double sum = 0;
+    for (int i = 0; i < n; ++i) {
+        const double c = (i + 0.5) / n;
+        const double s = std::sqrt(1 - c * c);
+        for (int j = 0; j < 2 * n; ++j) {
+            const double ph = kTwoPi * (j + 0.5) / (2 * n);
+            sum += f(glm::dvec3(s * std::cos(ph), c, s * std::sin(ph)));
+        }
+    }
+    return sum * (1.0 / n) * (kTwoPi / (2 * n));
+}
+
+TEST(Brdf, ggxDistributionIsNormalisedOverProjectedMicrofacetArea) {
+    // integral of D(h) (n.h) dh = 1 for every alpha (the definition of a microfacet NDF).
+    // Quadrature error: D is smooth for alpha >= 0.3 at this resolution (checked at 1e-3).
+    for (double alpha : {0.3, 0.6, 1.0}) {
+        const double I = hemisphereIntegral([&](const glm::dvec3& h) { return ggxD(h.y, alpha) * h.y; });
+        EXPECT_NEAR(I, 1.0, 1e-3) << alpha;
+    }
+}
+
+TEST(Brdf, lambertTermAloneIntegratesToTheAlbedo) {
+    Material m;
+    m.baseColor = glm::vec3(0.7f);
+    const ShadingParams p = shadingParams(m);
+    const glm::dvec3 n(0, 1, 0), v = glm::normalize(glm::dvec3(0.3, 1, 0.2));
+    const double I =
+        hemisphereIntegral([&](const glm::dvec3& l) { return brdfCos(p, n, v, l, {true, false}).x; });
+    EXPECT_NEAR(I, 0.7, 1e-5);
+}
+
+TEST(Brdf, isReciprocalAndZeroBelowTheHorizon) {
+    Material m;
+    m.baseColor = glm::vec3(0.9f, 0.5f, 0.2f);
+    m.roughness = 0.4f;
+    m.metallic = 0.5f;
+    const ShadingParams p = shadingParams(m);
+    const glm::dvec3 n(0, 1, 0);
+    const glm::dvec3 a = glm::normalize(glm::dvec3(0.4, 0.8, -0.1)), b = glm::normalize(glm::dvec3(-0.6, 0.5, 0.3));
+    // f(a, b) = f(b, a): compare f cos / cos.
+    const glm::dvec3 fab = brdfCos(p, n, b, a) / a.y, fba = brdfCos(p, n, a, b) / b.y;
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(fab[c], fba[c], 1e-12 * fab[c]);
+    EXPECT_EQ(brdfCos(p, n, a, glm::dvec3(0, -1, 0)).x, 0.0);
+}
+
+TEST(Brdf, whiteMetalReflectsAtMostAllOfAUniformEnvironment) {
+    // Directional albedo of a white metal (F0 = 1): the height-correlated Smith term only loses
+    // energy (no multiple scattering), so 0 < albedo <= 1, and close to 1 for smooth-ish
+    // surfaces seen head-on (> 0.9 for alpha = 0.3^2: the lost energy grows with roughness).
+    Material m;
+    m.baseColor = glm::vec3(1.0f);
+    m.metallic = 1.0f;
+    m.roughness = 0.3f;
+    const ShadingParams p = shadingParams(m);
+    const glm::dvec3 n(0, 1, 0), v(0, 1, 0);
+    const double a = hemisphereIntegral([&](const glm::dvec3& l) { return brdfCos(p, n, v, l).x; }, 800);
+    EXPECT_LE(a, 1.0 + 1e-3);
+    EXPECT_GT(a, 0.9);
+}
+
+
+TEST(Brdf, sampledDirectionsWithTheirPdfEstimateTheQuadratureAlbedo) {
+    // E over l ~ brdfSample of brdfCos(l) / brdfPdf(l) equals the integral of brdfCos over the
+    // directions the sampler can produce (all of the upper hemisphere: the cosine lobe covers
+    // it), i.e. the directional albedo. Checks that brdfPdf is the density brdfSample draws from.
+    // Samples are bounded by 1/qd (diffuse: fcos / (qd cos/pi) = rho/qd... plus the lobe); the
+    // 5-sigma band uses the measured standard error.
+    Material m;
+    m.baseColor = glm::vec3(0.6f, 0.5f, 0.4f);
+    m.roughness = 0.5f;
+    m.metallic = 0.3f;
+    const ShadingParams p = shadingParams(m);
+    const glm::dvec3 n(0, 1, 0), v = glm::normalize(glm::dvec3(0.5, 0.7, 0.1));
+    const double exact = hemisphereIntegral([&](const glm::dvec3& l) { return brdfCos(p, n, v, l).y; }, 800);
+    std::mt19937_64 g(11);
+    std::uniform_real_distribution<double> U(0.0, 1.0);
+    const int N = 200000;
+    double s1 = 0, s2 = 0;
+    for (int i = 0; i < N; ++i) {
+        const glm::dvec3 l = brdfSample(p, n, v, U(g), U(g), U(g));
+        const double pdf = brdfPdf(p, n, v, l);
+        const double x = pdf > 0 ? brdfCos(p, n, v, l).y / pdf : 0.0;
+        s1 += x, s2 += x * x;
+    }
+    const double mean = s1 / N, se = std::sqrt((s2 / N - mean * mean) / N);
+    EXPECT_NEAR(mean, exact, 5 * se + 1e-3 * exact);  // + the quadrature's own error
+}
+
+}  // namespace
+}  // namespace envlight

@@ -1,0 +1,90 @@
+// A Vulkan-free scene description shared by the raster renderer (src/gpu/raster.h) and the
+// Monte Carlo reference renderer: triangle meshes with per-vertex normals, metallic-roughness
+// materials, and a pinhole camera. World frame = the lat-long frame of frame.h (+Y up), so a
+// light's direction and a camera ray index the environment map the same way.
+//
+// Loaders (Wavefront OBJ + MTL, glTF 2.0 .gltf/.glb) treat files as untrusted: every failure is an
+// InputError (core/io/envmap_io.h) with a one-line message that names the file.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+namespace envlight {
+
+// glTF-style metallic-roughness. roughness is perceptual (alpha = roughness^2 in GGX).
+struct Material {
+    glm::vec3 baseColor{0.8f};
+    float roughness = 1.0f;
+    float metallic = 0.0f;
+};
+
+// Triangles: indices.size() is a multiple of 3, every index < positions.size(); normals has one
+// unit normal per position. Winding is not relied on (renderers light both sides).
+struct Mesh {
+    std::vector<glm::vec3> positions, normals;
+    std::vector<uint32_t> indices;
+    uint32_t material = 0;  // index into Scene::materials
+    size_t triangleCount() const { return indices.size() / 3; }
+};
+
+struct Scene {
+    std::vector<Mesh> meshes;
+    std::vector<Material> materials;  // never empty after loadScene / makeDefaultScene
+    glm::vec3 boundsMin{0.0f}, boundsMax{0.0f};  // axis-aligned, over every position
+    std::string source;                          // a file path, or "builtin:default"
+    std::vector<std::string> warnings;           // non-fatal loader notes (e.g. a missing .mtl)
+
+    size_t triangleCount() const;
+    void computeBounds();
+};
+
+struct Camera {
+    glm::dvec3 eye{0, 0, 5}, target{0, 0, 0}, up{0, 1, 0};
+    double fovYDegrees = 40;  // full vertical field of view
+    int width = 960, height = 540;
+};
+
+// The embedded scene: a 400 x 400 ground plane (y = 0) and five objects standing on it, close
+// enough that they shadow the ground and each other:
+//   sphere (glossy red dielectric, roughness 0.2), torus standing on its rim (rough gold metal,
+//   roughness 0.35), a rotated box (diffuse 0.8), a bowl (a thick hemispherical shell, open at
+//   the top: a concavity that shadows itself; diffuse 0.8) and an arch (two pillars and a
+//   lintel; diffuse light blue). Every object is a closed (watertight) mesh; the ground is not.
+// source = "builtin:default". About 12k triangles.
+Scene makeDefaultScene();
+
+// A camera framing the scene. For the builtin scene, a fixed view from the front right, a little
+// above (45 degree fov), chosen so the shadows of the default sky's sun (builtin:sky) fall across
+// the view and the sky shows above the horizon; for any
+// other scene, the bounding sphere seen from direction (0.6, 0.5, 1) with a 40 degree fov.
+Camera defaultCamera(const Scene& scene, int width, int height);
+
+// Loads by extension (case-insensitive): .obj (Wavefront, with its mtllib .mtl files: Kd ->
+// baseColor, Pr -> roughness, Pm -> metallic where present, else the Material defaults),
+// .gltf / .glb (glTF 2.0: the default scene's node hierarchy with transforms applied;
+// triangle primitives only; pbrMetallicRoughness baseColorFactor / roughnessFactor /
+// metallicFactor; textures are ignored; primitives without a material get Material{}).
+// Missing normals are computed (area-weighted smooth normals over shared vertices; meshes that
+// share no vertices therefore get flat normals). Throws InputError: missing or unreadable file,
+// parse error, unsupported extension, out-of-range indices, no triangles at all.
+Scene loadScene(const std::string& path);
+
+// Fills mesh.normals with area-weighted vertex normals (each triangle adds its unnormalised
+// cross product to its three vertices); vertices of degenerate triangles only get +Y.
+void computeVertexNormals(Mesh& mesh);
+
+// Throws InputError unless the camera can render the scene:
+//   fov in (0, 180) degrees; width, height > 0; |target - eye| > 0; up not parallel to the view
+//   direction (|cross| > 1e-6 |up| |view|); finite values; and the eye not inside any closed
+//   mesh. "Closed": after welding bit-identical positions, every edge is shared by exactly two
+//   triangles. "Inside": the eye lies in the mesh's bounding box and a majority of three rays
+//   (fixed, non-axis-aligned directions) cross the surface an odd number of times. Open meshes
+//   (a ground plane, a single-sided wall) have no inside and are not checked.
+void validateCamera(const Camera& camera, const Scene& scene);
+
+}  // namespace envlight

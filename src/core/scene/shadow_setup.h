@@ -1,0 +1,93 @@
+// The raster renderer's shadow geometry and budgets, Vulkan-free so they are testable on any
+// machine: how each light's orthographic shadow map is fitted to the scene, how wide a light's
+// penumbra is, how many shadow texels and PCF taps a frame may spend.
+#pragma once
+
+#include <vector>
+
+#include <glm/mat4x4.hpp>
+#include <glm/vec3.hpp>
+
+#include "core/envmap.h"
+#include "core/lights/lights.h"
+#include "core/scene/scene.h"
+
+namespace envlight {
+
+// Orthographic shadow frustum of a directional light, fitted to two axis-aligned boxes: the
+// corners of `area` projected on the light's (u, v) plane give the map's rectangle (tight, not
+// the bounding sphere's square: a low light gets a long thin rectangle of texels), the corners of
+// `depth` along the light the depth range. Boxes are padded by 1e-4 of their diagonal so
+// geometry on their faces is never clipped.
+struct ShadowFit {
+    glm::dmat4 clip{1.0};      // world -> light clip: x, y in [-1, 1], z in [0, 1], z = 0 nearest the light
+    glm::dvec3 axisU{1, 0, 0}, axisV{0, 1, 0};  // unit, perpendicular to the light direction
+    double extentU = 0, extentV = 0;            // world size the map covers along axisU, axisV
+    double depthRange = 0;                      // world length of z in [0, 1]
+};
+struct Aabb {
+    glm::dvec3 lo{0.0}, hi{0.0};
+};
+// areaPad widens the rectangle by that many world units on every side: a soft shadow's penumbra
+// reaches (blocker-receiver distance) x tan(a) beyond the occluder's projection (penumbraPad()).
+ShadowFit fitShadow(const glm::dvec3& towardLight, const Aabb& area, const Aabb& depth, double areaPad = 0);
+// The pad for a light of angular radius a: diag(area) tan(min(a, kMaxPenumbraAngle)), the
+// penumbra of a blocker as far from its receiver as the casters' box is wide. (Longer shadows,
+// under low and wide lights, lose the outer part of their penumbra at the tip.)
+double penumbraPad(const Aabb& area, double angularRadius);
+
+// The boxes to fit to. depth: the whole scene (every caster and receiver must lie within the
+// depth range). area: the whole scene except its largest flat mesh (a ground plane), if there is
+// more than one mesh. Why that is exact: an orthographic map sends an occluder and every point
+// it shadows to the same (u, v), so a shadowed receiver always lies within the projection of the
+// meshes of its (receiver, occluder) pair; a flat mesh cannot shadow itself, so at most one of
+// the pair is the excluded mesh, and the other one is inside `area`. Receivers outside the
+// rectangle are therefore unshadowed, and a large ground no longer dilutes the texels.
+struct ShadowBounds {
+    Aabb area, depth;
+};
+ShadowBounds shadowBounds(const Scene& scene);
+// A mesh whose vertices all lie within 1e-6 of its extent from one plane.
+bool isFlatMesh(const Mesh& mesh);
+
+// Angular radius of the disk with the light region's solid angle: Omega = 2 pi (1 - cos a).
+double regionAngularRadius(const Light& light);
+
+// Per light, the angular radius its energy actually spreads over: sqrt(2) x the luminance-
+// weighted RMS angle between the region's pixels and the light's direction (a uniform disk of
+// radius a has RMS angle a / sqrt(2)), never more than regionAngularRadius. A region holding the
+// sun and a large patch of dim sky thus casts nearly the sun's sharp shadow, not the blur of the
+// whole patch. One pass over the map (the regions tile it). Lights without energy, or whose
+// region lies outside the map, get regionAngularRadius.
+std::vector<double> energyAngularRadii(const EnvMap& map, const std::vector<Light>& lights);
+
+// Penumbra sizes beyond this are clamped: PCSS assumes a small source (penumbra proportional to
+// tan a), and at 40 degrees and more the shadow is a faint gradient anyway.
+constexpr double kMaxPenumbraAngle = 0.7;
+
+// Default shadow map resolution for n lights: at most 64 M texels (256 MiB of 32-bit depth) in
+// all, per map a multiple of 128 in [256, 1024]: 1024 up to 64 lights, 512 at 256, 256 from
+// 1024 on. Measured against the Monte Carlo reference on the default scene (320x180): at 256
+// lights 256^2 maps double the error of 512^2 ones, at 64 lights 1024^2 beats 640^2 by a
+// quarter, at 16 lights 1024^2 and 2048^2 are equal (the light set's error dominates) while
+// the larger maps cost 3-4x the soft-shadow time on lavapipe (PCSS taps are memory-bound).
+int autoShadowResolution(int lights);
+
+// Taps per light per pixel for soft shadows. llvmpipe stops a loop after 65535 iterations (per
+// loop in Mesa 22.3, measured; the budget below also holds where a driver counts all of an
+// invocation's iterations together), and the shading cost is lights x taps per pixel, so:
+//   taps = min(RASTER_MAX_TAPS, tapBudget / lights, 60000 / lights - 1)
+//   soft = taps >= 8: blocker = max(2, taps / 4), filter = taps - blocker
+//   else one bilinear 2x2 PCF tap per light: at that many lights (> 128 with the default
+//   budget) each region is small and the lights' overlapping hard shadows already form the
+//   penumbra. Measured against the reference at 256 lights, 2 + 2 soft taps were 4 % closer
+//   than hard ones (within the reference's noise) for twice the shading time; at 64 lights,
+//   4 + 12 taps were 32 % closer.
+struct TapCounts {
+    int blocker = 0, filter = 0;
+    bool soft = false;
+};
+TapCounts tapsFor(int lights, int tapBudget);
+constexpr int kDefaultTapBudget = 1024;
+
+}  // namespace envlight
