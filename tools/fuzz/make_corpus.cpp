@@ -1,25 +1,17 @@
 // Writes the fuzzer's seed corpus: tiny files of every kind the loader reads (and a few it
 // rejects), so that mutation starts from valid structure. Run once; the seeds are committed.
 //   /tmp/build-fuzz/fuzz_make_corpus tools/fuzz/corpus
-#include <ImfChannelList.h>
-#include <ImfDeepFrameBuffer.h>
-#include <ImfDeepScanLineOutputFile.h>
-#include <ImfFrameBuffer.h>
-#include <ImfHeader.h>
 #include <ImfMultiPartOutputFile.h>
-#include <ImfOutputFile.h>
 #include <ImfOutputPart.h>
-#include <ImfPartType.h>
-#include <ImfRgbaFile.h>
-#include <ImfTiledOutputFile.h>
 #include <ImfTiledOutputPart.h>
 
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <fstream>
 #include <string>
 #include <vector>
+
+#include "core/io/exr_test_util.h"
 
 #define STB_IMAGE_WRITE_STATIC
 #define STB_IMAGE_WRITE_IMPLEMENTATION
@@ -36,73 +28,45 @@ std::string out(const char* name) { return dir + "/" + name; }
 
 float value(int c, int x, int y) { return std::ldexp(1.0f + float((x + 2 * y + c) % 4) / 4, (x * 3 + y * 5 + c) % 12 - 4); }
 
-// An image of `w` x `h` with the given channels, all of one type, at data window origin (ox, oy).
+using namespace envlight::exrtest;
+
+// An image of `w` x `h` with the given channels, all of one type, at data window origin (ox, oy),
+// in the tests' forging (src/core/io/exr_test_util.h); level data of tiled files are level 0's.
 struct Image {
     int w = 8, h = 4, ox = 0, oy = 0;
     std::vector<std::string> channels = {"R", "G", "B"};
     Imf::PixelType type = Imf::HALF;
-    std::vector<std::vector<char>> data;
 
-    Imf::Header header(Imf::Compression compression) const {
-        Imf::Header hd(Imath::Box2i({0, 0}, {w - 1, h - 1}), Imath::Box2i({ox, oy}, {ox + w - 1, oy + h - 1}));
-        hd.compression() = compression;
-        for (const std::string& c : channels) hd.channels().insert(c, Imf::Channel(type));
-        return hd;
+    ExrSpec spec(Imf::Compression compression) const {
+        ExrSpec s;
+        s.width = s.displayWidth = w;
+        s.height = s.displayHeight = h;
+        s.originX = ox;
+        s.originY = oy;
+        s.channels.clear();
+        for (const std::string& c : channels) s.channels.push_back({c, type});
+        s.compression = compression;
+        return s;
     }
-    Imf::FrameBuffer frameBuffer() {
-        const size_t elem = type == Imf::HALF ? 2 : 4;
-        data.assign(channels.size(), std::vector<char>(size_t(w) * size_t(h) * elem));
-        Imf::FrameBuffer fb;
-        const Imath::Box2i dw({ox, oy}, {ox + w - 1, oy + h - 1});
-        for (size_t c = 0; c < channels.size(); ++c) {
-            for (int i = 0; i < w * h; ++i) {
-                const float v = value(int(c), i % w, i / w);
-                char* p = data[c].data() + size_t(i) * elem;
-                if (type == Imf::HALF) {
-                    const half hv(v);
-                    std::memcpy(p, &hv, 2);
-                } else if (type == Imf::FLOAT) {
-                    std::memcpy(p, &v, 4);
-                } else {
-                    const unsigned u = unsigned(v * 16);
-                    std::memcpy(p, &u, 4);
-                }
-            }
-            fb.insert(channels[c], Imf::Slice::Make(type, data[c].data(), dw, elem, elem * size_t(w)));
-        }
-        return fb;
+    float pixel(int c, int x, int y) const { return type == Imf::UINT ? value(c, x, y) * 16 : value(c, x, y); }
+    void writeScanline(const char* name, Imf::Compression compression) const {
+        writeExrFile(out(name), spec(compression), [this](int c, int x, int y) { return pixel(c, x, y); });
     }
-    void writeScanline(const char* name, Imf::Compression compression) {
-        Imf::OutputFile f(out(name).c_str(), header(compression));
-        f.setFrameBuffer(frameBuffer());
-        f.writePixels(h);
-    }
-    void writeTiled(const char* name, Imf::Compression compression, const Imf::TileDescription& td) {
-        Imf::Header hd = header(compression);
-        hd.setTileDescription(td);
-        Imf::TiledOutputFile f(out(name).c_str(), hd);
-        const Imf::FrameBuffer fb = frameBuffer();
-        for (int ly = 0; ly < f.numYLevels(); ++ly)
-            for (int lx = 0; lx < f.numXLevels(); ++lx) {
-                if (!f.isValidLevel(lx, ly)) continue;
-                f.setFrameBuffer(fb);  // level data: level 0's pixels, which cover every level
-                f.writeTiles(0, f.numXTiles(lx) - 1, 0, f.numYTiles(ly) - 1, lx, ly);
-            }
+    void writeTiled(const char* name, Imf::Compression compression, const Imf::TileDescription& td) const {
+        ExrSpec s = spec(compression);
+        s.tiled = true;
+        s.tiles = td;
+        const ValueFn v = [this](int c, int x, int y) { return pixel(c, x, y); };
+        writeExrFile(out(name), s, v, v);
     }
 };
 
-void writeLumaChroma(const char* name) {
-    const int w = 8, h = 4;
-    std::vector<Imf::Rgba> px(w * h);
-    for (int i = 0; i < w * h; ++i) px[size_t(i)] = Imf::Rgba(value(0, i % w, i / w), value(1, i % w, i / w), value(2, i % w, i / w));
-    Imf::RgbaOutputFile f(out(name).c_str(), Imf::Header(w, h), Imf::WRITE_YC);
-    f.setFrameBuffer(px.data(), 1, w);
-    f.writePixels(h);
-}
+void writeYc(const char* name) { writeLumaChroma(out(name), 8, 4, value, true, false); }
 
 void writeMultiPart(const char* name) {
-    Image a, b;
-    Imf::Header h0 = a.header(Imf::ZIP_COMPRESSION), h1 = b.header(Imf::RLE_COMPRESSION);
+    const Image a, b;
+    ExrSpec s0 = a.spec(Imf::ZIP_COMPRESSION), s1 = b.spec(Imf::RLE_COMPRESSION);
+    Imf::Header h0 = makeHeader(s0), h1 = makeHeader(s1);
     h0.setName("a");
     h0.setType(Imf::SCANLINEIMAGE);
     h1.setName("b");
@@ -110,30 +74,17 @@ void writeMultiPart(const char* name) {
     h1.setTileDescription(Imf::TileDescription(4, 4));
     const Imf::Header headers[] = {h0, h1};
     Imf::MultiPartOutputFile f(out(name).c_str(), headers, 2);
+    const Imath::Box2i dw = h0.dataWindow();
+    std::vector<ChannelBuffer> b0 = fillChannels(s0, dw, value), b1 = fillChannels(s1, dw, value);
     Imf::OutputPart p0(f, 0);
-    p0.setFrameBuffer(a.frameBuffer());
+    p0.setFrameBuffer(frameBuffer(s0, b0, dw));
     p0.writePixels(a.h);
     Imf::TiledOutputPart p1(f, 1);
-    p1.setFrameBuffer(b.frameBuffer());
+    p1.setFrameBuffer(frameBuffer(s1, b1, dw));
     p1.writeTiles(0, p1.numXTiles() - 1, 0, p1.numYTiles() - 1);
 }
 
-void writeDeep(const char* name) {
-    Imf::Header h(4, 2);
-    h.channels().insert("Z", Imf::Channel(Imf::FLOAT));
-    h.setType(Imf::DEEPSCANLINE);
-    h.compression() = Imf::ZIPS_COMPRESSION;
-    std::vector<unsigned> counts(8, 1);
-    std::vector<float> z(8, 1.0f);
-    std::vector<float*> ptrs(8);
-    for (size_t i = 0; i < 8; ++i) ptrs[i] = &z[i];
-    Imf::DeepFrameBuffer fb;
-    fb.insertSampleCountSlice(Imf::Slice(Imf::UINT, reinterpret_cast<char*>(counts.data()), 4, 16));
-    fb.insert("Z", Imf::DeepSlice(Imf::FLOAT, reinterpret_cast<char*>(ptrs.data()), sizeof(float*), 4 * sizeof(float*), 4));
-    Imf::DeepScanLineOutputFile f(out(name).c_str(), h);
-    f.setFrameBuffer(fb);
-    f.writePixels(2);
-}
+void writeDeep(const char* name) { writeDeepExr(out(name), 4, 2, false); }
 
 void writeRgbe(const char* name, int w, int h) {
     std::vector<float> px(size_t(w) * size_t(h) * 3);
@@ -197,7 +148,7 @@ int main(int argc, char** argv) {
     Image tiledFloat;
     tiledFloat.type = Imf::FLOAT;
     tiledFloat.writeTiled("float-rgb-tiled-dwaa.exr", Imf::DWAA_COMPRESSION, Imf::TileDescription(8, 8));
-    writeLumaChroma("half-yc-zip.exr");
+    writeYc("half-yc-zip.exr");
     writeMultiPart("multipart.exr");
     writeDeep("deep.exr");
     writeRgbe("rle.hdr", 16, 3);
