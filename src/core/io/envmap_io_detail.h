@@ -1,4 +1,5 @@
-// Internals shared by the map loaders (envmap_io.cpp, exr_check.cpp, exr_io.cpp, hdr_io.cpp).
+// Internals shared by the map loaders (envmap_io.cpp, exr_check.cpp, exr_chunks.cpp, exr_io.cpp,
+// hdr_io.cpp).
 // Not part of the public API: include core/io/envmap_io.h instead.
 #pragma once
 
