@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Installs everything envlight needs to build, test, fuzz and benchmark, from Debian 12
+# Installs everything envlight needs to build, test, fuzz and benchmark (`envlight bench`), from Debian 12
 # packages only. Idempotent: packages already present are skipped, so a second run is fast.
 set -euo pipefail
 
@@ -8,7 +8,7 @@ PKGS=(
   libvulkan-dev vulkan-validationlayers mesa-vulkan-drivers vulkan-tools glslang-tools
   libglfw3-dev libglm-dev libopenexr-dev libstb-dev nlohmann-json3-dev libcli11-dev
   libimgui-dev xvfb xauth
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev libgmock-dev
   libembree-dev
   libtinyobjloader-dev libtinygltf-dev
   clang libclang-rt-14-dev

@@ -2,17 +2,10 @@
 
 #include <cstring>
 
+#include "gpu/embedded_shaders.h"
 #include "gpu/vk_check.h"
 
 namespace envlight::gpu {
-
-struct EmbeddedShader {
-    const char* name;
-    const uint32_t* code;
-    size_t bytes;
-};
-extern const EmbeddedShader kEmbeddedShaders[];
-extern const size_t kEmbeddedShaderCount;
 
 VkShaderModule createShaderModule(Context& ctx, const std::string& name) {
     for (size_t i = 0; i < kEmbeddedShaderCount; ++i) {
