@@ -24,7 +24,9 @@ const float kMinAlpha = 1e-3;
 const float kMinCos = 1e-4;
 
 // brdf.h brdfCos(): f(l, v) max(n.l, 0), n.v >= 0 by the caller's flip.
-vec3 brdfCos(vec3 diffuse, vec3 f0, float alpha, vec3 n, vec3 v, vec3 l, float nl, bool specular) {
+// specular false (the renderer's furnace flag, or F90 = 0: a pure Lambert material) skips the
+// GGX lobe.
+vec3 brdfCos(vec3 diffuse, vec3 f0, float f90, float alpha, vec3 n, vec3 v, vec3 l, float nl, bool specular) {
     vec3 f = diffuse * (1.0 / PI);
     if (specular) {
         const float nv = max(dot(n, v), kMinCos);
@@ -36,7 +38,7 @@ vec3 brdfCos(vec3 diffuse, vec3 f0, float alpha, vec3 n, vec3 v, vec3 l, float n
             const float vh = clamp(dot(v, h), 0.0, 1.0);
             const float w = 1.0 - vh, w2 = w * w;
             const float fw = w2 * w2 * w;  // (1 - v.h)^5
-            const vec3 F = f0 + (vec3(1.0) - f0) * fw;
+            const vec3 F = f0 + (vec3(f90) - f0) * fw;
             const float a2 = alpha * alpha;
             const float t = nh * nh * (a2 - 1.0) + 1.0;
             const float D = a2 / (PI * t * t);
@@ -124,11 +126,13 @@ void main() {
     const vec3 base = material.baseColorRoughness.rgb;
     const float metallic = clamp(material.metallic.x, 0.0, 1.0);
     const float rough = clamp(material.baseColorRoughness.a, 0.0, 1.0);
+    const float specWeight = clamp(material.metallic.y, 0.0, 1.0);
     const vec3 diffuse = (1.0 - metallic) * base;
-    const vec3 f0 = mix(vec3(0.04), base, metallic);
+    const vec3 f0 = mix(vec3(0.04 * specWeight), base, metallic);
+    const float f90 = mix(specWeight, 1.0, metallic);
     const float alpha = max(rough * rough, kMinAlpha);
     const uint flags = frame.counts.w;
-    const bool specular = (flags & RASTER_FLAG_NO_SPECULAR) == 0u;
+    const bool specular = (flags & RASTER_FLAG_NO_SPECULAR) == 0u && f90 > 0.0;
     const bool shadows = (flags & RASTER_FLAG_NO_SHADOW) == 0u;
 
     // Per-pixel rotation of the tap disks (interleaved gradient noise, deterministic), advanced
@@ -146,7 +150,7 @@ void main() {
         const float nl = dot(ns, l);
         // Below the visible side's geometric horizon the light would pass through the surface.
         if (nlg <= 0.0 || nl <= 0.0) continue;
-        const vec3 f = brdfCos(diffuse, f0, alpha, ns, v, l, nl, specular);
+        const vec3 f = brdfCos(diffuse, f0, f90, alpha, ns, v, l, nl, specular);
         const float vis = shadows ? visibility(i, worldPos, ng, nlg, cs) : 1.0;
         color += f * lights[i].rgb.xyz * vis;
     }

@@ -212,7 +212,7 @@ struct RasterRenderer::Impl {
             d.vertexOffset = int32_t(pos.size());
             const Material mat = m.material < scene.materials.size() ? scene.materials[m.material] : Material{};
             d.material.baseColorRoughness = glm::vec4(mat.baseColor, mat.roughness);
-            d.material.metallic = glm::vec4(mat.metallic, 0, 0, 0);
+            d.material.metallic = glm::vec4(mat.metallic, mat.specular, 0, 0);
             for (uint32_t i : m.indices)
                 if (i >= m.positions.size()) throw InputError(scene.source + ": vertex index out of range");
             idx.insert(idx.end(), m.indices.begin(), m.indices.begin() + d.indexCount);

@@ -22,7 +22,10 @@ namespace {
 
 using RasterVsReference = GpuTest;
 
-TEST_F(RasterVsReference, singleBrightPixelLightsAGlossySphereAlikeInBothRenderers) {
+// One coloured map pixel lighting a sphere, the raster's of material m, the reference's of
+// material mRef. agree: the two must match within the tolerance below; else they must differ by
+// more than 10 times it.
+void onePixelLight(Context& context, const Material& m, const Material& mRef, bool agree) {
     // Map: black but for one pixel in direction ~(0.3, 0.4, 1) (the camera's side), coloured,
     // with radiance 1 / dOmega so that its irradiance at normal incidence is (1, 0.7, 0.4).
     const int W = 1024, H = 512;
@@ -39,10 +42,6 @@ TEST_F(RasterVsReference, singleBrightPixelLightsAGlossySphereAlikeInBothRendere
     const std::vector<Light> lights = computeLights(sat, {Box{0, 0, W, H}});
     ASSERT_EQ(lights.size(), 1u);
 
-    Material m;
-    m.baseColor = glm::vec3(0.9f, 0.6f, 0.3f);
-    m.roughness = 0.5f;
-    m.metallic = 0.5f;
     // A convex sphere alone: nothing occludes it but its own geometric horizon.
     const Scene scene = testutil::sceneOf({testutil::flatSphere({0, 0, 0}, 1.0, 32, 64)}, {m});
     Camera cam;
@@ -53,14 +52,15 @@ TEST_F(RasterVsReference, singleBrightPixelLightsAGlossySphereAlikeInBothRendere
 
     RasterOptions ro;
     ro.shadows = false;  // exact for a convex object alone; shadow maps are tested elsewhere
-    RasterRenderer raster(ctx(), ro);
+    RasterRenderer raster(context, ro);
     raster.setScene(scene);
     raster.setEnvironment(map);
     raster.setLights(lights);
     raster.setCamera(cam);
     const RasterImage r = raster.render();
 
-    const ReferenceRenderer mc(scene, map);
+    const Scene refScene = testutil::sceneOf(scene.meshes, {mRef});
+    const ReferenceRenderer mc(refScene, map);  // keeps a reference to the scene
     ReferenceOptions o;
     o.spp = 256;
     o.estimator = Estimator::Light;
@@ -82,10 +82,37 @@ TEST_F(RasterVsReference, singleBrightPixelLightsAGlossySphereAlikeInBothRendere
     const double d = kPi / H;
     const double midpoint = 256.0 * d * d / 24.0;
     const ImageMetrics e = compareImages(a.rgb, r.rgb, mask);
-    EXPECT_LT(e.relRmse, 5.0 * noise + midpoint) << "noise " << noise;
-    EXPECT_LT(std::fabs(e.bias), 5.0 * noise + midpoint);
-    std::printf("raster vs reference, one-pixel light: relRMSE %.2e (reference noise %.2e, midpoint bound %.1e)\n",
-                e.relRmse, noise, midpoint);
+    const double tolerance = 5.0 * noise + midpoint;
+    if (agree) {
+        EXPECT_LT(e.relRmse, tolerance) << "noise " << noise;
+        EXPECT_LT(std::fabs(e.bias), tolerance);
+    } else {
+        EXPECT_GT(e.relRmse, 10.0 * tolerance) << "noise " << noise;
+    }
+    std::printf("raster vs reference, one-pixel light, specular %.0f / %.0f: relRMSE %.2e (reference noise %.2e, "
+                "midpoint bound %.1e)\n", m.specular, mRef.specular, e.relRmse, noise, midpoint);
+}
+
+TEST_F(RasterVsReference, singleBrightPixelLightsAGlossySphereAlikeInBothRenderers) {
+    Material m;
+    m.baseColor = glm::vec3(0.9f, 0.6f, 0.3f);
+    m.roughness = 0.5f;
+    m.metallic = 0.5f;
+    onePixelLight(ctx(), m, m, true);
+}
+
+// A pure Lambert material (specular 0: no GGX lobe in either renderer) agrees as well; and the
+// comparison can tell: the same raster image against the reference's sphere with the usual
+// F0 = 0.04 coat (a sharp highlight at roughness 0.3) is off by more than 10x the tolerance.
+TEST_F(RasterVsReference, pureLambertSphereLitByOnePixelAlikeInBothRenderers) {
+    Material m;
+    m.baseColor = glm::vec3(0.9f, 0.6f, 0.3f);
+    m.roughness = 0.3f;
+    m.specular = 0.0f;
+    onePixelLight(ctx(), m, m, true);
+    Material coated = m;
+    coated.specular = 1.0f;
+    onePixelLight(ctx(), m, coated, false);
 }
 
 }  // namespace

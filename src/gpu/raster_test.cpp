@@ -173,6 +173,47 @@ TEST_F(Render, furnaceWhitePlaneReflectsItsAlbedoUpToTheLightSetsIrradianceError
     }
 }
 
+// The same furnace with the lobe removed by the material instead of the renderer's switch: a
+// pure Lambert material (Material::specular = 0, what MTL illum 0/1, Ks 0 0 0 and glTF
+// specularFactor 0 load as) with specular shading on renders bit-identically to the specular-off
+// render, so it reflects exactly its albedo up to the light set's irradiance error. The usual
+// F0 = 0.04 coat on the same plane is brighter (its specular albedo; here the plane is seen at
+// 0 degrees, where its Fresnel is smallest, and still adds > 1%).
+TEST_F(Render, furnacePureLambertMaterialReflectsItsAlbedoWithSpecularShadingOn) {
+    const EnvMap map = constantMap(64, 32, 1.0f);
+    const float albedo = 0.8f;
+    const std::vector<Light> lights = lightsOf(map, 64);
+    Material lambert{glm::vec3(albedo), 0.3f, 0.0f, 0.0f}, coated = lambert;
+    coated.specular = 1.0f;
+    for (const glm::vec3& nf : {glm::vec3(0, 1, 0), glm::vec3(0.3f, 0.5f, -0.8f)}) {
+        const glm::dvec3 nd = glm::normalize(glm::dvec3(nf));
+        const glm::dvec3 up = std::abs(nd.y) > 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
+        auto renderWith = [&](const Material& m, bool specular) {
+            RasterOptions ro;
+            ro.specular = specular;
+            ro.shadowResolution = 256;
+            RasterRenderer r(ctx(), ro);
+            r.setLights(lights);
+            r.setScene(sceneOf({square({0, 0, 0}, nf, 10.0f)}, m));
+            r.setCamera(lookAt(3.0 * nd, {0, 0, 0}, 32, 24, 30, up));
+            return r.render();
+        };
+        const RasterImage on = renderWith(lambert, true), off = renderWith(lambert, false);
+        const RasterImage coat = renderWith(coated, true);
+        EXPECT_EQ(on.rgb.rgb, off.rgb.rgb);
+        double E = 0;
+        for (const Light& l : lights) E += l.rgb[0] * std::max(0.0, glm::dot(nd, l.direction));
+        const double lightSetError = albedo * std::abs(E / kPi - 1.0);
+        double sumLambert = 0, sumCoat = 0;
+        for (size_t k = 0; k < on.alpha.size(); ++k) {
+            ASSERT_EQ(on.alpha[k], 1.0f);
+            for (int c = 0; c < 3; ++c) ASSERT_NEAR(on.rgb.rgb[3 * k + size_t(c)], albedo, lightSetError + 2e-5 * albedo);
+            sumLambert += on.rgb.rgb[3 * k], sumCoat += coat.rgb.rgb[3 * k];
+        }
+        EXPECT_GT(sumCoat, 1.01 * sumLambert);
+    }
+}
+
 // lavapipe ends a shader invocation after 65535 loop iterations; lights beyond that would vanish
 // silently. 1024 lights with the largest tap count (32 per light: 1024 x 33 iterations) must
 // still all arrive: the furnace value with every one of them.

@@ -53,7 +53,7 @@ struct RasterLight {
 // Push constants of the shading pass: the material of the current draw.
 struct RasterMaterial {
     vec4 baseColorRoughness;  // rgb: baseColor, a: perceptual roughness
-    vec4 metallic;            // x: metallic
+    vec4 metallic;            // x: metallic, y: specular weight (Material::specular; 0 + metallic 0: Lambert)
 };
 
 #ifdef __cplusplus

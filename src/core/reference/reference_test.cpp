@@ -323,6 +323,43 @@ TEST(Reference, misAndLightSamplingAgreeAndMisFurnaceGivesTheAlbedo) {
     EXPECT_NEAR(st.mean, 0.8, 5 * std::sqrt(st.var / st.n));
 }
 
+// A pure Lambert material (Material::specular = 0) is honoured by the reference itself, with
+// both terms on: in the furnace it reflects exactly its albedo (the derived 5-sigma band of the
+// furnace test above, light sampling; and the measured one with MIS), and each estimator's image
+// is bit-identical to the one with the specular term switched off, since the lobe is neither
+// evaluated nor sampled. The same material with the usual F0 = 0.04 coat reflects visibly more
+// (its specular albedo, several per cent): the bias a diffuse-only comparison would see.
+TEST(Reference, furnacePureLambertMaterialReflectsExactlyItsAlbedoWithBothTermsOn) {
+    const double rho = 0.8;
+    const EnvMap map = testutil::constantMap(16, 8, 1.0f);
+    const Camera cam = smallCamera({0, 0, 4}, {0, 0, 0}, 64, 48);
+    const Scene lambertScene = sceneOf({flatSphere({0, 0, 0}, 1.0, 24, 48)}, {lambert(float(rho))});
+    Material coated = lambert(float(rho));
+    coated.specular = 1.0f;
+    const Scene coatedScene = sceneOf({flatSphere({0, 0, 0}, 1.0, 24, 48)}, {coated});
+    const ReferenceRenderer r(lambertScene, map), rc(coatedScene, map);
+    for (const Estimator e : {Estimator::Light, Estimator::Mis}) {
+        ReferenceOptions o;
+        o.spp = 16;
+        o.sampler = PixelSampler::Independent;
+        o.estimator = e;
+        const ReferenceImage both = r.render(cam, o);
+        o.terms = kDiffuseOnly;
+        const ReferenceImage diffuseOnly = r.render(cam, o);
+        EXPECT_EQ(both.rgb.rgb, diffuseOnly.rgb.rgb) << "estimator " << int(e);
+        const PixelStats s = geometryStats(both, rho);
+        ASSERT_GT(s.n, 500);
+        const double se = e == Estimator::Light ? rho * std::sqrt(5.0 / (3.0 * o.spp)) / std::sqrt(double(s.n))
+                                                : std::sqrt(s.var / s.n);
+        EXPECT_NEAR(s.mean, rho, 5.0 * se) << "estimator " << int(e);
+        o.terms = {};
+        const PixelStats c = geometryStats(rc.render(cam, o), rho);
+        EXPECT_GT(c.mean, rho * 1.02) << "the coat's specular albedo";
+        std::printf("Lambert furnace (%s): mean %.5f (albedo %.2f, 5 se %.5f); with the F0 0.04 coat %.5f\n",
+                    e == Estimator::Light ? "light" : "mis", s.mean, rho, 5.0 * se, c.mean);
+    }
+}
+
 TEST(Reference, rejectsZeroSpp) {
     const Scene scene = sceneOf({horizontalQuad(-1, 1, -1, 1, 0)}, {lambert(0.5f)});
     const EnvMap map = testutil::constantMap(8, 4, 1.0f);

@@ -56,11 +56,13 @@ inline Scene sceneOf(std::vector<Mesh> meshes, std::vector<Material> materials) 
     return s;
 }
 
+// A pure Lambert material: no specular lobe (Material::specular = 0).
 inline Material lambert(float albedo) {
     Material m;
     m.baseColor = glm::vec3(albedo);
     m.roughness = 1.0f;
     m.metallic = 0.0f;
+    m.specular = 0.0f;
     return m;
 }
 

@@ -8,7 +8,15 @@
 //   D     = alpha^2 / (pi ((n.h)^2 (alpha^2 - 1) + 1)^2)          Trowbridge-Reitz / GGX
 //   Vis   = G2 / (4 (n.l)(n.v)) with height-correlated Smith G2:
 //           Vis = 0.5 / ((n.l) sqrt((n.v)^2 (1 - alpha^2) + alpha^2) + (n.v) sqrt((n.l)^2 (1 - alpha^2) + alpha^2))
-//   F     = F0 + (1 - F0)(1 - v.h)^5,  F0 = mix(0.04, baseColor, metallic)   (Schlick)
+//   F     = F0 + (F90 - F0)(1 - v.h)^5                                     (Schlick)
+//   F0    = mix(0.04 specular, baseColor, metallic),  F90 = mix(specular, 1, metallic)
+//
+// specular (Material::specular, glTF KHR_materials_specular's specularFactor) scales the
+// dielectric part's Fresnel only: F = (1 - metallic) specular (0.04 + 0.96 w) + metallic
+// (baseColor + (1 - baseColor) w), w = (1 - v.h)^5, which is the line above regrouped. With
+// specular = 1 it is the usual F0 = mix(0.04, baseColor, metallic), F90 = 1. With specular = 0
+// and metallic = 0, F90 = 0: no specular lobe at all, a pure Lambert surface, and every renderer
+// skips the lobe (and the reference never samples it).
 //
 // Outgoing radiance from one directional light of irradiance E (at normal incidence) and
 // direction l: L = f(l, v) E max(n.l, 0); from an environment of radiance Le:
@@ -37,6 +45,7 @@ constexpr double kMinCos = 1e-4;
 struct ShadingParams {
     glm::dvec3 diffuse{0.0};  // (1 - metallic) baseColor: the Lambert albedo
     glm::dvec3 f0{0.04};
+    double f90 = 1.0;  // 0: no specular lobe (pure Lambert)
     double alpha = 1.0;
 };
 
@@ -45,18 +54,23 @@ inline ShadingParams shadingParams(const Material& m) {
     const glm::dvec3 base(m.baseColor);
     const double metallic = std::clamp(double(m.metallic), 0.0, 1.0);
     const double rough = std::clamp(double(m.roughness), 0.0, 1.0);
+    const double specular = std::clamp(double(m.specular), 0.0, 1.0);
     p.diffuse = (1.0 - metallic) * base;
-    p.f0 = glm::dvec3(0.04) * (1.0 - metallic) + base * metallic;
+    p.f0 = glm::dvec3(0.04 * specular) * (1.0 - metallic) + base * metallic;
+    p.f90 = specular * (1.0 - metallic) + metallic;
     p.alpha = std::max(rough * rough, kMinAlpha);
     return p;
 }
 
 // Which terms of f to evaluate: the furnace tests switch specular off to get a pure Lambert
-// surface, whose expected value is exactly its albedo.
+// surface, whose expected value is exactly its albedo (a material with specular 0 is the same
+// thing, chosen by the scene instead of by the renderer).
 struct ShadingTerms {
     bool diffuse = true;
     bool specular = true;
 };
+
+inline bool hasSpecularLobe(const ShadingParams& p) { return p.f90 > 0.0; }
 
 inline double pow5(double x) {
     const double x2 = x * x;
@@ -84,7 +98,7 @@ inline glm::dvec3 brdfCos(const ShadingParams& p, const glm::dvec3& n, const glm
     if (nl <= 0.0) return glm::dvec3(0.0);
     glm::dvec3 f(0.0);
     if (terms.diffuse) f += p.diffuse * (1.0 / kPi);
-    if (terms.specular) {
+    if (terms.specular && hasSpecularLobe(p)) {
         const double nv = std::max(glm::dot(n, v), kMinCos);
         glm::dvec3 h = v + l;
         const double hl = glm::length(h);
@@ -93,7 +107,7 @@ inline glm::dvec3 brdfCos(const ShadingParams& p, const glm::dvec3& n, const glm
             const double nh = std::max(glm::dot(n, h), 0.0);
             const double vh = std::clamp(glm::dot(v, h), 0.0, 1.0);
             const double fw = pow5(1.0 - vh);
-            const glm::dvec3 F = p.f0 + (glm::dvec3(1.0) - p.f0) * fw;
+            const glm::dvec3 F = p.f0 + (glm::dvec3(p.f90) - p.f0) * fw;
             f += F * (ggxD(nh, p.alpha) * smithVisCorrelated(nl, nv, p.alpha));
         }
     }
@@ -119,10 +133,10 @@ inline void orthonormalBasis(const glm::dvec3& n, glm::dvec3& t, glm::dvec3& b) 
 }
 
 inline double diffuseLobeProbability(const ShadingParams& p, double nv, ShadingTerms terms) {
-    if (!terms.specular) return 1.0;
+    if (!terms.specular || !hasSpecularLobe(p)) return 1.0;
     if (!terms.diffuse) return 0.0;
     const double fw = pow5(1.0 - std::clamp(nv, 0.0, 1.0));
-    const glm::dvec3 F = p.f0 + (glm::dvec3(1.0) - p.f0) * fw;
+    const glm::dvec3 F = p.f0 + (glm::dvec3(p.f90) - p.f0) * fw;
     const double yd = luminance(p.diffuse.x, p.diffuse.y, p.diffuse.z), ys = luminance(F.x, F.y, F.z);
     return yd + ys > 0 ? yd / (yd + ys) : 0.5;
 }

@@ -99,5 +99,55 @@ TEST(Brdf, sampledDirectionsWithTheirPdfEstimateTheQuadratureAlbedo) {
     EXPECT_NEAR(mean, exact, 5 * se + 1e-3 * exact);  // + the quadrature's own error
 }
 
+// A pure Lambert material (specular 0, metallic 0: MTL illum 0/1 or Ks 0 0 0, glTF
+// specularFactor 0) is exactly the diffuse term: f cos = albedo / pi cos for every pair of
+// directions, its whole-hemisphere integral is the albedo, and it is only ever cosine-sampled.
+TEST(Brdf, pureLambertMaterialIsExactlyTheDiffuseTermAndIsOnlyCosineSampled) {
+    Material m;
+    m.baseColor = glm::vec3(0.7f, 0.5f, 0.3f);
+    m.roughness = 0.2f;  // would be a sharp highlight if the lobe were there
+    m.specular = 0.0f;
+    const ShadingParams p = shadingParams(m);
+    EXPECT_FALSE(hasSpecularLobe(p));
+    const glm::dvec3 n(0, 1, 0);
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    for (int k = 0; k < 200; ++k) {
+        const glm::dvec3 v = brdfSample(p, n, n, 0.0, u(rng), u(rng));  // some upper-hemisphere v
+        const glm::dvec3 l = brdfSample(p, n, v, u(rng), u(rng), u(rng));
+        const glm::dvec3 f = brdfCos(p, n, v, l);
+        for (int c = 0; c < 3; ++c) EXPECT_EQ(f[c], brdfCos(p, n, v, l, {true, false})[c]);
+        EXPECT_NEAR(f.x, 0.7 / kPi * l.y, 1e-7);  // the float albedo, to float precision
+        EXPECT_NEAR(brdfPdf(p, n, v, l), l.y / kPi, 1e-15);  // the cosine lobe alone
+    }
+    const glm::dvec3 v = glm::normalize(glm::dvec3(0.9, 0.2, 0.1));  // grazing: where Fresnel would grow
+    const double I = hemisphereIntegral([&](const glm::dvec3& l) { return brdfCos(p, n, v, l).y; });
+    EXPECT_NEAR(I, double(0.5f), 1e-5);
+}
+
+// specular weighs only the dielectric part's Fresnel: F(specular) - F(0) is linear in it, and
+// specular = 1 is the usual F0 = mix(0.04, base, metallic), F90 = 1 (the model before the weight).
+TEST(Brdf, specularWeightScalesTheDielectricFresnelOnlyAndOneIsTheUsualCoat) {
+    Material m;
+    m.baseColor = glm::vec3(0.9f, 0.6f, 0.3f);
+    m.roughness = 0.5f;
+    m.metallic = 0.25f;
+    const glm::dvec3 n(0, 1, 0), v = glm::normalize(glm::dvec3(0.5, 0.7, 0.1)), l = glm::normalize(glm::dvec3(-0.3, 0.8, 0.2));
+    auto spec = [&](float s) {
+        Material q = m;
+        q.specular = s;
+        return brdfCos(shadingParams(q), n, v, l, {false, true});
+    };
+    const glm::dvec3 s0 = spec(0.0f), sh = spec(0.5f), s1 = spec(1.0f);
+    for (int c = 0; c < 3; ++c) {
+        EXPECT_GT(s0[c], 0.0);  // the metal part stays
+        EXPECT_NEAR(sh[c] - s0[c], 0.5 * (s1[c] - s0[c]), 1e-12);
+    }
+    const ShadingParams p1 = shadingParams(m);
+    const double metallic = 0.25;
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(p1.f0[c], 0.04 * (1 - metallic) + double(m.baseColor[c]) * metallic, 1e-7);
+    EXPECT_EQ(p1.f90, 1.0);
+}
+
 }  // namespace
 }  // namespace envlight

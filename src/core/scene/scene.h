@@ -17,10 +17,14 @@
 namespace envlight {
 
 // glTF-style metallic-roughness. roughness is perceptual (alpha = roughness^2 in GGX).
+// specular weighs the dielectric part's GGX lobe, as glTF KHR_materials_specular's
+// specularFactor (core/scene/brdf.h): 1 is the usual F0 = 0.04 coat, 0 with metallic 0 is a pure
+// Lambert surface (no specular lobe at all: MTL illum 0 / 1 or Ks 0 0 0, specularFactor 0).
 struct Material {
     glm::vec3 baseColor{0.8f};
     float roughness = 1.0f;
     float metallic = 0.0f;
+    float specular = 1.0f;
 };
 
 // Triangles: indices.size() is a multiple of 3, every index < positions.size(); normals has one
@@ -65,10 +69,12 @@ Scene makeDefaultScene();
 Camera defaultCamera(const Scene& scene, int width, int height);
 
 // Loads by extension (case-insensitive): .obj (Wavefront, with its mtllib .mtl files: Kd ->
-// baseColor, Pr -> roughness, Pm -> metallic where present, else the Material defaults),
+// baseColor, Pr -> roughness, Pm -> metallic where present, else the Material defaults;
+// specular 0 (pure Lambert) for illum 0 or 1 (the MTL spec's no-highlight models) or Ks 0 0 0),
 // .gltf / .glb (glTF 2.0: the default scene's node hierarchy with transforms applied;
 // triangle primitives only; pbrMetallicRoughness baseColorFactor / roughnessFactor /
-// metallicFactor; textures are ignored; primitives without a material get Material{}).
+// metallicFactor, KHR_materials_specular specularFactor -> specular; textures are ignored;
+// primitives without a material get Material{}).
 // Missing normals are computed (area-weighted smooth normals over shared vertices; meshes that
 // share no vertices therefore get flat normals). Throws InputError: missing or unreadable file,
 // parse error, unsupported extension, out-of-range indices, no triangles at all.

@@ -62,12 +62,13 @@ std::string readFile(const std::string& path) {
 // OBJ
 
 // tinyobjloader fills roughness/metallic with 0 when an MTL has no Pr/Pm line, which would
-// turn every plain OBJ material into a mirror. This reader loads the .mtl like the library's
-// own file reader, and also notes which materials actually state Pr / Pm.
+// turn every plain OBJ material into a mirror; it also fills illum and Ks with 0 when absent,
+// which would make every one of them Lambert. This reader loads the .mtl like the library's
+// own file reader, and also notes which materials actually state Pr / Pm / illum / Ks.
 class MtlReader : public tinyobj::MaterialReader {
 public:
     explicit MtlReader(std::filesystem::path dir) : dir_(std::move(dir)) {}
-    std::set<std::string> hasPr, hasPm;
+    std::set<std::string> hasPr, hasPm, hasIllum, hasKs;
     std::vector<std::string> missing;
 
     bool operator()(const std::string& matId, std::vector<tinyobj::material_t>* materials,
@@ -94,6 +95,10 @@ public:
                 hasPr.insert(current);
             } else if (key == "Pm") {
                 hasPm.insert(current);
+            } else if (key == "illum") {
+                hasIllum.insert(current);
+            } else if (key == "Ks") {
+                hasKs.insert(current);
             }
         }
         std::istringstream stream(text);
@@ -125,6 +130,11 @@ Scene loadObj(const std::string& path) {
         m.baseColor = glm::clamp(glm::vec3(om.diffuse[0], om.diffuse[1], om.diffuse[2]), 0.0f, 1.0f);
         if (mtl.hasPr.count(om.name)) m.roughness = std::clamp(float(om.roughness), 0.0f, 1.0f);
         if (mtl.hasPm.count(om.name)) m.metallic = std::clamp(float(om.metallic), 0.0f, 1.0f);
+        // The MTL spec's illum 0 (colour) and 1 (colour + ambient) have no highlight, and Ks 0 0 0
+        // is a zero highlight: no specular lobe (Material::specular).
+        const bool noHighlightModel = mtl.hasIllum.count(om.name) && (om.illum == 0 || om.illum == 1);
+        const bool blackKs = mtl.hasKs.count(om.name) && om.specular[0] == 0 && om.specular[1] == 0 && om.specular[2] == 0;
+        if (noHighlightModel || blackKs) m.specular = 0.0f;
         scene.materials.push_back(m);
     }
 
@@ -349,6 +359,15 @@ struct GltfBuilder {
     }
 };
 
+// KHR_materials_specular's specularFactor (default 1; anything but a finite number keeps it).
+float specularFactor(const tinygltf::Material& gm) {
+    const auto ext = gm.extensions.find("KHR_materials_specular");
+    if (ext == gm.extensions.end() || !ext->second.IsObject() || !ext->second.Has("specularFactor")) return 1.0f;
+    const tinygltf::Value& f = ext->second.Get("specularFactor");
+    if (!f.IsNumber() || !std::isfinite(f.GetNumberAsDouble())) return 1.0f;
+    return std::clamp(float(f.GetNumberAsDouble()), 0.0f, 1.0f);
+}
+
 Scene loadGltf(const std::string& path, bool binary) {
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec)) fail(path, "no such file (or not a regular file)");
@@ -371,6 +390,7 @@ Scene loadGltf(const std::string& path, bool binary) {
                                                float(pbr.baseColorFactor[2])), 0.0f, 1.0f);
         m.roughness = std::clamp(float(pbr.roughnessFactor), 0.0f, 1.0f);
         m.metallic = std::clamp(float(pbr.metallicFactor), 0.0f, 1.0f);
+        m.specular = specularFactor(gm);
         scene.materials.push_back(m);
     }
     GltfBuilder builder{path, model, scene};

@@ -189,6 +189,25 @@ TEST(Scene, objWithMtlMapsKdPrPmAndKeepsDefaultsWherePrPmAreAbsent) {
     EXPECT_EQ(s.boundsMax, glm::vec3(1, 1, 0));
 }
 
+// The MTL spec's illum 0 and 1 have no highlight, and Ks 0 0 0 is a zero highlight: those load as
+// pure Lambert (specular 0); illum 2 with a non-zero Ks, or a material stating neither (tinyobj
+// fills both with 0 then), keeps the usual coat (specular 1).
+TEST(Scene, mtlIllumZeroOrOneOrBlackKsLoadsAsPureLambert) {
+    TempDir dir;
+    dir.write("m.mtl",
+              "newmtl i0\nKd 0.5 0.5 0.5\nKs 1 1 1\nillum 0\n"
+              "newmtl i1\nKd 0.5 0.5 0.5\nillum 1\n"
+              "newmtl ks0\nKd 0.5 0.5 0.5\nKs 0 0 0\nillum 2\n"
+              "newmtl i2\nKd 0.5 0.5 0.5\nKs 0.5 0.5 0.5\nillum 2\n"
+              "newmtl bare\nKd 0.5 0.5 0.5\n");
+    std::string obj = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nvn 0 0 1\n";
+    for (const char* name : {"i0", "i1", "ks0", "i2", "bare"}) obj += std::string("usemtl ") + name + "\nf 1//1 2//1 3//1\n";
+    const Scene s = loadScene(dir.write("t.obj", obj));
+    ASSERT_EQ(s.materials.size(), 6u);  // 0 is the default for faces without one
+    const float expected[] = {1, 0, 0, 0, 1, 1};
+    for (size_t i = 0; i < 6; ++i) EXPECT_EQ(s.materials[i].specular, expected[i]) << "material " << i;
+}
+
 TEST(Scene, objWithoutNormalsGetsSmoothNormalsAndAMissingMtlIsAWarning) {
     TempDir dir;
     // A quad folded along its diagonal: the shared vertices get the average of both faces.
@@ -219,6 +238,28 @@ TEST(Scene, gltfAppliesNodeTransformsAndMetallicRoughnessFactors) {
     EXPECT_FLOAT_EQ(mat.roughness, 0.3f);
     EXPECT_FLOAT_EQ(mat.metallic, 1.0f);
     EXPECT_EQ(s.boundsMin, glm::vec3(10, 0, 0));
+}
+
+// KHR_materials_specular's specularFactor becomes Material::specular (0: pure Lambert); absent,
+// or not a finite number (hostile files), it is the default 1; out of [0, 1] it is clamped.
+TEST(Scene, gltfSpecularFactorOfKhrMaterialsSpecularBecomesTheSpecularWeight) {
+    TempDir dir;
+    std::string gltf = triangleGltf();
+    const std::string from = R"("materials":[{"pbrMetallicRoughness":{"baseColorFactor":[0.2,0.4,0.6,1],"roughnessFactor":0.3,"metallicFactor":1}}])";
+    ASSERT_NE(gltf.find(from), std::string::npos);
+    const std::pair<const char*, float> cases[] = {{"0", 0.0f}, {"0.25", 0.25f}, {"7", 1.0f}, {"-1", 0.0f},
+                                                   {"\"zero\"", 1.0f}, {"[0]", 1.0f}, {"null", 1.0f}};
+    for (const auto& [value, expected] : cases) {
+        std::string g = gltf;
+        g.replace(g.find(from), from.size(),
+                  std::string(R"("extensionsUsed":["KHR_materials_specular"],"materials":[{"pbrMetallicRoughness":{"metallicFactor":0},)"
+                              R"("extensions":{"KHR_materials_specular":{"specularFactor":)") + value + "}}}]");
+        const Scene s = loadScene(dir.write("spec.gltf", g));
+        ASSERT_EQ(s.materials.size(), 2u);
+        EXPECT_EQ(s.materials[1].specular, expected) << value;
+        EXPECT_EQ(s.materials[1].metallic, 0.0f);
+    }
+    EXPECT_EQ(loadScene(dir.write("plain.gltf", gltf)).materials[1].specular, 1.0f);
 }
 
 TEST(Scene, badSceneFilesAreOneLineInputErrorsNamingTheFile) {
