@@ -94,10 +94,7 @@ void onePixelLight(Context& context, const Material& m, const Material& mRef, bo
 }
 
 TEST_F(RasterVsReference, singleBrightPixelLightsAGlossySphereAlikeInBothRenderers) {
-    Material m;
-    m.baseColor = glm::vec3(0.9f, 0.6f, 0.3f);
-    m.roughness = 0.5f;
-    m.metallic = 0.5f;
+    const Material m{glm::vec3(0.9f, 0.6f, 0.3f), 0.5f, 0.5f, 1.0f};  // roughness, metallic, specular
     onePixelLight(ctx(), m, m, true);
 }
 
@@ -105,13 +102,8 @@ TEST_F(RasterVsReference, singleBrightPixelLightsAGlossySphereAlikeInBothRendere
 // comparison can tell: the same raster image against the reference's sphere with the usual
 // F0 = 0.04 coat (a sharp highlight at roughness 0.3) is off by more than 10x the tolerance.
 TEST_F(RasterVsReference, pureLambertSphereLitByOnePixelAlikeInBothRenderers) {
-    Material m;
-    m.baseColor = glm::vec3(0.9f, 0.6f, 0.3f);
-    m.roughness = 0.3f;
-    m.specular = 0.0f;
+    const Material m{glm::vec3(0.9f, 0.6f, 0.3f), 0.3f, 0.0f, 0.0f}, coated{m.baseColor, 0.3f, 0.0f, 1.0f};
     onePixelLight(ctx(), m, m, true);
-    Material coated = m;
-    coated.specular = 1.0f;
     onePixelLight(ctx(), m, coated, false);
 }
 
