@@ -115,6 +115,9 @@ int runInfo(const std::vector<std::string>& maps, GlobalOptions& g) {
     return kOk;
 }
 
-int runMainJob(GlobalOptions& g) { return runInfo({"builtin:sky"}, g); }
+int runMainJob(GlobalOptions& g) {
+    const int rc = runInfo({"builtin:sky"}, g);
+    return rc == kOk ? runRenderDefaults("builtin:sky", "envlight_default.png", g) : rc;
+}
 
 }  // namespace envlight::app

@@ -138,6 +138,13 @@ int runRender(const RenderCliOptions& o, GlobalOptions& g) {
 
 }  // namespace
 
+int runRenderDefaults(const std::string& map, const std::string& output, GlobalOptions& g) {
+    RenderCliOptions o;
+    o.map = map;
+    o.output = output;
+    return runRender(o, g);
+}
+
 void addRenderCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
     static RenderCliOptions o;
     auto* cmd = app.add_subcommand("render", "Render a scene lit by the map's N directional lights, with shadow maps");

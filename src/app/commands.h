@@ -23,8 +23,12 @@ void addLightsCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
 void addRenderCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
 void addViewCommand(CLI::App& app, GlobalOptions& g, int& exitCode);  // app/view/cmd_view.cpp
 
-// The main job on the embedded default data (what `envlight` with no arguments does).
+// The main job on the embedded default data (what `envlight` with no arguments does): the SAT
+// summary of the built-in sky (runInfo), then the default scene lit by its lights, rendered to
+// envlight_default.png in the working folder (runRenderDefaults).
 int runMainJob(GlobalOptions& g);
+// `envlight render MAP -o OUTPUT` with every other option at its default.
+int runRenderDefaults(const std::string& map, const std::string& output, GlobalOptions& g);
 // Map summary + SAT build (GPU unless --cpu or unsupported) with timings.
 int runInfo(const std::vector<std::string>& maps, GlobalOptions& g);
 

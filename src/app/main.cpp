@@ -1,10 +1,7 @@
 // envlight: HDR environment map -> directional lights. Subcommands live in cmd_*.cpp.
 #include <CLI/CLI.hpp>
 
-#include <algorithm>
 #include <cstdio>
-#include <string>
-#include <vector>
 #include <iostream>
 
 #include "app/commands.h"
@@ -41,17 +38,7 @@ int main(int argc, char** argv) {
         "Exit codes: 0 ok, 1 bad input or output, 2 usage, 3 no Vulkan, 4 Vulkan error, 5 internal error.");
     try {
         app.parse(argc, argv);
-        if (app.get_subcommands().empty()) {
-            // The main job: the SAT summary of the built-in sky, then the default scene lit by
-            // its lights, rendered to envlight_default.png (what `render` would do).
-            exitCode = runMainJob(g);
-            if (exitCode == kOk) {
-                std::vector<std::string> args{"envlight_default.png", "-o", "builtin:sky", "render"};  // reversed
-                for (const auto& a : std::vector<std::string>(argv + 1, argv + argc)) args.push_back(a);
-                std::reverse(args.begin() + 4, args.end());
-                app.parse(args);
-            }
-        }
+        if (app.get_subcommands().empty()) exitCode = runMainJob(g);
     } catch (const CLI::ParseError& e) {
         const int rc = app.exit(e);
         return rc == 0 ? kOk : kUsage;
