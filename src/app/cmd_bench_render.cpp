@@ -1,10 +1,18 @@
 // `envlight bench render`: the report's table (section III: render time per method and light
-// count) redone with errors. For each scene: a converged Monte Carlo reference; then for
-// N = 4, 16, 64, 256 the raster renderer with median-cut and variance-minimisation lights
-// (shadow and shading passes timed apart) and the Monte Carlo renderer with N samples per pixel
-// (the report's "PBRT Default" column), each with its relRMSE against the reference on the
-// geometry pixels. Headline: how long the Monte Carlo renderer needs to reach the error of the
-// largest-N raster render (spp found by doubling, then bisection), over the raster's time.
+// count) redone with errors. For each scene: a converged Monte Carlo reference; then for every
+// N of --counts the raster renderer with median-cut and variance-minimisation lights (shadow and
+// shading passes timed apart) and the Monte Carlo renderer with N samples per pixel (the
+// report's "PBRT Default" column), each with its relRMSE against the reference on the geometry
+// pixels, and again with the reference's brightest 0.1 % of those pixels left out (one glint
+// cannot decide). Per raster row and per metric: the time Monte Carlo needs to reach that row's
+// error, over the raster's time (the speedup).
+//
+// Monte Carlo's time at a given error: renders at 1, 2, 4, ... spp (a ladder, shared by every
+// row, stopped once it is below every row's error or at --ref-spp, where the reference's own
+// noise would be measured), then between the two rungs that bracket the target error,
+// log(error) is interpolated linearly in log(spp) (the error of an unbiased estimator falls as
+// spp^-k, k = 1/2 for independent samples, a little more for stratified ones, so over one
+// doubling a power law fits) and the time linearly in spp (each sample costs the same).
 //
 // Outputs in --out-dir: bench_render.md (tables), bench_render.csv (one row per render),
 // contact_<scene>.png (rows median / variance / Monte Carlo, columns N, last column the
@@ -55,23 +63,26 @@ struct BenchRenderOptions {
     bool noSearch = false;
 };
 
+// Monte Carlo's time to reach one raster row's error under one metric.
+struct Match {
+    double spp = 0, mcMs = 0;  // interpolated between the ladder's rungs (see the top)
+    bool reached = false;      // false: not within the ladder's cap; spp, mcMs are the cap's
+    bool belowFirst = false;   // already 1 spp is below the target: mcMs is an upper bound
+};
+
 struct Row {
     std::string scene, method;
     int n = 0;
     double lightsMs = 0;  // cuts + lights (the SAT is per map, reported once)
     double shadowMs = 0, shadingMs = 0, renderMs = 0;
-    ImageMetrics err;
+    ImageMetrics err, errTrim;  // all geometry pixels; without the reference's brightest 0.1 %
     int shadowRes = 0;
+    Match match, matchTrim;     // raster rows only
+    double speedup() const { return match.mcMs / renderMs; }
+    double speedupTrim() const { return matchTrim.mcMs / renderMs; }
 };
 
-struct SearchResult {
-    std::string method;  // whose error is the target
-    int n = 0;
-    double target = 0, rasterMs = 0;
-    int spp = 0;
-    double mcMs = 0, mcErr = 0;
-    bool reached = false;
-};
+constexpr double kTrimFraction = 0.001;
 
 std::string sceneLabel(const std::string& s) {
     if (s.empty() || s == "builtin:default") return "default";
@@ -117,6 +128,7 @@ public:
         ref_ = a;
         for (size_t i = 0; i < ref_.rgb.rgb.size(); ++i) ref_.rgb.rgb[i] = 0.5f * (a.rgb.rgb[i] + b.rgb.rgb[i]);
         mask_ = maskOf(ref_.alpha);
+        maskTrim_ = withoutBrightestPixels(ref_.rgb, mask_, kTrimFraction);
         refNoise_ = compareImages(a.rgb, b.rgb, mask_).relRmse / 2;
         writeExrRgba((fs::path(o_.outDir) / ("reference_" + label_ + ".exr")).string(), ref_.rgb, ref_.alpha);
         std::fprintf(stderr, "bench render: %s: reference %.1f s, estimated own relRMSE %.4g\n", label_.c_str(),
@@ -150,8 +162,10 @@ public:
                 }
                 row.shadowRes = r.stats().shadowResolution;
                 row.err = compareImages(ref_.rgb, img.rgb, mask_);
-                std::fprintf(stderr, "bench render: %s: %s %d lights: %.1f ms, relRMSE %.4f\n", label_.c_str(),
-                             row.method.c_str(), row.n, row.renderMs, row.err.relRmse);
+                row.errTrim = compareImages(ref_.rgb, img.rgb, maskTrim_);
+                std::fprintf(stderr, "bench render: %s: %s %d lights: %.1f ms, relRMSE %.4f (%.4f trimmed)\n",
+                             label_.c_str(), row.method.c_str(), row.n, row.renderMs, row.err.relRmse,
+                             row.errTrim.relRmse);
                 rows.push_back(row);
                 tiles_[{row.method, n}] = std::move(img.rgb);
             }
@@ -160,7 +174,7 @@ public:
 
     // One Monte Carlo render at spp (cached): its metrics and wall time.
     struct McResult {
-        ImageMetrics err;
+        ImageMetrics err, errTrim;
         double ms = 0;
     };
     const McResult& mcAt(int spp, bool keepImage = false, int n = 0) {
@@ -171,7 +185,8 @@ public:
         ro.estimator = estimator_;
         ro.seed = 77 + uint64_t(spp);  // never the reference's seeds
         const ReferenceImage img = mc_->render(camera_, ro);
-        mcCache_[spp] = {compareImages(ref_.rgb, img.rgb, mask_), img.seconds * 1e3};
+        mcCache_[spp] = {compareImages(ref_.rgb, img.rgb, mask_), compareImages(ref_.rgb, img.rgb, maskTrim_),
+                         img.seconds * 1e3};
         if (keepImage) tiles_[{"Monte Carlo", n}] = img.rgb;
         return mcCache_[spp];
     }
@@ -185,44 +200,59 @@ public:
             row.n = n;
             row.renderMs = mc.ms;
             row.err = mc.err;
-            std::fprintf(stderr, "bench render: %s: Monte Carlo %d spp: %.1f ms, relRMSE %.4f\n", label_.c_str(), n,
-                         mc.ms, mc.err.relRmse);
+            row.errTrim = mc.errTrim;
+            std::fprintf(stderr, "bench render: %s: Monte Carlo %d spp: %.1f ms, relRMSE %.4f (%.4f trimmed)\n",
+                         label_.c_str(), n, mc.ms, mc.err.relRmse, mc.errTrim.relRmse);
             rows.push_back(row);
         }
     }
 
-    // Smallest spp whose error is <= target: doubling until it is, then bisection down to 1/16
-    // of the bracket (the 1/sqrt(spp) law makes finer steps meaningless against the noise).
+    // The ladder 1, 2, 4, ... spp up to the cap, stopped once below every raster row's error
+    // on both metrics; then each row's Match by interpolation between the bracketing rungs.
     void search() {
-        const int nMax = *std::max_element(o_.counts.begin(), o_.counts.end());
-        for (const std::string method : {"median cut", "variance"}) {
-            const auto r = std::find_if(rows.begin(), rows.end(), [&](const Row& x) {
-                return x.method == method && x.n == nMax;
-            });
-            if (r == rows.end()) continue;
-            SearchResult s;
-            s.method = method;
-            s.n = nMax;
-            s.target = r->err.relRmse;
-            s.rasterMs = r->renderMs;
-            // Past the reference's own spp the measured error is the reference's noise, not the
-            // render's: the search stops there.
-            const int cap = std::min(o_.maxSpp, o_.refSpp);
-            int lo = 0, hi = 1;
-            while (mcAt(hi).err.relRmse > s.target && hi < cap) lo = hi, hi = std::min(2 * hi, cap);
-            s.reached = mcAt(hi).err.relRmse <= s.target;
-            if (s.reached)
-                while (hi - lo > std::max(1, hi / 16)) {
-                    const int mid = (lo + hi) / 2;
-                    (mcAt(mid).err.relRmse <= s.target ? hi : lo) = mid;
-                }
-            s.spp = hi;
-            s.mcErr = mcAt(hi).err.relRmse;
-            s.mcMs = mcAt(hi).ms;
-            std::fprintf(stderr, "bench render: %s: Monte Carlo reaches %s-%d's relRMSE %.4f at %d spp: %.1f ms\n",
-                         label_.c_str(), method.c_str(), nMax, s.target, s.spp, s.mcMs);
-            searches.push_back(s);
+        const int cap = std::min(o_.maxSpp, o_.refSpp);
+        double minErr = INFINITY, minTrim = INFINITY;
+        for (const Row& r : rows)
+            if (r.method != "Monte Carlo") minErr = std::min(minErr, r.err.relRmse), minTrim = std::min(minTrim, r.errTrim.relRmse);
+        std::vector<int> ladder;
+        for (int spp = 1;; spp = std::min(2 * spp, cap)) {
+            ladder.push_back(spp);
+            const McResult& m = mcAt(spp);
+            if ((m.err.relRmse <= minErr && m.errTrim.relRmse <= minTrim) || spp >= cap) break;
         }
+        for (Row& r : rows) {
+            if (r.method == "Monte Carlo") continue;
+            r.match = matchOf(ladder, r.err.relRmse, false);
+            r.matchTrim = matchOf(ladder, r.errTrim.relRmse, true);
+            std::fprintf(stderr, "bench render: %s: %s-%d: Monte Carlo reaches relRMSE %.4f at %.0f spp (%.2fx), "
+                         "trimmed %.4f at %.0f spp (%.2fx)\n", label_.c_str(), r.method.c_str(), r.n, r.err.relRmse,
+                         r.match.spp, r.speedup(), r.errTrim.relRmse, r.matchTrim.spp, r.speedupTrim());
+        }
+    }
+
+    Match matchOf(const std::vector<int>& ladder, double target, bool trimmed) {
+        auto errAt = [&](int spp) { return trimmed ? mcAt(spp).errTrim.relRmse : mcAt(spp).err.relRmse; };
+        Match m;
+        size_t k = 0;
+        while (k < ladder.size() && errAt(ladder[k]) > target) ++k;
+        if (k == ladder.size()) {
+            m.spp = ladder.back();
+            m.mcMs = mcAt(ladder.back()).ms;
+            return m;
+        }
+        m.reached = true;
+        if (k == 0) {
+            m.belowFirst = true;
+            m.spp = ladder[0];
+            m.mcMs = mcAt(ladder[0]).ms;
+            return m;
+        }
+        const double lo = ladder[k - 1], hi = ladder[k], eLo = errAt(ladder[k - 1]), eHi = errAt(ladder[k]);
+        const double t = eLo > eHi ? std::log(eLo / target) / std::log(eLo / eHi) : 1.0;  // in (0, 1]
+        m.spp = lo * std::pow(hi / lo, std::clamp(t, 0.0, 1.0));
+        const double msLo = mcAt(ladder[k - 1]).ms, msHi = mcAt(ladder[k]).ms;
+        m.mcMs = msLo + (msHi - msLo) * (m.spp - lo) / (hi - lo);
+        return m;
     }
 
     void writeContactSheet() const {
@@ -247,7 +277,6 @@ public:
     double refNoise() const { return refNoise_; }
 
     std::vector<Row> rows;
-    std::vector<SearchResult> searches;
 
 private:
     const BenchRenderOptions& o_;
@@ -260,7 +289,7 @@ private:
     Estimator estimator_ = Estimator::Mis;
     std::unique_ptr<ReferenceRenderer> mc_;
     ReferenceImage ref_;
-    std::vector<uint8_t> mask_;
+    std::vector<uint8_t> mask_, maskTrim_;
     double refMs_ = 0, refNoise_ = 0;
     std::map<int, McResult> mcCache_;
     std::map<std::pair<std::string, int>, EnvMap> tiles_;
@@ -291,61 +320,61 @@ int runBenchRender(const BenchRenderOptions& o, GlobalOptions& g) {
         scenes.push_back(std::move(b));
     }
 
-    // CSV: one row per render.
+    // CSV: one row per render; the Monte Carlo match columns are empty on Monte Carlo rows.
     std::ostringstream csv;
-    csv << "scene,method,n,lights_ms,shadow_pass_ms,shading_pass_ms,render_ms,relrmse,relmse,psnr,bias,shadow_res\n";
+    csv << "scene,method,n,lights_ms,shadow_pass_ms,shading_pass_ms,render_ms,relrmse,relrmse_trimmed,relmse,psnr,"
+           "bias,shadow_res,mc_spp,mc_ms,speedup,mc_spp_trimmed,mc_ms_trimmed,speedup_trimmed\n";
     for (const auto& s : scenes)
-        for (const Row& r : s->rows)
+        for (const Row& r : s->rows) {
             csv << r.scene << "," << r.method << "," << r.n << "," << r.lightsMs << "," << r.shadowMs << ","
-                << r.shadingMs << "," << r.renderMs << "," << r.err.relRmse << "," << r.err.relMse << "," << r.err.psnr << "," << r.err.bias
-                << "," << r.shadowRes << "\n";
+                << r.shadingMs << "," << r.renderMs << "," << r.err.relRmse << "," << r.errTrim.relRmse << ","
+                << r.err.relMse << "," << r.err.psnr << "," << r.err.bias << "," << r.shadowRes;
+            if (r.method == "Monte Carlo")
+                csv << ",,,,,,\n";
+            else
+                csv << "," << r.match.spp << "," << r.match.mcMs << "," << r.speedup() << "," << r.matchTrim.spp << ","
+                    << r.matchTrim.mcMs << "," << r.speedupTrim() << "\n";
+        }
     writeFileAtomic((fs::path(o.outDir) / "bench_render.csv").string(), csv.str());
 
-    // Markdown: the report's table (rows N, columns methods), times and errors.
+    // Markdown: per scene, the raster rows with their speedups, then the Monte Carlo rows.
+    auto speedup = [&o](const Match& m, double x) {
+        if (o.noSearch) return std::string("-");
+        const std::string v = fmt("%.2f", x) + "x";
+        return !m.reached ? "> " + v : m.belowFirst ? "< " + v : v;
+    };
     std::ostringstream md;
     md << "# envlight bench render\n\n";
     md << "Map `" << lm.map.source << "` (" << lm.map.width << "x" << lm.map.height << "), image " << w << "x" << h
        << ", raster on " << device << " (minimum of " << o.repeat << " renders), Monte Carlo on the CPU ("
        << estimatorName(o.estimator == "light" ? Estimator::Light : Estimator::Mis)
        << ", stratified). Error: relRMSE = sqrt(sum (t-r)^2 / sum r^2) over the geometry pixels against a "
-       << o.refSpp << "-spp Monte Carlo reference (`envlight compare --mask geometry`); relMSE = mean (t-r)^2 / (r^2 + "
-          "0.01), which a single bright glint cannot dominate. Light generation: SAT "
+       << o.refSpp << "-spp Monte Carlo reference (`envlight compare --mask geometry`); trimmed: the same without "
+          "the reference's brightest 0.1 % of those pixels (so that one glint cannot decide). Speedup: Monte "
+          "Carlo's time to reach the row's error (spp interpolated between the 1, 2, 4, ... spp renders, "
+          "log-log) over the raster's time; > marks a Monte Carlo that stayed above the error up to "
+          "--ref-spp. Light generation: SAT "
        << fmt("%.1f", gen.satMs()) << " ms (" << gen.satHow() << "), cuts " << gen.cutsHow() << ".\n\n";
     for (const auto& s : scenes) {
         md << "## Scene " << s->label() << " (" << s->scene().triangleCount() << " triangles)\n\n";
         md << "Reference: " << fmt("%.1f", s->refMs() / 1e3) << " s, its own estimated relRMSE "
            << fmt("%.2g", s->refNoise()) << ".\n\n";
-        md << "| lights / spp | median cut: ms (shadow + shading) | relRMSE | relMSE | variance: ms (shadow + shading) "
-              "| relRMSE | relMSE | Monte Carlo: ms | relRMSE | relMSE |\n|---|---|---|---|---|---|---|---|---|---|\n";
-        for (int n : o.counts) {
-            md << "| " << n;
-            for (const std::string method : {"median cut", "variance", "Monte Carlo"}) {
-                const auto r = std::find_if(s->rows.begin(), s->rows.end(),
-                                            [&](const Row& x) { return x.method == method && x.n == n; });
-                if (r == s->rows.end()) {
-                    md << " | | | ";
-                    continue;
-                }
-                md << " | " << fmt("%.1f", r->renderMs);
-                if (method != "Monte Carlo")
-                    md << " (" << fmt("%.1f", r->shadowMs) << " + " << fmt("%.1f", r->shadingMs) << ")";
-                md << " | " << fmt("%.4f", r->err.relRmse) << " | " << fmt("%.2e", r->err.relMse);
-            }
-            md << " |\n";
+        md << "| method | N | raster ms (shadow + shading) | relRMSE | MC spp | speedup | relRMSE trimmed | MC spp "
+              "| speedup trimmed |\n|---|---|---|---|---|---|---|---|---|\n";
+        for (const Row& r : s->rows) {
+            if (r.method == "Monte Carlo") continue;
+            md << "| " << r.method << " | " << r.n << " | " << fmt("%.1f", r.renderMs) << " (" << fmt("%.1f", r.shadowMs)
+               << " + " << fmt("%.1f", r.shadingMs) << ") | " << fmt("%.4f", r.err.relRmse) << " | "
+               << (o.noSearch ? "-" : fmt("%.0f", r.match.spp)) << " | **" << speedup(r.match, r.speedup()) << "** | "
+               << fmt("%.4f", r.errTrim.relRmse) << " | " << (o.noSearch ? "-" : fmt("%.0f", r.matchTrim.spp)) << " | **"
+               << speedup(r.matchTrim, r.speedupTrim()) << "** |\n";
         }
-        md << "\n";
-        for (const SearchResult& sr : s->searches) {
-            md << "- Monte Carlo reaches the relRMSE of " << sr.method << " with " << sr.n << " lights ("
-               << fmt("%.4f", sr.target) << ", " << fmt("%.1f", sr.rasterMs) << " ms) ";
-            if (sr.reached)
-                md << "at " << sr.spp << " spp in " << fmt("%.1f", sr.mcMs) << " ms: **raster speedup "
-                   << fmt("%.2f", sr.mcMs / sr.rasterMs) << "x** (Monte Carlo time / raster time)";
-            else
-                md << "not within " << sr.spp << " spp (" << fmt("%.4f", sr.mcErr) << " there; the search stops at "
-                   << "min(--max-spp, --ref-spp))";
-            if (sr.target < 2 * s->refNoise()) md << " (target below twice the reference's own noise: unreliable)";
-            md << ".\n";
-        }
+        md << "\n| Monte Carlo spp | ms | relRMSE | relRMSE trimmed | relMSE |\n|---|---|---|---|---|\n";
+        for (const Row& r : s->rows)
+            if (r.method == "Monte Carlo")
+                md << "| " << r.n << " | " << fmt("%.1f", r.renderMs) << " | " << fmt("%.4f", r.err.relRmse) << " | "
+                   << fmt("%.4f", r.errTrim.relRmse) << " | " << fmt("%.2e", r.err.relMse) << " |\n";
+        if (o.noSearch) md << "\n(--no-search: no speedups measured.)\n";
         md << "\n![contact sheet](contact_" << s->label()
            << ".png)\n\nContact sheet rows: median cut, variance, Monte Carlo; columns: N = ";
         for (size_t i = 0; i < o.counts.size(); ++i) md << (i ? ", " : "") << o.counts[i];
@@ -380,7 +409,7 @@ void addBenchRenderCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
         ->check(CLI::IsMember({"mis", "light"}))
         ->capture_default_str();
     cmd->add_option("--out-dir", o.outDir, "Output folder")->capture_default_str();
-    cmd->add_flag("--no-search", o.noSearch, "Skip the spp search (the headline speedup)");
+    cmd->add_flag("--no-search", o.noSearch, "Skip the Monte Carlo ladder (no speedups)");
     cmd->callback([&g, &exitCode] { exitCode = runBenchRender(o, g); });
 }
 

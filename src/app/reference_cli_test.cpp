@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include "app/cli_test_util.h"
@@ -126,11 +127,26 @@ TEST(BenchRenderCli, writesTablesCsvAndContactSheetForATinyRun) {
     for (const char* f : {"bench_render.md", "bench_render.csv", "contact_default.png", "reference_default.exr"})
         EXPECT_TRUE(fs::exists(dir / f)) << f;
     std::ifstream csv(dir / "bench_render.csv");
-    int rows = 0;
-    for (std::string line; std::getline(csv, line);) ++rows;
-    EXPECT_EQ(rows, 1 + 3 * 2);  // header + (median, variance, Monte Carlo) x 2 counts
-    EXPECT_NE(r.out.find("| 4 |"), std::string::npos) << r.out;
-    EXPECT_NE(r.out.find("Monte Carlo reaches"), std::string::npos) << r.out;
+    std::string header;
+    std::getline(csv, header);
+    EXPECT_NE(header.find("relrmse_trimmed"), std::string::npos) << header;
+    EXPECT_NE(header.find(",speedup,"), std::string::npos) << header;
+    EXPECT_NE(header.find(",speedup_trimmed"), std::string::npos) << header;
+    int rows = 0, rasterRowsWithSpeedups = 0;
+    for (std::string line; std::getline(csv, line);) {
+        ++rows;
+        // Raster rows carry a positive speedup for both metrics in the last columns.
+        if (line.find("Monte Carlo") != std::string::npos) continue;
+        std::vector<std::string> cells;
+        std::stringstream ss(line);
+        for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+        ASSERT_EQ(cells.size(), 19u) << line;
+        if (std::stod(cells[15]) > 0 && std::stod(cells[18]) > 0) ++rasterRowsWithSpeedups;
+    }
+    EXPECT_EQ(rows, 3 * 2);  // (median, variance, Monte Carlo) x 2 counts
+    EXPECT_EQ(rasterRowsWithSpeedups, 2 * 2);
+    EXPECT_NE(r.out.find("| variance | 4 |"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("speedup trimmed"), std::string::npos) << r.out;
 }
 
 }  // namespace

@@ -62,6 +62,22 @@ ImageMetrics compareImages(const EnvMap& ref, const EnvMap& test, const std::vec
     return m;
 }
 
+std::vector<uint8_t> withoutBrightestPixels(const EnvMap& ref, const std::vector<uint8_t>& mask, double fraction) {
+    if (!(fraction >= 0.0 && fraction < 1.0)) throw std::invalid_argument("fraction of pixels must be in [0, 1)");
+    if (!mask.empty() && mask.size() != ref.pixelCount())
+        throw std::invalid_argument("mask size differs from the image size");
+    std::vector<uint8_t> out = mask.empty() ? std::vector<uint8_t>(ref.pixelCount(), 1) : mask;
+    std::vector<std::pair<double, size_t>> lum;  // (-Y, index): sorting ascending puts the brightest first
+    for (size_t p = 0; p < ref.pixelCount(); ++p)
+        if (out[p])
+            lum.emplace_back(-(0.2126 * ref.rgb[3 * p] + 0.7152 * ref.rgb[3 * p + 1] + 0.0722 * ref.rgb[3 * p + 2]), p);
+    const size_t drop = std::min(lum.size(), size_t(std::ceil(fraction * double(lum.size()))));
+    if (drop == 0) return out;
+    std::nth_element(lum.begin(), lum.begin() + std::ptrdiff_t(drop - 1), lum.end());
+    for (size_t k = 0; k < drop; ++k) out[lum[k].second] = 0;
+    return out;
+}
+
 RgbaImage readExrRgba(const std::string& path, const LoadOptions& options) {
     RgbaImage img;
     LoadedMap lm = loadEnvMap(path, options);  // vets the file; throws InputError

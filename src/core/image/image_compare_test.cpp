@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -81,6 +82,41 @@ TEST(ImageCompare, failedWriteLeavesNoFile) {
     const fs::path dir = fs::temp_directory_path() / "envlight_compare_test" / "missing_dir";
     EXPECT_THROW(writeExrRgba((dir / "x.exr").string(), gradient(2, 2), {}), InputError);
     EXPECT_FALSE(fs::exists(dir));
+}
+
+}  // namespace
+}  // namespace envlight
+
+namespace envlight {
+namespace {
+
+TEST(ImageCompare, brightestPixelsLeftOutAreTheCeilOfTheFractionWithinTheMask) {
+    EnvMap r = testutil::constantMap(40, 25, 1.0f);  // 1000 pixels
+    r.pixel(3, 4)[1] = 50.0f;                        // the glint
+    r.pixel(7, 9)[0] = 20.0f;                        // second brightest (Y weights R less)
+    std::vector<uint8_t> all = withoutBrightestPixels(r, {}, 0.001);
+    EXPECT_EQ(std::count(all.begin(), all.end(), 0), 1);
+    EXPECT_EQ(all[size_t(4 * 40 + 3)], 0);
+    std::vector<uint8_t> two = withoutBrightestPixels(r, {}, 0.0015);  // ceil(1.5) = 2
+    EXPECT_EQ(two[size_t(4 * 40 + 3)], 0);
+    EXPECT_EQ(two[size_t(9 * 40 + 7)], 0);
+    EXPECT_EQ(std::count(two.begin(), two.end(), 0), 2);
+    // A mask that already excludes the glint: the next brightest goes, nothing outside the mask enters.
+    std::vector<uint8_t> mask(r.pixelCount(), 1);
+    mask[size_t(4 * 40 + 3)] = 0;
+    mask[0] = 0;
+    const std::vector<uint8_t> m = withoutBrightestPixels(r, mask, 0.001);
+    EXPECT_EQ(m[0], 0);
+    EXPECT_EQ(m[size_t(9 * 40 + 7)], 0);
+    EXPECT_EQ(std::count(m.begin(), m.end(), 0), 3);
+    // A test image wrong only at the glint: large relRMSE, zero once the glint is left out.
+    EnvMap t = r;
+    t.pixel(3, 4)[1] = 10.0f;
+    EXPECT_GT(compareImages(r, t).relRmse, 0.5);
+    EXPECT_EQ(compareImages(r, t, all).relRmse, 0.0);
+    EXPECT_EQ(withoutBrightestPixels(r, {}, 0.0), std::vector<uint8_t>(r.pixelCount(), 1));
+    EXPECT_THROW(withoutBrightestPixels(r, {}, 1.0), std::invalid_argument);
+    EXPECT_THROW(withoutBrightestPixels(r, {1, 0}, 0.001), std::invalid_argument);
 }
 
 }  // namespace
