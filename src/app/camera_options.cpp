@@ -9,8 +9,14 @@
 
 namespace envlight::app {
 
+void addSceneOptions(CLI::App* cmd, std::string& scene, SceneLoadOptions& options) {
+    cmd->add_option("--scene", scene, "Scene file (.obj, .gltf, .glb); default: the built-in scene");
+    cmd->add_flag("--scene-refs-anywhere", options.allowReferencesOutsideFolder,
+                  "Let the scene refer to files (mtllib, buffer and image uris) outside its own folder");
+}
+
 void addSceneCameraOptions(CLI::App* cmd, CameraArgs& a) {
-    cmd->add_option("--scene", a.scene, "Scene file (.obj, .gltf, .glb); default: the built-in scene");
+    addSceneOptions(cmd, a.scene, a.sceneOptions);
     cmd->add_option("--eye", a.eye, "Camera position X,Y,Z")->delimiter(',')->expected(3);
     cmd->add_option("--target", a.target, "Point looked at X,Y,Z")->delimiter(',')->expected(3);
     cmd->add_option("--up", a.up, "Up vector X,Y,Z (default 0,1,0)")->delimiter(',')->expected(3);
@@ -25,9 +31,9 @@ void parseSize(const std::string& s, int& w, int& h) {
         throw std::invalid_argument("--size: '" + s + "' is not WxH with 1 <= W, H <= 16384");
 }
 
-Scene loadSceneArg(const std::string& scene) {
+Scene loadSceneArg(const std::string& scene, const SceneLoadOptions& options) {
     if (scene.empty() || scene == "builtin:default") return makeDefaultScene();
-    return loadScene(scene);
+    return loadScene(scene, options);
 }
 
 Camera resolveCamera(const CameraArgs& a, const Scene& scene) {

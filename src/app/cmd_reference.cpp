@@ -45,7 +45,7 @@ void checkWritable(const std::string& path) {
 int runReference(const ReferenceCliOptions& o, GlobalOptions& g) {
     checkWritable(o.output);
     const LoadedMap lm = loadMapArg(o.map, g);
-    const Scene scene = loadSceneArg(o.camera.scene);
+    const Scene scene = loadSceneArg(o.camera.scene, o.camera.sceneOptions);
     const Camera camera = resolveCamera(o.camera, scene);
     const ReferenceRenderer renderer(scene, lm.map);
     ReferenceOptions ro;

@@ -78,7 +78,7 @@ int runRender(const RenderCliOptions& o, GlobalOptions& g) {
     }
     checkWritable(o.output);
     const LoadedMap lm = loadMapArg(o.map, g);
-    const Scene scene = loadSceneArg(o.camera.scene);
+    const Scene scene = loadSceneArg(o.camera.scene, o.camera.sceneOptions);
     for (const std::string& w : scene.warnings) std::fprintf(stderr, "envlight: %s\n", w.c_str());
     const Camera camera = resolveCamera(o.camera, scene);
 

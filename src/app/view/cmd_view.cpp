@@ -21,6 +21,7 @@ namespace {
 struct ViewCliOptions {
     std::string map = "builtin:sky";
     std::string scene;
+    SceneLoadOptions sceneOptions;
     std::string size = "1280x720";
     std::string counts = "64";
     std::string method = "variance";
@@ -68,6 +69,7 @@ int runView(const ViewCliOptions& o, GlobalOptions& g) {
     view::ViewOptions v;
     v.map = o.map;
     v.scene = o.scene;
+    v.sceneOptions = o.sceneOptions;
     parseSize(o.size, v.width, v.height);
     v.counts = parseCounts(o.counts);
     v.method = *parseMethod(o.method);
@@ -126,7 +128,7 @@ void addViewCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
     static ViewCliOptions o;
     auto* cmd = app.add_subcommand("view", "Interactive viewer: the scene under N lights of a map, with a light-count slider");
     cmd->add_option("MAP", o.map, "Environment map (.exr, .hdr, builtin:sky[:WxH])")->capture_default_str();
-    cmd->add_option("--scene", o.scene, "Mesh (.obj, .gltf, .glb); default: the built-in scene");
+    addSceneOptions(cmd, o.scene, o.sceneOptions);
     cmd->add_option("--size", o.size, "Window size WxH")->capture_default_str();
     cmd->add_option("--count,-n", o.counts,
                     "Lights (1..1024); a list '1,16,256' or range '64-72' steps through them in the scripted mode")

@@ -7,12 +7,14 @@
 
 #include "core/lights/cuts.h"
 #include "core/image/tonemap.h"
+#include "core/scene/scene.h"
 
 namespace envlight::view {
 
 struct ViewOptions {
     std::string map = "builtin:sky";
     std::string scene;  // empty or builtin:default: the embedded scene
+    SceneLoadOptions sceneOptions;  // also for meshes opened later (drop, --script-open)
     int width = 1280, height = 720;
     std::vector<int> counts = {64};  // the first is the initial slider value; more: scripted steps
     Method method = Method::Variance;

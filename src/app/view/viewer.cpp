@@ -22,7 +22,7 @@ Viewer::Viewer(const ViewOptions& o, app::GlobalOptions& g) : opt_(o), g_(g) {
     ui_.background = o.background;
     autoEvPending_ = o.autoExposure;
     // The mesh first: a bad --scene fails before any window opens.
-    scene_ = app::loadSceneArg(o.scene);
+    scene_ = app::loadSceneArg(o.scene, o.sceneOptions);
     for (const std::string& w : scene_.warnings) std::fprintf(stderr, "envlight: view: %s\n", w.c_str());
 
     window_ = std::make_unique<Window>(o.width, o.height, "envlight view");

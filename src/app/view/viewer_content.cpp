@@ -89,7 +89,7 @@ void Viewer::requestScene(const std::string& path) {
     loading_ = "loading mesh " + path + " ...";
     worker_->post([this, ticket, path] {
         try {
-            auto s = std::make_shared<Scene>(loadScene(path));
+            auto s = std::make_shared<Scene>(loadScene(path, opt_.sceneOptions));
             worker_->toMain([this, ticket, s] {
                 if (ticket != sceneTicket_) return;
                 loading_.clear();

@@ -16,30 +16,13 @@
 #include <vector>
 
 #include "core/io/envmap_io_detail.h"
+#include "core/io/file_read.h"
 
 namespace envlight {
 namespace detail {
 
-namespace {
-// Messages quote names read from files (channels, attributes, formats), which may hold any byte;
-// control characters are escaped so that a message stays one printable line.
-std::string printable(const std::string& s) {
-    std::string out;
-    for (const char ch : s) {
-        const auto c = static_cast<unsigned char>(ch);
-        if (c < 0x20 || c == 0x7f) {
-            char hex[8];
-            std::snprintf(hex, sizeof hex, "\\x%02x", c);
-            out += hex;
-        } else {
-            out += ch;
-        }
-    }
-    return out;
-}
-}  // namespace
-
 void fail(const std::string& name, const std::string& cause) {
+    // Names and causes quote bytes read from files (channels, attributes, formats).
     throw InputError(printable(name) + ": " + printable(cause));
 }
 
@@ -107,36 +90,10 @@ std::string describeUnknown(const uint8_t* data, size_t size) {
 }
 
 std::vector<uint8_t> readWholeFile(const std::string& path, const LoadOptions& options) {
-    namespace fs = std::filesystem;
-    std::error_code ec;
-    const fs::file_status st = fs::status(path, ec);
-    if (st.type() == fs::file_type::not_found) fail(path, "no such file");
-    if (ec) fail(path, "cannot access the file (" + ec.message() + ")");
-    if (st.type() == fs::file_type::directory) fail(path, "is a directory, not an image file");
-    if (st.type() != fs::file_type::regular) fail(path, "not a regular file");
-
-    std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
-    if (!f) fail(path, std::string("cannot open the file (") + std::strerror(errno) + ")");
-    const uintmax_t size = fs::file_size(path, ec);
-    if (ec) fail(path, "cannot read the file size (" + ec.message() + ")");
-    if (size == 0) fail(path, "empty file");
     // A file bigger than any map within the pixel limit could be (uncompressed RGBA float is 16
     // bytes a pixel, 64 allows for extra channels and metadata) is refused before reading it.
-    const uintmax_t limit = uintmax_t(std::min<int64_t>(options.maxPixels, int64_t(1) << 40)) * 64 + (1u << 20);
-    if (size > limit || size > std::numeric_limits<size_t>::max() / 2)
-        fail(path, "file of " + std::to_string(size) + " bytes is too large for the pixel limit");
-
-    std::vector<uint8_t> bytes(size_t(size) + 1);  // +1 notices a file that grew meanwhile
-    size_t got = 0;
-    while (got < bytes.size()) {
-        const size_t n = std::fread(bytes.data() + got, 1, bytes.size() - got, f.get());
-        if (n == 0) break;
-        got += n;
-    }
-    if (std::ferror(f.get())) fail(path, std::string("read error (") + std::strerror(errno) + ")");
-    if (got == 0) fail(path, "empty file");
-    bytes.resize(got);
-    return bytes;
+    const uint64_t limit = uint64_t(std::min<int64_t>(options.maxPixels, int64_t(1) << 40)) * 64 + (1u << 20);
+    return readRegularFile(path, limit, path, "an image file");
 }
 
 std::string plural(int64_t n, const char* singular, const char* many) {

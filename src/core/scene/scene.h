@@ -42,6 +42,10 @@ struct Scene {
     glm::vec3 boundsMin{0.0f}, boundsMax{0.0f};  // axis-aligned, over every position
     std::string source;                          // a file path, or "builtin:default"
     std::vector<std::string> warnings;           // non-fatal loader notes (e.g. a missing .mtl)
+    // Every file the load read, as canonical paths (absolute, symlinks resolved): the scene file
+    // first, then the MTL libraries, glTF buffers and images it refers to. Empty for the
+    // built-in scene. Writers refuse an output that is one of these.
+    std::vector<std::string> inputFiles;
 
     size_t triangleCount() const;
     void computeBounds();
@@ -68,6 +72,25 @@ Scene makeDefaultScene();
 // other scene, the bounding sphere seen from direction (0.6, 0.5, 1) with a 40 degree fov.
 Camera defaultCamera(const Scene& scene, int width, int height);
 
+// Scene limits. Scene files and the files they refer to are untrusted: the loaders refuse
+// (InputError, naming the limit) whatever would pass these, so that a load's memory and time stay
+// bounded (a few GB and a few seconds a million triangles) whatever the numbers in a file say.
+constexpr uint64_t kMaxSceneFileBytes = uint64_t(512) << 20;       // the .obj / .gltf / .glb file
+constexpr uint64_t kMaxReferencedFileBytes = uint64_t(512) << 20;  // each mtllib, buffer, image
+constexpr uint64_t kMaxReferencedTotalBytes = uint64_t(1) << 30;   // all of those together
+constexpr uint64_t kMaxGltfJsonBytes = uint64_t(64) << 20;         // the JSON of a .gltf or .glb
+constexpr int kMaxJsonDepth = 64;                                  // nesting of [ and { in it
+constexpr uint64_t kMaxSceneTriangles = 16'000'000;                // in all meshes, instances counted
+constexpr uint64_t kMaxSceneVertices = 16'000'000;                 // likewise
+constexpr uint64_t kMaxNodeInstances = 1'000'000;                  // glTF node visits (a DAG: paths)
+
+struct SceneLoadOptions {
+    // Files a scene refers to (OBJ mtllib, glTF buffer and image uris) must resolve, symlinks
+    // followed, inside the scene file's folder; set this to allow any folder (the command line's
+    // --scene-refs-anywhere). Absolute and ../ references are refused otherwise.
+    bool allowReferencesOutsideFolder = false;
+};
+
 // Loads by extension (case-insensitive): .obj (Wavefront, with its mtllib .mtl files: Kd ->
 // baseColor, Pr -> roughness, Pm -> metallic where present, else the Material defaults;
 // specular 0 (pure Lambert) for illum 0 or 1 (the MTL spec's no-highlight models) or Ks 0 0 0),
@@ -78,7 +101,7 @@ Camera defaultCamera(const Scene& scene, int width, int height);
 // Missing normals are computed (area-weighted smooth normals over shared vertices; meshes that
 // share no vertices therefore get flat normals). Throws InputError: missing or unreadable file,
 // parse error, unsupported extension, out-of-range indices, no triangles at all.
-Scene loadScene(const std::string& path);
+Scene loadScene(const std::string& path, const SceneLoadOptions& options = {});
 
 // Fills mesh.normals with area-weighted vertex normals (each triangle adds its unnormalised
 // cross product to its three vertices); vertices of degenerate triangles only get +Y.

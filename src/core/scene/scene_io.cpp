@@ -17,6 +17,8 @@
 #include <set>
 #include <sstream>
 #include <cstring>
+#include <limits>
+#include <optional>
 
 #include <glm/geometric.hpp>
 #include <glm/mat3x3.hpp>
@@ -24,14 +26,14 @@
 #include <glm/gtc/quaternion.hpp>
 
 #include "core/io/envmap_io.h"
+#include "core/io/file_read.h"
 #include "core/scene/scene.h"
+#include "core/scene/scene_files.h"
 
 namespace envlight {
 namespace {
 
-[[noreturn]] void fail(const std::string& path, const std::string& what) {
-    throw InputError(path + ": " + what);
-}
+[[noreturn]] void fail(const std::string& path, const std::string& what) { detail::sceneFail(path, what); }
 
 // A library message can span lines; ours are one line.
 std::string oneLine(std::string s) {
@@ -47,16 +49,6 @@ std::string lowerExtension(const std::string& path) {
     return ext;
 }
 
-std::string readFile(const std::string& path) {
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec)) fail(path, "no such file (or not a regular file)");
-    std::ifstream in(path, std::ios::binary);
-    if (!in) fail(path, "cannot open");
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    if (in.bad()) fail(path, "read error");
-    return ss.str();
-}
 
 // ---------------------------------------------------------------------------------------------
 // OBJ
@@ -67,21 +59,18 @@ std::string readFile(const std::string& path) {
 // own file reader, and also notes which materials actually state Pr / Pm / illum / Ks.
 class MtlReader : public tinyobj::MaterialReader {
 public:
-    explicit MtlReader(std::filesystem::path dir) : dir_(std::move(dir)) {}
+    explicit MtlReader(detail::SceneFiles& files) : files_(files) {}
     std::set<std::string> hasPr, hasPm, hasIllum, hasKs;
     std::vector<std::string> missing;
 
     bool operator()(const std::string& matId, std::vector<tinyobj::material_t>* materials,
                     std::map<std::string, int>* matMap, std::string* warn, std::string* err) override {
-        const std::filesystem::path file = dir_ / matId;
-        std::ifstream in(file, std::ios::binary);
-        if (!in) {
-            missing.push_back(file.string());
+        const std::optional<std::string> read = files_.readReference(matId, "material library", true);
+        if (!read) {
+            missing.push_back(matId);
             return false;  // the library carries on with default materials
         }
-        std::ostringstream ss;
-        ss << in.rdbuf();
-        const std::string text = ss.str();
+        const std::string& text = *read;
         std::istringstream lines(text);
         std::string line, current;
         while (std::getline(lines, line)) {
@@ -107,13 +96,13 @@ public:
     }
 
 private:
-    std::filesystem::path dir_;
+    detail::SceneFiles& files_;
 };
 
-Scene loadObj(const std::string& path) {
-    const std::string text = readFile(path);
+Scene loadObj(const std::string& path, detail::SceneFiles& files) {
+    const std::string text = files.readScene();
     std::istringstream stream(text);
-    MtlReader mtl(std::filesystem::path(path).parent_path());
+    MtlReader mtl(files);
     tinyobj::attrib_t attrib;
     std::vector<tinyobj::shape_t> shapes;
     std::vector<tinyobj::material_t> objMaterials;
@@ -123,7 +112,7 @@ Scene loadObj(const std::string& path) {
 
     Scene scene;
     scene.source = path;
-    for (const std::string& m : mtl.missing) scene.warnings.push_back(path + ": material library " + m + " not found; default materials used");
+    for (const std::string& m : mtl.missing) scene.warnings.push_back(printable(path) + ": material library '" + printable(m) + "' not found; default materials used");
     scene.materials.push_back(Material{});  // 0: faces without a material
     for (const tinyobj::material_t& om : objMaterials) {
         Material m;
@@ -368,19 +357,48 @@ float specularFactor(const tinygltf::Material& gm) {
     return std::clamp(float(f.GetNumberAsDouble()), 0.0f, 1.0f);
 }
 
-Scene loadGltf(const std::string& path, bool binary) {
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec)) fail(path, "no such file (or not a regular file)");
+// tinygltf reads buffers and images through these. The base folder given to tinygltf is empty,
+// so `reference` arrives as written in the file (URL-decoded); SceneFiles resolves it.
+struct GltfFs {
+    detail::SceneFiles* files;
+    std::string missing;  // a reference that does not exist (tinygltf reports it as an error or warning)
+};
+bool gltfFileExists(const std::string&, void*) { return true; }  // ReadWholeFile decides
+std::string gltfExpandPath(const std::string& p, void*) { return p; }
+bool gltfReadFile(std::vector<unsigned char>* out, std::string* err, const std::string& reference, void* user) {
+    auto* fs = static_cast<GltfFs*>(user);
+    const std::optional<std::string> bytes = fs->files->readReference(reference, "uri", true);
+    if (!bytes) {
+        if (fs->missing.empty()) fs->missing = reference;
+        if (err) *err = "no such file";
+        return false;
+    }
+    out->assign(bytes->begin(), bytes->end());
+    return true;
+}
+bool gltfWriteFile(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
+    if (err) *err = "the loader writes nothing";
+    return false;
+}
+
+Scene loadGltf(const std::string& path, bool binary, detail::SceneFiles& files) {
+    const std::string bytes = files.readScene();
+    if (bytes.size() > std::numeric_limits<unsigned>::max()) fail(path, "file too large");
     tinygltf::TinyGLTF loader;
     loader.SetImageLoader(skipImage, nullptr);
+    GltfFs gfs{&files, {}};
+    loader.SetFsCallbacks(tinygltf::FsCallbacks{gltfFileExists, gltfExpandPath, gltfReadFile, gltfWriteFile, &gfs});
     tinygltf::Model model;
     std::string err, warn;
-    const bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
-                           : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+    const bool ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()),
+                                                         unsigned(bytes.size()), "")
+                           : loader.LoadASCIIFromString(&model, &err, &warn, bytes.data(), unsigned(bytes.size()), "");
+    if (!ok && !gfs.missing.empty()) fail(path, "uri '" + gfs.missing + "': no such file");
     if (!ok) fail(path, "glTF parse error: " + oneLine(err.empty() ? "unknown" : err));
 
     Scene scene;
     scene.source = path;
+    if (!gfs.missing.empty()) scene.warnings.push_back(printable(path) + ": image uri '" + printable(gfs.missing) + "' not found (textures are not used)");
     scene.materials.push_back(Material{});
     for (const tinygltf::Material& gm : model.materials) {
         const auto& pbr = gm.pbrMetallicRoughness;
@@ -414,13 +432,14 @@ Scene loadGltf(const std::string& path, bool binary) {
 
 }  // namespace
 
-Scene loadScene(const std::string& path) {
+Scene loadScene(const std::string& path, const SceneLoadOptions& options) {
     const std::string ext = lowerExtension(path);
     Scene scene;
+    detail::SceneFiles files(path, options);
     try {
-        if (ext == ".obj") scene = loadObj(path);
-        else if (ext == ".gltf") scene = loadGltf(path, false);
-        else if (ext == ".glb") scene = loadGltf(path, true);
+        if (ext == ".obj") scene = loadObj(path, files);
+        else if (ext == ".gltf") scene = loadGltf(path, false, files);
+        else if (ext == ".glb") scene = loadGltf(path, true, files);
         else fail(path, "unsupported scene format '" + ext + "' (expected .obj, .gltf or .glb)");
     } catch (const InputError&) {
         throw;
@@ -434,6 +453,7 @@ Scene loadScene(const std::string& path) {
         for (const glm::vec3& p : m.positions)
             if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) fail(path, "non-finite vertex position");
     scene.computeBounds();
+    scene.inputFiles = files.takeOpened();
     return scene;
 }
 

@@ -13,27 +13,15 @@
 
 #include "core/io/envmap_io.h"
 #include "core/scene/scene.h"
+#include "core/scene/scene_test_util.h"
 
 namespace envlight {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct TempDir {
-    fs::path path;
-    TempDir() {
-        path = fs::temp_directory_path() / ("envlight_scene_test_" + std::to_string(::getpid()) + "_" +
-                                            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-        fs::remove_all(path);
-        fs::create_directories(path);
-    }
-    ~TempDir() { fs::remove_all(path); }
-    std::string write(const std::string& name, const std::string& text) const {
-        const fs::path p = path / name;
-        std::ofstream(p, std::ios::binary) << text;
-        return p.string();
-    }
-};
+using test::TempDir;
+using test::inputErrorOf;
 
 std::string base64(const std::string& bytes) {
     static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -70,16 +58,6 @@ std::string triangleGltf() {
  "bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":36},{"buffer":0,"byteOffset":36,"byteLength":6}],
  "buffers":[{"byteLength":44,"uri":"data:application/octet-stream;base64,)" +
            base64(buf) + R"("}]})";
-}
-
-template <class F>
-std::string inputErrorOf(F&& f) {
-    try {
-        f();
-    } catch (const InputError& e) {
-        return e.what();
-    }
-    return "";
 }
 
 TEST(Scene, defaultSceneHasGroundAndFiveClosedObjectsWithMixedMaterials) {
