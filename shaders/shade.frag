@@ -13,6 +13,14 @@ layout(set = 0, binding = 1, std430) readonly buffer LightBlock { RasterLight li
 layout(set = 0, binding = 2) uniform sampler2DArray shadowDepth;         // raw depth, nearest
 layout(set = 0, binding = 3) uniform sampler2DArrayShadow shadowCompare; // LESS_OR_EQUAL, bilinear
 layout(push_constant) uniform MaterialBlock { RasterMaterial material; };
+// Two pipelines (raster_pipelines.cpp): PCSS soft shadows, or one bilinear 2x2 PCF tap per light.
+// The hard variant has no soft-shadow code at all: llvmpipe runs every lane of a branch anyway
+// (masked), so the PCSS loops cost a hard-shadow pixel three texture fetches per light instead
+// of one (measured: 30 % of the pass). Its compare fetch uses the implicit-LOD texture(), 25 %
+// cheaper on llvmpipe than textureGrad with explicit zero gradients (a LOD per pixel); the map
+// has one level and the sampler min = mag filter and maxLod = 0, so whatever the derivatives
+// after the loop's non-uniform `continue`, the LOD clamps to 0 and the result is the same.
+layout(constant_id = 0) const bool kSoftShadows = true;
 
 layout(location = 0) in vec3 worldPos;
 layout(location = 1) in vec3 worldNormal;
@@ -60,6 +68,18 @@ float pcfTap(vec2 uv, float layer, float z, vec2 slope, float bias, vec2 o) {
 
 // Rotates the unit-disk tap t by the rotation (c, s).
 vec2 rotated(vec2 t, vec2 cs) { return vec2(cs.x * t.x - cs.y * t.y, cs.y * t.x + cs.x * t.y); }
+
+// Hard-shadow visibility of light i (one bilinear 2x2 PCF tap): no bounds test (outside the map the sampler's border depth 1 lights the receiver, and the depth
+// range covers the whole scene), the same receiver-plane bias as the soft path.
+float hardVisibility(uint i, vec3 p, vec3 ng, float nlg) {
+    const vec4 row0 = lights[i].clipRow0, row1 = lights[i].clipRow1, row2 = lights[i].clipRow2;
+    const vec4 texel = lights[i].texel;
+    const vec4 q = vec4(p + ng * (max(texel.x, texel.y) * sqrt(max(1.0 - nlg * nlg, 0.0))), 1.0);
+    const vec3 c = vec3(dot(row0, q), dot(row1, q), dot(row2, q));
+    const vec2 slope = vec2(dot(ng, row0.xyz) * texel.z, dot(ng, row1.xyz) * texel.w) / max(nlg, 0.05);
+    const float bias = frame.shadow.z * (abs(slope.x) + abs(slope.y)) + lights[i].direction.w;
+    return texture(shadowCompare, vec4(c.xy * 0.5 + 0.5, float(i), c.z - bias));
+}
 
 // Visibility of light i from point p with geometric normal ng (facing the viewer and the light,
 // nlg = ng . l > 0); cs rotates this pixel's tap disks for this light.
@@ -143,6 +163,22 @@ void main() {
 
     vec3 color = vec3(0.0);
     const uint n = frame.counts.x;
+    if (!kSoftShadows) {
+        for (uint i = 0u; i < n; ++i) {
+            const vec3 l = lights[i].direction.xyz;
+            const float nlg = dot(ng, l);
+            const float nl = dot(ns, l);
+            // Kept as a branch: llvmpipe skips the rest for a vector of pixels that all have
+            // the light below their horizon (half the lights on a ground plane); branch-free it
+            // measured 2x slower.
+            if (nlg <= 0.0 || nl <= 0.0) continue;
+            const vec3 f = brdfCos(diffuse, f0, f90, alpha, ns, v, l, nl, specular);
+            const float vis = shadows ? hardVisibility(i, worldPos, ng, nlg) : 1.0;
+            color += f * lights[i].rgb.xyz * vis;
+        }
+        outColor = vec4(color, 1.0);
+        return;
+    }
     for (uint i = 0u; i < n; ++i) {
         cs = rotated(cs, golden);
         const vec3 l = lights[i].direction.xyz;

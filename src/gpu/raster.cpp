@@ -512,7 +512,7 @@ struct RasterRenderer::Impl {
         }
     }
 
-    void recordShadingPass(VkCommandBuffer cmd) {
+    void recordShadingPass(VkCommandBuffer cmd, bool soft) {
         VkClearValue clears[3]{};
         clears[0].color = {{0, 0, 0, 0}};
         clears[1].depthStencil = {0.0f, 0};  // reversed Z: 0 is the far plane
@@ -528,11 +528,15 @@ struct RasterRenderer::Impl {
         vkCmdSetViewport(cmd, 0, 1, &vp);
         vkCmdSetScissor(cmd, 0, 1, &area);
         vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipes.shadeLayout, 0, 1, &set, 0, nullptr);
-        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipes.shade);
         const VkBuffer streams[2] = {positions->buffer, normals->buffer};
         const VkDeviceSize offsets[2] = {0, 0};
         vkCmdBindVertexBuffers(cmd, 0, 2, streams, offsets);
         vkCmdBindIndexBuffer(cmd, indices->buffer, 0, VK_INDEX_TYPE_UINT32);
+        // Depth pre-pass: the nearest surface's depth, so the shading draws below run the light
+        // loop once per pixel (EQUAL test) instead of once per covering triangle.
+        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipes.prepass);
+        for (const Draw& d : draws) vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, d.vertexOffset, 0);
+        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, soft ? pipes.shadeSoft : pipes.shade);
         for (const Draw& d : draws) {
             vkCmdPushConstants(cmd, pipes.shadeLayout, VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(RasterMaterial), &d.material);
             vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, d.vertexOffset, 0);
@@ -613,7 +617,7 @@ RasterImage RasterRenderer::render() {
         m.timer.stamp(cmd, kTsShadow1, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT);
     }
     m.timer.stamp(cmd, kTsShade0, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT);
-    m.recordShadingPass(cmd);
+    m.recordShadingPass(cmd, taps.soft && m.opt.shadows);
     m.timer.stamp(cmd, kTsShade1, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT);
     const Image& result = m.opt.samples > 1 ? m.resolve.get() : m.color.get();
     VkBufferImageCopy region{};

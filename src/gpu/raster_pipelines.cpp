@@ -140,12 +140,13 @@ struct Stages {
     Context& ctx;
     std::vector<VkShaderModule> modules;
     std::vector<VkPipelineShaderStageCreateInfo> info;
-    void add(VkShaderStageFlagBits stage, const std::string& name) {
+    void add(VkShaderStageFlagBits stage, const std::string& name, const VkSpecializationInfo* spec) {
         modules.push_back(createShaderModule(ctx, name));
         VkPipelineShaderStageCreateInfo s{VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
         s.stage = stage;
         s.module = modules.back();
         s.pName = "main";
+        s.pSpecializationInfo = stage == VK_SHADER_STAGE_FRAGMENT_BIT ? spec : nullptr;
         info.push_back(s);
     }
     ~Stages() {
@@ -162,12 +163,17 @@ struct PipelineDesc {
     VkCompareOp depthCompare;
     bool depthWrite;
     bool depthBias;
-    bool color;
+    bool color;             // the pass has a colour attachment
+    bool colorWrite = true; // false: the attachment is left as it is (the depth pre-pass)
+    int softShadows = -1;   // shade.frag's constant_id 0 (kSoftShadows): 0 or 1; -1: not set
 };
 
 VkPipeline makePipeline(Context& ctx, const PipelineDesc& d) {
+    const VkBool32 soft = d.softShadows > 0 ? VK_TRUE : VK_FALSE;
+    const VkSpecializationMapEntry entry{0, 0, sizeof(VkBool32)};
+    const VkSpecializationInfo spec{1, &entry, sizeof soft, &soft};
     Stages stages{ctx, {}, {}};
-    for (const auto& [stage, name] : d.shaders) stages.add(stage, name);
+    for (const auto& [stage, name] : d.shaders) stages.add(stage, name, d.softShadows >= 0 ? &spec : nullptr);
 
     std::vector<VkVertexInputBindingDescription> bindings;
     std::vector<VkVertexInputAttributeDescription> attrs;
@@ -200,8 +206,9 @@ VkPipeline makePipeline(Context& ctx, const PipelineDesc& d) {
     ds.depthWriteEnable = d.depthWrite ? VK_TRUE : VK_FALSE;
     ds.depthCompareOp = d.depthCompare;
     VkPipelineColorBlendAttachmentState blend{};
-    blend.colorWriteMask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT |
-                           VK_COLOR_COMPONENT_A_BIT;
+    blend.colorWriteMask = d.colorWrite ? VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT |
+                                              VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT
+                                        : 0;
     VkPipelineColorBlendStateCreateInfo cb{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
     cb.attachmentCount = d.color ? 1 : 0;
     cb.pAttachments = &blend;
@@ -280,10 +287,17 @@ RasterPipelines createRasterPipelines(Context& ctx, VkSampleCountFlagBits sample
 
         p.shadow = makePipeline(ctx, {p.shadowLayout, p.shadowPass, VK_SAMPLE_COUNT_1_BIT,
                                       {{VK_SHADER_STAGE_VERTEX_BIT, "shadow.vert"}}, 1, VK_COMPARE_OP_LESS, true, true, false});
-        // Reversed Z: near = 1, far = 0, cleared to 0.
-        p.shade = makePipeline(ctx, {p.shadeLayout, p.mainPass, samples,
-                                     {{VK_SHADER_STAGE_VERTEX_BIT, "shade.vert"}, {VK_SHADER_STAGE_FRAGMENT_BIT, "shade.frag"}},
-                                     2, VK_COMPARE_OP_GREATER, true, false, true});
+        // Reversed Z: near = 1, far = 0, cleared to 0. A depth pre-pass (no fragment shader)
+        // first, then the shading pass tests EQUAL: every pixel runs the light loop once,
+        // whatever the overdraw (shade.vert's gl_Position is invariant, so both passes compute
+        // the same depths).
+        p.prepass = makePipeline(ctx, {p.shadeLayout, p.mainPass, samples, {{VK_SHADER_STAGE_VERTEX_BIT, "shade.vert"}},
+                                       2, VK_COMPARE_OP_GREATER, true, false, true, false});
+        for (int soft : {0, 1})
+            (soft ? p.shadeSoft : p.shade) =
+                makePipeline(ctx, {p.shadeLayout, p.mainPass, samples,
+                                   {{VK_SHADER_STAGE_VERTEX_BIT, "shade.vert"}, {VK_SHADER_STAGE_FRAGMENT_BIT, "shade.frag"}},
+                                   2, VK_COMPARE_OP_EQUAL, false, false, true, true, soft});
         p.background = makePipeline(ctx, {p.shadeLayout, p.mainPass, samples,
                                           {{VK_SHADER_STAGE_VERTEX_BIT, "background.vert"},
                                            {VK_SHADER_STAGE_FRAGMENT_BIT, "background.frag"}},
@@ -297,7 +311,7 @@ RasterPipelines createRasterPipelines(Context& ctx, VkSampleCountFlagBits sample
 
 void destroyRasterPipelines(Context& ctx, RasterPipelines& p) {
     VkDevice d = ctx.device;
-    for (VkPipeline x : {p.shadow, p.shade, p.background})
+    for (VkPipeline x : {p.shadow, p.prepass, p.shade, p.shadeSoft, p.background})
         if (x) vkDestroyPipeline(d, x, nullptr);
     for (VkPipelineLayout x : {p.shadowLayout, p.shadeLayout})
         if (x) vkDestroyPipelineLayout(d, x, nullptr);

@@ -1,5 +1,5 @@
 // The raster renderer's fixed Vulkan objects: render passes, descriptor layout, samplers and
-// the three graphics pipelines (shadow depth, shading, background). Created once per renderer.
+// the graphics pipelines (shadow depth, depth pre-pass, shading with hard or soft shadows, background). Created once per renderer.
 #pragma once
 
 #include "gpu/device.h"
@@ -20,7 +20,8 @@ struct RasterPipelines {
     VkRenderPass mainPass = VK_NULL_HANDLE;    // colour + depth (+ resolve when multisampled)
     VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
     VkPipelineLayout shadowLayout = VK_NULL_HANDLE, shadeLayout = VK_NULL_HANDLE;
-    VkPipeline shadow = VK_NULL_HANDLE, shade = VK_NULL_HANDLE, background = VK_NULL_HANDLE;
+    VkPipeline shadow = VK_NULL_HANDLE, prepass = VK_NULL_HANDLE, background = VK_NULL_HANDLE;
+    VkPipeline shade = VK_NULL_HANDLE, shadeSoft = VK_NULL_HANDLE;  // hard (one PCF tap) / PCSS shadows
     VkSampler depthRaw = VK_NULL_HANDLE;      // nearest, for the blocker search
     VkSampler depthCompare = VK_NULL_HANDLE;  // LESS_OR_EQUAL, bilinear where the format allows
     VkSampler env = VK_NULL_HANDLE;           // nearest, repeat in phi, clamp in theta
