@@ -13,6 +13,10 @@ option(ENVLIGHT_VULKAN "Build the Vulkan parts (GPU SAT, renderer, CLI)" ON)
 option(ENVLIGHT_WERROR "Treat warnings as errors" OFF)
 set(ENVLIGHT_SANITIZE "" CACHE STRING "Sanitizers, e.g. address,undefined (CPU tests)")
 option(ENVLIGHT_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+option(ENVLIGHT_TESTS "Build the gtest binary (envlight_tests)" ON)
+# The Python package (python/, `pip install .`): pyproject.toml turns this on and Vulkan and the
+# tests off, so a wheel build compiles envlight_core and the extension module only.
+option(ENVLIGHT_PYTHON "Build the Python extension module (python/)" OFF)
 
 set(ENVLIGHT_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wno-missing-field-initializers)
 if(ENVLIGHT_WERROR)
@@ -33,7 +37,9 @@ find_package(OpenEXR REQUIRED CONFIG)
 find_package(glm REQUIRED CONFIG)
 find_package(nlohmann_json REQUIRED CONFIG)
 find_package(CLI11 CONFIG QUIET)
-find_package(GTest REQUIRED)
+if(ENVLIGHT_TESTS)
+  find_package(GTest REQUIRED)
+endif()
 find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
 # Ray casting for the Monte Carlo reference renderer (src/core/reference/ray_scene.cpp); Debian libembree-dev.
 find_package(embree 3 REQUIRED CONFIG)
@@ -43,6 +49,9 @@ find_package(TinyGLTF CONFIG REQUIRED)
 
 # ---------------------------------------------------------------------------------------------
 # Core: maps, SATs, cuts, lights, exports. No Vulkan here.
+if(ENVLIGHT_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)  # envlight_core goes into a shared extension module
+endif()
 file(GLOB_RECURSE ENVLIGHT_CORE_SOURCES CONFIGURE_DEPENDS src/core/*.cpp)
 list(FILTER ENVLIGHT_CORE_SOURCES EXCLUDE REGEX "_test\\.cpp$")
 add_library(envlight_core STATIC ${ENVLIGHT_CORE_SOURCES})
@@ -152,6 +161,7 @@ endif()
 
 # ---------------------------------------------------------------------------------------------
 # One gtest binary; tests live next to the code they test.
+if(ENVLIGHT_TESTS)
 enable_testing()
 add_executable(envlight_tests tests/test_main.cpp ${ENVLIGHT_TEST_SOURCES})
 target_compile_options(envlight_tests PRIVATE ${ENVLIGHT_WARNINGS})
@@ -167,6 +177,11 @@ endif()
 include(GoogleTest)
 gtest_discover_tests(envlight_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "ENVLIGHT_VALIDATION=1")
+endif()
+
+if(ENVLIGHT_PYTHON)
+  add_subdirectory(python)
+endif()
 
 # ---------------------------------------------------------------------------------------------
 if(ENVLIGHT_FUZZ)

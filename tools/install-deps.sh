@@ -12,6 +12,7 @@ PKGS=(
   libembree-dev
   libtinyobjloader-dev libtinygltf-dev
   clang libclang-rt-14-dev
+  python3 python3-venv python3-dev
 )
 
 missing=()

@@ -36,11 +36,12 @@ struct LightsCliOptions {
     double luxPerUnit = 1.0;
 };
 
-const char* extensionFor(const std::string& format) {
-    if (format == "gltf") return ".gltf";
-    if (format == "pbrt") return ".pbrt";
-    if (format == "mitsuba") return ".xml";
-    return ".json";
+const char* extensionFor(const std::string& format) { return findExportFormat(format)->extension; }
+
+std::vector<std::string> exportFormatNames() {
+    std::vector<std::string> names;
+    for (const ExportFormat& f : kExportFormats) names.push_back(f.name);
+    return names;
 }
 
 // Folders expand to the .exr/.hdr/.pic files in them, sorted; builtin:sky passes through.
@@ -96,16 +97,7 @@ int runOne(const std::string& input, const LightsCliOptions& o, GlobalOptions& g
     info.centroid = lo.centroid;
     info.weighting = weighting;
     info.countRequested = o.count;
-    std::string text;
-    if (o.format == "json")
-        text = exportJson(info, ls.lights);
-    else if (o.format == "gltf")
-        text = exportGltf(info, ls.lights, GltfOptions{o.luxPerUnit});
-    else if (o.format == "pbrt")
-        text = exportPbrt(info, ls.lights);
-    else
-        text = exportMitsuba(info, ls.lights);
-    writeFileAtomic(outPath, text);
+    writeFileAtomic(outPath, exportLights(o.format, info, ls.lights, GltfOptions{o.luxPerUnit}));
     if (!previewPath.empty()) writePng(previewPath, renderPreview(lm.map, ls.lights));
 
     // Report and timings go to stdout unless the lights themselves do.
@@ -178,7 +170,7 @@ void addLightsCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
         ->check(CLI::IsMember({"sphere", "thetaphi"}))
         ->capture_default_str();
     cmd->add_option("--format,-f", o.format, "json, gltf, pbrt or mitsuba")
-        ->check(CLI::IsMember({"json", "gltf", "pbrt", "mitsuba"}))
+        ->check(CLI::IsMember(exportFormatNames()))
         ->capture_default_str();
     cmd->add_option("-o,--output", o.output, "Output file, '-' for stdout (default: stdout)");
     cmd->add_option("--out-dir", o.outDir, "Batch: folder for one output per map, named after the map");

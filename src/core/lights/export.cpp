@@ -209,4 +209,21 @@ std::string exportMitsuba(const ExportInfo& info, const std::vector<Light>& ligh
     return s;
 }
 
+const ExportFormat* findExportFormat(std::string_view name) {
+    for (const ExportFormat& f : kExportFormats)
+        if (name == f.name) return &f;
+    return nullptr;
+}
+
+std::string exportLights(std::string_view name, const ExportInfo& info, const std::vector<Light>& lights,
+                         const GltfOptions& gltf) {
+    if (name == "json") return exportJson(info, lights);
+    if (name == "gltf") return exportGltf(info, lights, gltf);
+    if (name == "pbrt") return exportPbrt(info, lights);
+    if (name == "mitsuba") return exportMitsuba(info, lights);
+    std::string known;
+    for (const ExportFormat& f : kExportFormats) known += std::string(known.empty() ? "" : ", ") + f.name;
+    throw std::invalid_argument("unknown export format '" + std::string(name) + "' (known: " + known + ")");
+}
+
 }  // namespace envlight

@@ -55,6 +55,7 @@
 
 #include <array>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <glm/vec3.hpp>
@@ -89,5 +90,19 @@ std::array<double, 4> rotationFromMinusZ(const glm::dvec3& travel);
 
 std::string exportPbrt(const ExportInfo& info, const std::vector<Light>& lights);
 std::string exportMitsuba(const ExportInfo& info, const std::vector<Light>& lights);
+
+// Every export by name, for the front ends (CLI --format, Python LightSet.save): one table, so
+// a new format appears in both. Names in kExportFormats order: "json", "gltf", "pbrt", "mitsuba".
+struct ExportFormat {
+    const char* name;
+    const char* extension;  // of the file the CLI's batch mode writes, e.g. ".xml" for mitsuba
+};
+inline constexpr ExportFormat kExportFormats[] = {
+    {"json", ".json"}, {"gltf", ".gltf"}, {"pbrt", ".pbrt"}, {"mitsuba", ".xml"}};
+// nullptr for an unknown name.
+const ExportFormat* findExportFormat(std::string_view name);
+// The text of `lights` in format `name`; throws std::invalid_argument for an unknown name.
+std::string exportLights(std::string_view name, const ExportInfo& info, const std::vector<Light>& lights,
+                         const GltfOptions& gltf = {});
 
 }  // namespace envlight

@@ -1,0 +1,352 @@
+# Type stubs of envlight._envlight: nanobind.stubgen output, tuples and exceptions spelled out.
+"""
+HDR environment maps to directional lights, NumPy in and out.
+
+envlight splits a lat-long HDR map into regions (Debevec's median cut, or Viriyothai &
+Debevec's variance minimisation, over summed-area tables) and turns each region into one
+directional light that carries the region's radiance x solid angle.
+
+    >>> import envlight
+    >>> image = envlight.load_map("tests/data/city.exr")      # (H, W, 3) float32
+    >>> ls = envlight.lights(image, count=64)                  # a LightSet
+    >>> ls.directions.shape, ls.rgb.shape
+    ((64, 3), (64, 3))
+    >>> ls.irradiance_error(image).rel_rms                     # the CLI's --report metric
+    >>> ls.save("city.gltf")                                   # json, gltf, pbrt, mitsuba
+
+Frame (OpenEXR / Mitsuba 3 / USD lat-long): +Y up, image centre +Z; pixel (u, v) has
+phi = 2 pi (u + 1/2) / W, theta = pi (v + 1/2) / H and direction
+(sin phi sin theta, cos theta, -cos phi sin theta). `direction` points toward the light.
+The work runs on the CPU with the GIL released; no Vulkan is needed.
+"""
+
+from collections.abc import Iterator
+import os
+
+import numpy
+import numpy.typing
+from numpy.typing import NDArray
+
+
+class InputError(OSError, ValueError):
+    """A map that cannot or will not be read, or an output that cannot be written (the CLI's line)."""
+
+class EnvlightWarning(UserWarning):
+    """Repaired pixels, or fewer lights than requested (the CLI's stderr lines)."""
+
+
+class IrradianceReport:
+    """
+    Result of irradiance_error: rel_rms, max_rel, bias, rel_rms_rgb (per channel), normals,
+    block_size, and str() / summary: the CLI's --report line.
+    """
+
+    @property
+    def rel_rms(self) -> float:
+        """RMS of Y_lights - Y_map over RMS of Y_map."""
+
+    @property
+    def max_rel(self) -> float:
+        """max |Y_lights - Y_map| over max Y_map."""
+
+    @property
+    def bias(self) -> float:
+        """mean(Y_lights - Y_map) / mean(Y_map): ~0 when energy is conserved."""
+
+    @property
+    def rel_rms_rgb(self) -> tuple[float, float, float]:
+        """rel_rms of each of R, G, B."""
+
+    @property
+    def normals(self) -> int: ...
+
+    @property
+    def block_size(self) -> int:
+        """> 1: the map was block-reduced (over 2^20 pixels)."""
+
+    @property
+    def summary(self) -> str:
+        """The CLI's --report line."""
+
+    def __str__(self) -> str: ...
+
+    def __repr__(self) -> str: ...
+
+class Light:
+    """
+    One directional light (an element of a LightSet): direction, rgb, luminance,
+    solid_angle, region, theta_phi, bounds, as plain Python tuples and floats.
+    """
+
+    @property
+    def direction(self) -> tuple[float, float, float]:
+        """
+        Unit vector toward the light (x, y, z), envlight's frame (+Y up, map centre +Z).
+        """
+
+    @property
+    def rgb(self) -> tuple[float, float, float]:
+        """
+        Sum of radiance x solid angle over the region: irradiance at normal incidence.
+        """
+
+    @property
+    def luminance(self) -> float:
+        """Y (Rec. 709) of rgb."""
+
+    @property
+    def solid_angle(self) -> float:
+        """Steradians of the region."""
+
+    @property
+    def region(self) -> tuple[int, int, int, int]:
+        """Half-open pixel box (x0, y0, x1, y1)."""
+
+    @property
+    def theta_phi(self) -> tuple[float, float]:
+        """(theta, phi) of direction in radians: theta from +Y, phi in [0, 2 pi)."""
+
+    @property
+    def bounds(self) -> tuple[float, float, float, float]:
+        """
+        (theta_min, theta_max, phi_min, phi_max): the region's edges in radians.
+        """
+
+    def __repr__(self) -> str: ...
+
+class LightSet:
+    """
+    Directional lights made by envlight.lights(). Immutable.
+
+    The array attributes are read-only NumPy views of the lights (no copy; np.array(a) for a
+    writable copy): directions (N, 3), rgb (N, 3), luminance (N,), solid_angle (N,) float64,
+    regions (N, 4) int32, theta_phi (N, 2), bounds (N, 4) float64. len(ls) is N; iterating (or
+    ls[i]) gives Light objects in tree order (a depth-first walk of the split tree, low half first).
+    """
+
+    def __len__(self) -> int: ...
+
+    def __getitem__(self, arg: int, /) -> Light: ...
+
+    def __iter__(self) -> Iterator[Light]: ...
+
+    @property
+    def directions(self) -> NDArray[numpy.float64]:
+        """
+        (N, 3) float64: unit vectors toward the lights, envlight's frame (+Y up, map centre +Z).
+        """
+
+    @property
+    def rgb(self) -> NDArray[numpy.float64]:
+        """
+        (N, 3) float64: sum of radiance x solid angle over each region (irradiance at normal incidence, map units); the rows add up to the map's integral.
+        """
+
+    @property
+    def luminance(self) -> NDArray[numpy.float64]:
+        """(N,) float64: Y (Rec. 709) of each light's rgb."""
+
+    @property
+    def solid_angle(self) -> NDArray[numpy.float64]:
+        """
+        (N,) float64: steradians covered by each light's region (they add up to 4 pi).
+        """
+
+    @property
+    def regions(self) -> NDArray[numpy.int32]:
+        """
+        (N, 4) int32: half-open pixel boxes x0, y0, x1, y1 (x: column, y: row).
+        """
+
+    @property
+    def theta_phi(self) -> NDArray[numpy.float64]:
+        """
+        (N, 2) float64: (theta, phi) of each direction, radians; theta from +Y, phi in [0, 2 pi).
+        """
+
+    @property
+    def bounds(self) -> NDArray[numpy.float64]:
+        """
+        (N, 4) float64: theta_min, theta_max, phi_min, phi_max of each region's edges.
+        """
+
+    @property
+    def method(self) -> str: ...
+
+    @property
+    def split(self) -> str: ...
+
+    @property
+    def centroid(self) -> str: ...
+
+    @property
+    def weighting(self) -> str: ...
+
+    @property
+    def source(self) -> str: ...
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """(H, W) of the map the lights come from."""
+
+    @property
+    def count_requested(self) -> int: ...
+
+    @property
+    def max_count(self) -> int:
+        """Largest n for at_count on the set lights() made (len of that set)."""
+
+    def at_count(self, n: int) -> LightSet:
+        """
+        The greedy set of n lights (1 <= n <= len(self)), from this set's split tree.
+
+        Greedy sets are nested: the set for n + 1 is the set for n with one region split. This is the
+        viewer's light-count slider: one lights(count=Nmax) call serves every n <= Nmax in O(n), no
+        new SAT, and at_count(n) equals lights(image, count=n, ...) exactly.
+        Raises ValueError for n outside [1, len(self)] or a dfs set.
+        """
+
+    def irradiance_error(self, image: numpy.typing.ArrayLike, normals: int = 4096, invalid: str = 'raise') -> IrradianceReport:
+        """
+        The diffuse irradiance error of this set against `image` (the map it came from): the
+        CLI's --report metric, see envlight.irradiance_error. Returns an IrradianceReport.
+        Raises ValueError if image's size differs from the set's map.
+        """
+
+    def preview(self, image: numpy.typing.ArrayLike, exposure: float | None = None, max_width: int = 0, invalid: str = 'raise') -> numpy.typing.NDArray[numpy.uint8]:
+        """
+        The map tone-mapped with the regions' boundaries (green) and the lights (red crosses)
+        drawn on it, as the CLI's --preview PNG: an (H, W, 3) uint8 array (sRGB).
+
+        Args:
+            image: the map the set came from (same size).
+            exposure: radiance multiplier; None: the 95th luminance percentile maps to 0.8.
+            max_width: box-filter wider maps down by an integer factor to at most this width
+                (the CLI uses 2048); 0 (default): full size.
+            invalid: as for lights().
+        """
+
+    def to_json(self) -> str:
+        """
+        The set as the CLI's JSON ("envlight-lights" version 1), byte for byte.
+        """
+
+    def save(self, path: str | os.PathLike[str], format: str | None = None, lux_per_unit: float = 1.0) -> None:
+        """
+        Write the set as one of the CLI's export formats, through the CLI's atomic writer
+        (a temporary file renamed into place: never a partial file).
+
+        Args:
+            path: str or os.PathLike.
+            format: 'json', 'gltf' (KHR_lights_punctual), 'pbrt' (pbrt-v4 distant lights) or
+                'mitsuba' (Mitsuba 3 directional emitters); None: from the extension
+                (.json, .gltf, .pbrt, .xml).
+            lux_per_unit: glTF photometric scale (the CLI's --lux-per-unit).
+        Raises InputError if the file cannot be written, ValueError for an unknown format.
+        """
+
+    def __repr__(self) -> str: ...
+
+class IrradianceReference:
+    """
+    The map's half of the irradiance metric, computed once (K normals x pixels, the
+    expensive part), for comparing many light sets on one map: error(light_set) or
+    error(directions, rgb) is then O(K x lights). Same numbers as irradiance_error().
+
+        >>> ref = envlight.IrradianceReference(image)
+        >>> [ref.error(ls.at_count(n)).rel_rms for n in (4, 16, 64)]
+    """
+
+    def __init__(self, image: numpy.typing.ArrayLike, *, weighting: str = 'exact', normals: int = 4096, invalid: str = 'raise') -> None: ...
+
+    def error(self, lights: LightSet | numpy.typing.ArrayLike, rgb: numpy.typing.ArrayLike | None = None) -> IrradianceReport:
+        """
+        The metric of a LightSet, or of lights given as directions (N, 3) and rgb (N, 3).
+        """
+
+    @property
+    def shape(self) -> tuple[int, int]: ...
+
+    @property
+    def normals(self) -> int: ...
+
+    @property
+    def block_size(self) -> int: ...
+
+def load_map(path: str | os.PathLike[str], *, clamp_inf: bool = False, return_info: bool = False) -> numpy.typing.NDArray[numpy.float32] | tuple[numpy.typing.NDArray[numpy.float32], dict[str, object]]:
+    """
+    Load an HDR environment map as an (H, W, 3) float32 array of linear RGB.
+
+    OpenEXR (.exr: half/float/uint; RGB, RGBA, Y, YC; scanline or tiled; any compression) and
+    Radiance (.hdr/.pic), recognised by their bytes, with the CLI's checks: the array is the
+    loader's own buffer (no copy). NaN and negative values are set to 0 and reported by an
+    EnvlightWarning with the CLI's line ("PATH: repaired ..."); +Inf values (a half-float
+    overflow) raise InputError unless clamp_inf=True clamps them to the channel's largest
+    finite value.
+
+    Args:
+        path: str or os.PathLike.
+        clamp_inf: clamp +Inf instead of failing (the CLI's --clamp-inf).
+        return_info: also return a dict with 'format' (e.g. "OpenEXR half RGB ZIP scanline"),
+            'negative', 'nan', 'infinite' (repair counts) and 'summary'.
+
+    Raises:
+        InputError (an OSError and a ValueError): the file is missing, unreadable, not a map, too
+            large (over 2^28 pixels) or damaged; the message is the CLI's one line.
+        TypeError: path is not a str or os.PathLike.
+    """
+
+def lights(image: numpy.typing.ArrayLike, method: str = 'variance', count: int = 64, split: str = 'greedy', centroid: str = 'sphere', *, weighting: str = 'exact', invalid: str = 'raise', source: str | None = None) -> LightSet:
+    """
+    Split an HDR map into `count` regions and make one directional light of each.
+
+    Args:
+        image: (H, W, 3) float32 or float64 array of linear RGB radiance, any memory layout
+            (C or Fortran order, strided views such as big[::2, ::2]); read, never modified.
+            float32 C-ordered arrays are copied in one block, others converted pixel by pixel
+            into the core's float32 map: every layout gives the same lights.
+        method: 'variance' (Viriyothai & Debevec 2009, default) or 'median' (Debevec 2005).
+        count: number of lights, >= 1. More than the map can yield gives as many as it yields
+            (one per pixel) with an EnvlightWarning.
+        split: 'greedy' (default: always split the leaf of largest cost; any count; the sets are
+            nested, see LightSet.at_count) or 'dfs' (the papers' recursion; count a power of two).
+        centroid: 'sphere' (default: energy-weighted mean direction, seam- and pole-safe) or
+            'thetaphi' (the report's mean of theta and phi).
+        weighting: 'exact' (default: exact pixel solid angles) or 'report' (sin theta dtheta dphi).
+        invalid: 'raise' (default): NaN, negative or infinite pixels raise ValueError;
+            'repair': set NaN and negative values to 0 and clamp +Inf to the channel's largest
+            finite value (as the map loaders do), with an EnvlightWarning.
+        source: recorded as "source" in the exports (default "array").
+
+    Returns:
+        LightSet: arrays directions (N, 3), rgb (N, 3), luminance (N,), solid_angle (N,),
+        regions (N, 4), theta_phi (N, 2), bounds (N, 4); len(), iteration, at_count(n),
+        irradiance_error(image), preview(image), to_json(), save(path).
+
+    The results are those of `envlight lights` (same SAT, same cut rules, same numbers: its JSON
+    equals to_json() byte for byte when source is the CLI's path).
+
+    Raises:
+        TypeError: image is not an array, or not float32/float64; an option has the wrong type.
+        ValueError: image shape is not (H, W, 3) or it is empty; NaN/Inf/negative pixels with
+            invalid='raise'; an unknown option value; count < 1; a dfs count that is not a power of two.
+    """
+
+def irradiance_error(image: numpy.typing.ArrayLike, directions: numpy.typing.ArrayLike, rgb: numpy.typing.ArrayLike, *, weighting: str = 'exact', normals: int = 4096, invalid: str = 'raise') -> IrradianceReport:
+    """
+    The diffuse irradiance error of any directional lights against a map (the CLI's --report).
+
+    For K normals n (spherical Fibonacci) the map's irradiance E_map(n) = sum rgb dOmega max(0, n.w)
+    is compared with the lights' E_l(n) = sum rgb max(0, n.d), on luminance Y:
+    rel_rms = RMS(Y_l - Y_m) / RMS(Y_m), max_rel = max|Y_l - Y_m| / max Y_m, bias = mean(Y_l - Y_m) / mean Y_m.
+    Maps over 2^20 pixels are reduced to energy-preserving pixel blocks first (block_size > 1).
+
+    Args:
+        image: the map, as for lights().
+        directions: (N, 3) array-like of directions toward the lights (normalised here).
+        rgb: (N, 3) array-like: each light's irradiance at normal incidence, in map units
+            (radiance x steradians, as LightSet.rgb).
+        weighting: the map's pixel solid angles: 'exact' or 'report' (match the lights').
+        normals: K, in [16, 2^20].
+        invalid: as for lights().
+    """

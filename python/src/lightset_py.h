@@ -1,0 +1,53 @@
+// envlight.LightSet: the lights of one map, their split tree (for at_count), and what the
+// exports record about how they were made.
+#pragma once
+
+#include <nanobind/nanobind.h>
+
+#include <memory>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "core/lights/cuts.h"
+#include "core/lights/export.h"
+#include "core/lights/lights.h"
+
+namespace envlight::py {
+
+namespace nb = nanobind;
+
+// Shared by a set and the sets at_count() makes from it. Holds no SAT: every node's light is
+// computed once (O(1) each) when the set is made, so at_count(n) is O(n) lookups.
+struct SplitTree {
+    Partition partition;
+    ExportInfo info;  // countRequested is per set
+    std::vector<Light> nodeLights;  // index = node index in partition.nodes
+    // Boxes of one tree are distinct: children are strictly inside their parent, and the nodes
+    // that are not ancestors of one another are disjoint.
+    struct BoxHash {
+        size_t operator()(const Box& b) const {
+            uint64_t h = 1469598103934665603ull;
+            for (int v : {b.x0, b.y0, b.x1, b.y1}) h = (h ^ uint32_t(v)) * 1099511628211ull;
+            return size_t(h);
+        }
+    };
+    std::unordered_map<Box, int, BoxHash> nodeOfBox;
+};
+
+struct PyLightSet {
+    std::shared_ptr<const SplitTree> tree;
+    std::vector<Light> lights;
+    int countRequested = 0;
+
+    ExportInfo info() const;
+    PyLightSet atCount(int n) const;
+};
+
+// Runs the core (the CLI's CPU path: threaded SAT, CPU cut search, lights) on `map`.
+PyLightSet makeLightSet(const EnvMap& map, const std::string& source, Method method, Split split, int count,
+                        Centroid centroid, Weighting weighting);
+
+void bindLightSet(nb::module_& m);
+
+}  // namespace envlight::py

@@ -1,0 +1,272 @@
+// envlight._envlight: the Vulkan-free core (src/core) for Python. envlight/__init__.py
+// re-exports everything here; the stubs are envlight/__init__.pyi.
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/string.h>
+
+#include <cmath>
+
+#include "convert.h"
+#include "core/io/envmap_io.h"
+#include "core/io/image_io.h"
+#include "core/lights/irradiance.h"
+#include "docs.h"
+#include "lightset_py.h"
+
+namespace nb = nanobind;
+using namespace envlight;
+using namespace envlight::py;
+using namespace nb::literals;
+
+namespace {
+
+PyObject* gInputError = nullptr;
+
+// The loaders' messages name the CLI's option; in Python it is a keyword.
+std::string pythonWording(std::string s) {
+    const std::string flag = "rerun with --clamp-inf";
+    const size_t at = s.find(flag);
+    if (at != std::string::npos) s.replace(at, flag.size(), "pass clamp_inf=True");
+    return s;
+}
+
+nb::object loadMap(nb::handle path, nb::handle clampInf, nb::handle returnInfo) {
+    const std::string p = pathArg(path, "path");
+    if (!PyBool_Check(clampInf.ptr())) throw nb::type_error("clamp_inf must be a bool");
+    if (!PyBool_Check(returnInfo.ptr())) throw nb::type_error("return_info must be a bool");
+    LoadOptions lo;
+    lo.clampInfinite = clampInf.ptr() == Py_True;
+    auto* lm = new LoadedMap();
+    try {
+        nb::gil_scoped_release unlocked;
+        *lm = loadEnvMap(p, lo);
+    } catch (const InputError& e) {
+        delete lm;
+        throw InputError(pythonWording(e.what()));
+    } catch (...) {
+        delete lm;
+        throw;
+    }
+    const RepairReport rep = lm->repairs;
+    const std::string format = lm->format;
+    const size_t w = size_t(lm->map.width), h = size_t(lm->map.height);
+    float* data = lm->map.rgb.data();
+    // The array is the loader's buffer: the capsule owns the LoadedMap.
+    nb::capsule owner(lm, [](void* q) noexcept { delete static_cast<LoadedMap*>(q); });
+    nb::object array = nb::cast(nb::ndarray<nb::numpy, float>(data, {h, w, 3}, owner));
+    if (rep.any()) warn(p + ": " + rep.summary());
+    if (returnInfo.ptr() != Py_True) return array;
+    nb::dict info;
+    info["format"] = format;
+    info["negative"] = rep.negative;
+    info["nan"] = rep.nan;
+    info["infinite"] = rep.infinite;
+    info["summary"] = rep.summary();
+    return nb::make_tuple(array, info);
+}
+
+PyLightSet lights(nb::handle image, nb::handle method, nb::handle count, nb::handle split, nb::handle centroid,
+                  nb::handle weighting, nb::handle invalid, nb::handle source) {
+    const ImageView v = viewImage(image);
+    const Method m = methodArg(method);
+    const int n = int(intArg(count, "count", 1, INT32_MAX));
+    const Split s = splitArg(split);
+    const Centroid c = centroidArg(centroid);
+    const Weighting w = weightingArg(weighting);
+    const InvalidPolicy policy = invalidArg(invalid);
+    const std::string src = source.is_none() ? "array" : stringArg(source, "source");
+    if (s == Split::Dfs && (n & (n - 1)))
+        throw nb::value_error(("split='dfs' gives 2^k lights; count=" + std::to_string(n) +
+                               " is not a power of two (use split='greedy' for any count)")
+                                  .c_str());
+    RepairReport rep;
+    PyLightSet set;
+    {
+        nb::gil_scoped_release unlocked;
+        const EnvMap map = toEnvMap(v, policy, rep);
+        set = makeLightSet(map, src, m, s, n, c, w);
+    }
+    if (rep.any()) warn("image: " + rep.summary());
+    if (set.tree->partition.clamped) warn(set.tree->partition.warning);
+    return set;
+}
+
+nb::ndarray<nb::numpy, const double> rowsOf3(nb::handle x, const char* name) {
+    nb::module_ np = nb::module_::import_("numpy");
+    nb::object a;
+    try {
+        a = np.attr("asarray")(x, "dtype"_a = np.attr("float64"));
+    } catch (const nb::python_error&) {
+        throw nb::type_error((std::string(name) + " must be an (N, 3) array of numbers").c_str());
+    }
+    nb::ndarray<nb::numpy, const double> arr;
+    if (!nb::try_cast(a, arr, false) || arr.ndim() != 2 || arr.shape(1) != 3 || arr.shape(0) == 0)
+        throw nb::value_error((std::string(name) + " must have shape (N, 3) with N >= 1, got shape " +
+                               std::string(nb::repr(a.attr("shape")).c_str()))
+                                  .c_str());
+    return arr;
+}
+
+// Lights given as arrays (another library's, say): normalised directions, finite rgb.
+std::vector<Light> lightsFromArrays(nb::handle directions, nb::handle rgb) {
+    const auto d = rowsOf3(directions, "directions");
+    const auto c = rowsOf3(rgb, "rgb");
+    if (d.shape(0) != c.shape(0))
+        throw nb::value_error(("directions has " + std::to_string(d.shape(0)) + " rows but rgb has " +
+                               std::to_string(c.shape(0)))
+                                  .c_str());
+    std::vector<Light> ls(d.shape(0));
+    auto dv = d.view<const double, nb::ndim<2>>();
+    auto cv = c.view<const double, nb::ndim<2>>();
+    for (size_t i = 0; i < ls.size(); ++i) {
+        const glm::dvec3 dir{dv(i, 0), dv(i, 1), dv(i, 2)};
+        const double len = std::sqrt(dir.x * dir.x + dir.y * dir.y + dir.z * dir.z);
+        if (!(len > 0) || !std::isfinite(len))
+            throw nb::value_error(("directions[" + std::to_string(i) + "] is zero or not finite").c_str());
+        ls[i].direction = dir / len;
+        for (int k = 0; k < 3; ++k) {
+            ls[i].rgb[k] = cv(i, size_t(k));
+            if (!std::isfinite(ls[i].rgb[k]))
+                throw nb::value_error(("rgb[" + std::to_string(i) + "] is not finite").c_str());
+        }
+        ls[i].luminance = luminance(ls[i].rgb[0], ls[i].rgb[1], ls[i].rgb[2]);
+    }
+    return ls;
+}
+
+// envlight.IrradianceReference: the map's side of the metric, computed once (the expensive
+// half: K normals x pixels), then error() per light set in O(K x lights).
+struct PyReference {
+    std::unique_ptr<IrradianceReference> ref;
+    int width = 0, height = 0;
+    Weighting weighting = Weighting::Exact;
+};
+
+PyReference makeReference(nb::handle image, nb::handle weighting, nb::handle normals, nb::handle invalid) {
+    const ImageView v = viewImage(image);
+    IrradianceOptions io;
+    io.weighting = weightingArg(weighting);
+    io.normals = int(intArg(normals, "normals", 16, 1 << 20));
+    const InvalidPolicy policy = invalidArg(invalid);
+    RepairReport rep;
+    std::unique_ptr<IrradianceReference> ref;
+    {
+        nb::gil_scoped_release unlocked;
+        const EnvMap map = toEnvMap(v, policy, rep);
+        ref = std::make_unique<IrradianceReference>(map, io);
+    }
+    if (rep.any()) warn("image: " + rep.summary());
+    return PyReference{std::move(ref), v.width, v.height, io.weighting};
+}
+
+void initReference(PyReference* self, nb::handle image, nb::handle weighting, nb::handle normals, nb::handle invalid) {
+    new (self) PyReference(makeReference(image, weighting, normals, invalid));
+}
+
+IrradianceError referenceError(const PyReference& r, nb::handle lightsOrDirections, nb::handle rgb) {
+    std::vector<Light> ls;
+    PyLightSet* set = nullptr;
+    if (nb::try_cast(lightsOrDirections, set, false) && set) {
+        if (!rgb.is_none()) throw nb::type_error("error(light_set) takes no rgb");
+        if (set->tree->info.width != r.width || set->tree->info.height != r.height)
+            throw nb::value_error("the light set comes from a map of another size than this reference's");
+        if (set->tree->info.weighting != r.weighting)
+            throw nb::value_error("the light set's weighting differs from this reference's");
+        ls = set->lights;
+    } else {
+        if (rgb.is_none()) throw nb::type_error("error() takes a LightSet, or directions and rgb arrays");
+        ls = lightsFromArrays(lightsOrDirections, rgb);
+    }
+    nb::gil_scoped_release unlocked;
+    return r.ref->evaluate(ls);
+}
+
+nb::object irradianceErrorOf(nb::handle image, nb::handle directions, nb::handle rgb, nb::handle weighting,
+                             nb::handle normals, nb::handle invalid) {
+    const std::vector<Light> ls = lightsFromArrays(directions, rgb);
+    const PyReference r = makeReference(image, weighting, normals, invalid);
+    IrradianceError e;
+    {
+        nb::gil_scoped_release unlocked;
+        e = r.ref->evaluate(ls);
+    }
+    return nb::cast(e);
+}
+
+}  // namespace
+
+namespace envlight::py {
+nb::object irradianceReportObject(const IrradianceError& e) { return nb::cast(e); }
+}  // namespace envlight::py
+
+NB_MODULE(_envlight, m) {
+    m.doc() = doc::kModule;
+
+    nb::object bases = nb::make_tuple(nb::handle(PyExc_OSError), nb::handle(PyExc_ValueError));
+    gInputError = PyErr_NewExceptionWithDoc(
+        "envlight.InputError",
+        "A map file that cannot or will not be read, or an output that cannot be written; the message is "
+        "the CLI's one line. Both an OSError and a ValueError.",
+        bases.ptr(), nullptr);
+    m.attr("InputError") = nb::handle(gInputError);
+    m.attr("EnvlightWarning") = nb::handle(
+        PyErr_NewExceptionWithDoc("envlight.EnvlightWarning",
+                                  "Repaired pixels, or fewer lights than requested (the CLI's stderr lines).",
+                                  PyExc_UserWarning, nullptr));
+    nb::register_exception_translator([](const std::exception_ptr& p, void*) {
+        try {
+            std::rethrow_exception(p);
+        } catch (const InputError& e) {
+            PyErr_SetString(gInputError, e.what());
+        } catch (const ImageWriteError& e) {
+            PyErr_SetString(gInputError, e.what());
+        }
+    });
+
+    nb::class_<IrradianceError>(m, "IrradianceReport", doc::kIrradianceReport)
+        .def_ro("rel_rms", &IrradianceError::relRms, "RMS of Y_lights - Y_map over RMS of Y_map.")
+        .def_ro("max_rel", &IrradianceError::maxRel, "max |Y_lights - Y_map| over max Y_map.")
+        .def_ro("bias", &IrradianceError::bias, "mean(Y_lights - Y_map) / mean(Y_map): ~0 when energy is conserved.")
+        .def_prop_ro("rel_rms_rgb",
+                     [](const IrradianceError& e) { return nb::make_tuple(e.relRmsRgb[0], e.relRmsRgb[1], e.relRmsRgb[2]); },
+                     "rel_rms of each of R, G, B.")
+        .def_ro("normals", &IrradianceError::normals)
+        .def_ro("block_size", &IrradianceError::blockSize, "> 1: the map was block-reduced (over 2^20 pixels).")
+        .def_prop_ro("summary", &IrradianceError::summary, "The CLI's --report line.")
+        .def("__str__", &IrradianceError::summary)
+        .def("__repr__", [](const IrradianceError& e) { return "<envlight.IrradianceReport: " + e.summary() + ">"; });
+
+    bindLightSet(m);
+
+    nb::class_<PyReference>(m, "IrradianceReference", doc::kIrradianceReference)
+        .def("__init__", &initReference, nb::arg("image").none(), nb::kw_only(), nb::arg("weighting").none() = "exact",
+             nb::arg("normals").none() = 4096, nb::arg("invalid").none() = "raise",
+             nb::sig("def __init__(self, image: numpy.typing.ArrayLike, *, weighting: str = 'exact', "
+                     "normals: int = 4096, invalid: str = 'raise') -> None"))
+        .def("error", &referenceError, nb::arg("lights").none(), nb::arg("rgb").none() = nb::none(),
+             nb::sig("def error(self, lights: LightSet | numpy.typing.ArrayLike, "
+                     "rgb: numpy.typing.ArrayLike | None = None) -> IrradianceReport"),
+             "The metric of a LightSet, or of lights given as directions (N, 3) and rgb (N, 3).")
+        .def_prop_ro("shape", [](const PyReference& r) { return nb::make_tuple(r.height, r.width); })
+        .def_prop_ro("normals", [](const PyReference& r) { return r.ref->normals().size(); })
+        .def_prop_ro("block_size", [](const PyReference& r) { return r.ref->blockSize(); });
+
+    m.def("load_map", &loadMap, nb::arg("path").none(), nb::kw_only(), nb::arg("clamp_inf").none() = false,
+          nb::arg("return_info").none() = false,
+          nb::sig("def load_map(path: str | os.PathLike[str], *, clamp_inf: bool = False, return_info: bool = False) "
+                  "-> numpy.typing.NDArray[numpy.float32] | tuple[numpy.typing.NDArray[numpy.float32], dict[str, object]]"),
+          doc::kLoadMap);
+    m.def("lights", &lights, nb::arg("image").none(), nb::arg("method").none() = "variance", nb::arg("count").none() = 64,
+          nb::arg("split").none() = "greedy", nb::arg("centroid").none() = "sphere", nb::kw_only(), nb::arg("weighting").none() = "exact",
+          nb::arg("invalid").none() = "raise", nb::arg("source").none() = nb::none(),
+          nb::sig("def lights(image: numpy.typing.ArrayLike, method: str = 'variance', count: int = 64, "
+                  "split: str = 'greedy', centroid: str = 'sphere', *, weighting: str = 'exact', "
+                  "invalid: str = 'raise', source: str | None = None) -> LightSet"),
+          doc::kLights);
+    m.def("irradiance_error", &irradianceErrorOf, nb::arg("image").none(), nb::arg("directions").none(), nb::arg("rgb").none(),
+          nb::kw_only(), nb::arg("weighting").none() = "exact", nb::arg("normals").none() = 4096, nb::arg("invalid").none() = "raise",
+          nb::sig("def irradiance_error(image: numpy.typing.ArrayLike, directions: numpy.typing.ArrayLike, "
+                  "rgb: numpy.typing.ArrayLike, *, weighting: str = 'exact', normals: int = 4096, "
+                  "invalid: str = 'raise') -> IrradianceReport"),
+          doc::kIrradianceError);
+}

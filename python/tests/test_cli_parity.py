@@ -1,0 +1,107 @@
+"""The package gives the CLI's results: its JSON byte for byte, every export format, the report."""
+
+import json
+import warnings
+
+import pytest
+
+import envlight
+from conftest import DATA, MAPS
+
+
+# The CLI on a CPU device (lavapipe, as in CI) or with --cpu runs the same core code; --cpu
+# makes the comparison independent of the machine's Vulkan device.
+@pytest.mark.parametrize(
+    "method,split,count,centroid,weighting",
+    [
+        ("variance", "greedy", 64, "sphere", "exact"),
+        ("median", "greedy", 37, "sphere", "exact"),
+        ("variance", "dfs", 16, "thetaphi", "exact"),
+        ("median", "dfs", 32, "thetaphi", "report"),
+        ("variance", "greedy", 1, "sphere", "report"),
+    ],
+)
+def test_json_equals_cli_json_byte_for_byte(cli, tmp_path, method, split, count, centroid, weighting):
+    path = DATA / "city.exr"
+    out = tmp_path / "cli.json"
+    r = cli("--cpu", "--weighting", weighting, "lights", path, "--method", method, "--split", split,
+        "--count", count, "--centroid", centroid, "-o", out)
+    image = _load_quiet(path)
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        ls = envlight.lights(image, method, count, split, centroid, weighting=weighting, source=str(path))
+    # The CLI's stderr warning (fewer lights than asked) is the Python warning.
+    cli_warnings = [l.split(": ", 2)[2] for l in r.stderr.splitlines() if "requested" in l]
+    assert [str(x.message) for x in w] == cli_warnings
+    assert ls.to_json() == out.read_text()
+    assert len(ls) == json.loads(out.read_text())["count_produced"]
+
+
+def _load_quiet(path):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", envlight.EnvlightWarning)
+        return envlight.load_map(path)
+
+
+@pytest.mark.parametrize("name", MAPS)
+def test_every_test_map_matches_the_cli_default_run(cli, tmp_path, name):
+    # The CLI's defaults (variance, greedy, sphere; count 16 there, 64 here: pass it).
+    path = DATA / name
+    out = tmp_path / "cli.json"
+    cli("--cpu", "lights", path, "--count", 64, "-o", out)
+    ls = envlight.lights(_load_quiet(path), source=str(path))
+    assert ls.to_json() == out.read_text()
+
+
+@pytest.mark.parametrize("fmt,ext", [("json", ".json"), ("gltf", ".gltf"), ("pbrt", ".pbrt"), ("mitsuba", ".xml")])
+def test_save_writes_the_cli_export_of_every_format(cli, tmp_path, fmt, ext):
+    path = DATA / "studio.exr"
+    out = tmp_path / f"cli{ext}"
+    cli("--cpu", "lights", path, "--count", 24, "--format", fmt, "--lux-per-unit", 683, "-o", out)
+    ls = envlight.lights(_load_quiet(path), count=24, source=str(path))
+    explicit = tmp_path / f"py_explicit.{fmt}.out"
+    ls.save(explicit, format=fmt, lux_per_unit=683)
+    inferred = tmp_path / f"py_inferred{ext}"
+    ls.save(str(inferred), lux_per_unit=683)
+    assert explicit.read_bytes() == out.read_bytes()
+    assert inferred.read_bytes() == out.read_bytes()
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([out.name, explicit.name, inferred.name])
+
+
+def test_formats_constant_lists_what_save_accepts(tmp_path, studio):
+    ls = envlight.lights(studio, count=4)
+    for fmt in envlight.FORMATS:
+        ls.save(tmp_path / f"x.{fmt}", format=fmt)
+    assert len(list(tmp_path.iterdir())) == len(envlight.FORMATS)
+
+
+def test_irradiance_error_is_the_cli_report_line(cli, tmp_path):
+    path = DATA / "forest.exr"
+    r = cli("--cpu", "lights", path, "--count", 32, "--method", "median", "--report",
+            "--normals", 512, "-o", tmp_path / "x.json")
+    report = [l for l in r.stdout.splitlines() if "irradiance rel-RMS" in l]
+    assert len(report) == 1
+    image = _load_quiet(path)
+    ls = envlight.lights(image, "median", 32)
+    assert report[0] == f"{path}: {ls.irradiance_error(image, normals=512)}"
+
+
+def test_load_map_warns_with_the_cli_repair_line(cli):
+    path = DATA / "city.exr"
+    r = cli("--cpu", "lights", path, "--count", 1)
+    cli_line = [l for l in r.stderr.splitlines() if "repaired" in l]
+    assert len(cli_line) == 1
+    with pytest.warns(envlight.EnvlightWarning) as w:
+        _, info = envlight.load_map(path, return_info=True)
+    assert [str(x.message) for x in w] == [cli_line[0].removeprefix("envlight: ")]
+    assert info["negative"] > 0 and info["nan"] == 0 and info["infinite"] == 0
+    assert info["format"].startswith("OpenEXR")
+
+
+def test_clamped_count_warns_with_the_core_message():
+    import numpy as np
+
+    image = np.ones((4, 8, 3), np.float32)
+    with pytest.warns(envlight.EnvlightWarning, match="requested 100 lights, the map yields at most 32"):
+        ls = envlight.lights(image, count=100)
+    assert len(ls) == 32
