@@ -11,7 +11,9 @@
 namespace envlight::py {
 
 void writeTextFile(const std::string& path, const std::string& text) {
-    // TEMPORARY until the core's atomic output writer lands (issue 8).
+    // The CLI's scheme (app/common.cpp writeFileAtomic, which lives in the Vulkan-side app
+    // layer): a temporary beside the target, renamed over it; removed on any failure.
+    // Issue 8 moves the one output writer into core/io; this then calls it.
     std::random_device rd;
     const std::string tmp = path + ".tmp-" + std::to_string(rd());
     std::FILE* f = std::fopen(tmp.c_str(), "wb");
