@@ -124,16 +124,21 @@ nb::object irradianceReportObject(const IrradianceError& e);  // module.cpp
 void bindLightSet(nb::module_& m) {
     nb::class_<Light>(m, "Light", doc::kLight)
         .def_prop_ro("direction", [](const Light& l) { return lightTuple(&l.direction.x, 3); },
+                     nb::for_getter(nb::sig("def direction(self, /) -> tuple[float, float, float]")),
                      "Unit vector toward the light (x, y, z), envlight's frame (+Y up, map centre +Z).")
         .def_prop_ro("rgb", [](const Light& l) { return lightTuple(l.rgb, 3); },
+                     nb::for_getter(nb::sig("def rgb(self, /) -> tuple[float, float, float]")),
                      "Sum of radiance x solid angle over the region: irradiance at normal incidence.")
         .def_prop_ro("luminance", [](const Light& l) { return l.luminance; }, "Y (Rec. 709) of rgb.")
         .def_prop_ro("solid_angle", [](const Light& l) { return l.solidAngle; }, "Steradians of the region.")
         .def_prop_ro("region", [](const Light& l) { return nb::make_tuple(l.region.x0, l.region.y0, l.region.x1, l.region.y1); },
+                     nb::for_getter(nb::sig("def region(self, /) -> tuple[int, int, int, int]")),
                      "Half-open pixel box (x0, y0, x1, y1).")
         .def_prop_ro("theta_phi", [](const Light& l) { return nb::make_tuple(l.theta, l.phi); },
+                     nb::for_getter(nb::sig("def theta_phi(self, /) -> tuple[float, float]")),
                      "(theta, phi) of direction in radians: theta from +Y, phi in [0, 2 pi).")
         .def_prop_ro("bounds", [](const Light& l) { return lightTuple(&l.thetaMin, 4); },
+                     nb::for_getter(nb::sig("def bounds(self, /) -> tuple[float, float, float, float]")),
                      "(theta_min, theta_max, phi_min, phi_max): the region's edges in radians.")
         .def("__repr__", &lightRepr);
 
@@ -171,6 +176,7 @@ void bindLightSet(nb::module_& m) {
         .def_prop_ro("weighting", [](const PyLightSet& s) { return std::string(weightingName(s.tree->info.weighting)); })
         .def_prop_ro("source", [](const PyLightSet& s) { return s.tree->info.source; })
         .def_prop_ro("shape", [](const PyLightSet& s) { return nb::make_tuple(s.tree->info.height, s.tree->info.width); },
+                     nb::for_getter(nb::sig("def shape(self, /) -> tuple[int, int]")),
                      "(H, W) of the map the lights come from.")
         .def_prop_ro("count_requested", [](const PyLightSet& s) { return s.countRequested; })
         .def_prop_ro("max_count", [](const PyLightSet& s) { return s.tree->partition.produced(); },

@@ -204,13 +204,13 @@ NB_MODULE(_envlight, m) {
 
     nb::object bases = nb::make_tuple(nb::handle(PyExc_OSError), nb::handle(PyExc_ValueError));
     gInputError = PyErr_NewExceptionWithDoc(
-        "envlight.InputError",
+        "envlight._envlight.InputError",
         "A map file that cannot or will not be read, or an output that cannot be written; the message is "
         "the CLI's one line. Both an OSError and a ValueError.",
         bases.ptr(), nullptr);
     m.attr("InputError") = nb::handle(gInputError);
     m.attr("EnvlightWarning") = nb::handle(
-        PyErr_NewExceptionWithDoc("envlight.EnvlightWarning",
+        PyErr_NewExceptionWithDoc("envlight._envlight.EnvlightWarning",
                                   "Repaired pixels, or fewer lights than requested (the CLI's stderr lines).",
                                   PyExc_UserWarning, nullptr));
     nb::register_exception_translator([](const std::exception_ptr& p, void*) {
@@ -229,6 +229,7 @@ NB_MODULE(_envlight, m) {
         .def_ro("bias", &IrradianceError::bias, "mean(Y_lights - Y_map) / mean(Y_map): ~0 when energy is conserved.")
         .def_prop_ro("rel_rms_rgb",
                      [](const IrradianceError& e) { return nb::make_tuple(e.relRmsRgb[0], e.relRmsRgb[1], e.relRmsRgb[2]); },
+                     nb::for_getter(nb::sig("def rel_rms_rgb(self, /) -> tuple[float, float, float]")),
                      "rel_rms of each of R, G, B.")
         .def_ro("normals", &IrradianceError::normals)
         .def_ro("block_size", &IrradianceError::blockSize, "> 1: the map was block-reduced (over 2^20 pixels).")
@@ -247,7 +248,8 @@ NB_MODULE(_envlight, m) {
              nb::sig("def error(self, lights: LightSet | numpy.typing.ArrayLike, "
                      "rgb: numpy.typing.ArrayLike | None = None) -> IrradianceReport"),
              "The metric of a LightSet, or of lights given as directions (N, 3) and rgb (N, 3).")
-        .def_prop_ro("shape", [](const PyReference& r) { return nb::make_tuple(r.height, r.width); })
+        .def_prop_ro("shape", [](const PyReference& r) { return nb::make_tuple(r.height, r.width); },
+                     nb::for_getter(nb::sig("def shape(self, /) -> tuple[int, int]")))
         .def_prop_ro("normals", [](const PyReference& r) { return r.ref->normals().size(); })
         .def_prop_ro("block_size", [](const PyReference& r) { return r.ref->blockSize(); });
 
