@@ -10,6 +10,7 @@
 // core/scene/shadow_setup.h), and the light count is at most maxImageArrayLayers.
 layout(set = 0, binding = 0, std140) uniform FrameBlock { RasterFrame frame; };
 layout(set = 0, binding = 1, std430) readonly buffer LightBlock { RasterLight lights[]; };
+layout(set = 0, binding = 5, std430) readonly buffer ShadowBlock { RasterShadow shadowMaps[]; };
 layout(set = 0, binding = 2) uniform sampler2DArray shadowDepth;         // raw depth, nearest
 layout(set = 0, binding = 3) uniform sampler2DArrayShadow shadowCompare; // LESS_OR_EQUAL, bilinear
 layout(push_constant) uniform MaterialBlock { RasterMaterial material; };
@@ -72,20 +73,20 @@ vec2 rotated(vec2 t, vec2 cs) { return vec2(cs.x * t.x - cs.y * t.y, cs.y * t.x 
 // Hard-shadow visibility of light i (one bilinear 2x2 PCF tap): no bounds test (outside the map the sampler's border depth 1 lights the receiver, and the depth
 // range covers the whole scene), the same receiver-plane bias as the soft path.
 float hardVisibility(uint i, vec3 p, vec3 ng, float nlg) {
-    const vec4 row0 = lights[i].clipRow0, row1 = lights[i].clipRow1, row2 = lights[i].clipRow2;
-    const vec4 texel = lights[i].texel;
+    const vec4 row0 = shadowMaps[i].clipRow0, row1 = shadowMaps[i].clipRow1, row2 = shadowMaps[i].clipRow2;
+    const vec4 texel = shadowMaps[i].texel;
     const vec4 q = vec4(p + ng * (max(texel.x, texel.y) * sqrt(max(1.0 - nlg * nlg, 0.0))), 1.0);
     const vec3 c = vec3(dot(row0, q), dot(row1, q), dot(row2, q));
     const vec2 slope = vec2(dot(ng, row0.xyz) * texel.z, dot(ng, row1.xyz) * texel.w) / max(nlg, 0.05);
-    const float bias = frame.shadow.z * (abs(slope.x) + abs(slope.y)) + lights[i].direction.w;
+    const float bias = frame.shadow.z * (abs(slope.x) + abs(slope.y)) + shadowMaps[i].direction.w;
     return texture(shadowCompare, vec4(c.xy * 0.5 + 0.5, float(i), c.z - bias));
 }
 
 // Visibility of light i from point p with geometric normal ng (facing the viewer and the light,
 // nlg = ng . l > 0); cs rotates this pixel's tap disks for this light.
 float visibility(uint i, vec3 p, vec3 ng, float nlg, vec2 cs) {
-    const vec4 row0 = lights[i].clipRow0, row1 = lights[i].clipRow1, row2 = lights[i].clipRow2;
-    const vec4 texel = lights[i].texel;
+    const vec4 row0 = shadowMaps[i].clipRow0, row1 = shadowMaps[i].clipRow1, row2 = shadowMaps[i].clipRow2;
+    const vec4 texel = shadowMaps[i].texel;
     // Normal offset: look up from a point one texel off the surface, scaled by sin(angle to the
     // light). For grazing lights the surface covers a sliver of the map and its own depth varies
     // by many units per texel, so no depth bias alone separates it from itself; stepping along
@@ -102,9 +103,9 @@ float visibility(uint i, vec3 p, vec3 ng, float nlg, vec2 cs) {
     const vec2 slope = vec2(dot(ng, row0.xyz) * texel.z, dot(ng, row1.xyz) * texel.w) / max(nlg, 0.05);
     // Slope-scaled bias: the 2x2 footprint's texel centres lie up to one texel from the tap in
     // each axis; plus a constant for the depth quantisation and the caster's own rasterisation.
-    const float bias = frame.shadow.z * (abs(slope.x) + abs(slope.y)) + lights[i].direction.w;
+    const float bias = frame.shadow.z * (abs(slope.x) + abs(slope.y)) + shadowMaps[i].direction.w;
 
-    const float penumbraPerDepth = lights[i].rgb.w;
+    const float penumbraPerDepth = shadowMaps[i].penumbra.x;
     const int nb = int(frame.counts.y), np = int(frame.counts.z);
     if ((frame.counts.w & RASTER_FLAG_SOFT) == 0u || penumbraPerDepth <= 0.0 || np < 2)
         return pcfTap(uv, layer, z, slope, bias, vec2(0.0));
@@ -161,34 +162,39 @@ void main() {
     vec2 cs = vec2(cos(rot0), sin(rot0));
     const vec2 golden = vec2(cos(GOLDEN_ANGLE), sin(GOLDEN_ANGLE));
 
+    // Per shadow map: the BRDF terms of its lights (one, or a group sharing the map), then one
+    // visibility for all of them.
     vec3 color = vec3(0.0);
-    const uint n = frame.counts.x;
-    if (!kSoftShadows) {
-        for (uint i = 0u; i < n; ++i) {
+    const uint maps = frame.counts.x;
+    for (uint g = 0u; g < maps; ++g) {
+        cs = rotated(cs, golden);
+        const uint first = shadowMaps[g].range.x, end = first + shadowMaps[g].range.y;
+        vec3 sum = vec3(0.0);
+        for (uint i = first; i < end; ++i) {
             const vec3 l = lights[i].direction.xyz;
             const float nlg = dot(ng, l);
             const float nl = dot(ns, l);
-            // Kept as a branch: llvmpipe skips the rest for a vector of pixels that all have
-            // the light below their horizon (half the lights on a ground plane); branch-free it
-            // measured 2x slower.
+            // Below the visible side's geometric horizon the light would pass through the surface.
+            // Kept as a branch: llvmpipe skips the rest for a vector of pixels that all have the
+            // light below their horizon (half the lights on a ground plane).
             if (nlg <= 0.0 || nl <= 0.0) continue;
-            const vec3 f = brdfCos(diffuse, f0, f90, alpha, ns, v, l, nl, specular);
-            const float vis = shadows ? hardVisibility(i, worldPos, ng, nlg) : 1.0;
-            color += f * lights[i].rgb.xyz * vis;
+            sum += brdfCos(diffuse, f0, f90, alpha, ns, v, l, nl, specular) * lights[i].rgb.xyz;
         }
-        outColor = vec4(color, 1.0);
-        return;
-    }
-    for (uint i = 0u; i < n; ++i) {
-        cs = rotated(cs, golden);
-        const vec3 l = lights[i].direction.xyz;
-        const float nlg = dot(ng, l);
-        const float nl = dot(ns, l);
-        // Below the visible side's geometric horizon the light would pass through the surface.
-        if (nlg <= 0.0 || nl <= 0.0) continue;
-        const vec3 f = brdfCos(diffuse, f0, f90, alpha, ns, v, l, nl, specular);
-        const float vis = shadows ? visibility(i, worldPos, ng, nlg, cs) : 1.0;
-        color += f * lights[i].rgb.xyz * vis;
+        if (!shadows) {
+            color += sum;
+            continue;
+        }
+        if (sum == vec3(0.0)) continue;  // every light below the horizon: no lookup
+        // The map's own direction sets the normal offset and the receiver slope (for one light,
+        // its direction, above the horizon here). A group whose mean direction is below this
+        // receiver's horizon while some of its lights are above cannot see the receiver's side
+        // in its map: those lights graze it (small n.l) and count as unshadowed.
+        const float nlg = dot(ng, shadowMaps[g].direction.xyz);
+        if (nlg <= 0.0) {
+            color += sum;
+            continue;
+        }
+        color += sum * (kSoftShadows ? visibility(g, worldPos, ng, nlg, cs) : hardVisibility(g, worldPos, ng, nlg));
     }
     outColor = vec4(color, 1.0);
 }

@@ -61,6 +61,7 @@ struct BenchRenderOptions {
     std::string estimator = "mis";
     std::string outDir = "bench_render";
     bool noSearch = false;
+    bool soft = false, hard = false;  // neither: the renderer's default for the device (cmd_render.cpp)
 };
 
 // Monte Carlo's time to reach one raster row's error under one metric.
@@ -306,7 +307,9 @@ int runBenchRender(const BenchRenderOptions& o, GlobalOptions& g) {
     if (!fs::is_directory(o.outDir)) throw InputError(o.outDir + ": cannot create the output folder");
     const LoadedMap lm = loadMapArg(o.map, g);
     LightGenerator gen(lm.map, parseWeighting(g.weighting), g);
-    gpu::RasterRenderer raster(context(g));
+    gpu::RasterOptions ro;
+    ro.softShadows = o.soft || (!o.hard && context(g).info.type != VK_PHYSICAL_DEVICE_TYPE_CPU);
+    gpu::RasterRenderer raster(context(g), ro);
     const std::string device = context(g).info.name;
 
     std::vector<std::unique_ptr<BenchScene>> scenes;
@@ -346,7 +349,8 @@ int runBenchRender(const BenchRenderOptions& o, GlobalOptions& g) {
     std::ostringstream md;
     md << "# envlight bench render\n\n";
     md << "Map `" << lm.map.source << "` (" << lm.map.width << "x" << lm.map.height << "), image " << w << "x" << h
-       << ", raster on " << device << " (minimum of " << o.repeat << " renders), Monte Carlo on the CPU ("
+       << ", raster on " << device << " (" << (ro.softShadows ? "soft" : "hard") << " shadows, minimum of "
+       << o.repeat << " renders), Monte Carlo on the CPU ("
        << estimatorName(o.estimator == "light" ? Estimator::Light : Estimator::Mis)
        << ", stratified). Error: relRMSE = sqrt(sum (t-r)^2 / sum r^2) over the geometry pixels against a "
        << o.refSpp << "-spp Monte Carlo reference (`envlight compare --mask geometry`); trimmed: the same without "
@@ -409,6 +413,8 @@ void addBenchRenderCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
         ->check(CLI::IsMember({"mis", "light"}))
         ->capture_default_str();
     cmd->add_option("--out-dir", o.outDir, "Output folder")->capture_default_str();
+    auto* soft = cmd->add_flag("--soft", o.soft, "Raster with soft shadows (default on GPUs)");
+    cmd->add_flag("--hard", o.hard, "Raster with hard shadows (default on CPU devices)")->excludes(soft);
     cmd->add_flag("--no-search", o.noSearch, "Skip the Monte Carlo ladder (no speedups)");
     cmd->callback([&g, &exitCode] { exitCode = runBenchRender(o, g); });
 }

@@ -95,7 +95,10 @@ int runRender(const RenderCliOptions& o, GlobalOptions& g) {
 
     gpu::RasterOptions ro;
     ro.shadowResolution = o.shadowRes;
-    ro.softShadows = !o.hard;
+    // Soft shadows by default on GPUs, hard on CPU devices such as lavapipe, as in the viewer:
+    // there PCSS costs 4-7x the hard pass for 20-30 % less error, and at equal error Monte
+    // Carlo catches up (bench render: speedup = MC time at the raster's error / raster time).
+    ro.softShadows = o.soft || (!o.hard && context(g).info.type != VK_PHYSICAL_DEVICE_TYPE_CPU);
     ro.samples = o.msaa;
     ro.tapBudget = o.tapBudget;
     gpu::RasterRenderer renderer(context(g), ro);
@@ -122,11 +125,11 @@ int runRender(const RenderCliOptions& o, GlobalOptions& g) {
     std::printf("render: lights %.1f ms (SAT %s %.1f ms, cuts %s %.1f ms, lights %.2f ms)\n", lightsMs,
                 gen.satHow().c_str(), gen.satMs(), gen.cutsHow().c_str(), ls.cutsMs, ls.lightsMs);
     std::printf("render: shadow pass %.1f ms (%zu maps %dx%d, %.0f MiB), shading pass %.1f ms (%s), wall %.1f ms\n",
-                st.shadowMs, ls.lights.size(), st.shadowResolution, st.shadowResolution, st.shadowBytes / 1048576.0,
+                st.shadowMs, size_t(st.shadowMaps), st.shadowResolution, st.shadowResolution, st.shadowBytes / 1048576.0,
                 st.shadingMs,
                 st.soft ? ("soft: " + std::to_string(st.blockerTaps) + " blocker + " + std::to_string(st.filterTaps) +
-                           " filter taps per light").c_str()
-                        : "hard: one 2x2 PCF tap per light",
+                           " filter taps per shadow map").c_str()
+                        : "hard: one 2x2 PCF tap per shadow map",
                 renderMs);
     if (ext == ".png")
         std::printf("render: wrote %s (exposure %+.2f EV%s, ACES filmic, sRGB)\n", o.output.c_str(), exposureEv,
@@ -157,8 +160,8 @@ void addRenderCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
     addSceneCameraOptions(cmd, o.camera);
     cmd->add_option("--shadow-res", o.shadowRes, "Shadow map resolution (default: 1024 up to 64 lights, then ~64 M texels in all)")
         ->check(CLI::Range(16, 16384));
-    auto* soft = cmd->add_flag("--soft", o.soft, "Soft shadows sized by each light's region (default)");
-    cmd->add_flag("--hard", o.hard, "Hard shadows: one 2x2 PCF tap per light")->excludes(soft);
+    auto* soft = cmd->add_flag("--soft", o.soft, "Soft shadows sized by each light's region (default on GPUs)");
+    cmd->add_flag("--hard", o.hard, "Hard shadows: one 2x2 PCF tap per shadow map (default on CPU devices)")->excludes(soft);
     cmd->add_option("--exposure", o.exposure, "PNG exposure in EV stops, or auto (log-average of the geometry to 0.18)")
         ->capture_default_str();
     cmd->add_option("--msaa", o.msaa, "Samples per pixel: 1 (pixel centres, like `reference`) or 4")

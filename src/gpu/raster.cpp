@@ -13,6 +13,7 @@
 
 #include "core/io/envmap_io.h"
 #include "core/frame.h"
+#include "core/scene/shadow_groups.h"
 #include "core/scene/shadow_setup.h"
 #include "gpu/images.h"
 #include "gpu/raster_pipelines.h"
@@ -59,8 +60,9 @@ struct RasterRenderer::Impl {
 
     // Lights and shadows
     std::vector<Light> lights;
-    std::vector<glm::mat4> shadowClips;  // per light, for the shadow pass
-    OwnedBuffer lightBuffer;
+    std::vector<ShadowGroup> groups;     // per shadow map: its lights (core/scene/shadow_groups.h)
+    std::vector<glm::mat4> shadowClips;  // per shadow map, for the shadow pass
+    OwnedBuffer lightBuffer, shadowBuffer;
     OwnedImage shadow;
     std::vector<VkImageView> layerViews;
     std::vector<VkFramebuffer> shadowFramebuffers;
@@ -118,7 +120,7 @@ struct RasterRenderer::Impl {
             throw std::invalid_argument("multisample count must be 1, 2, 4 or 8");
         pipes = createRasterPipelines(ctx, samples);
         const VkDescriptorPoolSize sizes[] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1},
-                                              {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1},
+                                              {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2},
                                               {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 3}};
         VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
         pi.maxSets = 1;
@@ -261,7 +263,7 @@ struct RasterRenderer::Impl {
     }
 
     void prepareShadows() {
-        int n = int(lights.size());
+        int n = int(groups.size());
         // Incremental: room for the next power of two, so a growing count keeps its maps.
         int layers = n;
         if (opt.incrementalShadows) {
@@ -318,17 +320,35 @@ struct RasterRenderer::Impl {
         return out;
     }
 
+    // Which lights share which shadow map. Incremental mode keeps one map per light, so that a
+    // slider step redraws the maps of the lights that changed, not a regrouped set.
+    void groupLights() {
+        std::vector<double> radii = penumbraRadii();
+        if (radii.empty())
+            for (const Light& L : lights) radii.push_back(regionAngularRadius(L));
+        const int maxGroups = opt.incrementalShadows ? int(lights.size())
+                              : opt.shadowGroups > 0 ? opt.shadowGroups
+                                                     : kDefaultShadowGroups;
+        groups = groupLightsForShadows(lights, radii, std::max(1, maxGroups));
+    }
+
     void uploadLights() {
-        const std::vector<double> radii = penumbraRadii();
-        std::vector<RasterLight> gpu(lights.size());
-        shadowClips.resize(lights.size());
-        for (size_t i = 0; i < lights.size(); ++i) {
-            const Light& L = lights[i];
-            const double a = std::min(radii.empty() ? regionAngularRadius(L) : radii[i], kMaxPenumbraAngle);
+        std::vector<RasterLight> gpuLights;
+        std::vector<RasterShadow> gpu(groups.size());
+        shadowClips.resize(groups.size());
+        for (size_t i = 0; i < groups.size(); ++i) {
+            const ShadowGroup& G = groups[i];
+            gpu[i].range = glm::uvec4(uint32_t(gpuLights.size()), uint32_t(G.members.size()), 0, 0);
+            for (int k : G.members) {
+                const Light& L = lights[size_t(k)];
+                gpuLights.push_back({glm::vec4(glm::vec3(glm::normalize(L.direction)), 0.0f),
+                                     glm::vec4(float(L.rgb[0]), float(L.rgb[1]), float(L.rgb[2]), 0.0f)});
+            }
+            const double a = std::min(G.angularRadius, kMaxPenumbraAngle);
             // Padded for the penumbra even with hard shadows, so --soft/--hard toggles the
             // shading alone.
-            const ShadowFit fit = fitShadow(L.direction, shadowBox.area, shadowBox.depth, penumbraPad(shadowBox.area, a));
-            RasterLight& g = gpu[i];
+            const ShadowFit fit = fitShadow(G.direction, shadowBox.area, shadowBox.depth, penumbraPad(shadowBox.area, a));
+            RasterShadow& g = gpu[i];
             shadowClips[i] = glm::mat4(fit.clip);
             auto row = [&](int r) { return glm::vec4(fit.clip[0][r], fit.clip[1][r], fit.clip[2][r], fit.clip[3][r]); };
             g.clipRow0 = row(0);
@@ -336,20 +356,23 @@ struct RasterRenderer::Impl {
             g.clipRow2 = row(2);
             const double tu = fit.extentU / shadowRes, tv = fit.extentV / shadowRes, range = fit.depthRange;
             // Constant bias: half a texel of depth, in depth units.
-            g.direction = glm::vec4(glm::vec3(glm::normalize(L.direction)), float(0.5 * std::max(tu, tv) / range));
-            g.rgb = glm::vec4(float(L.rgb[0]), float(L.rgb[1]), float(L.rgb[2]), float(range * std::tan(a)));
+            g.direction = glm::vec4(glm::vec3(glm::normalize(G.direction)), float(0.5 * std::max(tu, tv) / range));
+            g.penumbra = glm::vec4(float(range * std::tan(a)), 0, 0, 0);
             // Receiver slope per texel: dot(n, axisU) tu / (n.l range), and axisU = row0 * (extentU / 2).
             g.texel = glm::vec4(float(tu), float(tv), float(0.5 * fit.extentU * tu / range), float(0.5 * fit.extentV * tv / range));
         }
-        const size_t bytes = gpu.size() * sizeof(RasterLight);
-        if (!lightBuffer->buffer || lightBuffer->size < bytes) {
-            vkDeviceWaitIdle(ctx.device);
-            lightBuffer.reset();
-            lightBuffer = OwnedBuffer(ctx, createBuffer(ctx, bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
-                                                        MemoryUse::Device));
-            descriptorsDirty = true;
-        }
-        uploadToBuffer(ctx, lightBuffer.get(), gpu.data(), bytes);
+        auto upload = [&](OwnedBuffer& b, const void* data, size_t bytes) {
+            if (!b->buffer || b->size < bytes) {
+                vkDeviceWaitIdle(ctx.device);
+                b.reset();
+                b = OwnedBuffer(ctx, createBuffer(ctx, bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                                  MemoryUse::Device));
+                descriptorsDirty = true;
+            }
+            uploadToBuffer(ctx, b.get(), data, bytes);
+        };
+        upload(lightBuffer, gpuLights.data(), gpuLights.size() * sizeof(RasterLight));
+        upload(shadowBuffer, gpu.data(), gpu.size() * sizeof(RasterShadow));
         lightsDirty = false;
     }
 
@@ -402,11 +425,12 @@ struct RasterRenderer::Impl {
         if (!descriptorsDirty) return;
         VkDescriptorBufferInfo frame{frameUbo->buffer, 0, sizeof(RasterFrame)};
         VkDescriptorBufferInfo light{lightBuffer->buffer, 0, VK_WHOLE_SIZE};
+        VkDescriptorBufferInfo shadowInfo{shadowBuffer->buffer, 0, VK_WHOLE_SIZE};
         VkDescriptorImageInfo raw{pipes.depthRaw, shadow->view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
         VkDescriptorImageInfo cmp{pipes.depthCompare, shadow->view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
         VkDescriptorImageInfo tex{pipes.env, env->view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-        VkWriteDescriptorSet w[5];
-        for (uint32_t i = 0; i < 5; ++i) {
+        VkWriteDescriptorSet w[6];
+        for (uint32_t i = 0; i < 6; ++i) {
             w[i] = VkWriteDescriptorSet{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
             w[i].dstSet = set;
             w[i].dstBinding = i;
@@ -422,7 +446,9 @@ struct RasterRenderer::Impl {
         w[kBindShadowCompare].pImageInfo = &cmp;
         w[kBindEnv].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
         w[kBindEnv].pImageInfo = &tex;
-        vkUpdateDescriptorSets(ctx.device, 5, w, 0, nullptr);
+        w[kBindShadows].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+        w[kBindShadows].pBufferInfo = &shadowInfo;
+        vkUpdateDescriptorSets(ctx.device, 6, w, 0, nullptr);
         descriptorsDirty = false;
     }
 
@@ -458,7 +484,7 @@ struct RasterRenderer::Impl {
         if (taps.soft) flags |= RASTER_FLAG_SOFT;
         if (!opt.shadows) flags |= RASTER_FLAG_NO_SHADOW;
         if (!opt.specular) flags |= RASTER_FLAG_NO_SPECULAR;
-        fr.counts = glm::uvec4(uint32_t(lights.size()), uint32_t(taps.blocker), uint32_t(taps.filter), flags);
+        fr.counts = glm::uvec4(uint32_t(groups.size()), uint32_t(taps.blocker), uint32_t(taps.filter), flags);
         // Blocker search / penumbra radius capped at 1/8 of the map (beyond, the taps are too
         // sparse to find thin blockers); slope bias 1 x the receiver slope (the 2x2 footprint).
         fr.shadow = glm::vec4(float(shadowRes), std::max(4.0f, float(shadowRes) / 8.0f), 1.0f, 1.0f / float(shadowRes));
@@ -489,8 +515,8 @@ struct RasterRenderer::Impl {
             layersUndefined = false;
         }
         mapsDrawn = 0;
-        if (layerClip.size() < lights.size()) layerClip.resize(lights.size(), glm::mat4(0.0f));
-        for (size_t i = 0; i < lights.size(); ++i) {
+        if (layerClip.size() < shadowClips.size()) layerClip.resize(shadowClips.size(), glm::mat4(0.0f));
+        for (size_t i = 0; i < shadowClips.size(); ++i) {
             if (opt.incrementalShadows && layerClip[i] == shadowClips[i]) continue;  // still valid
             layerClip[i] = shadowClips[i];
             ++mapsDrawn;
@@ -598,12 +624,13 @@ RasterImage RasterRenderer::render() {
         throw std::logic_error("RasterRenderer::render needs a scene, lights and a camera");
     // Shadow maps depend on the lights and the geometry only, never on the camera.
     const bool rebuildNow = m.shadowDirty || !m.shadow;
+    if (m.lightsDirty || rebuildNow) m.groupLights();  // the shadow maps to draw
     if (rebuildNow) m.prepareShadows();
     if (m.lightsDirty || rebuildNow) m.uploadLights();
     m.prepareTargets();
     m.updateDescriptors();
 
-    const int n = int(m.lights.size());
+    const int n = int(m.groups.size());  // soft-shadow taps are spent per shadow map
     const TapCounts taps = m.opt.softShadows ? tapsFor(n, m.opt.tapBudget > 0 ? m.opt.tapBudget : kDefaultTapBudget)
                                              : TapCounts{};
     const RasterFrame frame = m.frameConstants(taps);
@@ -638,6 +665,7 @@ RasterImage RasterRenderer::render() {
     stats_.shadowMs = rebuildNow ? m.timer.elapsedNs(kTsShadow0, kTsShadow1) * 1e-6 : 0.0;
     stats_.shadingMs = m.timer.elapsedNs(kTsShade0, kTsShade1) * 1e-6;
     stats_.shadowResolution = m.shadowRes;
+    stats_.shadowMaps = int(m.groups.size());
     stats_.blockerTaps = taps.blocker;
     stats_.filterTaps = taps.filter;
     stats_.soft = taps.soft;

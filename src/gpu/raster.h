@@ -2,12 +2,15 @@
 // rendered headless into a linear HDR image (read back to the host).
 //
 // Passes (one command buffer per render(), submitted and waited for):
-//   shadow   only when the lights, the geometry or the shadow resolution changed: per light,
-//            one render pass into its layer of a D32 2D-array image, an orthographic view
-//            fitted to the scene bounds along the light (core/scene/shadow_setup.h), slope-scaled
-//            rasterisation depth bias;
-//   shading  geometry (Lambert + GGX of core/scene/brdf.h summed over all lights, shadows by PCSS or
-//            2x2 PCF, two-sided) then the environment map as background where nothing was drawn.
+//   shadow   only when the lights, the geometry or the shadow resolution changed: per shadow
+//            map (one per light; past RasterOptions::shadowGroups lights, one per group of
+//            lights with nearby directions, core/scene/shadow_groups.h), one render pass into its
+//            layer of a D32 2D-array image, an orthographic view fitted to the scene bounds along
+//            the map's direction (core/scene/shadow_setup.h), slope-scaled rasterisation bias;
+//   shading  a depth pre-pass, then the geometry once per pixel (EQUAL depth test): Lambert + GGX
+//            of core/scene/brdf.h summed over all lights, each map's visibility (PCSS or one
+//            2x2 PCF tap: two pipeline variants) applied to the sum of its lights, two-sided;
+//            then the environment map as background where nothing was drawn.
 // Camera-only changes re-run the shading pass alone (shadowPasses() counts the rebuilds).
 //
 // Soft shadows: each light stands for a patch of sky; its angular radius a (energyAngularRadii
@@ -39,6 +42,10 @@ struct RasterOptions {
     // of two instead of following the count exactly. For the viewer's slider, whose nested light
     // sets keep each light at its index (core/lights/light_slots.h): N -> N+1 redraws two maps.
     bool incrementalShadows = false;
+    // Shadow maps at most (core/scene/shadow_groups.h): past this many lights, lights with nearby
+    // directions share one map (and one visibility lookup per pixel); 0: kDefaultShadowGroups
+    // (64). Not with incrementalShadows, which keeps one map per light.
+    int shadowGroups = 0;
 };
 
 struct RasterImage {
@@ -52,6 +59,7 @@ struct RasterStats {
     bool shadowRebuilt = false;  // the last render() ran the shadow pass
     int shadowMapsDrawn = 0;     // layers that pass redrew (all lights, unless incrementalShadows)
     int shadowResolution = 0;
+    int shadowMaps = 0;          // one per light, or per group of lights past RasterOptions::shadowGroups
     int blockerTaps = 0, filterTaps = 0;
     bool soft = false;      // PCSS in use (soft requested and the tap budget allows it)
     size_t shadowBytes = 0;

@@ -268,9 +268,10 @@ RasterPipelines createRasterPipelines(Context& ctx, VkSampleCountFlagBits sample
             {kBindShadowDepth, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, frag, nullptr},
             {kBindShadowCompare, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, frag, nullptr},
             {kBindEnv, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, frag, nullptr},
+            {kBindShadows, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, frag, nullptr},
         };
         VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-        li.bindingCount = 5;
+        li.bindingCount = 6;
         li.pBindings = b;
         VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &li, nullptr, &p.setLayout));
 

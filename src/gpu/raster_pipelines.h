@@ -35,6 +35,7 @@ enum RasterBinding : uint32_t {
     kBindShadowDepth = 2,
     kBindShadowCompare = 3,
     kBindEnv = 4,
+    kBindShadows = 5,
 };
 
 // samples: 1 or a count the device supports for colour and depth attachments (else VulkanError).

@@ -29,7 +29,7 @@ struct RasterFrame {
     vec4 camUp;      // xyz: up * tan(fov/2)
     vec4 camForward; // xyz: unit view direction
     vec4 viewport;   // width, height, 1/width, 1/height
-    uvec4 counts;    // x: lights, y: blocker-search taps, z: filter taps, w: RASTER_FLAG_*
+    uvec4 counts;    // x: shadow maps (RasterShadow records), y: blocker-search taps, z: filter taps, w: RASTER_FLAG_*
     vec4 shadow;     // x: shadow map resolution, y: max blocker-search / filter radius (texels),
                      // z: slope bias (x the receiver's depth slope per texel), w: 1 / resolution
     // Unit-disk tap positions (Vogel / sunflower: even for any count): xy the k-th of the
@@ -38,16 +38,25 @@ struct RasterFrame {
     vec4 taps[RASTER_MAX_TAPS];
 };
 
-// One directional light and its shadow map (layer = index). std430.
+// One directional light (std430): its BRDF term. Lights are stored group by group (RasterShadow.range).
 struct RasterLight {
+    vec4 direction;  // xyz: unit, toward the light
+    vec4 rgb;        // xyz: irradiance at normal incidence
+};
+
+// One shadow map (layer = index) and the lights that take their visibility from it: one light,
+// or a group of lights with nearby directions (core/scene/shadow_groups.h). std430.
+struct RasterShadow {
     vec4 clipRow0;   // world -> light clip x in [-1, 1] (map u = x / 2 + 1/2) ...
     vec4 clipRow1;   // ... y (map v) ...
     vec4 clipRow2;   // ... and depth z in [0, 1], 0 nearest the light (an orthographic map)
-    vec4 direction;  // xyz: unit, toward the light; w: constant depth bias (half a texel, in depth units)
-    vec4 rgb;        // xyz: irradiance at normal incidence; w: depth range x tan(angular radius):
-                     // world penumbra radius per unit of depth difference (0: a point, hard)
+    vec4 direction;  // xyz: unit, the map's direction (toward the light(s)); w: constant depth
+                     // bias (half a texel, in depth units)
+    vec4 penumbra;   // x: depth range x tan(angular radius): world penumbra radius per unit of
+                     // depth difference (0: a point, hard)
     vec4 texel;      // x, y: world size of one texel along u, v; z, w: receiver slope factors:
                      // depth per texel step = dot(n_g, clipRowK.xyz) * texel.z|w / (n_g . l)
+    uvec4 range;     // x: first light, y: number of lights (consecutive in the light array)
 };
 
 // Push constants of the shading pass: the material of the current draw.
@@ -58,7 +67,8 @@ struct RasterMaterial {
 
 #ifdef __cplusplus
 static_assert(sizeof(RasterFrame) == 176 + 16 * RASTER_MAX_TAPS, "RasterFrame layout");
-static_assert(sizeof(RasterLight) == 96, "RasterLight layout");
+static_assert(sizeof(RasterLight) == 32, "RasterLight layout");
+static_assert(sizeof(RasterShadow) == 112, "RasterShadow layout");
 static_assert(sizeof(RasterMaterial) == 32, "RasterMaterial layout");
 }  // namespace envlight::gpu
 #endif

@@ -1,0 +1,40 @@
+// Shadow groups: many lights, fewer shadow maps. Past maxGroups lights, each light takes its
+// visibility from the shadow map of a group of lights with nearby directions (the group's
+// energy-weighted mean direction, its penumbra widened by the members' spread), while its
+// BRDF term stays its own. Why: at 256 lights the maps must drop to 512^2 (64 M texels in all)
+// and the taps to one hard tap, and the raster's error *rose* with N; with groups the shadows
+// stay those of maxGroups lights (1024^2, soft) however many lights shade, so more lights
+// never look worse, and the shadow pass and the per-pixel shadow lookups stop growing with N.
+//
+// Grouping: weighted k-means on the sphere minimising sum_i w_i angle(l_i, c_g(i))^2, w_i the
+// light's luminance (the error of borrowing a neighbour's shadow grows with the light's
+// energy and the angle between them). Deterministic seeding (k-means++ without the dice: the
+// brightest light, then repeatedly the light of largest w_i d_i^2 to its nearest seed), then
+// Lloyd iterations. Vulkan-free so that the renderer's grouping is testable anywhere.
+#pragma once
+
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "core/lights/lights.h"
+
+namespace envlight {
+
+struct ShadowGroup {
+    glm::dvec3 direction{0, 1, 0};  // unit, toward the lights: the shadow map's direction
+    double angularRadius = 0;       // penumbra: sqrt(sum w (2 angle_i^2 + a_i^2) / sum w)
+    std::vector<int> members;       // indices into the lights, ascending
+};
+
+// radii: each light's own angular radius (energyAngularRadii), or empty for 0. With at most
+// maxGroups lights every light is its own group (same direction and radius, in order). Groups
+// are ordered by their first member; every light is in exactly one. Throws
+// std::invalid_argument for maxGroups < 1 or radii of the wrong size.
+std::vector<ShadowGroup> groupLightsForShadows(const std::vector<Light>& lights, const std::vector<double>& radii,
+                                               int maxGroups);
+
+// Default number of shadow maps: the light count up to which each light keeps its own map.
+constexpr int kDefaultShadowGroups = 64;
+
+}  // namespace envlight
