@@ -60,7 +60,16 @@ target_compile_options(envlight_core PRIVATE ${ENVLIGHT_WARNINGS})
 target_compile_definitions(envlight_core PUBLIC GLM_FORCE_XYZW_ONLY)
 target_link_libraries(envlight_core PUBLIC OpenEXR::OpenEXR glm::glm nlohmann_json::nlohmann_json Threads::Threads)
 target_link_libraries(envlight_core PRIVATE embree)
-target_link_libraries(envlight_core PRIVATE tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF)
+if(ENVLIGHT_FUZZ)
+  # Debian's libtinyobjloader.so / libtinygltf.so are not instrumented: the fuzz build compiles
+  # both libraries from their (Debian) headers into envlight_core instead, with the same
+  # sanitizers and coverage as our code.
+  # Images are never decoded (scene_io sets its own image callback): no stb_image in tinygltf.
+  target_sources(envlight_core PRIVATE tools/fuzz/scene_libraries.cpp)
+  target_compile_definitions(envlight_core PRIVATE TINYGLTF_NO_STB_IMAGE TINYGLTF_NO_STB_IMAGE_WRITE)
+else()
+  target_link_libraries(envlight_core PRIVATE tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF)
+endif()
 
 file(GLOB_RECURSE ENVLIGHT_TEST_SOURCES CONFIGURE_DEPENDS src/core/*_test.cpp)
 
@@ -189,6 +198,10 @@ if(ENVLIGHT_FUZZ)
   target_compile_options(fuzz_loader PRIVATE ${ENVLIGHT_WARNINGS} -fsanitize=fuzzer,address,undefined)
   target_link_options(fuzz_loader PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(fuzz_loader PRIVATE envlight_core)
+  add_executable(fuzz_scene tools/fuzz_scene.cpp)
+  target_compile_options(fuzz_scene PRIVATE ${ENVLIGHT_WARNINGS} -fsanitize=fuzzer,address,undefined)
+  target_link_options(fuzz_scene PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_scene PRIVATE envlight_core)
   # Writes the seed corpus (tools/fuzz/corpus, committed): fuzz_make_corpus tools/fuzz/corpus
   add_executable(fuzz_make_corpus tools/fuzz/make_corpus.cpp)
   target_compile_options(fuzz_make_corpus PRIVATE ${ENVLIGHT_WARNINGS})

@@ -9,6 +9,7 @@
 
 #include "app/commands.h"
 #include "core/image/image_compare.h"
+#include "core/io/file_read.h"
 
 namespace envlight::app {
 
@@ -59,8 +60,8 @@ int runCompare(const CompareOptions& o, const GlobalOptions& g) {
     std::printf("mask %s\n", o.mask.c_str());
     // NaN in TEST (set to 0 by the loader, counted here) is a defect of the render: never "within".
     const int64_t testNan = test.repairs.nan;
-    if (ref.repairs.any()) std::fprintf(stderr, "envlight: %s: %s\n", o.reference.c_str(), ref.repairs.summary().c_str());
-    if (test.repairs.any()) std::fprintf(stderr, "envlight: %s: %s\n", o.test.c_str(), test.repairs.summary().c_str());
+    if (ref.repairs.any()) std::fprintf(stderr, "envlight: %s: %s\n", printable(o.reference).c_str(), ref.repairs.summary().c_str());
+    if (test.repairs.any()) std::fprintf(stderr, "envlight: %s: %s\n", printable(o.test).c_str(), test.repairs.summary().c_str());
     bool within;
     if (o.metric == "psnr") within = m.psnr >= tol;
     else if (o.metric == "bias") within = std::fabs(m.bias) <= tol;

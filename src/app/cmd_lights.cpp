@@ -10,6 +10,7 @@
 #include "app/commands.h"
 #include "app/lightset.h"
 #include "core/lights/export.h"
+#include "core/io/file_read.h"
 #include "core/io/image_io.h"
 #include "core/lights/irradiance.h"
 #include "core/image/preview.h"
@@ -112,7 +113,7 @@ int runOne(const std::string& input, const LightsCliOptions& o, GlobalOptions& g
         io.weighting = weighting;
         const IrradianceReference ref(lm.map, io);
         const IrradianceError e = ref.evaluate(ls.lights);
-        std::fprintf(rep, "%s: %s\n", input.c_str(), e.summary().c_str());
+        std::fprintf(rep, "%s: %s\n", printable(input).c_str(), e.summary().c_str());
     }
     if (outPath != "-") std::fprintf(rep, "%s: wrote %s%s%s\n", input.c_str(), outPath.c_str(),
                                      previewPath.empty() ? "" : " and ", previewPath.c_str());

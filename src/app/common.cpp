@@ -6,6 +6,7 @@
 #include <iostream>
 #include <random>
 
+#include "core/io/file_read.h"
 #include "core/sky.h"
 #include "gpu/sat_gpu.h"
 
@@ -70,7 +71,7 @@ LoadedMap loadMapArg(const std::string& arg, const GlobalOptions& g) {
     LoadOptions lo;
     lo.clampInfinite = g.clampInf;
     LoadedMap lm = loadEnvMap(arg, lo);
-    if (lm.repairs.any()) std::cerr << "envlight: " << arg << ": " << lm.repairs.summary() << "\n";
+    if (lm.repairs.any()) std::cerr << "envlight: " << printable(arg) << ": " << lm.repairs.summary() << "\n";
     return lm;
 }
 

@@ -73,22 +73,31 @@ Scene makeDefaultScene();
 Camera defaultCamera(const Scene& scene, int width, int height);
 
 // Scene limits. Scene files and the files they refer to are untrusted: the loaders refuse
-// (InputError, naming the limit) whatever would pass these, so that a load's memory and time stay
-// bounded (a few GB and a few seconds a million triangles) whatever the numbers in a file say.
+// (InputError, naming the limit) whatever would pass these or SceneLoadOptions' counts, so that
+// a load's memory and time stay bounded (about 2 GB and a few seconds at the default counts)
+// whatever the numbers in a file say.
 constexpr uint64_t kMaxSceneFileBytes = uint64_t(512) << 20;       // the .obj / .gltf / .glb file
 constexpr uint64_t kMaxReferencedFileBytes = uint64_t(512) << 20;  // each mtllib, buffer, image
 constexpr uint64_t kMaxReferencedTotalBytes = uint64_t(1) << 30;   // all of those together
 constexpr uint64_t kMaxGltfJsonBytes = uint64_t(64) << 20;         // the JSON of a .gltf or .glb
 constexpr int kMaxJsonDepth = 64;                                  // nesting of [ and { in it
-constexpr uint64_t kMaxSceneTriangles = 16'000'000;                // in all meshes, instances counted
-constexpr uint64_t kMaxSceneVertices = 16'000'000;                 // likewise
-constexpr uint64_t kMaxNodeInstances = 1'000'000;                  // glTF node visits (a DAG: paths)
+constexpr uint64_t kMaxObjMaterials = 65536;                       // newmtl in all MTL files
+constexpr uint64_t kMaxObjGroups = 1'000'000;                      // o, g and usemtl lines
 
 struct SceneLoadOptions {
     // Files a scene refers to (OBJ mtllib, glTF buffer and image uris) must resolve, symlinks
     // followed, inside the scene file's folder; set this to allow any folder (the command line's
     // --scene-refs-anywhere). Absolute and ../ references are refused otherwise.
     bool allowReferencesOutsideFolder = false;
+    // Totals over the whole scene, glTF instances counted (a mesh used by three nodes counts
+    // three times). OBJ files are counted before they are parsed (v / vn / vt lines, triangles
+    // after triangulation), glTF accessors before they are read.
+    uint64_t maxTriangles = 8'000'000;
+    uint64_t maxVertices = 8'000'000;
+    uint64_t maxMeshes = 100'000;
+    // glTF node visits while walking the hierarchy: a node reached along two paths counts twice,
+    // so a DAG of 40 nodes that each list the next twice (2^40 paths) stops here.
+    uint64_t maxNodeVisits = 1'000'000;
 };
 
 // Loads by extension (case-insensitive): .obj (Wavefront, with its mtllib .mtl files: Kd ->
@@ -98,9 +107,12 @@ struct SceneLoadOptions {
 // triangle primitives only; pbrMetallicRoughness baseColorFactor / roughnessFactor /
 // metallicFactor, KHR_materials_specular specularFactor -> specular; textures are ignored;
 // primitives without a material get Material{}).
+// OBJ polygons: quads split along their shorter diagonal, larger polygons fanned from their
+// first corner (exact for convex polygons; linear time whatever the size).
 // Missing normals are computed (area-weighted smooth normals over shared vertices; meshes that
 // share no vertices therefore get flat normals). Throws InputError: missing or unreadable file,
-// parse error, unsupported extension, out-of-range indices, no triangles at all.
+// a referenced file that breaks the rules above, parse error, unsupported extension,
+// out-of-range indices or byte ranges, a limit passed, no triangles at all.
 Scene loadScene(const std::string& path, const SceneLoadOptions& options = {});
 
 // Fills mesh.normals with area-weighted vertex normals (each triangle adds its unnormalised
