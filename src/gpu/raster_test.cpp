@@ -1,131 +1,28 @@
 // The raster renderer against what geometry and the light set say: furnace (a white Lambert
 // plane under a constant map reflects its albedo, up to exactly the light set's irradiance error),
-// shadows where occluders are, penumbrae sized by the light's region, shadow maps kept across
-// camera moves, the background equal to the map, and golden images of the default scene.
+// the background equal to the map, multisampling, bad inputs and golden images of the default
+// scene (shadows: raster_shadow_test.cpp).
+
 #include <ImfRgbaFile.h>
 #include <gtest/gtest.h>
-
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
-
 #include <glm/geometric.hpp>
-
-#include "core/lights/cuts.h"
 #include "core/frame.h"
 #include "core/image/image_compare.h"
-#include "core/lights/lights.h"
 #include "core/reference/reference.h"
-#include "core/lights/sat.h"
 #include "core/scene/shadow_setup.h"
 #include "core/sky.h"
 #include "gpu/raster.h"
+#include "gpu/raster_test_util.h"
 #include "gpu/test_context.h"
 
 namespace envlight::gpu {
 namespace {
 
-EnvMap constantMap(int w, int h, float value) {
-    EnvMap m;
-    m.width = w;
-    m.height = h;
-    m.rgb.assign(size_t(w) * size_t(h) * 3, value);
-    m.source = "test:constant";
-    return m;
-}
-
-std::vector<Light> lightsOf(const EnvMap& map, int count, Method method = Method::Variance) {
-    const SummedAreaTable sat = buildSatFast(map);
-    PartitionOptions o;
-    o.method = method;
-    o.split = Split::Greedy;
-    o.count = count;
-    return computeLights(sat, partitionMap(sat, o).leaves);
-}
-
-// A square of side 2 * half through `centre`, facing `normal` (vertex normals = normal).
-Mesh square(glm::vec3 centre, glm::vec3 normal, float half, uint32_t material = 0) {
-    const glm::vec3 n = glm::normalize(normal);
-    const glm::vec3 helper = std::abs(n.y) < 0.9f ? glm::vec3(0, 1, 0) : glm::vec3(1, 0, 0);
-    const glm::vec3 a = glm::normalize(glm::cross(helper, n)), b = glm::cross(n, a);
-    Mesh m;
-    m.positions = {centre - half * a - half * b, centre + half * a - half * b, centre + half * a + half * b,
-                   centre - half * a + half * b};
-    m.normals.assign(4, n);
-    m.indices = {0, 1, 2, 0, 2, 3};
-    m.material = material;
-    return m;
-}
-
-// Axis-aligned box, flat normals, any winding (the renderer is two-sided).
-Mesh box(glm::vec3 lo, glm::vec3 hi, uint32_t material = 0) {
-    Mesh m;
-    for (int axis = 0; axis < 3; ++axis)
-        for (int side = 0; side < 2; ++side) {
-            glm::vec3 n(0.0f);
-            n[axis] = side ? 1.0f : -1.0f;
-            const int u = (axis + 1) % 3, w = (axis + 2) % 3;
-            const uint32_t base = uint32_t(m.positions.size());
-            for (int k = 0; k < 4; ++k) {
-                glm::vec3 p;
-                p[axis] = side ? hi[axis] : lo[axis];
-                p[u] = (k == 1 || k == 2) ? hi[u] : lo[u];
-                p[w] = k >= 2 ? hi[w] : lo[w];
-                m.positions.push_back(p);
-                m.normals.push_back(n);
-            }
-            m.indices.insert(m.indices.end(), {base, base + 1, base + 2, base, base + 2, base + 3});
-        }
-    m.material = material;
-    return m;
-}
-
-Scene sceneOf(std::vector<Mesh> meshes, Material mat = Material{glm::vec3(1.0f), 1.0f, 0.0f}) {
-    Scene s;
-    s.meshes = std::move(meshes);
-    s.materials = {mat};
-    s.source = "test";
-    s.computeBounds();
-    return s;
-}
-
-Camera lookAt(glm::dvec3 eye, glm::dvec3 target, int w, int h, double fov, glm::dvec3 up = {0, 1, 0}) {
-    Camera c;
-    c.eye = eye;
-    c.target = target;
-    c.up = up;
-    c.width = w;
-    c.height = h;
-    c.fovYDegrees = fov;
-    return c;
-}
-
-Light pointLight(glm::dvec3 towardLight, double irradiance, double solidAngle = 0) {
-    Light l;
-    l.direction = glm::normalize(towardLight);
-    l.rgb[0] = l.rgb[1] = l.rgb[2] = irradiance;
-    l.luminance = irradiance;
-    l.solidAngle = solidAngle;
-    return l;
-}
-
-// Slab test: the smallest t > 1e-6 at which o + t d enters (or is inside) [lo, hi], or -1.
-double hitBox(glm::dvec3 o, glm::dvec3 d, glm::dvec3 lo, glm::dvec3 hi) {
-    double t0 = 1e-6, t1 = INFINITY;
-    for (int k = 0; k < 3; ++k) {
-        if (std::abs(d[k]) < 1e-300) {
-            if (o[k] < lo[k] || o[k] > hi[k]) return -1;
-            continue;
-        }
-        double a = (lo[k] - o[k]) / d[k], b = (hi[k] - o[k]) / d[k];
-        if (a > b) std::swap(a, b);
-        t0 = std::max(t0, a);
-        t1 = std::min(t1, b);
-    }
-    return t0 <= t1 ? t0 : -1;
-}
-
+using namespace rastertest;
 using Render = GpuTest;
 
 // ---------------------------------------------------------------------------------------------
@@ -212,191 +109,6 @@ TEST_F(Render, furnacePureLambertMaterialReflectsItsAlbedoWithSpecularShadingOn)
         }
         EXPECT_GT(sumCoat, 1.01 * sumLambert);
     }
-}
-
-// lavapipe ends a shader invocation after 65535 loop iterations; lights beyond that would vanish
-// silently. 1024 lights with the largest tap count (32 per light: 1024 x 33 iterations) must
-// still all arrive: the furnace value with every one of them.
-TEST_F(Render, aThousandLightsWithFullSoftShadowTapsAllContribute) {
-    const EnvMap map = constantMap(64, 32, 1.0f);
-    const std::vector<Light> lights = lightsOf(map, 1024);
-    RasterOptions ro;
-    ro.specular = false;
-    ro.shadowResolution = 64;
-    ro.tapBudget = 1 << 20;
-    RasterRenderer r(ctx(), ro);
-    r.setLights(lights);
-    r.setScene(sceneOf({square({0, 0, 0}, {0, 1, 0}, 10.0f)}));
-    r.setCamera(lookAt({0, 3, 0}, {0, 0, 0}, 8, 8, 30, {1, 0, 0}));
-    const RasterImage img = r.render();
-    ASSERT_TRUE(r.stats().soft);
-    ASSERT_EQ(r.stats().blockerTaps + r.stats().filterTaps, 32);
-    double E = 0;
-    for (const Light& l : lights) E += l.rgb[0] * std::max(0.0, l.direction.y);
-    for (size_t k = 0; k < img.alpha.size(); ++k) ASSERT_NEAR(img.rgb.rgb[3 * k], E / kPi, 1e-4);
-}
-
-// ---------------------------------------------------------------------------------------------
-// A box above a plane and a point-like light (solid angle 0: a hard shadow in either mode):
-// ground pixels are black exactly where the ray from the ground point toward the light hits the
-// box, and lit (albedo 1: radiance n.l) elsewhere. Pixels within 2.5 shadow texels of the
-// shadow's edge are not judged (the map's resolution decides there).
-TEST_F(Render, boxAbovePlaneCastsAShadowExactlyWhereGeometrySays) {
-    const glm::dvec3 lo(-1, 1, -1), hi(1, 2, 1);
-    const Scene scene = sceneOf({square({0, 0, 0}, {0, 1, 0}, 4.0f), box(glm::vec3(lo), glm::vec3(hi))});
-    const Camera cam = lookAt({0.5, 9, 7}, {0, 0, 0}, 160, 120, 50);
-    for (const glm::dvec3 dir : {glm::dvec3(0, 1, 0), glm::dvec3(0.5, 1, 0.3)}) {
-        for (const bool soft : {true, false}) {
-            RasterOptions ro;
-            ro.specular = false;
-            ro.softShadows = soft;
-            ro.shadowResolution = 512;
-            RasterRenderer r(ctx(), ro);
-            r.setScene(scene);
-            const Light light = pointLight(dir, kPi);
-            r.setLights({light});
-            r.setCamera(cam);
-            const RasterImage img = r.render();
-            const ShadowBounds sb = shadowBounds(scene);
-            const ShadowFit fit = fitShadow(light.direction, sb.area, sb.depth, penumbraPad(sb.area, 0));
-            const double margin = 2.5 * std::max(fit.extentU, fit.extentV) / r.stats().shadowResolution;
-            auto shadowed = [&](glm::dvec3 p) { return hitBox(p, light.direction, lo, hi) > 0; };
-            int lit = 0, dark = 0;
-            for (int y = 0; y < cam.height; ++y)
-                for (int x = 0; x < cam.width; ++x) {
-                    const glm::dvec3 d = cameraRayDirection(cam, x + 0.5, y + 0.5);
-                    if (d.y >= 0) continue;
-                    const double tPlane = -cam.eye.y / d.y;
-                    const double tBox = hitBox(cam.eye, d, lo, hi);
-                    if (tBox > 0 && tBox < tPlane + 1e-3) continue;  // the box itself
-                    const glm::dvec3 p = cam.eye + tPlane * d;
-                    if (std::abs(p.x) > 3.9 || std::abs(p.z) > 3.9) continue;
-                    const bool s = shadowed(p);
-                    bool certain = true;
-                    for (int k = 0; k < 8 && certain; ++k) {
-                        const double a = k * kPi / 4;
-                        certain = shadowed(p + margin * glm::dvec3(std::cos(a), 0, std::sin(a))) == s;
-                    }
-                    if (!certain) continue;
-                    const float* px = img.rgb.pixel(x, y);
-                    if (s) {
-                        ++dark;
-                        ASSERT_EQ(px[0], 0.0f) << "pixel " << x << "," << y << " should be in shadow";
-                    } else {
-                        ++lit;
-                        ASSERT_NEAR(px[0], light.direction.y, 1e-4) << "pixel " << x << "," << y << " should be lit";
-                    }
-                }
-            EXPECT_GT(lit, 1000);
-            EXPECT_GT(dark, 100);
-        }
-    }
-}
-
-// A light whose region has angular radius a = 0.15 rad, straight above a box floating 1 unit over
-// the ground (top at 2). PCSS stores the box top as the blocker, so its penumbra radius on the
-// ground is R = (2 - 0) tan a. Judged along the signed distance d of a ground point from the
-// box's footprint edge (d < 0 under the box): umbra (black) for d < -R, full light for d > R
-// (each with a 3-texel margin), a partial band around the edge, and visibility that grows with d.
-// The camera looks from the side, through the gap under the box.
-TEST_F(Render, areaLightShadowHasAnUmbraAPenumbraOfTheRegionsWidthAndFullLightOutside) {
-    const double a = 0.15;
-    const Light light = pointLight({0, 1, 0}, kPi, kTwoPi * (1 - std::cos(a)));
-    ASSERT_NEAR(regionAngularRadius(light), a, 1e-12);
-    const glm::dvec3 lo(-1, 1, -1), hi(1, 2, 1);
-    const Scene scene = sceneOf({square({0, 0, 0}, {0, 1, 0}, 4.0f), box(glm::vec3(lo), glm::vec3(hi))});
-    const Camera cam = lookAt({5, 4, 0.3}, {0.9, 0, 0.2}, 160, 120, 40);
-    RasterOptions ro;
-    ro.specular = false;
-    ro.shadowResolution = 512;
-    RasterRenderer r(ctx(), ro);
-    r.setScene(scene);
-    r.setLights({light});
-    r.setCamera(cam);
-    const RasterImage img = r.render();
-    ASSERT_TRUE(r.stats().soft);
-    const double R = 2.0 * std::tan(a);
-    const ShadowBounds sb = shadowBounds(scene);
-    const ShadowFit fit = fitShadow(light.direction, sb.area, sb.depth, penumbraPad(sb.area, a));
-    const double margin = 3 * std::max(fit.extentU, fit.extentV) / 512;
-    int umbra = 0, lit = 0, partial = 0, band = 0;
-    const int bins = 8;
-    double binSum[bins] = {}, binCount[bins] = {};
-    for (int y = 0; y < cam.height; ++y)
-        for (int x = 0; x < cam.width; ++x) {
-            const glm::dvec3 dir = cameraRayDirection(cam, x + 0.5, y + 0.5);
-            if (dir.y >= 0) continue;
-            const double tPlane = -cam.eye.y / dir.y;
-            const double tBox = hitBox(cam.eye, dir, lo, hi);
-            if (tBox > 0 && tBox < tPlane) continue;
-            const glm::dvec3 p = cam.eye + tPlane * dir;
-            if (std::abs(p.x) > 3.9 || std::abs(p.z) > 3.9) continue;
-            // Signed distance to the footprint's edge: exact inside, the nearest side's outside.
-            const double d = std::max(std::abs(p.x), std::abs(p.z)) - 1.0;
-            const float v = img.rgb.pixel(x, y)[0];
-            ASSERT_GE(v, 0.0f);
-            ASSERT_LE(v, 1.0f + 1e-4f);
-            if (d < -(R + margin)) {
-                ++umbra;
-                ASSERT_LT(v, 1e-4f) << x << "," << y << " d " << d;
-            } else if (d > R + margin) {
-                ++lit;
-                ASSERT_NEAR(v, 1.0f, 1e-4) << x << "," << y << " d " << d;
-            } else if (std::abs(d) < R / 2) {
-                ++band;
-                partial += v > 0.05f && v < 0.95f;
-            }
-            if (std::abs(d) < R) {
-                const int k = std::min(bins - 1, int((d + R) / (2 * R) * bins));
-                binSum[k] += v, binCount[k] += 1;
-            }
-        }
-    EXPECT_GT(umbra, 50);
-    EXPECT_GT(lit, 1000);
-    EXPECT_GT(band, 50);
-    EXPECT_GT(partial, band / 2) << "the band around the edge should be mostly partial";
-    for (int k = 1; k < bins; ++k) {
-        ASSERT_GT(binCount[k], 0);
-        EXPECT_GE(binSum[k] / binCount[k], binSum[k - 1] / binCount[k - 1] - 0.03) << "bin " << k;
-    }
-}
-
-// ---------------------------------------------------------------------------------------------
-TEST_F(Render, shadowMapsAreRebuiltForNewLightsOrGeometryButNotForCameraMoves) {
-    const Scene scene = sceneOf({square({0, 0, 0}, {0, 1, 0}, 4.0f), box({-1, 1, -1}, {1, 2, 1})});
-    RasterOptions ro;
-    ro.shadowResolution = 128;
-    RasterRenderer r(ctx(), ro);
-    r.setScene(scene);
-    r.setLights({pointLight({0.2, 1, 0.1}, 3.0)});
-    const Camera a = lookAt({0, 6, 6}, {0, 0, 0}, 48, 32, 50), b = lookAt({5, 3, -2}, {0, 0.5, 0}, 64, 40, 40);
-    r.setCamera(a);
-    const RasterImage first = r.render();
-    EXPECT_EQ(r.shadowPasses(), 1);
-    EXPECT_TRUE(r.stats().shadowRebuilt);
-    r.setCamera(b);  // another view and another size
-    r.render();
-    r.setCamera(a);
-    const RasterImage again = r.render();
-    EXPECT_EQ(r.shadowPasses(), 1);
-    EXPECT_FALSE(r.stats().shadowRebuilt);
-    EXPECT_EQ(r.stats().shadowMs, 0.0);
-    EXPECT_EQ(first.rgb.rgb, again.rgb.rgb);  // the kept maps give the same image, bit for bit
-    r.setSoftShadows(false);                  // shading-only change
-    r.render();
-    EXPECT_EQ(r.shadowPasses(), 1);
-    r.setLights({pointLight({-0.3, 1, 0.2}, 3.0)});
-    r.render();
-    EXPECT_EQ(r.shadowPasses(), 2);
-    r.setScene(scene);
-    r.render();
-    EXPECT_EQ(r.shadowPasses(), 3);
-    r.render();
-    EXPECT_EQ(r.shadowPasses(), 3);
-    // A new map changes the penumbra sizes and with them the maps' padded rectangles.
-    r.setEnvironment(constantMap(16, 8, 1.0f));
-    r.render();
-    EXPECT_EQ(r.shadowPasses(), 4);
 }
 
 // ---------------------------------------------------------------------------------------------

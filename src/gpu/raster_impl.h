@@ -1,0 +1,105 @@
+// Private to the raster renderer (raster.cpp, raster_shadows.cpp, raster_inputs.cpp): the
+// renderer's state and the steps render() runs, split by concept: inputs (scene geometry and
+// the environment texture), shadows (grouping, fitting, the shadow-map array and its pass),
+// frame (targets, descriptors, constants, the shading pass; raster.cpp).
+#pragma once
+
+#include <map>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include <glm/mat4x4.hpp>
+
+#include "core/scene/shadow_groups.h"
+#include "core/scene/shadow_setup.h"
+#include "gpu/images.h"
+#include "gpu/raster.h"
+#include "gpu/raster_pipelines.h"
+#include "gpu/resources.h"
+#include "gpu/shaders.h"  // GpuTimer
+#include "shared/raster_layout.h"
+
+namespace envlight::gpu {
+
+// Timestamp slots: shadow pass begin/end, shading pass begin/end.
+enum : uint32_t { kTsShadow0 = 0, kTsShadow1 = 1, kTsShade0 = 2, kTsShade1 = 3, kTsCount = 4 };
+
+struct Draw {
+    uint32_t firstIndex = 0, indexCount = 0;
+    int32_t vertexOffset = 0;
+    RasterMaterial material{};
+};
+
+struct RasterRenderer::Impl {
+    Context& ctx;
+    RasterOptions opt;
+    RasterPipelines pipes;
+    VkDescriptorPool pool = VK_NULL_HANDLE;
+    VkDescriptorSet set = VK_NULL_HANDLE;
+    GpuTimer timer;
+
+    // Geometry
+    OwnedBuffer positions, normals, indices;
+    std::vector<Draw> draws;
+    glm::dvec3 boundsMin{0.0}, boundsMax{0.0};
+    ShadowBounds shadowBox;
+    bool haveScene = false;
+
+    // Environment: the texture, and the full-resolution map for the penumbra sizes.
+    OwnedImage env;
+    EnvMap envMap;
+
+    // Lights and shadows
+    std::vector<Light> lights;
+    std::vector<ShadowGroup> groups;     // per shadow map: its lights (core/scene/shadow_groups.h)
+    std::vector<glm::mat4> shadowClips;  // per shadow map, for the shadow pass
+    OwnedBuffer lightBuffer, shadowBuffer;
+    OwnedImage shadow;
+    std::vector<VkImageView> layerViews;
+    std::vector<VkFramebuffer> shadowFramebuffers;
+    int shadowRes = 0;
+    bool shadowDirty = true;  // the maps must be redrawn
+    // incrementalShadows: the clip matrix each layer was last drawn with (empty: none valid).
+    std::vector<glm::mat4> layerClip;
+    int mapsDrawn = 0;
+    bool layersUndefined = false;  // a new array: layers never drawn still need a layout
+    // incrementalShadows: energyAngularRadii per light region (a pass over the region's pixels,
+    // so over the whole map per set: most of a slider step's time without it). Per map.
+    std::map<std::tuple<int, int, int, int, double, double, double>, double> radiusCache;
+    bool lightsDirty = true;  // the light buffer must be rebuilt (fits, penumbrae)
+
+    // Camera and targets
+    Camera camera;
+    bool haveCamera = false;
+    OwnedImage color, depth, resolve;
+    VkFramebuffer framebuffer = VK_NULL_HANDLE;
+    OwnedBuffer readback;
+    int width = 0, height = 0;
+    OwnedBuffer frameUbo;
+    bool descriptorsDirty = true;
+    std::vector<std::string> notes;
+
+    Impl(Context& c, const RasterOptions& o) : ctx(c), opt(o), timer(c, kTsCount) {}
+
+    ~Impl();
+    void destroyShadowTargets();
+    void init();
+    void uploadEnvironment(const EnvMap& map);
+    void uploadScene(const Scene& scene);
+    // Resolution wanted, then lowered (by halving) until the array fits half of the memory left.
+    int chooseShadowResolution(int n);
+    void prepareShadows();
+    std::vector<double> penumbraRadii();
+    // Which lights share which shadow map. Incremental mode keeps one map per light, so that a
+    // slider step redraws the maps of the lights that changed, not a regrouped set.
+    void groupLights();
+    void uploadLights();
+    void prepareTargets();
+    void updateDescriptors();
+    RasterFrame frameConstants(const TapCounts& taps) const;
+    void recordShadowPass(VkCommandBuffer cmd);
+    void recordShadingPass(VkCommandBuffer cmd, bool soft);
+};
+
+}  // namespace envlight::gpu

@@ -1,0 +1,112 @@
+#include "gpu/raster_impl.h"
+
+#include <cmath>
+#include <cstring>
+
+#include "core/io/envmap_io.h"  // InputError
+#include "gpu/vk_check.h"
+
+namespace envlight::gpu {
+
+void RasterRenderer::Impl::uploadEnvironment(const EnvMap& map) {
+    // RGBA32F texels; halve (2x2 box average) until within maxImageDimension2D and a quarter
+    // of what the heap has left.
+    EnvMap m = map;
+    const uint32_t maxDim = ctx.props.limits.maxImageDimension2D;
+    const VkDeviceSize budget = deviceBudgetLeft(ctx) + (env ? env->allocSize : 0);
+    int halvings = 0;
+    while ((uint32_t(m.width) > maxDim || uint32_t(m.height) > maxDim ||
+            double(m.width) * m.height * 16 > double(budget) / 4) &&
+           m.width > 1 && m.height > 1) {
+        EnvMap h;
+        h.width = m.width / 2;
+        h.height = m.height / 2;
+        h.rgb.assign(size_t(h.width) * size_t(h.height) * 3, 0.0f);
+        for (int y = 0; y < h.height; ++y)
+            for (int x = 0; x < h.width; ++x)
+                for (int c = 0; c < 3; ++c)
+                    h.pixel(x, y)[c] = 0.25f * (m.pixel(2 * x, 2 * y)[c] + m.pixel(2 * x + 1, 2 * y)[c] +
+                                                m.pixel(2 * x, 2 * y + 1)[c] + m.pixel(2 * x + 1, 2 * y + 1)[c]);
+        m = std::move(h);
+        ++halvings;
+    }
+    if (halvings)
+        notes.push_back("background map downsampled from " + std::to_string(map.width) + "x" +
+                        std::to_string(map.height) + " to " + std::to_string(m.width) + "x" +
+                        std::to_string(m.height) + " to fit the device");
+    const size_t texels = m.pixelCount();
+    std::vector<float> rgba(texels * 4);
+    for (size_t k = 0; k < texels; ++k) {
+        std::memcpy(&rgba[4 * k], &m.rgb[3 * k], 3 * sizeof(float));
+        rgba[4 * k + 3] = 1.0f;
+    }
+    env.reset();
+    ImageDesc d;
+    d.format = VK_FORMAT_R32G32B32A32_SFLOAT;
+    d.width = uint32_t(m.width);
+    d.height = uint32_t(m.height);
+    d.usage = VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
+    env = OwnedImage(ctx, createImage(ctx, d));
+    OwnedBuffer staging(ctx, createBuffer(ctx, rgba.size() * sizeof(float), VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
+                                          MemoryUse::Upload));
+    uploadToBuffer(ctx, staging.get(), rgba.data(), rgba.size() * sizeof(float));
+    VkCommandBuffer cmd = beginOneShot(ctx);
+    imageBarrier(cmd, env.get(), VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                 VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, 0, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT);
+    VkBufferImageCopy region{};
+    region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    region.imageExtent = {d.width, d.height, 1};
+    vkCmdCopyBufferToImage(cmd, staging->buffer, env->image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
+    imageBarrier(cmd, env.get(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+                 VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT,
+                 VK_ACCESS_SHADER_READ_BIT);
+    submitAndWait(ctx, cmd);
+    descriptorsDirty = true;
+}
+
+void RasterRenderer::Impl::uploadScene(const Scene& scene) {
+    std::vector<glm::vec3> pos, nrm;
+    std::vector<uint32_t> idx;
+    draws.clear();
+    glm::dvec3 lo(INFINITY), hi(-INFINITY);
+    for (const Mesh& m : scene.meshes) {
+        if (m.indices.empty()) continue;
+        if (m.normals.size() != m.positions.size()) throw InputError(scene.source + ": a mesh lacks normals");
+        if (pos.size() + m.positions.size() > size_t(INT32_MAX) || idx.size() + m.indices.size() > size_t(UINT32_MAX))
+            throw InputError(scene.source + ": too much geometry for one draw stream");
+        Draw d;
+        d.firstIndex = uint32_t(idx.size());
+        d.indexCount = uint32_t(m.indices.size() / 3 * 3);
+        d.vertexOffset = int32_t(pos.size());
+        const Material mat = m.material < scene.materials.size() ? scene.materials[m.material] : Material{};
+        d.material.baseColorRoughness = glm::vec4(mat.baseColor, mat.roughness);
+        d.material.metallic = glm::vec4(mat.metallic, mat.specular, 0, 0);
+        for (uint32_t i : m.indices)
+            if (i >= m.positions.size()) throw InputError(scene.source + ": vertex index out of range");
+        idx.insert(idx.end(), m.indices.begin(), m.indices.begin() + d.indexCount);
+        pos.insert(pos.end(), m.positions.begin(), m.positions.end());
+        nrm.insert(nrm.end(), m.normals.begin(), m.normals.end());
+        for (const glm::vec3& p : m.positions) {
+            lo = glm::min(lo, glm::dvec3(p));
+            hi = glm::max(hi, glm::dvec3(p));
+        }
+        if (d.indexCount) draws.push_back(d);
+    }
+    if (draws.empty()) throw InputError(scene.source + ": no triangles");
+    auto upload = [&](OwnedBuffer& b, const void* data, size_t bytes, VkBufferUsageFlags usage) {
+        b.reset();
+        b = OwnedBuffer(ctx, createBuffer(ctx, bytes, usage | VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::Device));
+        uploadToBuffer(ctx, b.get(), data, bytes);
+    };
+    upload(positions, pos.data(), pos.size() * sizeof(glm::vec3), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    upload(normals, nrm.data(), nrm.size() * sizeof(glm::vec3), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    upload(indices, idx.data(), idx.size() * sizeof(uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+    boundsMin = lo;
+    boundsMax = hi;
+    shadowBox = shadowBounds(scene);
+    haveScene = true;
+    shadowDirty = lightsDirty = true;
+    layerClip.clear();  // new geometry: every map is stale
+}
+
+}  // namespace envlight::gpu

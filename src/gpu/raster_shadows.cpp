@@ -1,0 +1,196 @@
+#include "gpu/raster_impl.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include <glm/geometric.hpp>
+
+#include "gpu/vk_check.h"
+
+namespace envlight::gpu {
+
+namespace {
+
+std::string mib(double bytes) { return std::to_string(int64_t(std::ceil(bytes / (1 << 20)))) + " MiB"; }
+
+}  // namespace
+
+void RasterRenderer::Impl::destroyShadowTargets() {
+    for (VkFramebuffer f : shadowFramebuffers) vkDestroyFramebuffer(ctx.device, f, nullptr);
+    for (VkImageView v : layerViews) vkDestroyImageView(ctx.device, v, nullptr);
+    shadowFramebuffers.clear();
+    layerViews.clear();
+    shadow.reset();
+}
+
+    // Resolution wanted, then lowered (by halving) until the array fits half of the memory left.
+int RasterRenderer::Impl::chooseShadowResolution(int n) {
+    const int wanted = opt.shadowResolution > 0 ? opt.shadowResolution : autoShadowResolution(n);
+    int r = std::min<int>(wanted, int(ctx.props.limits.maxImageDimension2D));
+    const double avail = 0.5 * double(deviceBudgetLeft(ctx) + (shadow ? shadow->allocSize : 0));
+    const double maxAlloc = ctx.maxAllocation ? double(ctx.maxAllocation) : INFINITY;
+    auto bytes = [&](int res) { return double(res) * res * 4.0 * n * 1.02; };  // + driver padding
+    while (r > 16 && (bytes(r) > avail || bytes(r) > maxAlloc)) r /= 2;
+    if (bytes(r) > avail || bytes(r) > maxAlloc)
+        throw VulkanError("out of device memory: " + std::to_string(n) + " shadow maps do not fit even at " +
+                              std::to_string(r) + "x" + std::to_string(r),
+                          VK_ERROR_OUT_OF_DEVICE_MEMORY);
+    if (r != wanted)
+        notes.push_back("shadow maps lowered from " + std::to_string(wanted) + " to " + std::to_string(r) +
+                        " texels to fit device memory (" + std::to_string(n) + " maps, " + mib(bytes(r)) + ")");
+    return r;
+}
+
+void RasterRenderer::Impl::prepareShadows() {
+    int n = int(groups.size());
+    // Incremental: room for the next power of two, so a growing count keeps its maps.
+    int layers = n;
+    if (opt.incrementalShadows) {
+        layers = 1;
+        while (layers < n) layers *= 2;
+        if (shadow && shadow->desc.layers >= uint32_t(n)) layers = int(shadow->desc.layers);
+    }
+    const int r = chooseShadowResolution(layers);
+    if (!shadow || r != shadowRes || (opt.incrementalShadows ? shadow->desc.layers < uint32_t(n)
+                                                              : shadow->desc.layers != uint32_t(n))) {
+        n = layers;  // every layer gets a view and a framebuffer
+        layerClip.clear();
+        layersUndefined = opt.incrementalShadows;
+        vkDeviceWaitIdle(ctx.device);
+        destroyShadowTargets();
+        ImageDesc d;
+        d.format = kDepthFormat;
+        d.width = d.height = uint32_t(r);
+        d.layers = uint32_t(n);
+        d.usage = VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT;
+        d.aspect = VK_IMAGE_ASPECT_DEPTH_BIT;
+        d.arrayView = true;  // sampler2DArray even for one light
+        shadow = OwnedImage(ctx, createImage(ctx, d));
+        shadowRes = r;
+        for (int i = 0; i < n; ++i) {
+            layerViews.push_back(createLayerView(ctx, shadow.get(), uint32_t(i)));
+            VkFramebufferCreateInfo fi{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
+            fi.renderPass = pipes.shadowPass;
+            fi.attachmentCount = 1;
+            fi.pAttachments = &layerViews.back();
+            fi.width = fi.height = uint32_t(r);
+            fi.layers = 1;
+            VkFramebuffer fb;
+            VK_CHECK(vkCreateFramebuffer(ctx.device, &fi, nullptr, &fb));
+            shadowFramebuffers.push_back(fb);
+        }
+        descriptorsDirty = true;
+    }
+}
+
+std::vector<double> RasterRenderer::Impl::penumbraRadii() {
+    if (envMap.width <= 0) return {};
+    if (!opt.incrementalShadows) return energyAngularRadii(envMap, lights);
+    auto key = [](const Light& L) {
+        return std::tuple(L.region.x0, L.region.y0, L.region.x1, L.region.y1, L.direction.x, L.direction.y, L.direction.z);
+    };
+    std::vector<Light> missing;
+    for (const Light& L : lights)
+        if (!radiusCache.count(key(L))) missing.push_back(L);
+    const std::vector<double> fresh = energyAngularRadii(envMap, missing);
+    for (size_t i = 0; i < missing.size(); ++i) radiusCache[key(missing[i])] = fresh[i];
+    std::vector<double> out;
+    for (const Light& L : lights) out.push_back(radiusCache[key(L)]);
+    return out;
+}
+
+    // Which lights share which shadow map. Incremental mode keeps one map per light, so that a
+    // slider step redraws the maps of the lights that changed, not a regrouped set.
+void RasterRenderer::Impl::groupLights() {
+    std::vector<double> radii = penumbraRadii();
+    if (radii.empty())
+        for (const Light& L : lights) radii.push_back(regionAngularRadius(L));
+    const int maxGroups = opt.incrementalShadows ? int(lights.size())
+                          : opt.shadowGroups > 0 ? opt.shadowGroups
+                                                 : kDefaultShadowGroups;
+    groups = groupLightsForShadows(lights, radii, std::max(1, maxGroups));
+}
+
+void RasterRenderer::Impl::uploadLights() {
+    std::vector<RasterLight> gpuLights;
+    std::vector<RasterShadow> gpu(groups.size());
+    shadowClips.resize(groups.size());
+    for (size_t i = 0; i < groups.size(); ++i) {
+        const ShadowGroup& G = groups[i];
+        gpu[i].range = glm::uvec4(uint32_t(gpuLights.size()), uint32_t(G.members.size()), 0, 0);
+        for (int k : G.members) {
+            const Light& L = lights[size_t(k)];
+            gpuLights.push_back({glm::vec4(glm::vec3(glm::normalize(L.direction)), 0.0f),
+                                 glm::vec4(float(L.rgb[0]), float(L.rgb[1]), float(L.rgb[2]), 0.0f)});
+        }
+        const double a = std::min(G.angularRadius, kMaxPenumbraAngle);
+        // Padded for the penumbra even with hard shadows, so --soft/--hard toggles the
+        // shading alone.
+        const ShadowFit fit = fitShadow(G.direction, shadowBox.area, shadowBox.depth, penumbraPad(shadowBox.area, a));
+        RasterShadow& g = gpu[i];
+        shadowClips[i] = glm::mat4(fit.clip);
+        auto row = [&](int r) { return glm::vec4(fit.clip[0][r], fit.clip[1][r], fit.clip[2][r], fit.clip[3][r]); };
+        g.clipRow0 = row(0);
+        g.clipRow1 = row(1);
+        g.clipRow2 = row(2);
+        const double tu = fit.extentU / shadowRes, tv = fit.extentV / shadowRes, range = fit.depthRange;
+        // Constant bias: half a texel of depth, in depth units.
+        g.direction = glm::vec4(glm::vec3(glm::normalize(G.direction)), float(0.5 * std::max(tu, tv) / range));
+        g.penumbra = glm::vec4(float(range * std::tan(a)), 0, 0, 0);
+        // Receiver slope per texel: dot(n, axisU) tu / (n.l range), and axisU = row0 * (extentU / 2).
+        g.texel = glm::vec4(float(tu), float(tv), float(0.5 * fit.extentU * tu / range), float(0.5 * fit.extentV * tv / range));
+    }
+    auto upload = [&](OwnedBuffer& b, const void* data, size_t bytes) {
+        if (!b->buffer || b->size < bytes) {
+            vkDeviceWaitIdle(ctx.device);
+            b.reset();
+            b = OwnedBuffer(ctx, createBuffer(ctx, bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                              MemoryUse::Device));
+            descriptorsDirty = true;
+        }
+        uploadToBuffer(ctx, b.get(), data, bytes);
+    };
+    upload(lightBuffer, gpuLights.data(), gpuLights.size() * sizeof(RasterLight));
+    upload(shadowBuffer, gpu.data(), gpu.size() * sizeof(RasterShadow));
+    lightsDirty = false;
+}
+
+void RasterRenderer::Impl::recordShadowPass(VkCommandBuffer cmd) {
+    VkClearValue clear{};
+    clear.depthStencil = {1.0f, 0};
+    const VkViewport vp{0, 0, float(shadowRes), float(shadowRes), 0, 1};
+    const VkRect2D scissor{{0, 0}, {uint32_t(shadowRes), uint32_t(shadowRes)}};
+    const VkDeviceSize zero = 0;
+    if (layersUndefined) {
+        // Layers beyond the light count are sampled through the array view too: give them
+        // a layout before any is drawn (their contents are never read).
+        imageBarrier(cmd, shadow.get(), VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+                     VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, 0, VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT, 0);
+        layersUndefined = false;
+    }
+    mapsDrawn = 0;
+    if (layerClip.size() < shadowClips.size()) layerClip.resize(shadowClips.size(), glm::mat4(0.0f));
+    for (size_t i = 0; i < shadowClips.size(); ++i) {
+        if (opt.incrementalShadows && layerClip[i] == shadowClips[i]) continue;  // still valid
+        layerClip[i] = shadowClips[i];
+        ++mapsDrawn;
+        VkRenderPassBeginInfo bi{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
+        bi.renderPass = pipes.shadowPass;
+        bi.framebuffer = shadowFramebuffers[i];
+        bi.renderArea = scissor;
+        bi.clearValueCount = 1;
+        bi.pClearValues = &clear;
+        vkCmdBeginRenderPass(cmd, &bi, VK_SUBPASS_CONTENTS_INLINE);
+        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipes.shadow);
+        vkCmdSetViewport(cmd, 0, 1, &vp);
+        vkCmdSetScissor(cmd, 0, 1, &scissor);
+        vkCmdBindVertexBuffers(cmd, 0, 1, &positions->buffer, &zero);
+        vkCmdBindIndexBuffer(cmd, indices->buffer, 0, VK_INDEX_TYPE_UINT32);
+        vkCmdPushConstants(cmd, pipes.shadowLayout, VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof(glm::mat4), &shadowClips[i]);
+        for (const Draw& d : draws) vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, d.vertexOffset, 0);
+        vkCmdEndRenderPass(cmd);
+    }
+}
+
+}  // namespace envlight::gpu
