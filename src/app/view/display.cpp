@@ -6,6 +6,7 @@
 #include <imgui_impl_glfw.h>
 #include <imgui_impl_vulkan.h>
 
+#include "gpu/pipelines.h"
 #include "gpu/vk_check.h"
 
 namespace envlight::view {
@@ -60,21 +61,14 @@ Display::~Display() {
 }
 
 void Display::createRenderPass() {
-    VkAttachmentDescription color{};
-    color.format = swapchain_->format();
-    color.samples = VK_SAMPLE_COUNT_1_BIT;
-    color.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;  // the scene quad covers it, or nothing does yet
-    color.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
-    color.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
-    color.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-    color.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-    color.finalLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
-    VkAttachmentReference ref{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
-    VkSubpassDescription sub{};
-    sub.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
-    sub.colorAttachmentCount = 1;
-    sub.pColorAttachments = &ref;
-    VkSubpassDependency deps[2]{};
+    gpu::RenderPassDesc d;
+    // The scene quad covers the image, or nothing does yet: cleared, then presented.
+    d.attachments = {gpu::attachmentDescription(swapchain_->format(), VK_SAMPLE_COUNT_1_BIT, VK_ATTACHMENT_LOAD_OP_CLEAR,
+                                                VK_ATTACHMENT_STORE_OP_STORE, VK_IMAGE_LAYOUT_UNDEFINED,
+                                                VK_IMAGE_LAYOUT_PRESENT_SRC_KHR)};
+    d.color = {{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL}};
+    d.dependencies.resize(2);
+    std::vector<VkSubpassDependency>& deps = d.dependencies;
     // The acquire semaphore is waited on at COLOR_ATTACHMENT_OUTPUT: the layout transition and
     // the writes must come after it.
     deps[0].srcSubpass = VK_SUBPASS_EXTERNAL;
@@ -89,14 +83,7 @@ void Display::createRenderPass() {
     deps[1].srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
     deps[1].dstStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT;
     deps[1].dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
-    VkRenderPassCreateInfo ci{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
-    ci.attachmentCount = 1;
-    ci.pAttachments = &color;
-    ci.subpassCount = 1;
-    ci.pSubpasses = &sub;
-    ci.dependencyCount = 2;
-    ci.pDependencies = deps;
-    VK_CHECK(vkCreateRenderPass(ctx_.device, &ci, nullptr, &pass_));
+    pass_ = gpu::createRenderPass(ctx_, d);
 }
 
 void Display::initImGui() {

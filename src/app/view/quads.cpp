@@ -4,7 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "gpu/shaders.h"
+#include "gpu/pipelines.h"
 #include "gpu/vk_check.h"
 
 namespace envlight::view {
@@ -15,57 +15,6 @@ struct QuadPush {
     float rect[4];  // NDC x0, y0, x1, y1
     float uv[4];
 };
-
-VkPipeline makePipeline(gpu::Context& ctx, VkRenderPass pass, VkPipelineLayout layout) {
-    VkShaderModule vs = gpu::createShaderModule(ctx, "view_quad.vert");
-    VkShaderModule fs = gpu::createShaderModule(ctx, "view_quad.frag");
-    VkPipelineShaderStageCreateInfo stages[2]{};
-    for (auto& s : stages) s.sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, s.pName = "main";
-    stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
-    stages[0].module = vs;
-    stages[1].stage = VK_SHADER_STAGE_FRAGMENT_BIT;
-    stages[1].module = fs;
-    VkPipelineVertexInputStateCreateInfo vin{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
-    VkPipelineInputAssemblyStateCreateInfo ia{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
-    ia.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
-    VkPipelineViewportStateCreateInfo vp{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
-    vp.viewportCount = 1;
-    vp.scissorCount = 1;
-    VkPipelineRasterizationStateCreateInfo rs{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
-    rs.polygonMode = VK_POLYGON_MODE_FILL;
-    rs.cullMode = VK_CULL_MODE_NONE;
-    rs.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
-    rs.lineWidth = 1.0f;
-    VkPipelineMultisampleStateCreateInfo ms{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
-    ms.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
-    VkPipelineColorBlendAttachmentState att{};
-    att.colorWriteMask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT;
-    VkPipelineColorBlendStateCreateInfo cb{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
-    cb.attachmentCount = 1;
-    cb.pAttachments = &att;
-    const VkDynamicState dyn[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
-    VkPipelineDynamicStateCreateInfo ds{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
-    ds.dynamicStateCount = 2;
-    ds.pDynamicStates = dyn;
-    VkGraphicsPipelineCreateInfo ci{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO};
-    ci.stageCount = 2;
-    ci.pStages = stages;
-    ci.pVertexInputState = &vin;
-    ci.pInputAssemblyState = &ia;
-    ci.pViewportState = &vp;
-    ci.pRasterizationState = &rs;
-    ci.pMultisampleState = &ms;
-    ci.pColorBlendState = &cb;
-    ci.pDynamicState = &ds;
-    ci.layout = layout;
-    ci.renderPass = pass;
-    VkPipeline p = VK_NULL_HANDLE;
-    const VkResult r = vkCreateGraphicsPipelines(ctx.device, VK_NULL_HANDLE, 1, &ci, nullptr, &p);
-    vkDestroyShaderModule(ctx.device, vs, nullptr);
-    vkDestroyShaderModule(ctx.device, fs, nullptr);
-    VK_CHECK(r);
-    return p;
-}
 
 }  // namespace
 
@@ -92,15 +41,15 @@ QuadRenderer::QuadRenderer(gpu::Context& ctx, VkRenderPass pass) : ctx_(ctx) {
     pl.pushConstantRangeCount = 1;
     pl.pPushConstantRanges = &push;
     VK_CHECK(vkCreatePipelineLayout(ctx.device, &pl, nullptr, &layout_));
-    pipeline_ = makePipeline(ctx, pass, layout_);
+    gpu::GraphicsPipelineDesc d;
+    d.layout = layout_;
+    d.pass = pass;
+    d.shaders = {{VK_SHADER_STAGE_VERTEX_BIT, "view_quad.vert"}, {VK_SHADER_STAGE_FRAGMENT_BIT, "view_quad.frag"}};
+    pipeline_ = gpu::createGraphicsPipeline(ctx, d);
     // Linear: the scene is drawn 1:1 (texel centres on pixel centres, so filtering changes
     // nothing) and the thumbnail may be scaled to fit the panel.
-    VkSamplerCreateInfo si{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
-    si.magFilter = si.minFilter = VK_FILTER_LINEAR;
-    si.mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
-    si.addressModeU = si.addressModeV = si.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
-    si.maxLod = 0;
-    VK_CHECK(vkCreateSampler(ctx.device, &si, nullptr, &sampler_));
+    sampler_ = gpu::createSampler(ctx, VK_FILTER_LINEAR, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE,
+                                  VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE);
     textures_.reserve(kMaxTextures);
 }
 
