@@ -1,9 +1,11 @@
 // Shared by the SAT kernels. Mirrors core/lights/sat.cpp pixelWeights() operation for operation
 // (`precise` forbids fused multiply-adds), so GPU and CPU weights are bit-identical and the
-// builds differ only in summation order.
+// builds differ only in summation order, and in the derived channels (below).
 #extension GL_EXT_buffer_reference : require
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #extension GL_KHR_shader_subgroup_basic : require
+#extension GL_KHR_shader_subgroup_arithmetic : require
+#extension GL_KHR_shader_subgroup_shuffle : require
 #extension GL_KHR_shader_subgroup_shuffle_relative : require
 #extension GL_EXT_control_flow_attributes : require
 
@@ -11,14 +13,44 @@
 
 layout(local_size_x = SAT_WG) in;
 layout(push_constant) uniform PushBlock { SatPush pc; };
-// Bit c set: channel c is built. A specialization constant, so absent channels compile away.
+// Specialization constants, so that absent channels and the unused scan path compile away.
+// Bit c of CHANNEL_MASK: channel c's plane is built. Bit c of SCAN_MASK: channel c is scanned
+// along rows (it has a chunk table); the row prefixes of the other built channels are derived
+// from those (sat_gpu.cpp, satScanBasis).
 layout(constant_id = 0) const uint CHANNEL_MASK = 0x7FFu;
+layout(constant_id = 1) const uint SCAN_MASK = 0x7FFu;
+// 1: a subgroup is exactly one chunk (8 lanes), so the subgroup operations are the chunk's; on
+// lavapipe they are unrolled lane moves, where its shuffles by a computed lane are a loop per
+// lane. 0: shuffles within each aligned group of 8 lanes, for any subgroup size that is a
+// multiple of 8 (selectable on lavapipe too, so that its tests cover this path).
+layout(constant_id = 2) const uint CHUNK_IS_SUBGROUP = 0u;
 
 bool hasChannel(uint c) { return ((CHANNEL_MASK >> c) & 1u) != 0u; }
+bool scanned(uint c) { return ((SCAN_MASK >> c) & 1u) != 0u; }
+bool derived(uint c) { return hasChannel(c) && !scanned(c); }
 
 // Column of this lane: consecutive subgroup lanes take consecutive columns, so every aligned
 // group of SAT_CHUNK lanes is one row chunk (needs a subgroup size that is a multiple of 8).
 uint laneColumn() { return gl_WorkGroupID.x * SAT_WG + gl_SubgroupID * gl_SubgroupSize + gl_SubgroupInvocationID; }
+uint chunkLane() { return gl_SubgroupInvocationID & (SAT_CHUNK - 1u); }
+
+// Inclusive prefix over each aligned group of SAT_CHUNK lanes. Every lane must be active.
+double chunkScan(double x) {
+    if (CHUNK_IS_SUBGROUP != 0u) return subgroupInclusiveAdd(x);
+    const uint lane = chunkLane();
+    [[unroll]] for (uint off = 1u; off < SAT_CHUNK; off <<= 1u) {
+        double y = subgroupShuffleUp(x, off);
+        if (lane >= off) x += y;
+    }
+    return x;
+}
+
+// Sum over each aligned group of SAT_CHUNK lanes, in every lane of the group.
+double chunkSum(double x) {
+    if (CHUNK_IS_SUBGROUP != 0u) return subgroupAdd(x);
+    [[unroll]] for (uint m = 1u; m < SAT_CHUNK; m <<= 1u) x += subgroupShuffleXor(x, m);
+    return x;
+}
 
 // Per-lane column factors, loaded once per invocation (they do not change down a column).
 struct Column {
@@ -35,40 +67,56 @@ Column loadColumn(uint u) {
     return c;
 }
 
+// Row factors (only those some built channel uses are loaded).
+struct Row {
+    double dw, theta, theta2, sinTheta, cosTheta;
+};
+
+Row loadRow(Doubles rowTab, uint v) {
+    const uint i = v * SAT_ROW_STRIDE;
+    return Row(rowTab.d[i + 0], hasChannel(SAT_LTHETA) ? rowTab.d[i + 1] : 0.0lf,
+               hasChannel(SAT_LTHETA2) ? rowTab.d[i + 2] : 0.0lf,
+               (scanned(SAT_LX) || scanned(SAT_LZ)) ? rowTab.d[i + 3] : 0.0lf,
+               hasChannel(SAT_LY) ? rowTab.d[i + 4] : 0.0lf);
+}
+
 // The buffer references are passed in, not re-read from the address table: a store through
 // one reference may alias the table as far as the compiler knows, so it would reload them.
-void pixelWeights(Floats rgb, Doubles rowTab, Column col, uint u, uint v, out double w[SAT_CHANNEL_COUNT]) {
+void pixelWeights(Floats rgb, Row row, Column col, uint u, uint v, out double w[SAT_CHANNEL_COUNT]) {
     [[unroll]] for (uint c = 0; c < SAT_CHANNEL_COUNT; ++c) w[c] = 0.0lf;
     if (u >= pc.width) return;
     const uint i = (v * pc.width + u) * 3u;
-    precise double dw = rowTab.d[v * SAT_ROW_STRIDE + 0];
-    precise double r = double(rgb.f[i + 0]) * dw;
-    precise double g = double(rgb.f[i + 1]) * dw;
-    precise double b = double(rgb.f[i + 2]) * dw;
+    precise double r = double(rgb.f[i + 0]) * row.dw;
+    precise double g = double(rgb.f[i + 1]) * row.dw;
+    precise double b = double(rgb.f[i + 2]) * row.dw;
     precise double L = 0.2126lf * r + 0.7152lf * g + 0.0722lf * b;
-    precise double st = rowTab.d[v * SAT_ROW_STRIDE + 3];
     w[SAT_L] = L;
-    if (hasChannel(SAT_LTHETA)) w[SAT_LTHETA] = L * rowTab.d[v * SAT_ROW_STRIDE + 1];
-    if (hasChannel(SAT_LTHETA2)) w[SAT_LTHETA2] = L * rowTab.d[v * SAT_ROW_STRIDE + 2];
+    if (hasChannel(SAT_LTHETA)) w[SAT_LTHETA] = L * row.theta;
+    if (hasChannel(SAT_LTHETA2)) w[SAT_LTHETA2] = L * row.theta2;
     w[SAT_LPHI] = L * col.phi;
     w[SAT_LPHI2] = L * col.phi2;
     w[SAT_R] = r;
     w[SAT_G] = g;
     w[SAT_B] = b;
-    precise double sx = col.sinPhi * st;
-    precise double sz = col.cosPhi * st;
+    precise double sx = col.sinPhi * row.sinTheta;
+    precise double sz = col.cosPhi * row.sinTheta;
     w[SAT_LX] = L * sx;
-    if (hasChannel(SAT_LY)) w[SAT_LY] = L * rowTab.d[v * SAT_ROW_STRIDE + 4];
+    if (hasChannel(SAT_LY)) w[SAT_LY] = L * row.cosTheta;
     w[SAT_LZ] = L * -sz;
 }
 
-// Inclusive prefix over each aligned group of SAT_CHUNK lanes (Hillis-Steele, 3 shuffles).
-// No barrier: the whole scan stays inside one subgroup.
-double chunkScan(double x) {
-    const uint lane = gl_SubgroupInvocationID & (SAT_CHUNK - 1u);
-    [[unroll]] for (uint off = 1u; off < SAT_CHUNK; off <<= 1u) {
-        double y = subgroupShuffleUp(x, off);
-        if (lane >= off) x += y;
+// Row prefixes of the derived channels from those of the scanned ones. Within a row, theta is
+// constant and L is linear in (r, g, b), so
+//   sum_u L = 0.2126 sum_u r + 0.7152 sum_u g + 0.0722 sum_u b,  sum_u L f(v) = f(v) sum_u L
+// for f = theta', theta'^2, cos theta. The same holds for any part of a row (a chunk's sum, the
+// offset left of a chunk). The rounding this adds is bounded in SummedAreaTable (derived
+// channels); core/lights/sat.h has the derivation.
+void deriveRowPrefix(inout double p[SAT_CHANNEL_COUNT], Row row) {
+    if (!scanned(SAT_L)) {
+        precise double L = 0.2126lf * p[SAT_R] + 0.7152lf * p[SAT_G] + 0.0722lf * p[SAT_B];
+        p[SAT_L] = L;
     }
-    return x;
+    if (derived(SAT_LTHETA)) p[SAT_LTHETA] = p[SAT_L] * row.theta;
+    if (derived(SAT_LTHETA2)) p[SAT_LTHETA2] = p[SAT_L] * row.theta2;
+    if (derived(SAT_LY)) p[SAT_LY] = p[SAT_L] * row.cosTheta;
 }

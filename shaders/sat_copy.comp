@@ -10,10 +10,13 @@ void main() {
     const uint v1 = min(v0 + SAT_BAND_ROWS, pc.height);
     if (u >= pc.width) return;
     SatTables t = pc.tables;
+    Floats rgb = t.rgb;
+    Doubles sat[SAT_CHANNEL_COUNT];
+    [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch) sat[ch] = t.sat[ch];
     for (uint v = v0; v < v1; ++v) {
         const uint i = (v * pc.width + u) * 3u;
-        const double x = double(t.rgb.f[i]) + double(t.rgb.f[i + 1]) + double(t.rgb.f[i + 2]);
+        const double x = double(rgb.f[i]) + double(rgb.f[i + 1]) + double(rgb.f[i + 2]);
         [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch)
-            if (hasChannel(ch)) t.sat[ch].d[v * pc.width + u] = x;
+            if (hasChannel(ch)) sat[ch].d[v * pc.width + u] = x;
     }
 }

@@ -1,8 +1,9 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
-// Pass 5: S(u, v) = band offset + running sum of R(u, v') over the band's rows up to v.
-// Same grid as pass 1. Reads the input a third time (12 bytes a pixel) but writes each table
-// entry exactly once.
+// Pass 5: S(u, v) = band offset + running sum of R(u, v') over the band's rows up to v, where
+// the row prefix R is chunk offset + in-chunk scan for a scanned channel and derived from those
+// for the others. Same grid as pass 1. Reads the map a second time but writes each table entry
+// exactly once.
 #include "sat_common.glsl"
 
 void main() {
@@ -24,12 +25,16 @@ void main() {
         acc[ch] = (hasChannel(ch) && inside) ? t.band[ch].d[b * pc.width + u] : 0.0lf;
     }
     for (uint v = v0; v < v1; ++v) {
+        const Row row = loadRow(rowTab, v);
         double w[SAT_CHANNEL_COUNT];
-        pixelWeights(rgb, rowTab, col, u, v, w);
+        pixelWeights(rgb, row, col, u, v, w);
+        double p[SAT_CHANNEL_COUNT];
+        [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch)
+            p[ch] = scanned(ch) ? chunk[ch].d[c * pc.height + v] + chunkScan(w[ch]) : 0.0lf;
+        deriveRowPrefix(p, row);
         [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch) {
             if (!hasChannel(ch)) continue;
-            const double s = chunkScan(w[ch]);
-            acc[ch] += chunk[ch].d[c * pc.height + v] + s;
+            acc[ch] += p[ch];
             if (inside) sat[ch].d[v * pc.width + u] = acc[ch];
         }
     }

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cstdlib>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -35,6 +36,20 @@ struct SatBenchOptions {
     bool skipReference = false;
 };
 
+std::pair<int, int> parseSize(const std::string& s) {
+    int W = 0, H = 0;
+    char x = 0, tail = 0;
+    if (std::sscanf(s.c_str(), "%d%c%d%c", &W, &x, &H, &tail) != 3 || x != 'x' || W <= 0 || H <= 0)
+        throw std::invalid_argument("--sizes: '" + s + "' is not WxH");
+    return {W, H};
+}
+
+// 1-minute load average of the machine (the benchmarks run on shared machines), -1 if unknown.
+double loadAverage() {
+    double l[1];
+    return getloadavg(l, 1) == 1 ? l[0] : -1.0;
+}
+
 template <class F>
 double minTime(int repeat, F&& f) {
     double best = std::numeric_limits<double>::infinity();
@@ -48,32 +63,35 @@ int runSatBench(const SatBenchOptions& o, GlobalOptions& g) {
     gpu::Context& ctx = context(g);
     const std::string why = gpu::GpuSatBuilder::unsupportedReason(ctx);
     if (!why.empty()) throw gpu::VulkanUnavailable(why);
+    for (const std::string& s : o.sizes) (void)parseSize(s);  // every size checked before any output
     gpu::GpuSatBuilder& builder = satBuilder(g);
     nlohmann::json out;
     out["device"] = ctx.info.name;
     out["device_type"] = ctx.info.typeName();
     out["channels"] = nch;
     out["repeat"] = o.repeat;
-    out["note"] = "milliseconds, minimum over repeats; bytes = map read once + each channel written once";
+    out["note"] = "milliseconds, minimum over repeats; bytes = map read once + each channel written once; "
+                  "gpu_kernel_ms and copy_shader_ms alternate on the same buffers, gpu_wall_ms is a whole build";
     std::printf("SAT benchmark on %s (%s), %d double channels, min of %d runs\n", ctx.info.name.c_str(),
                 ctx.info.typeName(), nch, o.repeat);
-    std::printf("%-10s %9s %9s %9s %9s %9s %9s %9s | %8s %8s %8s\n", "size", "gpu_kern", "gpu_wall", "copy_shd",
-                "cpu_ref", "cpu_fast", "memcpy", "MB", "kern/cpy", "fast/kern", "ref/fast");
+    std::printf("%-10s %9s %9s %9s %9s %9s %9s %9s %5s | %8s %8s %8s\n", "size", "gpu_kern", "gpu_wall", "copy_shd",
+                "cpu_ref", "cpu_fast", "memcpy", "MB", "load", "kern/cpy", "fast/kern", "ref/fast");
     for (const std::string& s : o.sizes) {
-        int W = 0, H = 0;
-        char x = 0;
-        if (std::sscanf(s.c_str(), "%d%c%d", &W, &x, &H) != 3 || x != 'x' || W <= 0 || H <= 0)
-            throw std::invalid_argument("--sizes: '" + s + "' is not WxH");
+        const auto [W, H] = parseSize(s);
         const EnvMap m = makeDefaultSky(W, H);
+        // The ratio: scan passes and copy shader alternate on the same buffers (see
+        // compareWithCopyFloor). The wall time is that of a whole build() (upload, fresh
+        // allocations, readback), whose own kernel time also pays first-touch page faults.
+        const gpu::GpuSatVsCopy vs = builder.compareWithCopyFloor(m, mask, o.repeat);
         gpu::GpuSatTiming best;
         best.kernelMs = best.wallMs = std::numeric_limits<double>::infinity();
         for (int i = 0; i < o.repeat; ++i) {
             gpu::GpuSatTiming t;
             builder.build(m, mask, Weighting::Exact, &t);
-            if (t.kernelMs < best.kernelMs) best.kernelMs = t.kernelMs, best.groups = t.groups;
+            best.kernelMs = std::min(best.kernelMs, t.kernelMs);
             best.wallMs = std::min(best.wallMs, t.wallMs);
         }
-        const double copyMs = minTime(o.repeat, [&] { return builder.copyFloorMs(m, mask); });
+        const double load = loadAverage();
         const double fastMs = minTime(o.repeat, [&] {
             const auto t0 = Clock::now();
             (void)buildSatFast(m, mask);
@@ -97,23 +115,25 @@ int runSatBench(const SatBenchOptions& o, GlobalOptions& g) {
             return msSince(t0);
         });
         const double mb = double(outBytes + inBytes) / 1e6;
-        std::printf("%-10s %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f %9.1f | %8.2f %8.2f %8.2f\n", s.c_str(), best.kernelMs,
-                    best.wallMs, copyMs, refMs, fastMs, memcpyMs, mb, best.kernelMs / copyMs, fastMs / best.kernelMs,
-                    refMs > 0 ? refMs / fastMs : 0.0);
+        std::printf("%-10s %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f %9.1f %5.2f | %8.2f %8.2f %8.2f\n", s.c_str(),
+                    vs.satKernelMs, best.wallMs, vs.copyMs, refMs, fastMs, memcpyMs, mb, load,
+                    vs.satKernelMs / vs.copyMs, fastMs / vs.satKernelMs, refMs > 0 ? refMs / fastMs : 0.0);
         std::fflush(stdout);
         out["results"].push_back({{"size", s},
                                   {"width", W},
                                   {"height", H},
                                   {"bytes", outBytes + inBytes},
-                                  {"gpu_kernel_ms", best.kernelMs},
+                                  {"gpu_kernel_ms", vs.satKernelMs},
+                                  {"gpu_kernel_in_build_ms", best.kernelMs},
                                   {"gpu_wall_ms", best.wallMs},
-                                  {"gpu_channel_groups", best.groups},
-                                  {"copy_shader_ms", copyMs},
+                                  {"gpu_channel_groups", vs.groups},
+                                  {"copy_shader_ms", vs.copyMs},
+                                  {"load_average_1min", load},
                                   {"cpu_reference_ms", refMs},
                                   {"cpu_fast_ms", fastMs},
                                   {"memcpy_ms", memcpyMs},
-                                  {"ratio_sat_over_copy_shader", best.kernelMs / copyMs},
-                                  {"ratio_cpu_fast_over_gpu_kernel", fastMs / best.kernelMs},
+                                  {"ratio_sat_over_copy_shader", vs.satKernelMs / vs.copyMs},
+                                  {"ratio_cpu_fast_over_gpu_kernel", fastMs / vs.satKernelMs},
                                   {"ratio_gpu_wall_over_cpu_fast", best.wallMs / fastMs}});
     }
     if (!o.json.empty()) {
@@ -147,10 +167,7 @@ int runLightsBench(const LightsBenchOptions& o, GlobalOptions& g) {
     const auto tmpDir = std::filesystem::temp_directory_path() / ("envlight-bench-" + std::to_string(::getpid()));
     std::filesystem::create_directories(tmpDir);
     for (const std::string& s : o.sizes) {
-        int W = 0, H = 0;
-        char x = 0;
-        if (std::sscanf(s.c_str(), "%d%c%d", &W, &x, &H) != 3 || x != 'x' || W <= 0 || H <= 0)
-            throw std::invalid_argument("--sizes: '" + s + "' is not WxH");
+        const auto [W, H] = parseSize(s);
         const std::string file = (tmpDir / ("sky_" + s + ".exr")).string();
         writeExr(file, makeDefaultSky(W, H));
         for (const bool cpu : {false, true}) {

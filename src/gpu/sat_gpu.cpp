@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cstring>
+#include <limits>
 #include <vector>
 
 #include "gpu/vk_check.h"
@@ -15,6 +16,27 @@ double msSince(Clock::time_point t0) { return std::chrono::duration<double, std:
 constexpr VkBufferUsageFlags kStorage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT |
                                         VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT;
 uint32_t divUp(uint64_t a, uint64_t b) { return uint32_t((a + b - 1) / b); }
+
+// Whether every compute subgroup is exactly one chunk: the size is 8 and cannot vary between
+// pipelines (VK_EXT_subgroup_size_control reports the range it may take).
+bool subgroupIsOneChunk(const Context& ctx) {
+    if (ctx.subgroupSize != SAT_CHUNK) return false;
+    VkPhysicalDeviceSubgroupSizeControlPropertiesEXT ssc{
+        VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_SIZE_CONTROL_PROPERTIES_EXT};
+    VkPhysicalDeviceProperties2 p2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
+    const bool ext = ctx.info.apiVersion >= VK_API_VERSION_1_3 || ctx.subgroupSizeControl;
+    if (ext) p2.pNext = &ssc;
+    vkGetPhysicalDeviceProperties2(ctx.physical, &p2);
+    return !ext || (ssc.minSubgroupSize == SAT_CHUNK && ssc.maxSubgroupSize == SAT_CHUNK);
+}
+
+// Bytes of one group's device buffers: planes and band tables of the built channels, chunk
+// tables of the scanned ones.
+VkDeviceSize groupBytes(int W, int H, ChannelMask group) {
+    const VkDeviceSize plane = VkDeviceSize(W) * H * 8 + VkDeviceSize(divUp(H, SAT_BAND_ROWS)) * W * 8 + 4096;
+    const VkDeviceSize chunk = VkDeviceSize(divUp(W, SAT_CHUNK)) * H * 8 + 4096;
+    return plane * std::popcount(group) + chunk * std::popcount(satScanBasis(group)) + 4096;
+}
 }  // namespace
 
 struct GpuSatBuilder::Pipelines {
@@ -28,9 +50,10 @@ struct GpuSatBuilder::Inputs {
     uint32_t chunks = 0, bands = 0;
 };
 
-GpuSatBuilder::GpuSatBuilder(Context& ctx) : ctx_(ctx) {
+GpuSatBuilder::GpuSatBuilder(Context& ctx, ScanPath path) : ctx_(ctx) {
     const std::string why = unsupportedReason(ctx);
     if (!why.empty()) throw VulkanUnavailable(why);
+    chunkIsSubgroup_ = path == ScanPath::Auto && subgroupIsOneChunk(ctx);
 }
 
 GpuSatBuilder::~GpuSatBuilder() {
@@ -45,8 +68,10 @@ std::string GpuSatBuilder::unsupportedReason(const Context& ctx) {
     if (ctx.subgroupSize < SAT_CHUNK || ctx.subgroupSize % SAT_CHUNK || ctx.subgroupSize > SAT_WG)
         return "device " + ctx.info.name + " has compute subgroups of " + std::to_string(ctx.subgroupSize) +
                " lanes; the SAT kernels need a multiple of 8 up to 64";
-    const VkSubgroupFeatureFlags need = VK_SUBGROUP_FEATURE_BASIC_BIT | VK_SUBGROUP_FEATURE_SHUFFLE_RELATIVE_BIT;
-    if ((ctx.subgroupOps & need) != need) return "device " + ctx.info.name + " lacks relative subgroup shuffles";
+    const VkSubgroupFeatureFlags need = VK_SUBGROUP_FEATURE_BASIC_BIT | VK_SUBGROUP_FEATURE_ARITHMETIC_BIT |
+                                        VK_SUBGROUP_FEATURE_SHUFFLE_BIT | VK_SUBGROUP_FEATURE_SHUFFLE_RELATIVE_BIT;
+    if ((ctx.subgroupOps & need) != need)
+        return "device " + ctx.info.name + " lacks subgroup arithmetic or shuffles";
     return "";
 }
 
@@ -58,7 +83,7 @@ GpuSatBuilder::Pipelines& GpuSatBuilder::pipelinesFor(ChannelMask mask) {
             ComputePipelineDesc d;
             d.shader = name;
             d.pushBytes = sizeof(SatPush);
-            d.specConstants = {mask};
+            d.specConstants = {mask, satScanBasis(mask), chunkIsSubgroup_ ? 1u : 0u};
             d.requireFullSubgroups = subgroups;
             return createComputePipeline(ctx_, d);
         };
@@ -108,45 +133,69 @@ GpuSatBuilder::Inputs GpuSatBuilder::uploadInputs(const EnvMap& map, Weighting w
     return in;
 }
 
-void GpuSatBuilder::runGroup(Inputs& in, ChannelMask mask, OwnedBuffer (&sat)[SAT_CHANNEL_COUNT], GpuSatTiming* timing) {
-    Pipelines& p = pipelinesFor(mask);
+// One channel group's device buffers besides its planes (which the caller owns: they may stay
+// resident): the chunk and band tables of the scan and the address table.
+struct GpuSatBuilder::Group {
+    OwnedBuffer chunk[SAT_CHANNEL_COUNT], band[SAT_CHANNEL_COUNT], table;
+    SatPush push{};
+};
+
+GpuSatBuilder::Group GpuSatBuilder::allocateGroup(const Inputs& in, ChannelMask mask,
+                                                  OwnedBuffer (&sat)[SAT_CHANNEL_COUNT]) {
     const uint64_t W = uint64_t(in.width), H = uint64_t(in.height);
-    OwnedBuffer chunk[SAT_CHANNEL_COUNT], band[SAT_CHANNEL_COUNT];
+    Group g;
     SatTables tables{};
     tables.rgb = in.rgb->address;
     tables.rowTab = in.rowTab->address;
     tables.colTab = in.colTab->address;
+    const ChannelMask scan = satScanBasis(mask);
     for (int c = 0; c < SAT_CHANNEL_COUNT; ++c) {
+        if ((scan >> c) & 1u) {
+            g.chunk[c] = OwnedBuffer(ctx_, createBuffer(ctx_, in.chunks * H * 8, kStorage, MemoryUse::Device));
+            tables.chunk[c] = g.chunk[c]->address;
+        }
         if (!((mask >> c) & 1u)) continue;
-        chunk[c] = OwnedBuffer(ctx_, createBuffer(ctx_, in.chunks * H * 8, kStorage, MemoryUse::Device));
-        band[c] = OwnedBuffer(ctx_, createBuffer(ctx_, in.bands * W * 8, kStorage, MemoryUse::Device));
+        g.band[c] = OwnedBuffer(ctx_, createBuffer(ctx_, in.bands * W * 8, kStorage, MemoryUse::Device));
+        tables.band[c] = g.band[c]->address;
         sat[c] = OwnedBuffer(ctx_, createBuffer(ctx_, W * H * 8, kStorage, MemoryUse::Device));
-        tables.chunk[c] = chunk[c]->address;
-        tables.band[c] = band[c]->address;
         tables.sat[c] = sat[c]->address;
     }
-    OwnedBuffer tableBuf(ctx_, createBuffer(ctx_, sizeof(tables), kStorage, MemoryUse::Device));
-    uploadToBuffer(ctx_, tableBuf.get(), &tables, sizeof(tables));
+    g.table = OwnedBuffer(ctx_, createBuffer(ctx_, sizeof(tables), kStorage, MemoryUse::Device));
+    uploadToBuffer(ctx_, g.table.get(), &tables, sizeof(tables));
+    g.push = SatPush{g.table->address, uint32_t(W), uint32_t(H), in.chunks, in.bands};
+    return g;
+}
 
-    SatPush push{tableBuf->address, uint32_t(W), uint32_t(H), in.chunks, in.bands};
-    GpuTimer timer(ctx_, 6);
-    VkCommandBuffer cmd = beginOneShot(ctx_);
+// Records the five scan passes (stamps 0..5) or the copy floor alone (stamps 0..1).
+void GpuSatBuilder::record(VkCommandBuffer cmd, Pipelines& p, const Group& g, GpuTimer& timer, bool copyOnly) {
+    const uint32_t W = g.push.width, H = g.push.height, chunks = g.push.chunks, bands = g.push.bands;
     timer.reset(cmd);
     timer.stamp(cmd, 0, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT);
     uint32_t stampIndex = 1;
     auto dispatch = [&](const ComputePipeline& cp, uint32_t gx, uint32_t gy, uint32_t gz = 1) {
         vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, cp.pipeline);
-        vkCmdPushConstants(cmd, cp.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), &push);
+        vkCmdPushConstants(cmd, cp.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(g.push), &g.push);
         vkCmdDispatch(cmd, gx, gy, gz);
         computeBarrier(cmd);
         timer.stamp(cmd, stampIndex++, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT);
     };
     const uint32_t colGroups = divUp(W, SAT_WG);
-    dispatch(p.chunks, colGroups, in.bands);
+    if (copyOnly) {
+        dispatch(p.copy, colGroups, bands);
+        return;
+    }
+    dispatch(p.chunks, colGroups, bands);
     dispatch(p.chunkScan, divUp(H, SAT_WG), SAT_CHANNEL_COUNT);
-    dispatch(p.bands, divUp(in.chunks, SAT_WG), in.bands, SAT_CHANNEL_COUNT);
+    dispatch(p.bands, divUp(chunks, SAT_WG), bands);
     dispatch(p.bandScan, colGroups, SAT_CHANNEL_COUNT);
-    dispatch(p.write, colGroups, in.bands);
+    dispatch(p.write, colGroups, bands);
+}
+
+void GpuSatBuilder::runGroup(Inputs& in, ChannelMask mask, OwnedBuffer (&sat)[SAT_CHANNEL_COUNT], GpuSatTiming* timing) {
+    const Group g = allocateGroup(in, mask, sat);
+    GpuTimer timer(ctx_, 6);
+    VkCommandBuffer cmd = beginOneShot(ctx_);
+    record(cmd, pipelinesFor(mask), g, timer, false);
     submitAndWait(ctx_, cmd);
     if (timing) {
         timing->kernelMs += timer.elapsedNs(0, 5) * 1e-6;
@@ -155,24 +204,28 @@ void GpuSatBuilder::runGroup(Inputs& in, ChannelMask mask, OwnedBuffer (&sat)[SA
     }
 }
 
-// Channel groups that fit: the shared inputs are already allocated; each channel needs its
-// plane plus its chunk and band tables.
+// Channel groups that fit: the shared inputs are already allocated; each group needs its
+// planes and band tables plus the chunk tables of its scan basis (groupBytes).
 static std::vector<ChannelMask> planGroups(const Context& ctx, int W, int H, ChannelMask channels) {
-    const VkDeviceSize perChannel = VkDeviceSize(W) * H * 8 + VkDeviceSize(divUp(W, SAT_CHUNK)) * H * 8 +
-                                    VkDeviceSize(divUp(H, SAT_BAND_ROWS)) * W * 8 + 4096;
-    const VkDeviceSize fit = deviceBudgetLeft(ctx) / perChannel;
-    if (fit == 0)
-        throw VulkanError("out of device memory: one SAT channel of " + std::to_string(W) + "x" + std::to_string(H) +
-                              " needs " + std::to_string(perChannel >> 20) + " MiB, " +
-                              std::to_string(deviceBudgetLeft(ctx) >> 20) + " MiB left on " + ctx.info.name,
-                          VK_ERROR_OUT_OF_DEVICE_MEMORY);
+    const VkDeviceSize budget = deviceBudgetLeft(ctx);
+    auto check = [&](ChannelMask one) {
+        if (groupBytes(W, H, one) > budget)
+            throw VulkanError("out of device memory: one SAT channel of " + std::to_string(W) + "x" +
+                                  std::to_string(H) + " needs " + std::to_string(groupBytes(W, H, one) >> 20) +
+                                  " MiB, " + std::to_string(budget >> 20) + " MiB left on " + ctx.info.name,
+                              VK_ERROR_OUT_OF_DEVICE_MEMORY);
+    };
     std::vector<ChannelMask> groups;
     ChannelMask cur = 0;
-    VkDeviceSize n = 0;
     for (int c = 0; c < SAT_CHANNEL_COUNT; ++c) {
         if (!((channels >> c) & 1u)) continue;
-        cur |= 1u << c;
-        if (++n == fit) groups.push_back(cur), cur = 0, n = 0;
+        if (groupBytes(W, H, cur | (1u << c)) <= budget) {
+            cur |= 1u << c;
+            continue;
+        }
+        check(1u << c);
+        groups.push_back(cur);
+        cur = 1u << c;
     }
     if (cur) groups.push_back(cur);
     return groups;
@@ -188,6 +241,7 @@ SummedAreaTable GpuSatBuilder::build(const EnvMap& map, ChannelMask channels, We
         const auto tr = Clock::now();
         for (int c = 0; c < SAT_CHANNEL_COUNT; ++c)
             if ((group >> c) & 1u) readbackFromBuffer(ctx_, sat[c].get(), out.plane(c), map.pixelCount() * sizeof(double));
+        out.recordDerivation(group, satScanBasis(group));
         if (timing) timing->readbackMs += msSince(tr);
     };
     ChannelMask rest = channels;
@@ -221,7 +275,7 @@ SummedAreaTable GpuSatBuilder::build(const EnvMap& map, ChannelMask channels, We
         readback(group, sat);
     }
     if (timing) timing->wallMs += msSince(t0);
-    computeTotalAbs(map, out);
+    computeMagnitudes(map, out);
     return out;
 }
 
@@ -246,36 +300,32 @@ GpuSatTables GpuSatBuilder::buildResident(const EnvMap& map, ChannelMask channel
     return t;
 }
 
-double GpuSatBuilder::copyFloorMs(const EnvMap& map, ChannelMask channels) {
+GpuSatVsCopy GpuSatBuilder::compareWithCopyFloor(const EnvMap& map, ChannelMask channels, int repeat) {
     channels &= kAllChannels;
     Inputs in = uploadInputs(map, Weighting::Exact, nullptr);
-    double total = 0;
+    GpuSatVsCopy r;
     for (ChannelMask group : planGroups(ctx_, map.width, map.height, channels)) {
-        Pipelines& p = pipelinesFor(group);
-        const uint64_t W = uint64_t(map.width), H = uint64_t(map.height);
         OwnedBuffer sat[SAT_CHANNEL_COUNT];
-        SatTables tables{};
-        tables.rgb = in.rgb->address;
-        for (int c = 0; c < SAT_CHANNEL_COUNT; ++c) {
-            if (!((group >> c) & 1u)) continue;
-            sat[c] = OwnedBuffer(ctx_, createBuffer(ctx_, W * H * 8, kStorage, MemoryUse::Device));
-            tables.sat[c] = sat[c]->address;
+        const Group g = allocateGroup(in, group, sat);
+        Pipelines& p = pipelinesFor(group);
+        GpuTimer timer(ctx_, 6);
+        auto run = [&](bool copyOnly) {
+            VkCommandBuffer cmd = beginOneShot(ctx_);
+            record(cmd, p, g, timer, copyOnly);
+            submitAndWait(ctx_, cmd);
+            return timer.elapsedNs(0, copyOnly ? 1 : 5) * 1e-6;
+        };
+        run(true);  // touches every page of the tables, so neither side pays first-touch faults
+        double satMs = std::numeric_limits<double>::infinity(), copyMs = satMs;
+        for (int i = 0; i < std::max(1, repeat); ++i) {
+            satMs = std::min(satMs, run(false));
+            copyMs = std::min(copyMs, run(true));
         }
-        OwnedBuffer tableBuf(ctx_, createBuffer(ctx_, sizeof(tables), kStorage, MemoryUse::Device));
-        uploadToBuffer(ctx_, tableBuf.get(), &tables, sizeof(tables));
-        SatPush push{tableBuf->address, uint32_t(W), uint32_t(H), in.chunks, in.bands};
-        GpuTimer timer(ctx_, 2);
-        VkCommandBuffer cmd = beginOneShot(ctx_);
-        timer.reset(cmd);
-        timer.stamp(cmd, 0, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT);
-        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.copy.pipeline);
-        vkCmdPushConstants(cmd, p.copy.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), &push);
-        vkCmdDispatch(cmd, divUp(W, SAT_WG), in.bands, 1);
-        timer.stamp(cmd, 1, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT);
-        submitAndWait(ctx_, cmd);
-        total += timer.elapsedNs(0, 1) * 1e-6;
+        r.satKernelMs += satMs;
+        r.copyMs += copyMs;
+        r.groups += 1;
     }
-    return total;
+    return r;
 }
 
 }  // namespace envlight::gpu

@@ -5,16 +5,22 @@
 // a 4096x2048 map with a bright sun loses 4-pixel boxes near the far corner entirely, and the
 // variance's sum(L phi^2) - sum(L phi)^2/sum(L) cancels by (pi/box size)^2; double tables keep
 // both within SummedAreaTable::boxSumErrorBound. So the GPU build needs shaderFloat64 (and
-// buffer device addresses and subgroups of >= 8 lanes); without them, callers fall back to
+// buffer device addresses and subgroups of >= 8 lanes with arithmetic and shuffles); without them, callers fall back to
 // buildSatFast on the CPU and say so.
 //
 // Scan structure (no shared memory, no barrier() anywhere; see shaders/sat_layout.h):
-//   1 sums          per row, sums of SAT_CHUNK columns (subgroup shuffle scan); per column,
+//   1 sums          per row, sums of SAT_CHUNK columns (subgroup sum); per column,
 //                   sums over bands of SAT_BAND_ROWS rows                       [reads the map]
 //   2 chunk scan    exclusive prefix of the chunk sums along each row             [light]
 //   3 band totals   band sums of the row prefix, from the tables of pass 1 and 2  [light]
 //   4 band scan     exclusive prefix of the band totals down each column          [light]
-//   5 write         S = band offset + running sum within the band                 [reads the map]
+//   5 write         S = band offset + running sum within the band of the row
+//                   prefix (chunk offset + subgroup inclusive scan)              [reads the map]
+// Only the channels of satScanBasis() are scanned along rows (7 of 11: L, L theta', L theta'^2
+// and L y are derived from R, G, B and from theta, constant along a row); every built channel
+// still gets its band sums and its plane. On lavapipe a subgroup is one chunk and the chunk
+// scans are its own subgroup operations (unrolled lane moves); shuffles by a computed lane, as
+// the other path uses, are a loop over the lanes there.
 // Bytes moved: the map is read twice (24 B/pixel) and each channel written once (8 B/pixel),
 // plus tables of 1/SAT_CHUNK and 1/SAT_BAND_ROWS of the output. Every invocation walks at most
 // SAT_BAND_ROWS rows or W/SAT_CHUNK chunks, far below lavapipe's 65535-iteration cap, and all
@@ -40,6 +46,14 @@ struct GpuSatTiming {
     double passMs[5] = {};  // per pass (chunk sums, chunk scan, band totals, band scan, write)
 };
 
+// Kernel milliseconds of the scan passes and of the copy-shader floor, from timestamps, summed
+// over channel groups.
+struct GpuSatVsCopy {
+    double satKernelMs = 0;
+    double copyMs = 0;
+    int groups = 0;
+};
+
 // Device buffers holding a built SAT (the tables stay resident for GPU cut evaluation).
 struct GpuSatTables {
     int width = 0, height = 0;
@@ -50,7 +64,11 @@ struct GpuSatTables {
 
 class GpuSatBuilder {
 public:
-    explicit GpuSatBuilder(Context& ctx);
+    // Auto: where a subgroup is exactly one chunk of 8 lanes (lavapipe), the chunk scans are the
+    // subgroup's own inclusive scan and sum; elsewhere, and with Shuffles, shuffles within each
+    // aligned group of 8 lanes (any subgroup size that is a multiple of 8).
+    enum class ScanPath { Auto, Shuffles };
+    explicit GpuSatBuilder(Context& ctx, ScanPath path = ScanPath::Auto);
     ~GpuSatBuilder();
     GpuSatBuilder(const GpuSatBuilder&) = delete;
     GpuSatBuilder& operator=(const GpuSatBuilder&) = delete;
@@ -71,18 +89,24 @@ public:
     GpuSatTables buildResident(const EnvMap& map, ChannelMask channels, Weighting weighting,
                                GpuSatTiming* timing = nullptr);
 
-    // The floor: the same bytes as pass 5 (read the map once, write each channel once) with no
-    // scan, in the same grid. Returns kernel milliseconds from timestamps.
-    double copyFloorMs(const EnvMap& map, ChannelMask channels);
+    // The floor against which the kernels are measured: the copy shader moves the same bytes as
+    // pass 5 (reads the map once, writes each channel once) with no scan, on the same grid. Per
+    // channel group, one upload and one allocation; the two alternate `repeat` times on the
+    // same buffers after one untimed copy (first-touch page faults), and the minima are summed.
+    GpuSatVsCopy compareWithCopyFloor(const EnvMap& map, ChannelMask channels, int repeat);
 
 private:
     struct Pipelines;
     struct Inputs;
+    struct Group;
+    Group allocateGroup(const Inputs& in, ChannelMask mask, OwnedBuffer (&sat)[SAT_CHANNEL_COUNT]);
+    void record(VkCommandBuffer cmd, Pipelines& p, const Group& g, GpuTimer& timer, bool copyOnly);
     Pipelines& pipelinesFor(ChannelMask mask);
     Inputs uploadInputs(const EnvMap& map, Weighting weighting, GpuSatTiming* timing);
     void runGroup(Inputs& in, ChannelMask mask, OwnedBuffer (&sat)[SAT_CHANNEL_COUNT], GpuSatTiming* timing);
 
     Context& ctx_;
+    bool chunkIsSubgroup_ = false;
     std::map<ChannelMask, std::unique_ptr<Pipelines>> pipelines_;
 };
 

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <algorithm>
+#include <bit>
 #include <cstdio>
 #include <random>
 #include <vector>
@@ -51,22 +52,87 @@ void expectBoxesAgree(const SummedAreaTable& gpu, const SummedAreaTable& ref, in
 
 class GpuSat : public GpuTest {};
 
-TEST_F(GpuSat, matchesReferenceOnRandomMapsOfAwkwardSizes) {
-    GpuSatBuilder builder(ctx());
-    const int sizes[][2] = {{1, 1}, {2, 1}, {1, 7}, {13, 1}, {7, 5}, {64, 32}, {65, 129}, {300, 257}, {1000, 3}};
-    uint32_t seed = 1;
-    for (const auto& s : sizes) {
-        const EnvMap m = randomMap(s[0], s[1], seed++);
+// Random maps of the given sizes, all channels: every entry (the entries are boxes anchored at
+// the origin) and random boxes agree with the reference within the bounds.
+void expectEveryEntryAgrees(GpuSatBuilder& builder, const std::vector<std::pair<int, int>>& sizes, uint32_t seed) {
+    for (const auto& [w, h] : sizes) {
+        const EnvMap m = randomMap(w, h, seed++);
         const SummedAreaTable gpu = builder.build(m, kAllChannels, Weighting::Exact);
         const SummedAreaTable ref = buildSatReference(m);
-        // Every entry, not only boxes: the entries are boxes anchored at the origin.
         for (int c = 0; c < SAT_CHANNEL_COUNT; ++c)
             for (int y = 0; y < m.height; ++y)
                 for (int x = 0; x < m.width; ++x)
                     ASSERT_NEAR(gpu.at(c, x, y), ref.at(c, x, y), gpu.boxSumErrorBound(c) + ref.boxSumErrorBound(c))
-                        << channelName(c) << " at " << x << "," << y << " of " << s[0] << "x" << s[1];
+                        << channelName(c) << " at " << x << "," << y << " of " << w << "x" << h;
         expectBoxesAgree(gpu, ref, 300, seed);
     }
+}
+
+TEST_F(GpuSat, matchesReferenceOnRandomMapsOfAwkwardSizes) {
+    GpuSatBuilder builder(ctx());
+    expectEveryEntryAgrees(builder, {{1, 1}, {2, 1}, {1, 7}, {13, 1}, {7, 5}, {64, 32}, {65, 129}, {300, 257}, {1000, 3}},
+                           1);
+}
+
+// The shuffle path that devices with wider subgroups take, run on this device's subgroups.
+TEST_F(GpuSat, shuffleScanPathMatchesReference) {
+    GpuSatBuilder builder(ctx(), GpuSatBuilder::ScanPath::Shuffles);
+    expectEveryEntryAgrees(builder, {{1, 1}, {13, 1}, {65, 129}, {300, 257}}, 41);
+}
+
+// Which channels the GPU build derives, and that the tables say so (their bounds depend on it).
+TEST_F(GpuSat, derivesLumaChannelsFromTheScansOfOthers) {
+    constexpr ChannelMask luma = (1u << SAT_L) | (1u << SAT_LTHETA) | (1u << SAT_LTHETA2) | (1u << SAT_LY);
+    constexpr ChannelMask rgb = (1u << SAT_R) | (1u << SAT_G) | (1u << SAT_B);
+    EXPECT_EQ(satScanBasis(kAllChannels), kAllChannels & ~luma);  // 7 scans for 11 channels
+    EXPECT_EQ(std::popcount(satScanBasis(kAllChannels)), 7);
+    EXPECT_EQ(satScanBasis(kCutChannels), (1u << SAT_L) | (1u << SAT_LPHI) | (1u << SAT_LPHI2));
+    EXPECT_EQ(satScanBasis(1u << SAT_LY), 1u << SAT_L);
+    EXPECT_EQ(satScanBasis(rgb | (1u << SAT_L)), rgb);
+    GpuSatBuilder builder(ctx());
+    const EnvMap m = makeDefaultSky(64, 32);
+    const SummedAreaTable all = builder.build(m, kAllChannels, Weighting::Exact);
+    EXPECT_EQ(all.derived(), luma);
+    EXPECT_EQ(all.derivedFromRgb(), luma);
+    const SummedAreaTable cut = builder.build(m, kCutChannels, Weighting::Exact);
+    EXPECT_EQ(cut.derived(), (1u << SAT_LTHETA) | (1u << SAT_LTHETA2));
+    EXPECT_EQ(cut.derivedFromRgb(), 0u);
+    EXPECT_EQ(buildSatReference(m).derived(), 0u);
+}
+
+// Where L cancels (r > 0 with g < 0 so that 0.2126 r + 0.7152 g is about 0), the derived L,
+// 0.2126 sum r + 0.7152 sum g + 0.0722 sum b, rounds relative to the magnitudes of r, g, b, not
+// of L: the bound must use the derived magnitude. Shown non-vacuous: the errors exceed what a
+// bound on sum |w_L| would allow, and stay within the derived one.
+TEST_F(GpuSat, derivedLumaStaysWithinItsBoundWhereLumaCancels) {
+    EnvMap m;
+    m.width = 512;
+    m.height = 256;
+    m.rgb.resize(m.pixelCount() * 3);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> d(1.0f, 2.0f);
+    for (size_t i = 0; i < m.pixelCount(); ++i) {
+        const float r = d(rng);
+        m.rgb[3 * i] = r, m.rgb[3 * i + 1] = -r * float(0.2126 / 0.7152), m.rgb[3 * i + 2] = 0.0f;
+    }
+    GpuSatBuilder builder(ctx());
+    const SummedAreaTable gpu = builder.build(m, kAllChannels, Weighting::Exact);
+    const SummedAreaTable ref = buildSatReference(m);
+    ASSERT_TRUE(gpu.derived() & (1u << SAT_L));
+    const double u = std::ldexp(1.0, -53), n = double(gpu.pathLength());
+    const double lumaOnly = (4.0 * n * u / (1.0 - n * u) + 3.0 * u) * ref.magnitude(SAT_L);
+    double worst = 0, worstOverBound = 0;
+    for (int y = 0; y < m.height; y += 7)
+        for (int x = 0; x < m.width; x += 5) {
+            const double e = std::fabs(gpu.at(SAT_L, x, y) - ref.at(SAT_L, x, y));
+            worst = std::max(worst, e);
+            worstOverBound = std::max(worstOverBound, e / (gpu.boxSumErrorBound(SAT_L) + ref.boxSumErrorBound(SAT_L)));
+        }
+    std::printf("cancelling L: worst error %.3e, derived bound %.3e, bound on sum |w_L| alone %.3e\n", worst,
+                gpu.boxSumErrorBound(SAT_L), lumaOnly);
+    EXPECT_GT(worst, 2.0 * lumaOnly);
+    EXPECT_LE(worstOverBound, 1.0);
+    expectBoxesAgree(gpu, ref, 2000, 6);
 }
 
 TEST_F(GpuSat, reportWeightingMatchesReference) {
@@ -165,6 +231,25 @@ TEST_F(GpuSat, largeMapWithBrightSunAgreesWithReferenceForBoxesOfEverySize) {
                 medF32);
     EXPECT_LT(medGpu, 1e-4);
     EXPECT_GT(medF32, 1e-2);  // the failure the double design exists to avoid
+}
+
+// The precision case for the channels derived through L = 0.2126 r + 0.7152 g + 0.0722 b: the
+// same map, built as L, R, G, B, L y (L is derived from the R, G, B scans; L y from that L, or
+// from a scanned L where the heap splits L y into a group of its own).
+TEST_F(GpuSat, largeMapWithBrightSunDerivedChannelsAgreeWithReference) {
+    GpuSatBuilder builder(ctx());
+    SkyParams sky;
+    sky.sunRadiance = 5.0e4f;
+    const EnvMap m = makeDefaultSky(8192, 4096, sky);
+    const ChannelMask mask = (1u << SAT_L) | (1u << SAT_R) | (1u << SAT_G) | (1u << SAT_B) | (1u << SAT_LY);
+    const SummedAreaTable gpu = builder.build(m, mask, Weighting::Exact);
+    ASSERT_TRUE(gpu.derivedFromRgb() & (1u << SAT_L));
+    ASSERT_TRUE(gpu.derived() & (1u << SAT_LY));
+    const SummedAreaTable ref = buildSatFast(m, mask);
+    expectBoxesAgree(gpu, ref, 20000, 79);
+    // Non-vacuous: for the sun's box the bound is a small fraction of the sum it guards.
+    const Box whole{0, 0, m.width, m.height};
+    EXPECT_LT(gpu.boxSumErrorBound(SAT_L), 1e-9 * gpu.boxSum(SAT_L, whole));
 }
 
 }  // namespace

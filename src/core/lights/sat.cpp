@@ -16,6 +16,21 @@ const char* channelName(int c) {
     return (c >= 0 && c < SAT_CHANNEL_COUNT) ? names[c] : "?";
 }
 
+ChannelMask satScanBasis(ChannelMask channels) {
+    constexpr ChannelMask luma = (1u << SAT_L) | (1u << SAT_LTHETA) | (1u << SAT_LTHETA2) | (1u << SAT_LY);
+    constexpr ChannelMask rgb = (1u << SAT_R) | (1u << SAT_G) | (1u << SAT_B);
+    channels &= kAllChannels;
+    ChannelMask scan = channels & ~luma;
+    if ((channels & luma) && (channels & rgb) != rgb) scan |= 1u << SAT_L;
+    return scan;
+}
+
+void SummedAreaTable::recordDerivation(ChannelMask group, ChannelMask scanned) {
+    const ChannelMask d = group & channels_ & ~scanned;
+    derived_ |= d;
+    if (!((scanned >> SAT_L) & 1u)) derivedFromRgb_ |= d;
+}
+
 WeightTables pixelWeightTables(int width, int height, Weighting weighting) {
     WeightTables t;
     t.width = width;
@@ -85,33 +100,46 @@ double SummedAreaTable::boxSum(int c, const Box& b) const {
 }
 
 int64_t SummedAreaTable::pathLength() const {
-    // Reference: (W-1) row additions + (H-1) column additions. GPU: 3 (chunk scan) + W/8 (chunk
-    // offsets) + SAT_BAND_ROWS + H/SAT_BAND_ROWS (band offsets) + 2. W + H + 16 covers both.
-    return int64_t(width_) + int64_t(height_) + 16;
+    // Reference and threaded build: (W-1) row additions + (H-1) column additions. GPU (chunks of
+    // 8 columns, bands of B = SAT_BAND_ROWS rows): the longest path is that of a weight in a band
+    // above the entry's, through its chunk's sum (7), the chunk offsets along the row (W/8), the
+    // band's sum of offsets (B), + 1 (offsets + in-chunk prefix), the band offsets down the
+    // column (H/B), then B rows of the running sum in the entry's band: W/8 + H/B + 2B + 8; the
+    // path through the band column sums is B + 8 + 1 + H/B + B. Derived channels add 8 (sat.h).
+    // W + H + 2B + 24 covers all of them.
+    return int64_t(width_) + int64_t(height_) + 2 * SAT_BAND_ROWS + 24;
 }
 
 double SummedAreaTable::boxSumErrorBound(int c) const {
     const double u = std::ldexp(1.0, -53);
     const double n = double(pathLength());
     const double gamma = n * u / (1.0 - n * u);
-    return (4.0 * gamma + 3.0 * u) * totalAbs_[c];
+    return (4.0 * gamma + 3.0 * u) * magnitude_[c];
 }
 
-void computeTotalAbs(const EnvMap& map, SummedAreaTable& sat) {
+void computeMagnitudes(const EnvMap& map, SummedAreaTable& sat) {
     const WeightTables t = pixelWeightTables(map.width, map.height, sat.weighting());
     std::array<double, SAT_CHANNEL_COUNT> acc{};
     double w[SAT_CHANNEL_COUNT];
-    for (int v = 0; v < map.height; ++v)
+    const ChannelMask derived = sat.derived(), fromRgb = sat.derivedFromRgb();
+    for (int v = 0; v < map.height; ++v) {
+        // Derived channels: |f(v)| times the magnitude of the L terms they come from.
+        const double f[SAT_CHANNEL_COUNT] = {1.0, std::fabs(t.theta[v]), t.theta2[v], 0, 0, 0, 0, 0, 0,
+                                             std::fabs(t.cosTheta[v]), 0};
         for (int u = 0; u < map.width; ++u) {
             pixelWeights(t, map.pixel(u, v), u, v, w);
-            for (int c = 0; c < SAT_CHANNEL_COUNT; ++c) acc[c] += std::fabs(w[c]);
+            const double mRgb = 0.2126 * std::fabs(w[SAT_R]) + 0.7152 * std::fabs(w[SAT_G]) + 0.0722 * std::fabs(w[SAT_B]);
+            const double mL = std::fabs(w[SAT_L]);
+            for (int c = 0; c < SAT_CHANNEL_COUNT; ++c)
+                acc[c] += !((derived >> c) & 1u) ? std::fabs(w[c]) : f[c] * (((fromRgb >> c) & 1u) ? mRgb : mL);
         }
-    // The accumulation itself rounds; inflate by its own relative bound so the result is an
-    // upper bound on the exact sum of |w|.
-    const double n = double(map.pixelCount());
+    }
+    // The accumulation itself rounds (and so do the products of a derived magnitude); inflate
+    // by its own relative bound so the result is an upper bound on the exact sum.
+    const double n = double(map.pixelCount()) + 8.0;
     const double inflate = 1.0 + 2.0 * n * std::ldexp(1.0, -53);
     for (int c = 0; c < SAT_CHANNEL_COUNT; ++c)
-        if (sat.has(c)) sat.setTotalAbs(c, acc[c] * inflate);
+        if (sat.has(c)) sat.setMagnitude(c, acc[c] * inflate);
 }
 
 static void checkMap(const EnvMap& map) {
@@ -138,7 +166,7 @@ SummedAreaTable buildSatReference(const EnvMap& map, ChannelMask channels, Weigh
             }
         }
     }
-    computeTotalAbs(map, sat);
+    computeMagnitudes(map, sat);
     return sat;
 }
 
@@ -199,7 +227,7 @@ SummedAreaTable buildSatFast(const EnvMap& map, ChannelMask channels, Weighting 
     for (int k = 0; k < np; ++k) {
         double s = 0;
         for (int v = 0; v < H; ++v) s += absRows[v][present[k]];
-        sat.setTotalAbs(present[k], s * inflate);
+        sat.setMagnitude(present[k], s * inflate);
     }
     return sat;
 }

@@ -30,6 +30,14 @@ constexpr ChannelMask kLightChannels = (1u << SAT_R) | (1u << SAT_G) | (1u << SA
                                        (1u << SAT_LY) | (1u << SAT_LZ) | (1u << SAT_L);
 const char* channelName(int channel);
 
+// The channels a build of `channels` scans along rows; the row prefixes of the others are
+// derived from theirs. Within a row theta is constant and L is linear in (r, g, b), so
+//   sum L = 0.2126 sum r + 0.7152 sum g + 0.0722 sum b   (when R, G and B are built),
+//   sum L theta' = theta' sum L, sum L theta'^2 = theta'^2 sum L, sum L y = cos(theta) sum L.
+// So L is scanned only when some of R, G, B are missing, and L theta', L theta'^2, L y never:
+// all eleven channels take 7 scans. The GPU build uses this; the CPU builds scan every channel.
+ChannelMask satScanBasis(ChannelMask channels);
+
 // Per-row and per-column factors from which every weight is a product. Computed once in
 // double on the host; the GPU kernel multiplies the same numbers in the same order.
 struct WeightTables {
@@ -83,24 +91,41 @@ public:
     double total(int c) const { return at(c, width_ - 1, height_ - 1); }
 
     // Rounding-error bound (absolute) of boxSum(c, b) for a table built by any of our
-    // builders. Derivation (Higham, recursive summation): every table entry is a sum of at most
-    // n = pathLength() rounded additions of non-negative-magnitude terms, so
-    // |S~ - S| <= gamma_n * M(x, y) with gamma_n = n*u/(1 - n*u), u = 2^-53, and M the prefix
-    // sum of |w|. A box combines four entries, each bounded by M(W-1, H-1) = totalAbs(c), plus
-    // three more roundings. So |err| <= (4 gamma_n + 3u) * totalAbs(c).
+    // builders, against the exact sum of the weights pixelWeights() computes. Derivation
+    // (Higham, recursive summation): every weight reaches a table entry through at most
+    // n = pathLength() rounded operations, so |S~ - S| <= gamma_n * M(x, y) with
+    // gamma_n = n*u/(1 - n*u), u = 2^-53, and M the prefix sum of |w|. A box combines four
+    // entries, each bounded by M(W-1, H-1) = magnitude(c), plus three more roundings. So
+    //   |err| <= (4 gamma_n + 3u) * magnitude(c).
+    // A derived channel (see satScanBasis) is a product of the scanned sums, not a sum of its own
+    // weights: with L from (r, g, b), P_L = fl(0.2126 P_r + 0.7152 P_g + 0.0722 P_b) carries
+    // 3 roundings on top of the scans' and the reference's per-pixel L carries 3, so
+    // |P_L - sum w_L| <= (gamma_{m+3} + gamma_3) sum m_px <= gamma_{m+6} sum m_px with
+    // m_px = 0.2126|r| + 0.7152|g| + 0.0722|b| (rgb times dOmega) and m the scans' path; a
+    // product by f(v) in {theta', theta'^2, cos theta} adds one rounding on each side, so
+    // gamma_{m+8} |f(v)| sum m_px. The same form as above, with magnitude(c) = sum |f(v)| m_px
+    // (or sum |f(v)| |w_L| where L itself is scanned) and 8 more operations in pathLength().
     double boxSumErrorBound(int c) const;
-    // Number of rounded additions behind any one entry in the worst build order we use.
+    // Rounded operations behind any one entry in the worst build order we use (see sat.cpp).
     int64_t pathLength() const;
-    // Sum over all pixels of |w_c| (equals total() for the non-negative channels).
-    double totalAbs(int c) const { return totalAbs_[c]; }
-    void setTotalAbs(int c, double v) { totalAbs_[c] = v; }
+    // Sum over all pixels of |w_c| (equals total() for the non-negative channels), or for a
+    // derived channel the magnitude of the terms it was derived from (above).
+    double magnitude(int c) const { return magnitude_[c]; }
+    void setMagnitude(int c, double v) { magnitude_[c] = v; }
+    // Channels whose row prefixes the build derived (GPU build; 0 for the CPU builds), and
+    // those of them derived through an L from (r, g, b). Recorded per channel group built with
+    // `scanned` (satScanBasis), before computeMagnitudes, which then computes their magnitudes.
+    ChannelMask derived() const { return derived_; }
+    ChannelMask derivedFromRgb() const { return derivedFromRgb_; }
+    void recordDerivation(ChannelMask group, ChannelMask scanned);
 
 private:
     int width_ = 0, height_ = 0;
     ChannelMask channels_ = 0;
     Weighting weighting_ = Weighting::Exact;
     std::array<std::vector<double>, SAT_CHANNEL_COUNT> planes_;
-    std::array<double, SAT_CHANNEL_COUNT> totalAbs_{};
+    std::array<double, SAT_CHANNEL_COUNT> magnitude_{};
+    ChannelMask derived_ = 0, derivedFromRgb_ = 0;
 };
 
 // Plain, single-threaded double build: row prefix then column prefix. The reference.
@@ -109,8 +134,8 @@ SummedAreaTable buildSatReference(const EnvMap& map, ChannelMask channels = kAll
 // Multi-threaded build (threads = 0: hardware concurrency), same result up to rounding.
 SummedAreaTable buildSatFast(const EnvMap& map, ChannelMask channels = kAllChannels,
                              Weighting weighting = Weighting::Exact, int threads = 0);
-// Fills totalAbs for every present channel (one pass over the map).
-void computeTotalAbs(const EnvMap& map, SummedAreaTable& sat);
+// Fills magnitude() for every present channel (one pass over the map).
+void computeMagnitudes(const EnvMap& map, SummedAreaTable& sat);
 
 // Energy-weighted moments of a box, from the five cut channels.
 struct BoxMoments {

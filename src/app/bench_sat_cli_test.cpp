@@ -1,0 +1,48 @@
+// `envlight bench sat` as a user runs it: the table and the JSON carry the kernel time, the
+// copy-shader floor measured beside it, their ratio and the machine's load.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+#include "app/cli_test_util.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(BenchSatCli, reportsKernelCopyFloorRatioAndLoadPerSize) {
+    const fs::path dir = fs::temp_directory_path() / "envlight_bench_sat_cli_test";
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    const fs::path json = dir / "bench_sat.json";
+    const auto r = envlight::testing::runCli("bench sat --sizes 64x32,100x37 --repeat 2 --json " + json.string());
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("kern/cpy"), std::string::npos) << r.out;
+    std::ifstream in(json);
+    const nlohmann::json j = nlohmann::json::parse(in);
+    ASSERT_EQ(j["results"].size(), 2u);
+    for (const auto& row : j["results"]) {
+        EXPECT_EQ(row["gpu_channel_groups"].get<int>(), 1);
+        EXPECT_GE(row["load_average_1min"].get<double>(), 0.0);
+        const double kern = row["gpu_kernel_ms"], copy = row["copy_shader_ms"];
+        if (copy > 0) {  // 0 where the device has no timestamps
+            EXPECT_GT(kern, 0.0);
+            EXPECT_DOUBLE_EQ(row["ratio_sat_over_copy_shader"].get<double>(), kern / copy);
+        }
+    }
+    fs::remove_all(dir);
+}
+
+TEST(BenchSatCli, malformedSizeIsAUsageErrorAndWritesNothing) {
+    const fs::path json = fs::temp_directory_path() / "envlight_bench_sat_cli_bad.json";
+    fs::remove(json);
+    const auto r = envlight::testing::runCli("bench sat --sizes 64by32 --json " + json.string());
+    EXPECT_EQ(r.code, 2) << r.out;
+    EXPECT_EQ(envlight::testing::lineCount(r.out), 1) << r.out;
+    EXPECT_FALSE(fs::exists(json));
+}
+
+}  // namespace
