@@ -1,5 +1,7 @@
 #include "gpu/sat_gpu.h"
 
+#include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cstring>
 #include <limits>
