@@ -46,6 +46,7 @@ find_package(embree 3 REQUIRED CONFIG)
 # Scene loaders (src/core/scene/scene_io.cpp): Debian ships both as shared libraries.
 find_package(tinyobjloader CONFIG REQUIRED)
 find_package(TinyGLTF CONFIG REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)  # dense linear algebra of the intensity refit (core/lights/refit)
 
 # ---------------------------------------------------------------------------------------------
 # Core: maps, SATs, cuts, lights, exports. No Vulkan here.
@@ -70,6 +71,7 @@ if(ENVLIGHT_FUZZ)
 else()
   target_link_libraries(envlight_core PRIVATE tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF)
 endif()
+target_link_libraries(envlight_core PUBLIC Eigen3::Eigen)
 
 file(GLOB_RECURSE ENVLIGHT_TEST_SOURCES CONFIGURE_DEPENDS src/core/*_test.cpp)
 

@@ -11,6 +11,7 @@ PKGS=(
   libgtest-dev libgmock-dev
   libembree-dev
   libtinyobjloader-dev libtinygltf-dev
+  libeigen3-dev
   clang libclang-rt-14-dev
   python3 python3-venv python3-dev
 )

@@ -59,6 +59,7 @@ struct BenchRenderOptions {
     int repeat = 3;
     int maxSpp = 1 << 16;
     std::string estimator = "mis";
+    std::string refit = kDefaultRefit;
     std::string outDir = "bench_render";
     bool noSearch = false;
     bool soft = false, hard = false;  // neither: the renderer's default for the device (cmd_render.cpp)
@@ -145,6 +146,7 @@ public:
                 LightSetOptions lo;
                 lo.method = m;
                 lo.count = n;
+                lo.refit = *parseRefit(o_.refit);
                 const LightSet ls = gen_.generate(lo);
                 Row row;
                 row.scene = label_;
@@ -412,6 +414,7 @@ void addBenchRenderCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
     cmd->add_option("--estimator", o.estimator, "Monte Carlo estimator: mis or light")
         ->check(CLI::IsMember({"mis", "light"}))
         ->capture_default_str();
+    cmd->add_option("--refit", o.refit, kRefitHelp)->check(CLI::IsMember({"none", "irradiance"}))->capture_default_str();
     cmd->add_option("--out-dir", o.outDir, "Output folder")->capture_default_str();
     auto* soft = cmd->add_flag("--soft", o.soft, "Raster with soft shadows (default on GPUs)");
     cmd->add_flag("--hard", o.hard, "Raster with hard shadows (default on CPU devices)")->excludes(soft);

@@ -26,6 +26,7 @@ struct LightsCliOptions {
     std::string method = "variance";
     std::string split = "greedy";
     std::string centroid = "sphere";
+    std::string refit = kDefaultRefit;
     std::string format = "json";
     std::string output;  // single map: file or "-" (default "-")
     std::string outDir;  // batch
@@ -86,6 +87,7 @@ int runOne(const std::string& input, const LightsCliOptions& o, GlobalOptions& g
     lo.split = *parseSplit(o.split);
     lo.centroid = *parseCentroid(o.centroid);
     lo.count = o.count;
+    lo.refit = *parseRefit(o.refit);
     LightSet ls = gen.generate(lo);
     if (ls.partition.clamped) std::cerr << "envlight: " << input << ": " << ls.partition.warning << "\n";
 
@@ -98,6 +100,7 @@ int runOne(const std::string& input, const LightsCliOptions& o, GlobalOptions& g
     info.centroid = lo.centroid;
     info.weighting = weighting;
     info.countRequested = o.count;
+    info.refit = lo.refit;
     writeFileAtomic(outPath, exportLights(o.format, info, ls.lights, GltfOptions{o.luxPerUnit}));
     if (!previewPath.empty()) writePng(previewPath, renderPreview(lm.map, ls.lights));
 
@@ -113,7 +116,15 @@ int runOne(const std::string& input, const LightsCliOptions& o, GlobalOptions& g
         io.weighting = weighting;
         const IrradianceReference ref(lm.map, io);
         const IrradianceError e = ref.evaluate(ls.lights);
-        std::fprintf(rep, "%s: %s\n", printable(input).c_str(), e.summary().c_str());
+        if (lo.refit != Refit::None) {
+            const IrradianceError before = ref.evaluate(ls.unrefit);
+            std::fprintf(rep, "%s: %s; setup and solve %.1f ms\n", printable(input).c_str(), ls.refitStats.summary().c_str(),
+                         ls.refitMs);
+            std::fprintf(rep, "%s: before the refit: %s\n", printable(input).c_str(), before.summary().c_str());
+            std::fprintf(rep, "%s: after the refit:  %s\n", printable(input).c_str(), e.summary().c_str());
+        } else {
+            std::fprintf(rep, "%s: %s\n", printable(input).c_str(), e.summary().c_str());
+        }
     }
     if (outPath != "-") std::fprintf(rep, "%s: wrote %s%s%s\n", input.c_str(), outPath.c_str(),
                                      previewPath.empty() ? "" : " and ", previewPath.c_str());
@@ -170,6 +181,7 @@ void addLightsCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
     cmd->add_option("--centroid", o.centroid, "sphere (energy-weighted mean direction) or thetaphi (the report's)")
         ->check(CLI::IsMember({"sphere", "thetaphi"}))
         ->capture_default_str();
+    cmd->add_option("--refit", o.refit, kRefitHelp)->check(CLI::IsMember({"none", "irradiance"}))->capture_default_str();
     cmd->add_option("--format,-f", o.format, "json, gltf, pbrt or mitsuba")
         ->check(CLI::IsMember(exportFormatNames()))
         ->capture_default_str();

@@ -30,6 +30,7 @@ struct RenderCliOptions {
     std::string map;
     std::string method = "variance";
     std::string split = "greedy";
+    std::string refit = kDefaultRefit;
     int count = 64;
     CameraArgs camera;
     int shadowRes = 0;
@@ -89,6 +90,7 @@ int runRender(const RenderCliOptions& o, GlobalOptions& g) {
     lo.method = *parseMethod(o.method);
     lo.split = *parseSplit(o.split);
     lo.count = o.count;
+    lo.refit = *parseRefit(o.refit);
     const LightSet ls = gen.generate(lo);
     const double lightsMs = msSince(t0);
     if (ls.partition.clamped) std::fprintf(stderr, "envlight: %s: %s\n", o.map.c_str(), ls.partition.warning.c_str());
@@ -157,6 +159,7 @@ void addRenderCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
         ->capture_default_str();
     cmd->add_option("--count,-n", o.count, "Number of lights (dfs: a power of two)")->capture_default_str();
     cmd->add_option("--split", o.split, "greedy or dfs")->check(CLI::IsMember({"dfs", "greedy"}))->capture_default_str();
+    cmd->add_option("--refit", o.refit, kRefitHelp)->check(CLI::IsMember({"none", "irradiance"}))->capture_default_str();
     addSceneCameraOptions(cmd, o.camera);
     cmd->add_option("--shadow-res", o.shadowRes, "Shadow map resolution (default: 1024 up to 64 lights, then ~64 M texels in all)")
         ->check(CLI::Range(16, 16384));

@@ -19,6 +19,8 @@ void addCompareCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
 void addReferenceCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
 // Adds `bench render` to the `bench` command (call after addBenchCommand).
 void addBenchRenderCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
+// Adds `bench refit` (call after addBenchCommand).
+void addBenchRefitCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
 void addLightsCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
 void addRenderCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
 void addViewCommand(CLI::App& app, GlobalOptions& g, int& exitCode);  // app/view/cmd_view.cpp

@@ -43,6 +43,42 @@ TEST(LightsCli, jsonToStdoutParsesAndCarriesTheRequestedCount) {
     EXPECT_EQ(j["method"], "median");
 }
 
+// --refit none gives the papers' lights exactly: the same regions and directions as the refit's,
+// with the unscaled intensities; the refit changes intensities only, says so in the JSON, and
+// --report prints the energy change and the error before and after (lower after).
+TEST(LightsCli, refitNoneIsThePapersLightsAndTheReportShowsBothErrors) {
+    const Result none = run("--cpu lights " + kData + "/city.exr -n 64 --refit none -o -", false);
+    const Result fit = run("--cpu lights " + kData + "/city.exr -n 64 --refit irradiance -o -", false);
+    ASSERT_EQ(none.code, 0);
+    ASSERT_EQ(fit.code, 0);
+    const auto a = nlohmann::json::parse(none.out), b = nlohmann::json::parse(fit.out);
+    EXPECT_EQ(a["refit"], "none");
+    EXPECT_EQ(b["refit"], "irradiance");
+    ASSERT_EQ(a["lights"].size(), 64u);
+    ASSERT_EQ(b["lights"].size(), 64u);
+    int scaled = 0;
+    for (size_t i = 0; i < 64; ++i) {
+        EXPECT_EQ(a["lights"][i]["direction"], b["lights"][i]["direction"]);
+        EXPECT_EQ(a["lights"][i]["region"], b["lights"][i]["region"]);
+        const double ra = a["lights"][i]["rgb"][0], rb = b["lights"][i]["rgb"][0];
+        const double ga = a["lights"][i]["rgb"][1], gb = b["lights"][i]["rgb"][1];
+        if (ra > 0) {
+            EXPECT_NEAR(gb / rb, ga / ra, 1e-12 * (ga / ra)) << "colour kept";
+        }
+        scaled += ra != rb;
+    }
+    EXPECT_GT(scaled, 32);
+    const Result rep = run("--cpu lights " + kData + "/city.exr -n 64 --report -o -");
+    ASSERT_EQ(rep.code, 0);
+    EXPECT_NE(rep.out.find("refit irradiance: energy "), std::string::npos) << rep.out;
+    auto relRmsAfter = [&](const std::string& tag) {
+        const size_t at = rep.out.find(tag);
+        EXPECT_NE(at, std::string::npos) << rep.out;
+        return std::stod(rep.out.substr(rep.out.find("rel-RMS ", at) + 8));
+    };
+    EXPECT_LT(relRmsAfter("after the refit:"), relRmsAfter("before the refit:"));
+}
+
 TEST(LightsCli, everyFormatParsesBack) {
     const fs::path d = freshDir("formats");
     for (const char* format : {"json", "gltf", "pbrt", "mitsuba"}) {

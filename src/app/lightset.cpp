@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 
 #include "gpu/cuts_gpu.h"
@@ -74,6 +75,17 @@ LightSet LightGenerator::generate(const LightSetOptions& o) {
     const auto t1 = Clock::now();
     ls.lights = computeLights(sat_, ls.partition.leaves, o.centroid);
     ls.lightsMs = msSince(t1);
+    if (o.refit == Refit::Irradiance) {
+        const auto t2 = Clock::now();
+        if (!refit_) {
+            RefitOptions ro;
+            ro.weighting = weighting_;
+            refit_ = std::make_unique<IrradianceRefit>(map_, ro);
+        }
+        ls.unrefit = ls.lights;
+        ls.lights = refit_->apply(ls.unrefit, &ls.refitStats);
+        ls.refitMs = msSince(t2);
+    }
     return ls;
 }
 

@@ -11,14 +11,23 @@
 #include "app/common.h"
 #include "core/lights/cuts.h"
 #include "core/lights/lights.h"
+#include "core/lights/refit.h"
 
 namespace envlight::app {
+
+// --refit's default (README "Intensity refit": chosen from `envlight bench refit` and
+// `envlight bench render`); `--refit none` gives the papers' lights exactly.
+inline constexpr const char* kDefaultRefit = "irradiance";
+inline constexpr const char* kRefitHelp =
+    "Light intensities: irradiance (one scale per light re-solved by non-negative least squares for the map's "
+    "diffuse irradiance) or none (the papers' exactly)";
 
 struct LightSetOptions {
     Method method = Method::Variance;
     Split split = Split::Greedy;
     int count = 64;
     Centroid centroid = Centroid::Sphere;
+    Refit refit = Refit::None;  // Irradiance: core/lights/refit.h on top of the papers' lights
 };
 
 struct LightSet {
@@ -26,6 +35,11 @@ struct LightSet {
     std::vector<Light> lights;
     double cutsMs = 0;    // partitionMap, wall
     double lightsMs = 0;  // computeLights, wall
+    // refit != None: the papers' lights before the refit, its statistics, and its time (the
+    // map's fit irradiance on first use, then the solve)
+    std::vector<Light> unrefit;
+    RefitStats refitStats;
+    double refitMs = 0;
 };
 
 class LightGenerator {
@@ -57,6 +71,7 @@ private:
     double satMs_ = 0;
     std::string satHow_, cutsHow_;
     std::unique_ptr<Gpu> gpu_;
+    std::unique_ptr<IrradianceRefit> refit_;  // on first use
 };
 
 }  // namespace envlight::app

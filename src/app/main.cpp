@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
     addCompareCommand(app, g, exitCode);
     addReferenceCommand(app, g, exitCode);
     addBenchRenderCommand(app, g, exitCode);
+    addBenchRefitCommand(app, g, exitCode);
     addLightsCommand(app, g, exitCode);
     addRenderCommand(app, g, exitCode);
     addViewCommand(app, g, exitCode);

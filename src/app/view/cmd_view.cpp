@@ -26,6 +26,7 @@ struct ViewCliOptions {
     std::string counts = "64";
     std::string method = "variance";
     std::string split = "greedy";
+    std::string refit = app::kDefaultRefit;
     bool hard = false, soft = false;
     int shadowRes = 512;
     std::string exposure = "auto";
@@ -74,6 +75,7 @@ int runView(const ViewCliOptions& o, GlobalOptions& g) {
     v.counts = parseCounts(o.counts);
     v.method = *parseMethod(o.method);
     v.split = *parseSplit(o.split);
+    v.refit = *parseRefit(o.refit);
     for (int c : v.counts) {
         if (c < 1 || c > view::kMaxLights)
             throw std::invalid_argument("--count: " + std::to_string(c) + " is outside 1.." + std::to_string(view::kMaxLights));
@@ -133,6 +135,7 @@ void addViewCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
     cmd->add_option("--count,-n", o.counts,
                     "Lights (1..1024); a list '1,16,256' or range '64-72' steps through them in the scripted mode")
         ->capture_default_str();
+    cmd->add_option("--refit", o.refit, app::kRefitHelp)->check(CLI::IsMember({"none", "irradiance"}))->capture_default_str();
     cmd->add_option("--method", o.method, "median or variance")
         ->check(CLI::IsMember({"median", "variance"}))
         ->capture_default_str();

@@ -32,7 +32,7 @@ std::shared_ptr<const Partition> MapData::partition(Method method, Split split, 
     return p;
 }
 
-std::shared_ptr<MapData> loadMapData(const std::string& arg, const app::GlobalOptions& g) {
+std::shared_ptr<MapData> loadMapData(const std::string& arg, const app::GlobalOptions& g, bool refit) {
     auto d = std::make_shared<MapData>();
     d->arg = arg;
     d->options = g;
@@ -52,6 +52,11 @@ std::shared_ptr<MapData> loadMapData(const std::string& arg, const app::GlobalOp
     IrradianceOptions io;
     io.weighting = w;
     d->irradiance = std::make_unique<IrradianceReference>(d->map, io);
+    if (refit) {
+        RefitOptions ro;
+        ro.weighting = w;
+        d->refit = std::make_unique<IrradianceRefit>(d->map, ro);
+    }
     d->irradianceMs = msSince(t0);
     return d;
 }

@@ -25,6 +25,7 @@ struct MapData {
     EnvMap map;
     std::unique_ptr<app::LightGenerator> generator;  // references `map`: declared after it
     std::unique_ptr<IrradianceReference> irradiance;
+    std::unique_ptr<IrradianceRefit> refit;  // when the viewer refits (ViewOptions::refit)
     double loadMs = 0, satMs = 0, irradianceMs = 0;
 
     // One kMaxLights partition per (method, split), made on first use (worker thread only).
@@ -37,6 +38,7 @@ private:
 
 // Loads `arg` (loadMapArg: files, builtin:sky) and builds the SAT and the irradiance reference.
 // Throws what loading throws (InputError for a bad file) with a one-line message.
-std::shared_ptr<MapData> loadMapData(const std::string& arg, const app::GlobalOptions& g);
+// refit: also the map's fit irradiance of core/lights/refit.h.
+std::shared_ptr<MapData> loadMapData(const std::string& arg, const app::GlobalOptions& g, bool refit);
 
 }  // namespace envlight::view

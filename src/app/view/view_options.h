@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/lights/cuts.h"
+#include "core/lights/refit.h"
 #include "core/image/tonemap.h"
 #include "core/scene/scene.h"
 
@@ -19,6 +20,7 @@ struct ViewOptions {
     std::vector<int> counts = {64};  // the first is the initial slider value; more: scripted steps
     Method method = Method::Variance;
     Split split = Split::Greedy;
+    Refit refit = Refit::Irradiance;  // app/lightset.h kDefaultRefit; applied to every count
     // Soft (PCSS) or hard shadows; unset: hard on CPU devices (lavapipe), where soft shadows cost
     // about 3x per frame (see README "Viewer"), soft elsewhere.
     std::optional<bool> soft;

@@ -50,9 +50,10 @@ void Viewer::requestMap(const std::string& arg) {
     const Method method = ui_.method;
     const Split split = ui_.split;
     const app::GlobalOptions g = g_;
-    worker_->post([this, ticket, arg, method, split, g] {
+    const bool refit = opt_.refit == Refit::Irradiance;
+    worker_->post([this, ticket, arg, method, split, g, refit] {
         try {
-            std::shared_ptr<MapData> d = loadMapData(arg, g);
+            std::shared_ptr<MapData> d = loadMapData(arg, g, refit);
             std::shared_ptr<const Partition> p = d->partition(method, split);
             worker_->toMain([this, ticket, d, p, method, split] {
                 if (ticket != mapTicket_) return;  // a newer map was asked for meanwhile
@@ -232,6 +233,7 @@ void Viewer::updateLights(FrameTiming& t) {
     const bool step = lightsFrom_ == partition_;  // same nested sequence: only a few maps change
     const auto t0 = Clock::now();
     std::vector<Light> lights = computeLights(map_->generator->sat(), slotRegions(*partition_, n));
+    if (map_->refit) lights = map_->refit->apply(lights);
     renderer_->setLights(lights);
     t.lightsMs = msSince(t0);
     t.lightsChanged = step;

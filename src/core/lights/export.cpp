@@ -51,7 +51,7 @@ std::string header(const ExportInfo& info, const std::vector<Light>& lights) {
     return std::to_string(lights.size()) + " directional lights from " + oneLine(info.source) + " (" +
            std::to_string(info.width) + "x" + std::to_string(info.height) + ", " + methodName(info.method) + " " +
            splitName(info.split) + ", " + centroidName(info.centroid) + " centroid, " + weightingText(info.weighting) +
-           " weighting, " + std::to_string(info.countRequested) + " requested)";
+           " weighting, " + refitName(info.refit) + " refit, " + std::to_string(info.countRequested) + " requested)";
 }
 
 // Hamilton product, [x, y, z, w].
@@ -95,6 +95,7 @@ std::string exportJson(const ExportInfo& info, const std::vector<Light>& lights)
     j["split"] = splitName(info.split);
     j["centroid"] = centroidName(info.centroid);
     j["weighting"] = weightingText(info.weighting);
+    j["refit"] = refitName(info.refit);
     j["count_requested"] = info.countRequested;
     j["count_produced"] = lights.size();
     j["frame"] = kFrameText;

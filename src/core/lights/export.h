@@ -13,6 +13,7 @@
 //     "method": "median" | "variance", "split": "dfs" | "greedy",
 //     "centroid": "sphere" | "thetaphi", "weighting": "exact" | "report",
 //     "count_requested": int, "count_produced": int,
+//     "refit": "none" | "irradiance",   // intensities as the papers', or re-solved (refit.h)
 //     "frame": string,                  // the frame and unit conventions in words
 //     "totals": { "rgb": [r, g, b], "luminance": number, "solid_angle": number },
 //     "lights": [ {
@@ -62,6 +63,7 @@
 
 #include "core/lights/cuts.h"
 #include "core/lights/lights.h"
+#include "core/lights/refit.h"
 #include "core/lights/sat.h"
 
 namespace envlight {
@@ -74,6 +76,7 @@ struct ExportInfo {
     Centroid centroid = Centroid::Sphere;
     Weighting weighting = Weighting::Exact;
     int countRequested = 0;
+    Refit refit = Refit::None;
 };
 
 std::string exportJson(const ExportInfo& info, const std::vector<Light>& lights);

@@ -121,10 +121,15 @@ void accumulate(const Sources& s, const std::vector<glm::dvec3>& normals, int k0
 
 }  // namespace
 
-IrradianceReference::IrradianceReference(const EnvMap& map, const IrradianceOptions& opt) {
+IrradianceReference::IrradianceReference(const EnvMap& map, const IrradianceOptions& opt)
+    : IrradianceReference(map, sphericalFibonacci(opt.normals), opt) {}
+
+IrradianceReference::IrradianceReference(const EnvMap& map, std::vector<glm::dvec3> normals,
+                                         const IrradianceOptions& opt)
+    : normals_(std::move(normals)) {
     if (map.width <= 0 || map.height <= 0 || map.rgb.size() != map.pixelCount() * 3)
         throw std::invalid_argument("irradiance of an empty or inconsistent map");
-    normals_ = sphericalFibonacci(opt.normals);
+    if (normals_.empty()) throw std::invalid_argument("irradiance at no normals");
     const WeightTables t = pixelWeightTables(map.width, map.height, opt.weighting);
     int f = 1;
     if (!opt.exact && opt.maxExactPixels > 0)
@@ -134,9 +139,9 @@ IrradianceReference::IrradianceReference(const EnvMap& map, const IrradianceOpti
 
     irradiance_.assign(normals_.size(), {0.0, 0.0, 0.0});
     int threads = opt.threads > 0 ? opt.threads : int(std::max(1u, std::thread::hardware_concurrency()));
-    threads = std::max(1, std::min(threads, opt.normals));
+    const int K = int(normals_.size());
+    threads = std::max(1, std::min(threads, K));
     std::vector<std::thread> pool;
-    const int K = opt.normals;
     for (int i = 0; i < threads; ++i)
         pool.emplace_back(accumulate, std::cref(s), std::cref(normals_), int(int64_t(K) * i / threads),
                           int(int64_t(K) * (i + 1) / threads), std::ref(irradiance_));

@@ -69,6 +69,8 @@ std::vector<glm::dvec3> sphericalFibonacci(int count);
 class IrradianceReference {
 public:
     explicit IrradianceReference(const EnvMap& map, const IrradianceOptions& options = {});
+    // The same at the given unit normals (options.normals unused), e.g. a refit's own set.
+    IrradianceReference(const EnvMap& map, std::vector<glm::dvec3> normals, const IrradianceOptions& options);
     const std::vector<glm::dvec3>& normals() const { return normals_; }
     const std::vector<std::array<double, 3>>& irradiance() const { return irradiance_; }  // E_map rgb
     int blockSize() const { return blockSize_; }
