@@ -24,8 +24,9 @@ from conftest import DATA, MAPS
 def test_json_equals_cli_json_byte_for_byte(cli, tmp_path, method, split, count, centroid, weighting):
     path = DATA / "city.exr"
     out = tmp_path / "cli.json"
+    # The Python API gives the papers' lights: the CLI's --refit none (its default refits).
     r = cli("--cpu", "--weighting", weighting, "lights", path, "--method", method, "--split", split,
-        "--count", count, "--centroid", centroid, "-o", out)
+        "--count", count, "--centroid", centroid, "--refit", "none", "-o", out)
     image = _load_quiet(path)
     with warnings.catch_warnings(record=True) as w:
         warnings.simplefilter("always")
@@ -48,7 +49,7 @@ def test_every_test_map_matches_the_cli_default_run(cli, tmp_path, name):
     # The CLI's defaults (variance, greedy, sphere; count 16 there, 64 here: pass it).
     path = DATA / name
     out = tmp_path / "cli.json"
-    cli("--cpu", "lights", path, "--count", 64, "-o", out)
+    cli("--cpu", "lights", path, "--count", 64, "--refit", "none", "-o", out)
     ls = envlight.lights(_load_quiet(path), source=str(path))
     assert ls.to_json() == out.read_text()
 
@@ -57,7 +58,7 @@ def test_every_test_map_matches_the_cli_default_run(cli, tmp_path, name):
 def test_save_writes_the_cli_export_of_every_format(cli, tmp_path, fmt, ext):
     path = DATA / "studio.exr"
     out = tmp_path / f"cli{ext}"
-    cli("--cpu", "lights", path, "--count", 24, "--format", fmt, "--lux-per-unit", 683, "-o", out)
+    cli("--cpu", "lights", path, "--count", 24, "--format", fmt, "--lux-per-unit", 683, "--refit", "none", "-o", out)
     ls = envlight.lights(_load_quiet(path), count=24, source=str(path))
     explicit = tmp_path / f"py_explicit.{fmt}.out"
     ls.save(explicit, format=fmt, lux_per_unit=683)
@@ -77,7 +78,7 @@ def test_formats_constant_lists_what_save_accepts(tmp_path, studio):
 
 def test_irradiance_error_is_the_cli_report_line(cli, tmp_path):
     path = DATA / "forest.exr"
-    r = cli("--cpu", "lights", path, "--count", 32, "--method", "median", "--report",
+    r = cli("--cpu", "lights", path, "--count", 32, "--method", "median", "--report", "--refit", "none",
             "--normals", 512, "-o", tmp_path / "x.json")
     report = [l for l in r.stdout.splitlines() if "irradiance rel-RMS" in l]
     assert len(report) == 1
