@@ -18,6 +18,9 @@ What is timed:
            light-probe sampler; it has no median cut), one run. Its lights_count k gives
            2^floor(sqrt(k)) regions, so N = 16 is k = 16 and N = 64 is k = 36 (checked).
 
+envlight's sets are the papers' lights (refit="none", --refit none: the same algorithm as
+colour-hdri's, without envlight's intensity refit, which lowers its error further).
+
 Quality: envlight's irradiance metric (the CLI's --report: 4096 normals, luminance rel-RMS) on
 every set, one IrradianceReference per map. colour-hdri's light colour is the plain sum of its
 region's pixels (no solid angles); two readings of it are scored:
@@ -64,7 +67,7 @@ def best_of(repeat, fn):
 def cli_run(cli, path, count, method, split, out):
     t = time.perf_counter()
     r = subprocess.run([str(cli), "--cpu", "lights", str(path), "--count", str(count), "--method", method,
-                        "--split", split, "-o", str(out)], capture_output=True, text=True, check=True)
+                        "--split", split, "--refit", "none", "-o", str(out)], capture_output=True, text=True, check=True)
     wall = time.perf_counter() - t
     # "...SAT CPU threaded double 12.3 ms (--cpu); cuts CPU 4.5 ms (...); lights 0.12 ms"
     sat = float(re.search(r"SAT CPU threaded double ([0-9.]+) ms", r.stdout).group(1))
@@ -110,7 +113,7 @@ def main():
             luminance_total = float(np.dot(envlight.lights(image, count=1).rgb[0], [0.2126, 0.7152, 0.0722]))
             for n in args.counts:
                 for method, split in (("variance", "dfs"), ("variance", "greedy"), ("median", "dfs")):
-                    t_py, ls = best_of(args.repeat, lambda: envlight.lights(image, method, n, split))
+                    t_py, ls = best_of(args.repeat, lambda: envlight.lights(image, method, n, split, refit="none"))
                     walls, works = zip(*(cli_run(args.cli, path, n, method, split, pathlib.Path(tmp) / "o.json")
                                          for _ in range(args.repeat)))
                     rows.append(dict(map=pathlib.Path(path).name, size=f"{w}x{h}", n=n, who=f"envlight {method} {split}",

@@ -59,6 +59,10 @@ Args:
         nested, see LightSet.at_count) or 'dfs' (the papers' recursion; count a power of two).
     centroid: 'sphere' (default: energy-weighted mean direction, seam- and pole-safe) or
         'thetaphi' (the report's mean of theta and phi).
+    refit: 'irradiance' (default, as the CLI's --refit): one scale per light re-solved by
+        non-negative least squares so the set's diffuse irradiance fits the map's; 'none':
+        the papers' lights exactly (each region's radiance x solid angle; they add up to the
+        map's integral). at_count(n) refits each set the same way.
     weighting: 'exact' (default: exact pixel solid angles) or 'report' (sin theta dtheta dphi).
     invalid: 'raise' (default): NaN, negative or infinite pixels raise ValueError;
         'repair': set NaN and negative values to 0 and clamp +Inf to the channel's largest

@@ -41,11 +41,12 @@ PyLightSet PyLightSet::atCount(int n) const {
             throw std::logic_error("at_count: a leaf is not a node of the split tree");
         s.lights.push_back(tree->nodeLights[size_t(it->second)]);
     }
+    if (tree->refit) s.lights = tree->refit->apply(s.lights);
     return s;
 }
 
 PyLightSet makeLightSet(const EnvMap& map, const std::string& source, Method method, Split split, int count,
-                        Centroid centroid, Weighting weighting) {
+                        Centroid centroid, Weighting weighting, Refit refit) {
     // The CLI's CPU path (app/lightset.cpp, LightGenerator on a CPU device or with --cpu):
     // threaded double SAT, CPU cut evaluator, computeLights. Same results bit for bit.
     const SummedAreaTable sat = buildSatFast(map, kAllChannels, weighting);
@@ -70,8 +71,16 @@ PyLightSet makeLightSet(const EnvMap& map, const std::string& source, Method met
     info.split = split;
     info.centroid = centroid;
     info.weighting = weighting;
+    info.refit = refit;
     PyLightSet s;
     s.lights = computeLights(sat, tree->partition.leaves, centroid);
+    if (refit == Refit::Irradiance) {
+        // As the CLI (app/lightset.cpp): the papers' lights, then one scale per light.
+        RefitOptions ro;
+        ro.weighting = weighting;
+        tree->refit = std::make_shared<const IrradianceRefit>(map, ro);
+        s.lights = tree->refit->apply(s.lights);
+    }
     s.countRequested = count;
     s.tree = std::move(tree);
     return s;
@@ -174,6 +183,8 @@ void bindLightSet(nb::module_& m) {
         .def_prop_ro("split", [](const PyLightSet& s) { return std::string(splitName(s.tree->info.split)); })
         .def_prop_ro("centroid", [](const PyLightSet& s) { return std::string(centroidName(s.tree->info.centroid)); })
         .def_prop_ro("weighting", [](const PyLightSet& s) { return std::string(weightingName(s.tree->info.weighting)); })
+        .def_prop_ro("refit", [](const PyLightSet& s) { return std::string(refitName(s.tree->info.refit)); },
+                     "'irradiance' (intensities re-solved for the map's irradiance) or 'none' (the papers').")
         .def_prop_ro("source", [](const PyLightSet& s) { return s.tree->info.source; })
         .def_prop_ro("shape", [](const PyLightSet& s) { return nb::make_tuple(s.tree->info.height, s.tree->info.width); },
                      nb::for_getter(nb::sig("def shape(self, /) -> tuple[int, int]")),

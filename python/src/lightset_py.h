@@ -12,6 +12,7 @@
 #include "core/lights/cuts.h"
 #include "core/lights/export.h"
 #include "core/lights/lights.h"
+#include "core/lights/refit.h"
 
 namespace envlight::py {
 
@@ -22,7 +23,8 @@ namespace nb = nanobind;
 struct SplitTree {
     Partition partition;
     ExportInfo info;  // countRequested is per set
-    std::vector<Light> nodeLights;  // index = node index in partition.nodes
+    std::vector<Light> nodeLights;  // index = node index in partition.nodes (the papers' intensities)
+    std::shared_ptr<const IrradianceRefit> refit;  // info.refit == Irradiance: the map's fit irradiance
     // Boxes of one tree are distinct: children are strictly inside their parent, and the nodes
     // that are not ancestors of one another are disjoint.
     struct BoxHash {
@@ -46,7 +48,7 @@ struct PyLightSet {
 
 // Runs the core (the CLI's CPU path: threaded SAT, CPU cut search, lights) on `map`.
 PyLightSet makeLightSet(const EnvMap& map, const std::string& source, Method method, Split split, int count,
-                        Centroid centroid, Weighting weighting);
+                        Centroid centroid, Weighting weighting, Refit refit);
 
 void bindLightSet(nb::module_& m);
 

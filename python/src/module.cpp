@@ -66,13 +66,16 @@ nb::object loadMap(nb::handle path, nb::handle clampInf, nb::handle returnInfo) 
 }
 
 PyLightSet lights(nb::handle image, nb::handle method, nb::handle count, nb::handle split, nb::handle centroid,
-                  nb::handle weighting, nb::handle invalid, nb::handle source) {
+                  nb::handle refit, nb::handle weighting, nb::handle invalid, nb::handle source) {
     const ImageView v = viewImage(image);
     const Method m = methodArg(method);
     const int n = int(intArg(count, "count", 1, INT32_MAX));
     const Split s = splitArg(split);
     const Centroid c = centroidArg(centroid);
     const Weighting w = weightingArg(weighting);
+    const std::string refitText = stringArg(refit, "refit");
+    const std::optional<Refit> r = parseRefit(refitText);
+    if (!r) throw nb::value_error(("refit must be 'irradiance' or 'none', got '" + refitText + "'").c_str());
     const InvalidPolicy policy = invalidArg(invalid);
     const std::string src = source.is_none() ? "array" : stringArg(source, "source");
     if (s == Split::Dfs && (n & (n - 1)))
@@ -84,7 +87,7 @@ PyLightSet lights(nb::handle image, nb::handle method, nb::handle count, nb::han
     {
         nb::gil_scoped_release unlocked;
         const EnvMap map = toEnvMap(v, policy, rep);
-        set = makeLightSet(map, src, m, s, n, c, w);
+        set = makeLightSet(map, src, m, s, n, c, w, *r);
     }
     if (rep.any()) warn("image: " + rep.summary());
     if (set.tree->partition.clamped) warn(set.tree->partition.warning);
@@ -259,10 +262,12 @@ NB_MODULE(_envlight, m) {
                   "-> numpy.typing.NDArray[numpy.float32] | tuple[numpy.typing.NDArray[numpy.float32], dict[str, object]]"),
           doc::kLoadMap);
     m.def("lights", &lights, nb::arg("image").none(), nb::arg("method").none() = "variance", nb::arg("count").none() = 64,
-          nb::arg("split").none() = "greedy", nb::arg("centroid").none() = "sphere", nb::kw_only(), nb::arg("weighting").none() = "exact",
+          nb::arg("split").none() = "greedy", nb::arg("centroid").none() = "sphere", nb::kw_only(),
+          nb::arg("refit").none() = "irradiance",  // the CLI's default (app/lightset.h kDefaultRefit)
+          nb::arg("weighting").none() = "exact",
           nb::arg("invalid").none() = "raise", nb::arg("source").none() = nb::none(),
           nb::sig("def lights(image: numpy.typing.ArrayLike, method: str = 'variance', count: int = 64, "
-                  "split: str = 'greedy', centroid: str = 'sphere', *, weighting: str = 'exact', "
+                  "split: str = 'greedy', centroid: str = 'sphere', *, refit: str = 'irradiance', weighting: str = 'exact', "
                   "invalid: str = 'raise', source: str | None = None) -> LightSet"),
           doc::kLights);
     m.def("irradiance_error", &irradianceErrorOf, nb::arg("image").none(), nb::arg("directions").none(), nb::arg("rgb").none(),

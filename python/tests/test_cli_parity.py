@@ -30,7 +30,8 @@ def test_json_equals_cli_json_byte_for_byte(cli, tmp_path, method, split, count,
     image = _load_quiet(path)
     with warnings.catch_warnings(record=True) as w:
         warnings.simplefilter("always")
-        ls = envlight.lights(image, method, count, split, centroid, weighting=weighting, source=str(path))
+        ls = envlight.lights(image, method, count, split, centroid, refit="none", weighting=weighting,
+                             source=str(path))
     # The CLI's stderr warning (fewer lights than asked) is the Python warning.
     cli_warnings = [l.split(": ", 2)[2] for l in r.stderr.splitlines() if "requested" in l]
     assert [str(x.message) for x in w] == cli_warnings
@@ -49,9 +50,13 @@ def test_every_test_map_matches_the_cli_default_run(cli, tmp_path, name):
     # The CLI's defaults (variance, greedy, sphere; count 16 there, 64 here: pass it).
     path = DATA / name
     out = tmp_path / "cli.json"
-    cli("--cpu", "lights", path, "--count", 64, "--refit", "none", "-o", out)
+    cli("--cpu", "lights", path, "--count", 64, "-o", out)  # the CLI's default refit, as lights()'
     ls = envlight.lights(_load_quiet(path), source=str(path))
+    assert ls.refit == "irradiance"
     assert ls.to_json() == out.read_text()
+    papers = tmp_path / "papers.json"
+    cli("--cpu", "lights", path, "--count", 64, "--refit", "none", "-o", papers)
+    assert envlight.lights(_load_quiet(path), refit="none", source=str(path)).to_json() == papers.read_text()
 
 
 @pytest.mark.parametrize("fmt,ext", [("json", ".json"), ("gltf", ".gltf"), ("pbrt", ".pbrt"), ("mitsuba", ".xml")])
@@ -59,7 +64,7 @@ def test_save_writes_the_cli_export_of_every_format(cli, tmp_path, fmt, ext):
     path = DATA / "studio.exr"
     out = tmp_path / f"cli{ext}"
     cli("--cpu", "lights", path, "--count", 24, "--format", fmt, "--lux-per-unit", 683, "--refit", "none", "-o", out)
-    ls = envlight.lights(_load_quiet(path), count=24, source=str(path))
+    ls = envlight.lights(_load_quiet(path), count=24, refit="none", source=str(path))
     explicit = tmp_path / f"py_explicit.{fmt}.out"
     ls.save(explicit, format=fmt, lux_per_unit=683)
     inferred = tmp_path / f"py_inferred{ext}"
@@ -83,7 +88,7 @@ def test_irradiance_error_is_the_cli_report_line(cli, tmp_path):
     report = [l for l in r.stdout.splitlines() if "irradiance rel-RMS" in l]
     assert len(report) == 1
     image = _load_quiet(path)
-    ls = envlight.lights(image, "median", 32)
+    ls = envlight.lights(image, "median", 32, refit="none")
     assert report[0] == f"{path}: {ls.irradiance_error(image, normals=512)}"
 
 

@@ -81,6 +81,8 @@ def test_repair_equals_a_manual_repair():
         ({"split": "dfs", "count": 6}, ValueError, "count=6 is not a power of two"),
         ({"centroid": "mean"}, ValueError, "centroid must be 'sphere' or 'thetaphi'"),
         ({"weighting": "sin"}, ValueError, "weighting must be 'exact' or 'report'"),
+        ({"refit": "nnls"}, ValueError, "refit must be 'irradiance' or 'none', got 'nnls'"),
+        ({"refit": False}, TypeError, "refit must be a str"),
         ({"invalid": "ignore"}, ValueError, "invalid must be 'raise' or 'repair'"),
         ({"invalid": None}, TypeError, "invalid must be a str"),
         ({"source": 3}, TypeError, "source must be a str"),

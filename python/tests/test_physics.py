@@ -14,7 +14,7 @@ from conftest import random_map
 def test_furnace_total_rgb_is_4pi_times_the_radiance(method, count):
     radiance = np.array([0.25, 1.0, 3.5])
     image = np.broadcast_to(radiance.astype(np.float32), (64, 128, 3))  # a zero-stride view, too
-    ls = envlight.lights(image, method, count)
+    ls = envlight.lights(image, method, count, refit="none")  # the papers' lights conserve energy
     np.testing.assert_allclose(ls.rgb.sum(axis=0), 4 * math.pi * radiance, rtol=1e-12)
     assert ls.solid_angle.sum() == pytest.approx(4 * math.pi, rel=1e-12)
     # Each light carries its own region's share: rgb = radiance x solid angle.
@@ -23,25 +23,26 @@ def test_furnace_total_rgb_is_4pi_times_the_radiance(method, count):
 
 def test_furnace_irradiance_error_is_small_and_unbiased():
     image = np.full((64, 128, 3), 2.0, np.float32)
-    rep = envlight.lights(image, count=256).irradiance_error(image)
+    rep = envlight.lights(image, count=256, refit="none").irradiance_error(image)
     assert rep.rel_rms < 0.01 and abs(rep.bias) < 1e-3
     assert rep.normals == 4096 and rep.block_size == 1
 
 
 @pytest.mark.parametrize("method", ["variance", "median"])
-def test_at_count_equals_a_fresh_call_for_every_n(method):
+@pytest.mark.parametrize("refit", ["irradiance", "none"])
+def test_at_count_equals_a_fresh_call_for_every_n(method, refit):
     image = random_map(48, 96, seed=11)
-    full = envlight.lights(image, method, 40)
-    assert full.max_count == 40
+    full = envlight.lights(image, method, 40, refit=refit)
+    assert full.max_count == 40 and full.refit == refit
     for n in [1, 2, 3, 17, 39, 40]:
-        assert full.at_count(n).to_json() == envlight.lights(image, method, n).to_json()
+        assert full.at_count(n).to_json() == envlight.lights(image, method, n, refit=refit).to_json()
     # Nested: a subset of at_count(m) for m >= n, again nested.
     assert full.at_count(20).at_count(5).to_json() == full.at_count(5).to_json()
 
 
 def test_total_energy_is_the_same_for_every_count():
     image = random_map(48, 96, seed=2)
-    full = envlight.lights(image, count=100)
+    full = envlight.lights(image, count=100, refit="none")
     total = full.rgb.sum(axis=0)
     for n in [1, 10, 50]:
         np.testing.assert_allclose(full.at_count(n).rgb.sum(axis=0), total, rtol=1e-12)
@@ -87,7 +88,7 @@ def test_preview_draws_regions_and_lights():
 
 def test_module_irradiance_error_of_foreign_lights_matches_the_sets():
     image = random_map(64, 128, seed=9)
-    ls = envlight.lights(image, count=16)
+    ls = envlight.lights(image, count=16, refit="none")
     mine = ls.irradiance_error(image, normals=512)
     foreign = envlight.irradiance_error(image, ls.directions.tolist(), np.array(ls.rgb), normals=512)
     assert str(foreign) == str(mine) and mine.normals == 512
@@ -107,3 +108,14 @@ def test_irradiance_reference_gives_the_one_shot_numbers_for_sets_and_arrays():
         assert str(ref.error(ls.directions, ls.rgb)) == str(ref.error(ls))
     # More lights fit better on this smooth-ish random map.
     assert ref.error(full).rel_rms < ref.error(full.at_count(1)).rel_rms
+
+
+def test_the_refit_lowers_the_irradiance_error_and_keeps_directions_and_regions():
+    image = random_map(64, 128, seed=21)
+    papers = envlight.lights(image, count=16, refit="none")
+    refit = envlight.lights(image, count=16)
+    assert refit.refit == "irradiance" and papers.refit == "none"
+    np.testing.assert_array_equal(refit.directions, papers.directions)
+    np.testing.assert_array_equal(refit.regions, papers.regions)
+    ref = envlight.IrradianceReference(image, normals=1024)
+    assert ref.error(refit).rel_rms < ref.error(papers).rel_rms
