@@ -25,8 +25,8 @@ RasterRenderer::Impl::~Impl() {
 }
 
 void RasterRenderer::Impl::init() {
-    // The shared context picks the first queue family with compute; every known GPU's has
-    // graphics too, but say so clearly if not.
+    // A context made with ContextOptions::needGraphics (the CLI's and the viewer's) has a
+    // graphics + compute queue; one made for compute only may not: say so clearly.
     uint32_t nq = 0;
     vkGetPhysicalDeviceQueueFamilyProperties(ctx.physical, &nq, nullptr);
     std::vector<VkQueueFamilyProperties> fams(nq);
