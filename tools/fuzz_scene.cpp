@@ -23,6 +23,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -38,11 +39,20 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The fuzzer's private folder, removed at exit (a plain buffer: no destructor runs before that).
+char gWorkDir[4096];
+
 const fs::path& workDir() {
     static const fs::path dir = [] {
-        std::string t = (fs::temp_directory_path() / "envlight_fuzz_scene_XXXXXX").string();
-        if (!::mkdtemp(t.data())) __builtin_trap();
-        return fs::path(t);
+        const std::string t = (fs::temp_directory_path() / "envlight_fuzz_scene_XXXXXX").string();
+        if (t.size() >= sizeof gWorkDir) __builtin_trap();
+        std::memcpy(gWorkDir, t.c_str(), t.size() + 1);
+        if (!::mkdtemp(gWorkDir)) __builtin_trap();
+        std::atexit([] {
+            std::error_code ec;
+            fs::remove_all(gWorkDir, ec);
+        });
+        return fs::path(gWorkDir);
     }();
     return dir;
 }

@@ -2,7 +2,9 @@
 # README command 2: set up, build, and run the whole test suite:
 #   1. every test (CPU and GPU, Vulkan validation layers on) with ctest;
 #   2. the CPU tests again under AddressSanitizer + UndefinedBehaviorSanitizer;
-#   3. the Python package: `pip install .` into a fresh venv, then its pytest suite.
+#   3. the Python package: `pip install .` into a fresh venv, then its pytest suite;
+#   4. the two libFuzzer targets (map loaders, scene loaders) for ENVLIGHT_FUZZ_SECONDS (60)
+#      each from their seed corpora: a crash, sanitizer report, hang or leak fails the suite.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/build.sh
@@ -22,3 +24,19 @@ python3 -m venv build-venv
 build-venv/bin/python -m pip install --quiet --config-settings=build-dir=build-venv/wheel-build ".[test]"
 # pytest exits 5 when it collects nothing; set -e fails the suite then, as it should.
 ENVLIGHT_REQUIRE_CLI=1 build-venv/bin/python -m pytest -q -p no:cacheprovider python/tests
+
+# The fuzz targets briefly, so that regressions show (README "Scene files"; the long runs are
+# done by hand). Their inputs and the scene target's files go to a temporary folder.
+fuzz_seconds="${ENVLIGHT_FUZZ_SECONDS:-60}"
+if [ "$fuzz_seconds" -gt 0 ]; then
+  CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DENVLIGHT_VULKAN=OFF -DENVLIGHT_FUZZ=ON
+  cmake --build build-fuzz --target fuzz_loader fuzz_scene
+  fuzz_work=$(mktemp -d)
+  trap 'rm -rf "$fuzz_work"' EXIT
+  mkdir -p "$fuzz_work/map" "$fuzz_work/scene" "$fuzz_work/tmp"
+  TMPDIR="$fuzz_work/tmp" build-fuzz/fuzz_loader "$fuzz_work/map" tools/fuzz/corpus -dict=tools/fuzz/loader.dict \
+    -max_total_time="$fuzz_seconds" -rss_limit_mb=2048 -timeout=10 -artifact_prefix="$fuzz_work/" -print_final_stats=1
+  TMPDIR="$fuzz_work/tmp" build-fuzz/fuzz_scene "$fuzz_work/scene" tools/fuzz/scene_corpus -dict=tools/fuzz/scene.dict \
+    -max_total_time="$fuzz_seconds" -rss_limit_mb=2048 -malloc_limit_mb=512 -timeout=10 \
+    -artifact_prefix="$fuzz_work/" -print_final_stats=1
+fi

@@ -13,6 +13,7 @@
 
 #include "app/camera_options.h"
 #include "app/commands.h"
+#include "core/io/file_read.h"
 #include "core/image/image_compare.h"
 #include "core/reference/reference.h"
 
@@ -70,7 +71,7 @@ int runReference(const ReferenceCliOptions& o, GlobalOptions& g) {
     writeExrRgba(o.output, img.rgb, img.alpha);
     const int threads = o.threads > 0 ? o.threads : int(std::max(1u, std::thread::hardware_concurrency()));
     std::printf("reference: %s, scene %s (%zu triangles), %dx%d, %d spp %s %s, seed %llu, %d threads\n",
-                lm.map.source.c_str(), scene.source.c_str(), scene.triangleCount(), camera.width, camera.height, o.spp,
+                printable(lm.map.source).c_str(), printable(scene.source).c_str(), scene.triangleCount(), camera.width, camera.height, o.spp,
                 o.estimator.c_str(), o.sampler.c_str(),
                 (unsigned long long)o.seed, threads);
     std::printf("reference: %.3f s (%.4f s per spp), %.1f M shadow rays (%.2f M/s); wrote %s\n", img.seconds,

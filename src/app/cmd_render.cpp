@@ -16,6 +16,7 @@
 #include "app/camera_options.h"
 #include "app/commands.h"
 #include "app/lightset.h"
+#include "core/io/file_read.h"
 #include "core/image/filmic.h"
 #include "core/image/image_compare.h"
 #include "core/io/image_io.h"
@@ -121,8 +122,8 @@ int runRender(const RenderCliOptions& o, GlobalOptions& g) {
         writePng(o.output, toneMapFilmic(img.rgb, exposureEv));
     }
 
-    std::printf("render: %s %dx%d, scene %s (%zu triangles), %dx%d, %zu lights (%s, %s)\n", lm.map.source.c_str(),
-                lm.map.width, lm.map.height, scene.source.c_str(), scene.triangleCount(), camera.width, camera.height,
+    std::printf("render: %s %dx%d, scene %s (%zu triangles), %dx%d, %zu lights (%s, %s)\n", printable(lm.map.source).c_str(),
+                lm.map.width, lm.map.height, printable(scene.source).c_str(), scene.triangleCount(), camera.width, camera.height,
                 ls.lights.size(), methodName(lo.method), splitName(lo.split));
     std::printf("render: lights %.1f ms (SAT %s %.1f ms, cuts %s %.1f ms, lights %.2f ms)\n", lightsMs,
                 gen.satHow().c_str(), gen.satMs(), gen.cutsHow().c_str(), ls.cutsMs, ls.lightsMs);

@@ -35,6 +35,19 @@ struct TempDir {
     }
 };
 
+// Standard base64 with padding (glTF data: URIs).
+inline std::string base64(const std::string& in) {
+    static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::string out;
+    for (size_t i = 0; i < in.size(); i += 3) {
+        uint32_t v = uint32_t(uint8_t(in[i])) << 16;
+        if (i + 1 < in.size()) v |= uint32_t(uint8_t(in[i + 1])) << 8;
+        if (i + 2 < in.size()) v |= uint8_t(in[i + 2]);
+        out += {t[v >> 18], t[(v >> 12) & 63], i + 1 < in.size() ? t[(v >> 6) & 63] : '=', i + 2 < in.size() ? t[v & 63] : '='};
+    }
+    return out;
+}
+
 template <class F>
 std::string inputErrorOf(F&& f) {
     try {
