@@ -4,6 +4,7 @@ See help(envlight.lights), help(envlight.LightSet) and the README's Python secti
 """
 
 from ._envlight import (
+    FORMATS,
     EnvlightWarning,
     InputError,
     IrradianceReference,
@@ -18,8 +19,7 @@ from ._envlight import __doc__ as _core_doc
 
 __doc__ = _core_doc
 __version__ = "0.1.0"
-#: Export formats of LightSet.save (the CLI's --format values).
-FORMATS = ("json", "gltf", "pbrt", "mitsuba")
+# FORMATS: LightSet.save's formats, {name: file extension}, the CLI's --format values.
 
 __all__ = [
     "EnvlightWarning",

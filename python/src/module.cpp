@@ -9,6 +9,7 @@
 #include "convert.h"
 #include "core/io/envmap_io.h"
 #include "core/io/image_io.h"
+#include "core/lights/export.h"
 #include "core/lights/irradiance.h"
 #include "docs.h"
 #include "lightset_py.h"
@@ -241,6 +242,11 @@ NB_MODULE(_envlight, m) {
         .def("__repr__", [](const IrradianceError& e) { return "<envlight.IrradianceReport: " + e.summary() + ">"; });
 
     bindLightSet(m);
+
+    // LightSet.save's formats: the core's one table (the CLI's --format), name -> extension.
+    nb::dict formats;
+    for (const ExportFormat& f : kExportFormats) formats[f.name] = f.extension;
+    m.attr("FORMATS") = formats;
 
     nb::class_<PyReference>(m, "IrradianceReference", doc::kIrradianceReference)
         .def("__init__", &initReference, nb::arg("image").none(), nb::kw_only(), nb::arg("weighting").none() = "exact",

@@ -59,7 +59,7 @@ def test_every_test_map_matches_the_cli_default_run(cli, tmp_path, name):
     assert envlight.lights(_load_quiet(path), refit="none", source=str(path)).to_json() == papers.read_text()
 
 
-@pytest.mark.parametrize("fmt,ext", [("json", ".json"), ("gltf", ".gltf"), ("pbrt", ".pbrt"), ("mitsuba", ".xml")])
+@pytest.mark.parametrize("fmt,ext", sorted(envlight.FORMATS.items()))
 def test_save_writes_the_cli_export_of_every_format(cli, tmp_path, fmt, ext):
     path = DATA / "studio.exr"
     out = tmp_path / f"cli{ext}"
@@ -72,6 +72,15 @@ def test_save_writes_the_cli_export_of_every_format(cli, tmp_path, fmt, ext):
     assert explicit.read_bytes() == out.read_bytes()
     assert inferred.read_bytes() == out.read_bytes()
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted([out.name, explicit.name, inferred.name])
+
+
+def test_formats_are_the_clis(cli):
+    # The CLI's --format help lists the same names (one core table, kExportFormats).
+    assert {"json", "gltf", "pbrt", "mitsuba"} <= set(envlight.FORMATS)
+    r = cli("lights", "x.exr", "--format", "nonsense", check=False)
+    assert r.returncode == 2
+    for name in envlight.FORMATS:
+        assert name in r.stderr
 
 
 def test_formats_constant_lists_what_save_accepts(tmp_path, studio):
