@@ -178,6 +178,8 @@ add_executable(envlight_tests tests/test_main.cpp ${ENVLIGHT_TEST_SOURCES})
 target_compile_options(envlight_tests PRIVATE ${ENVLIGHT_WARNINGS})
 target_compile_definitions(envlight_tests PRIVATE
   ENVLIGHT_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data"
+  ENVLIGHT_USD_PYTHON="${CMAKE_SOURCE_DIR}/build/usd-venv/bin/python3"
+  ENVLIGHT_CHECK_USD="${CMAKE_SOURCE_DIR}/tools/check_usd.py"
   ENVLIGHT_BINARY="$<$<BOOL:${ENVLIGHT_VULKAN}>:$<TARGET_FILE:envlight>>")
 if(ENVLIGHT_VULKAN)
   target_link_libraries(envlight_tests PRIVATE envlight_gpu envlight_view GTest::gtest)

@@ -12,6 +12,7 @@ PKGS=(
   libembree-dev
   libtinyobjloader-dev libtinygltf-dev
   libeigen3-dev
+  python3-venv
   clang libclang-rt-14-dev
   python3 python3-venv python3-dev
 )
@@ -40,4 +41,13 @@ if [ ! -e "$b" ] && [ ! -e "$b.gz" ]; then
   echo "install-deps: restoring the Dear ImGui backend sources excluded from /usr/share/doc"
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y --reinstall \
     -o Dpkg::Options::="--path-include=/usr/share/doc/libimgui-dev/*" libimgui-dev
+fi
+
+# OpenUSD's own reader for the USD export's test (src/app/lights_cli_test.cpp runs
+# tools/check_usd.py with it): usd-core from PyPI in a virtual environment under build/.
+USD_VENV="$(cd "$(dirname "$0")/.." && pwd)/build/usd-venv"
+if ! "$USD_VENV/bin/python3" -c "import pxr.Usd" 2>/dev/null; then
+  echo "install-deps: usd-core into $USD_VENV"
+  python3 -m venv "$USD_VENV"
+  "$USD_VENV/bin/pip" install --quiet usd-core
 fi

@@ -13,6 +13,7 @@
 #include "core/io/file_read.h"
 #include "core/io/image_io.h"
 #include "core/lights/irradiance.h"
+#include "core/scene/shadow_setup.h"
 #include "core/image/preview.h"
 #include "gpu/vk_check.h"
 
@@ -101,6 +102,8 @@ int runOne(const std::string& input, const LightsCliOptions& o, GlobalOptions& g
     info.weighting = weighting;
     info.countRequested = o.count;
     info.refit = lo.refit;
+    // USD writes each light's size: the radius its soft shadow uses (one pass over the map).
+    if (o.format == "usda") info.angularRadii = energyAngularRadii(lm.map, ls.lights);
     writeFileAtomic(outPath, exportLights(o.format, info, ls.lights, GltfOptions{o.luxPerUnit}));
     if (!previewPath.empty()) writePng(previewPath, renderPreview(lm.map, ls.lights));
 
@@ -169,7 +172,7 @@ int runLights(const LightsCliOptions& o, GlobalOptions& g) {
 
 void addLightsCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
     static LightsCliOptions o;
-    auto* cmd = app.add_subcommand("lights", "Turn maps into directional lights (JSON, glTF, pbrt-v4, Mitsuba 3)");
+    auto* cmd = app.add_subcommand("lights", "Turn maps into directional lights (JSON, glTF, pbrt-v4, Mitsuba 3, USD)");
     cmd->add_option("maps", o.inputs, "Map files or folders of maps (.exr, .hdr), or builtin:sky[:WxH]")->required();
     cmd->add_option("--method", o.method, "median (Debevec 2005) or variance (Viriyothai & Debevec 2009)")
         ->check(CLI::IsMember({"median", "variance"}))
@@ -182,7 +185,7 @@ void addLightsCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
         ->check(CLI::IsMember({"sphere", "thetaphi"}))
         ->capture_default_str();
     cmd->add_option("--refit", o.refit, kRefitHelp)->check(CLI::IsMember({"none", "irradiance"}))->capture_default_str();
-    cmd->add_option("--format,-f", o.format, "json, gltf, pbrt or mitsuba")
+    cmd->add_option("--format,-f", o.format, "json, gltf, pbrt, mitsuba or usda")
         ->check(CLI::IsMember(exportFormatNames()))
         ->capture_default_str();
     cmd->add_option("-o,--output", o.output, "Output file, '-' for stdout (default: stdout)");
@@ -191,7 +194,7 @@ void addLightsCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
     cmd->add_flag("--previews", o.previews, "Batch: also write STEM.preview.png into --out-dir");
     cmd->add_flag("--report", o.report, "Print the diffuse irradiance error against the full map");
     cmd->add_option("--normals", o.normals, "Normals for --report")->check(CLI::Range(16, 1 << 20))->capture_default_str();
-    cmd->add_option("--lux-per-unit", o.luxPerUnit, "glTF: lux per unit of map irradiance")
+    cmd->add_option("--lux-per-unit", o.luxPerUnit, "glTF and USD: lux per unit of map irradiance")
         ->check(CLI::PositiveNumber)
         ->capture_default_str();
     cmd->callback([&g, &exitCode] { exitCode = runLights(o, g); });

@@ -79,6 +79,30 @@ TEST(LightsCli, refitNoneIsThePapersLightsAndTheReportShowsBothErrors) {
     EXPECT_LT(relRmsAfter("after the refit:"), relRmsAfter("before the refit:"));
 }
 
+// --format usda read back by OpenUSD itself (usd-core in build/usd-venv, tools/install-deps.sh):
+// the stage opens and each DistantLight's world direction, colour x intensity and angle agree
+// with the JSON export of the same set (tools/check_usd.py), at a non-default lux per unit.
+TEST(LightsCli, usdaExportIsReadBackByOpenUsdAndMatchesTheJson) {
+    const fs::path d = freshDir("usda");
+    ASSERT_TRUE(fs::exists(ENVLIGHT_USD_PYTHON)) << "run tools/install-deps.sh (it installs usd-core)";
+    for (const char* map : {"studio.exr", "city.exr"}) {
+        const std::string base = "--cpu lights " + kData + "/" + map + " -n 32 --lux-per-unit 683 ";
+        ASSERT_EQ(run(base + "--format json -o " + (d / "l.json").string()).code, 0);
+        ASSERT_EQ(run(base + "--format usda -o " + (d / "l.usda").string()).code, 0);
+        const std::string cmd = std::string(ENVLIGHT_USD_PYTHON) + " " + ENVLIGHT_CHECK_USD + " " + (d / "l.usda").string() +
+                                " " + (d / "l.json").string() + " 683 2>&1";
+        FILE* p = popen(cmd.c_str(), "r");
+        ASSERT_NE(p, nullptr);
+        std::string out;
+        char buf[512];
+        while (fgets(buf, sizeof buf, p)) out += buf;
+        const int status = pclose(p);
+        EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << out;
+        EXPECT_NE(out.find("OpenUSD read 32 DistantLights"), std::string::npos) << out;
+        std::printf("%s: %s", map, out.c_str());
+    }
+}
+
 TEST(LightsCli, everyFormatParsesBack) {
     const fs::path d = freshDir("formats");
     for (const char* format : {"json", "gltf", "pbrt", "mitsuba"}) {

@@ -184,6 +184,9 @@ std::string exportPbrt(const ExportInfo& info, const std::vector<Light>& lights)
     std::string s = "# envlight: " + header(info, lights) + "\n";
     s += "# Directions in the envlight frame (+Y up, map centre +Z); add a transform for a Z-up scene.\n";
     s += "# \"rgb L\" = irradiance at normal incidence (pbrt-v4 normalises by the illuminant only).\n";
+    s += "# pbrt-v4's own lat-long frame (imgtool makeequiarea, the \"infinite\" light) is a mirror of ours: to line\n";
+    s += "# these lights up with pbrt's infinite light of the same map, uncomment the next line (it sets the CTM).\n";
+    s += "# Transform [ 0 1 0 0  0 0 1 0  -1 0 0 0  0 0 0 1 ]\n";
     for (const Light& l : lights) {
         s += "LightSource \"distant\" \"point3 from\" [ " + num(l.direction.x) + " " + num(l.direction.y) + " " +
              num(l.direction.z) + " ] \"point3 to\" [ 0 0 0 ] \"rgb L\" [ " + num(l.rgb[0]) + " " + num(l.rgb[1]) + " " +
@@ -196,17 +199,72 @@ std::string exportMitsuba(const ExportInfo& info, const std::vector<Light>& ligh
     std::string s = "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n";
     s += "<!-- envlight: " + xmlComment(header(info, lights)) + " -->\n";
     s += "<!-- direction = travel direction (away from the light); irradiance on a surface facing it -->\n";
+    s += "<!-- sampling_weight = the light's share of the power x N (mean 1): less noise, same mean -->\n";
     s += "<scene version=\"3.0.0\">\n";
+    double total = 0;
+    for (const Light& l : lights) total += std::max(0.0, l.luminance);
     for (size_t i = 0; i < lights.size(); ++i) {
         const Light& l = lights[i];
+        const double weight = total > 0 ? std::max(0.0, l.luminance) / total * double(lights.size()) : 1.0;
         const glm::dvec3 t = -l.direction;
         s += "    <emitter type=\"directional\" id=\"envlight_" + std::to_string(i) + "\">\n";
         s += "        <vector name=\"direction\" x=\"" + num(t.x) + "\" y=\"" + num(t.y) + "\" z=\"" + num(t.z) + "\"/>\n";
         s += "        <rgb name=\"irradiance\" value=\"" + num(l.rgb[0]) + ", " + num(l.rgb[1]) + ", " + num(l.rgb[2]) +
              "\"/>\n";
+        s += "        <float name=\"sampling_weight\" value=\"" + num(weight) + "\"/>\n";
         s += "    </emitter>\n";
     }
     s += "</scene>\n";
+    return s;
+}
+
+namespace {
+// A usda string literal: quotes and backslashes escaped, one line.
+std::string usdaString(const std::string& s) {
+    std::string out = "\"";
+    for (char c : oneLine(s)) {
+        if (c == '"' || c == '\\') out += '\\';
+        out += c;
+    }
+    return out + "\"";
+}
+}  // namespace
+
+std::string exportUsda(const ExportInfo& info, const std::vector<Light>& lights, double luxPerUnit) {
+    if (!(luxPerUnit >= 0) || !std::isfinite(luxPerUnit)) throw std::invalid_argument("luxPerUnit must be finite and >= 0");
+    if (!info.angularRadii.empty() && info.angularRadii.size() != lights.size())
+        throw std::invalid_argument("exportUsda: one angular radius per light");
+    std::string s = "#usda 1.0\n(\n    defaultPrim = \"envlight_lights\"\n";
+    s += "    doc = " + usdaString("envlight: " + header(info, lights) + ". " + kFrameText +
+                                 "; intensity = illuminance in lux (normalize) = max(rgb) x " + num(luxPerUnit) +
+                                 " lux per map unit; angle = angular diameter in degrees of the soft shadow's source") +
+         "\n";
+    s += "    metersPerUnit = 1\n    upAxis = \"Y\"\n)\n\ndef Xform \"envlight_lights\"\n{\n";
+    for (size_t i = 0; i < lights.size(); ++i) {
+        const Light& l = lights[i];
+        const double m = std::max({l.rgb[0], l.rgb[1], l.rgb[2]});
+        double color[3] = {1, 1, 1}, intensity = 0;
+        if (m > 0) {
+            for (int c = 0; c < 3; ++c) color[c] = std::max(0.0, l.rgb[c] / m);
+            intensity = m * luxPerUnit;
+        }
+        // The region's disk when no radius is given: Omega = 2 pi (1 - cos a) (= regionAngularRadius).
+        const double radius = info.angularRadii.empty()
+                                  ? std::acos(std::clamp(1.0 - l.solidAngle / (2.0 * 3.14159265358979323846), -1.0, 1.0))
+                                  : info.angularRadii[i];
+        const double angleDeg = 2.0 * radius * 180.0 / 3.14159265358979323846;
+        const std::array<double, 4> q = rotationFromMinusZ(-l.direction);  // x, y, z, w
+        char name[32];
+        std::snprintf(name, sizeof name, "light_%04zu", i);
+        s += std::string("    def DistantLight \"") + name + "\"\n    {\n";
+        s += "        float inputs:angle = " + num(angleDeg) + "\n";
+        s += "        color3f inputs:color = (" + num(color[0]) + ", " + num(color[1]) + ", " + num(color[2]) + ")\n";
+        s += "        float inputs:intensity = " + num(intensity) + "\n";
+        s += "        bool inputs:normalize = 1\n";
+        s += "        quatd xformOp:orient = (" + num(q[3]) + ", " + num(q[0]) + ", " + num(q[1]) + ", " + num(q[2]) + ")\n";
+        s += "        uniform token[] xformOpOrder = [\"xformOp:orient\"]\n    }\n";
+    }
+    s += "}\n";
     return s;
 }
 
@@ -222,6 +280,7 @@ std::string exportLights(std::string_view name, const ExportInfo& info, const st
     if (name == "gltf") return exportGltf(info, lights, gltf);
     if (name == "pbrt") return exportPbrt(info, lights);
     if (name == "mitsuba") return exportMitsuba(info, lights);
+    if (name == "usda") return exportUsda(info, lights, gltf.luxPerUnit);
     std::string known;
     for (const ExportFormat& f : kExportFormats) known += std::string(known.empty() ? "" : ", ") + f.name;
     throw std::invalid_argument("unknown export format '" + std::string(name) + "' (known: " + known + ")");

@@ -43,14 +43,31 @@
 //   pbrt-v4 (DistantLight::Create) divides the spectrum by SpectrumToPhotometric(L), which for
 //   an "rgb L" uses only the colour space's illuminant, not the rgb, so "rgb L" [r g b] with
 //   scale 1 and no "illuminance" renders as irradiance (r, g, b) at normal incidence in the
-//   film's RGB, i.e. exactly our rgb. We write no "scale" and no "illuminance" (the latter
-//   would re-normalise to an upward-facing patch). pbrt-v4's "imagemap" infinite light uses an
-//   equal-area octahedral map, not lat-long, so the source map itself is not directly usable
-//   there; the directions are in our frame, pbrt scenes are often Z-up (add a transform).
+//   film's RGB, i.e. exactly our rgb. We write no "scale" and no "illuminance": pbrt-v4 (since
+//   2021) multiplies the photometrically normalised spectrum by "illuminance", which would set
+//   each light's illuminance at normal incidence to that many lux and replace our magnitude.
+//   pbrt-v4's "imagemap" infinite light uses an equal-area octahedral map (imgtool
+//   makeequiarea) whose frame is a mirror of ours: the file carries, commented out, the
+//   `Transform [0 1 0 0  0 0 1 0  -1 0 0 0  0 0 0 1]` that lines the distant lights up with that
+//   infinite light of the same map; pbrt scenes are often Z-up (compose your own transform).
+//
+// USD (usda text, OpenUSD's UsdLux): under a root Xform "envlight_lights" (the defaultPrim; the
+//   stage is upAxis Y, metersPerUnit 1: our frame as it is), one DistantLight per light. A
+//   DistantLight shines along its local -Z: xformOp:orient (quatd, w first) maps -Z onto the travel
+//   direction -direction. inputs:normalize = true makes inputs:intensity the illuminance (lux) at
+//   a surface facing the light whatever its angle (UsdLux: a normalized distant light's intensity
+//   is illuminance; unnormalized it would be the disk's luminance in nits); inputs:color =
+//   rgb / max(rgb) and inputs:intensity = max(rgb) * luxPerUnit as for glTF, so color x intensity
+//   = rgb x luxPerUnit. inputs:angle = the light's angular DIAMETER in degrees: 2 x the radius its
+//   soft shadow uses (ExportInfo::angularRadii), so a USD renderer draws the region's penumbra.
 //
 // Mitsuba 3: `<emitter type="directional">` with `<vector name="direction">` = the travel
 //   direction (-ours) and `<rgb name="irradiance">` = our rgb (Mitsuba's irradiance is the
 //   power per unit area on a surface perpendicular to the direction), in `<scene version="3.0.0">`.
+//   Each emitter's `sampling_weight` = its share of the total luminance x N (mean 1; all 1 when
+//   the set is black): Mitsuba picks emitters in proportion, so bright lights get the samples
+//   (same expectation, less noise). Mitsuba 3's `direct` integrator multiplies delta emitters by
+//   its emitter_samples (an open upstream bug): render with emitter_samples = 1 (README).
 //   Mitsuba's envmap emitter uses the same lat-long frame as ours with an identity to_world.
 #pragma once
 
@@ -77,6 +94,9 @@ struct ExportInfo {
     Weighting weighting = Weighting::Exact;
     int countRequested = 0;
     Refit refit = Refit::None;
+    // Per light, the angular radius (radians) its soft shadow uses (shadow_setup.h
+    // energyAngularRadii); USD's inputs:angle. Empty: the region's disk (Omega = 2 pi (1 - cos a)).
+    std::vector<double> angularRadii;
 };
 
 std::string exportJson(const ExportInfo& info, const std::vector<Light>& lights);
@@ -93,6 +113,8 @@ std::array<double, 4> rotationFromMinusZ(const glm::dvec3& travel);
 
 std::string exportPbrt(const ExportInfo& info, const std::vector<Light>& lights);
 std::string exportMitsuba(const ExportInfo& info, const std::vector<Light>& lights);
+// luxPerUnit as glTF's (GltfOptions).
+std::string exportUsda(const ExportInfo& info, const std::vector<Light>& lights, double luxPerUnit = 1.0);
 
 // Every export by name, for the front ends (CLI --format, Python LightSet.save): one table, so
 // a new format appears in both. Names in kExportFormats order: "json", "gltf", "pbrt", "mitsuba".
@@ -101,7 +123,7 @@ struct ExportFormat {
     const char* extension;  // of the file the CLI's batch mode writes, e.g. ".xml" for mitsuba
 };
 inline constexpr ExportFormat kExportFormats[] = {
-    {"json", ".json"}, {"gltf", ".gltf"}, {"pbrt", ".pbrt"}, {"mitsuba", ".xml"}};
+    {"json", ".json"}, {"gltf", ".gltf"}, {"pbrt", ".pbrt"}, {"mitsuba", ".xml"}, {"usda", ".usda"}};
 // nullptr for an unknown name.
 const ExportFormat* findExportFormat(std::string_view name);
 // The text of `lights` in format `name`; throws std::invalid_argument for an unknown name.

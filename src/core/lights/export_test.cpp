@@ -11,6 +11,8 @@
 
 #include "core/lights/cuts.h"
 #include "core/lights/export.h"
+
+#include "core/frame.h"
 #include "core/lights/irradiance.h"
 #include "core/lights/light_test_util.h"
 #include "core/lights/lights.h"
@@ -101,6 +103,36 @@ TEST(Export, jsonSurvivesANonUtf8Source) {
     const json j = json::parse(exportJson(info, skyLights().lights));
     // Invalid bytes become U+FFFD.
     EXPECT_EQ(j["source"].get<std::string>(), "map\xef\xbf\xbd\xef\xbf\xbd.exr");
+}
+
+// USD text: one DistantLight per light with the angle = 2 x the given radius in degrees (or the
+// region's disk without radii), normalize on, color x intensity = rgb x lux per unit, and an
+// orient quaternion (w first) equal to glTF's rotation; a hostile source cannot end the doc string.
+TEST(Export, usdaWritesOneDistantLightPerLightWithItsAngularDiameter) {
+    Fixture f = skyLights();
+    f.info.source = "evil\" name\\.exr";
+    for (size_t i = 0; i < f.lights.size(); ++i) f.info.angularRadii.push_back(0.01 + 0.001 * double(i));
+    const std::string s = exportUsda(f.info, f.lights, 683.0);
+    EXPECT_EQ(s.rfind("#usda 1.0\n", 0), 0u);
+    EXPECT_NE(s.find("evil\\\" name\\\\.exr"), std::string::npos);
+    size_t at = 0;
+    for (size_t i = 0; i < f.lights.size(); ++i) {
+        at = s.find("def DistantLight", at + 1);
+        ASSERT_NE(at, std::string::npos) << i;
+        double angle = 0, c[3], intensity = 0, q[4];
+        ASSERT_EQ(std::sscanf(s.c_str() + s.find("float inputs:angle = ", at), "float inputs:angle = %lf", &angle), 1);
+        ASSERT_EQ(std::sscanf(s.c_str() + s.find("color3f", at), "color3f inputs:color = (%lf, %lf, %lf)", &c[0], &c[1], &c[2]), 3);
+        ASSERT_EQ(std::sscanf(s.c_str() + s.find("float inputs:intensity", at), "float inputs:intensity = %lf", &intensity), 1);
+        ASSERT_EQ(std::sscanf(s.c_str() + s.find("quatd", at), "quatd xformOp:orient = (%lf, %lf, %lf, %lf)", &q[0], &q[1], &q[2], &q[3]), 4);
+        EXPECT_NEAR(angle, 2.0 * f.info.angularRadii[i] * 180.0 / kPi, 1e-12);
+        for (int k = 0; k < 3; ++k) EXPECT_NEAR(c[k] * intensity, f.lights[i].rgb[k] * 683.0, 1e-9 * intensity);
+        const std::array<double, 4> r = rotationFromMinusZ(-f.lights[i].direction);
+        EXPECT_NEAR(q[0], r[3], 1e-15);
+        EXPECT_NEAR(q[1], r[0], 1e-15);
+    }
+    EXPECT_EQ(s.find("def DistantLight", at + 1), std::string::npos);
+    f.info.angularRadii.pop_back();
+    EXPECT_THROW(exportUsda(f.info, f.lights), std::invalid_argument);
 }
 
 TEST(Export, gltfFollowsKhrLightsPunctual) {
