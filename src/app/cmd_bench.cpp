@@ -1,6 +1,8 @@
-// `envlight bench sat`: SAT construction, GPU vs CPU, against a copy-shader and a memcpy floor.
-// Times are minima over --repeat runs (the least disturbed run on a shared machine); ratios
-// are computed within one run of the command.
+// `envlight bench sat`: SAT construction, GPU vs CPU, against a copy-shader and a memcpy floor;
+// `envlight bench lights`: light generation after the SAT and end to end, GPU and CPU paths
+// (`bench render` is cmd_bench_render.cpp, `bench irradiance` cmd_bench_irradiance.cpp).
+// Times are minima over --repeat runs (the least disturbed run on a shared machine); ratios are
+// computed within one run of the command.
 #include <CLI/CLI.hpp>
 
 #include <nlohmann/json.hpp>
@@ -161,7 +163,7 @@ int runLightsBench(const LightsBenchOptions& o, GlobalOptions& g) {
     if (!g.cpu) {
         // Compile the GPU pipelines before anything is timed (first use costs ~1 s on lavapipe).
         const EnvMap warm = makeDefaultSky(64, 32);
-        LightGenerator gen(warm, Weighting::Exact, g);
+        LightGenerator gen(warm, Weighting::Exact, cliLightDevice(g));
         (void)gen.generate(LightSetOptions{});
     }
     const auto tmpDir = std::filesystem::temp_directory_path() / ("envlight-bench-" + std::to_string(::getpid()));
@@ -177,7 +179,7 @@ int runLightsBench(const LightsBenchOptions& o, GlobalOptions& g) {
             const auto t0 = Clock::now();
             LoadedMap lm = loadEnvMap(file);
             const double loadMs = msSince(t0);
-            LightGenerator gen(lm.map, Weighting::Exact, gg);
+            LightGenerator gen(lm.map, Weighting::Exact, cliLightDevice(gg));
             const char* path = cpu ? "cpu" : "gpu";
             for (Method method : {Method::MedianCut, Method::Variance})
                 for (int n : o.counts) {

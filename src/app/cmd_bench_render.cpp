@@ -308,7 +308,7 @@ int runBenchRender(const BenchRenderOptions& o, GlobalOptions& g) {
     fs::create_directories(o.outDir, ec);
     if (!fs::is_directory(o.outDir)) throw InputError(o.outDir + ": cannot create the output folder");
     const LoadedMap lm = loadMapArg(o.map, g);
-    LightGenerator gen(lm.map, parseWeighting(g.weighting), g);
+    LightGenerator gen(lm.map, parseWeighting(g.weighting), cliLightDevice(g));
     gpu::RasterOptions ro;
     ro.softShadows = o.soft || (!o.hard && context(g).info.type != VK_PHYSICAL_DEVICE_TYPE_CPU);
     gpu::RasterRenderer raster(context(g), ro);

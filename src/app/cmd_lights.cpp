@@ -82,7 +82,7 @@ int runOne(const std::string& input, const LightsCliOptions& o, GlobalOptions& g
            const std::string& previewPath) {
     const Weighting weighting = parseWeighting(g.weighting);
     LoadedMap lm = loadMapArg(input, g);
-    LightGenerator gen(lm.map, weighting, g);
+    LightGenerator gen(lm.map, weighting, cliLightDevice(g));
     LightSetOptions lo;
     lo.method = *parseMethod(o.method);
     lo.split = *parseSplit(o.split);

@@ -86,7 +86,7 @@ int runRender(const RenderCliOptions& o, GlobalOptions& g) {
 
     // Lights: SAT, cuts, lights (app/lightset.h).
     const auto t0 = std::chrono::steady_clock::now();
-    LightGenerator gen(lm.map, parseWeighting(g.weighting), g);
+    LightGenerator gen(lm.map, parseWeighting(g.weighting), cliLightDevice(g));
     LightSetOptions lo;
     lo.method = *parseMethod(o.method);
     lo.split = *parseSplit(o.split);

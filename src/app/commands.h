@@ -21,6 +21,8 @@ void addReferenceCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
 void addBenchRenderCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
 // Adds `bench refit` (call after addBenchCommand).
 void addBenchRefitCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
+// Adds `bench irradiance` likewise (cmd_bench_irradiance.cpp).
+void addBenchIrradianceCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
 void addLightsCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
 void addRenderCommand(CLI::App& app, GlobalOptions& g, int& exitCode);
 void addViewCommand(CLI::App& app, GlobalOptions& g, int& exitCode);  // app/view/cmd_view.cpp

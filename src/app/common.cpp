@@ -19,7 +19,8 @@ gpu::Context& context(const GlobalOptions& g) {
         gpu::ContextOptions o;
         o.deviceIndex = g.device;
         o.validation = g.validation;
-        // render and view draw with the same context: ask for a queue that does both.
+        // render draws with this context (the viewer makes its own, with its window's
+        // extensions): ask for a queue that does graphics as well as compute.
         o.needGraphics = true;
         gContext = gpu::createContext(o);
     }
@@ -35,9 +36,10 @@ gpu::GpuSatBuilder& satBuilder(const GlobalOptions& g) {
     return *builder;
 }
 
-std::string cpuPathReason(const GlobalOptions& g) {
+std::string cpuPathReason(const GlobalOptions& g) { return g.cpu ? "--cpu" : cpuPathReason(g, context(g)); }
+
+std::string cpuPathReason(const GlobalOptions& g, const gpu::Context& ctx) {
     if (g.cpu) return "--cpu";
-    gpu::Context& ctx = context(g);
     const std::string why = gpu::GpuSatBuilder::unsupportedReason(ctx);
     if (!why.empty()) return why;
     if (ctx.info.type == VK_PHYSICAL_DEVICE_TYPE_CPU && !g.gpu)

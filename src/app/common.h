@@ -39,6 +39,8 @@ struct GlobalOptions {
 // the device is itself a CPU (lavapipe) and --gpu was not given: there the threaded CPU build
 // is several times faster (see `envlight bench sat`). Returns "" for the GPU, else the reason.
 std::string cpuPathReason(const GlobalOptions& g);
+// The same rule for a context of the caller's own (the viewer's).
+std::string cpuPathReason(const GlobalOptions& g, const gpu::Context& ctx);
 
 LoadedMap loadMapArg(const std::string& arg, const GlobalOptions& g);
 Weighting parseWeighting(const std::string& s);

@@ -21,14 +21,24 @@ struct LightGenerator::Gpu {
     std::unique_ptr<gpu::GpuCutEvaluator> evaluator;
 };
 
-LightGenerator::LightGenerator(const EnvMap& map, Weighting weighting, GlobalOptions& g)
+LightDevice cliLightDevice(const GlobalOptions& g) {
+    LightDevice d;
+    d.cpuWhy = cpuPathReason(g);
+    if (d.cpuWhy.empty()) {
+        d.ctx = &context(g);
+        d.satBuilder = &satBuilder(g);
+    }
+    return d;
+}
+
+LightGenerator::LightGenerator(const EnvMap& map, Weighting weighting, const LightDevice& device)
     : map_(map), weighting_(weighting) {
     const auto t0 = Clock::now();
-    const std::string cpuWhy = cpuPathReason(g);
+    const std::string cpuWhy = device.ctx ? "" : device.cpuWhy;
     {
-        if (cpuWhy.empty()) {
-            gpu::Context& ctx = context(g);
-            gpu::GpuSatBuilder& builder = satBuilder(g);
+        if (device.ctx) {
+            gpu::Context& ctx = *device.ctx;
+            gpu::GpuSatBuilder& builder = *device.satBuilder;
             gpu::GpuSatTiming t;
             gpu_ = std::make_unique<Gpu>();
             sat_ = builder.build(map, kAllChannels, weighting, &t, &gpu_->tables);

@@ -1,7 +1,7 @@
 // From a map to a light set, the way every front end does it (lights, render, view): the SAT
-// is built once per map (GPU when possible, else CPU, and the reason is kept), the cut
-// search runs on the GPU evaluator when the cut channels fit on the device, and any number of
-// light sets can then be generated from the same tables.
+// is built once per map on the device it is given (a GPU context, or the CPU with the reason
+// kept), the cut search runs on the GPU evaluator when the cut channels fit on that device, and
+// any number of light sets can then be generated from the same tables.
 #pragma once
 
 #include <memory>
@@ -42,10 +42,22 @@ struct LightSet {
     double refitMs = 0;
 };
 
+// Where a generator builds its tables and searches its cuts: on the GPU of `ctx` with
+// `satBuilder` (made for that context; both outlive the generator, which uses them from the
+// thread it runs on), or on the CPU when `ctx` is null, for the reason `cpuWhy`.
+struct LightDevice {
+    gpu::Context* ctx = nullptr;
+    gpu::GpuSatBuilder* satBuilder = nullptr;
+    std::string cpuWhy = "--cpu";
+};
+
+// The command line's: its one context (common.h) unless cpuPathReason(g) gives a reason.
+LightDevice cliLightDevice(const GlobalOptions& g);
+
 class LightGenerator {
 public:
     // Builds the tables of `map` (which must outlive the generator).
-    LightGenerator(const EnvMap& map, Weighting weighting, GlobalOptions& g);
+    LightGenerator(const EnvMap& map, Weighting weighting, const LightDevice& device);
     ~LightGenerator();
     LightGenerator(const LightGenerator&) = delete;
     LightGenerator& operator=(const LightGenerator&) = delete;

@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
     addReferenceCommand(app, g, exitCode);
     addBenchRenderCommand(app, g, exitCode);
     addBenchRefitCommand(app, g, exitCode);
+    addBenchIrradianceCommand(app, g, exitCode);
     addLightsCommand(app, g, exitCode);
     addRenderCommand(app, g, exitCode);
     addViewCommand(app, g, exitCode);

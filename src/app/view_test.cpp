@@ -52,10 +52,11 @@ fs::path testDir(const std::string& name) {
 
 // The viewer under a private X server: -a takes a free display number, searching from one that
 // depends on the process, so that tests running in parallel (ctest -j) do not race for :99.
-ViewRun runView(const fs::path& dir, const std::string& args) {
+// `global`: options before the subcommand (--gpu, --cpu).
+ViewRun runView(const fs::path& dir, const std::string& args, const std::string& global = "") {
     const std::string server = std::to_string(100 + ::getpid() % 800);
     const std::string cmd = "ENVLIGHT_VALIDATION=1 timeout 120 xvfb-run -a -n " + server + " -s '-screen 0 1280x800x24' " +
-                            std::string(ENVLIGHT_BINARY) + " view " + args + " > '" + (dir / "out.txt").string() +
+                            std::string(ENVLIGHT_BINARY) + " " + global + " view " + args + " > '" + (dir / "out.txt").string() +
                             "' 2> '" + (dir / "err.txt").string() + "'";
     ViewRun r;
     const int status = std::system(cmd.c_str());
@@ -181,6 +182,30 @@ TEST(ViewCli, ResizeMinimiseRestoreAreValidationClean) {
     const Image img = load(dir / "after.png");
     EXPECT_EQ(img.w, 640);  // back at the requested size
     EXPECT_EQ(img.h, 400);
+}
+
+// The worker builds SATs and searches cuts on the viewer's GPU (its own context on the same
+// device), as the command line does; on a CPU device only with --gpu, since there the CPU is faster.
+TEST(ViewCli, SatsAndCutsRunOnTheGpuWhereTheCommandLineWouldUseIt) {
+    REQUIRE_XVFB();
+    const fs::path dir = testDir("gpu");
+    const std::string args = "builtin:sky:256x128 --size 320x200 --hard --shadow-res 128 --frames 1 --count 8 --screenshot '" +
+                             (dir / "gpu.png").string() + "'";
+    const ViewRun gpu = runView(dir, args, "--gpu");
+    expectClean(gpu);
+    EXPECT_NE(gpu.out.find("view: builtin:sky:256x128 (256x128): SAT GPU "), std::string::npos) << gpu.out;
+    EXPECT_NE(gpu.out.find("; cuts GPU\n"), std::string::npos) << gpu.out;
+    EXPECT_EQ(load(dir / "gpu.png").w, 320);
+    const ViewRun cpu = runView(dir, args, "--cpu");
+    expectClean(cpu);
+    EXPECT_NE(cpu.out.find("view: builtin:sky:256x128 (256x128): SAT CPU threaded double "), std::string::npos) << cpu.out;
+    EXPECT_NE(cpu.out.find(" (--cpu); cuts CPU\n"), std::string::npos) << cpu.out;
+    // The same light set either way: the irradiance error line agrees.
+    const auto irradiance = [](const std::string& out) {
+        const size_t at = out.find("view: 8 lights: ");
+        return at == std::string::npos ? std::string("missing") : out.substr(at, out.find('\n', at) - at);
+    };
+    EXPECT_EQ(irradiance(gpu.out), irradiance(cpu.out));
 }
 
 TEST(ViewCli, AMapThatFailsToLoadKeepsThePreviousOne) {

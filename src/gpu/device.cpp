@@ -146,6 +146,8 @@ static int findQueueFamily(VkPhysicalDevice d, bool graphics) {
     return -1;
 }
 
+static void createLogicalDevice(Context& ctx, const ContextOptions& options);
+
 std::unique_ptr<Context> createContext(const ContextOptions& options) {
     auto ctx = std::make_unique<Context>();
     const char* envValidation = std::getenv("ENVLIGHT_VALIDATION");
@@ -199,6 +201,26 @@ std::unique_ptr<Context> createContext(const ContextOptions& options) {
     }
     ctx->physical = devs[chosen];
     ctx->info = describe(ctx->physical, chosen);
+    createLogicalDevice(*ctx, options);
+    return ctx;
+}
+
+std::unique_ptr<Context> createDeviceContext(const Context& parent, const ContextOptions& options) {
+    auto ctx = std::make_unique<Context>();
+    ctx->instance = parent.instance;
+    ctx->ownsInstance = false;
+    ctx->physical = parent.physical;
+    ctx->info = parent.info;
+    ctx->validation = parent.validation;
+    ctx->quiet = parent.quiet;
+    createLogicalDevice(*ctx, options);
+    return ctx;
+}
+
+// The logical device, its queue and command pool on ctx.physical, and what the kernels need to
+// know of the device.
+static void createLogicalDevice(Context& c, const ContextOptions& options) {
+    Context* ctx = &c;
     if (ctx->info.apiVersion < VK_API_VERSION_1_2)
         throw VulkanUnavailable("device " + ctx->info.name + " supports only Vulkan " +
                                 std::to_string(VK_API_VERSION_MAJOR(ctx->info.apiVersion)) + "." +
@@ -264,7 +286,7 @@ std::unique_ptr<Context> createContext(const ContextOptions& options) {
     dci.enabledExtensionCount = uint32_t(exts.size());
     dci.ppEnabledExtensionNames = exts.data();
     VK_CHECK(vkCreateDevice(ctx->physical, &dci, nullptr, &ctx->device));
-    loadDeviceFunctions(ctx->device);
+    loadDeviceFunctions(ctx->instance);
     vkGetDeviceQueue(ctx->device, ctx->queueFamily, 0, &ctx->queue);
 
     uint32_t nq = 0;
@@ -277,7 +299,6 @@ std::unique_ptr<Context> createContext(const ContextOptions& options) {
     pci.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
     pci.queueFamilyIndex = ctx->queueFamily;
     VK_CHECK(vkCreateCommandPool(ctx->device, &pci, nullptr, &ctx->commandPool));
-    return ctx;
 }
 
 Context::~Context() {
@@ -286,6 +307,7 @@ Context::~Context() {
         if (commandPool) vkDestroyCommandPool(device, commandPool, nullptr);
         vkDestroyDevice(device, nullptr);
     }
+    if (!ownsInstance) return;
     if (messenger) vkDestroyDebugUtilsMessengerEXT(instance, messenger, nullptr);
     if (instance) vkDestroyInstance(instance, nullptr);
 }

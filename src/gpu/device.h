@@ -38,6 +38,7 @@ struct DeviceInfo {
 
 struct Context {
     VkInstance instance = VK_NULL_HANDLE;
+    bool ownsInstance = true;  // false for createDeviceContext's: the parent's instance and messenger
     VkDebugUtilsMessengerEXT messenger = VK_NULL_HANDLE;
     VkPhysicalDevice physical = VK_NULL_HANDLE;
     VkDevice device = VK_NULL_HANDLE;
@@ -57,7 +58,10 @@ struct Context {
 
     // Bytes we have allocated per heap, checked against the heap size ourselves, because lavapipe
     // happily over-commits its 2 GiB heap instead of returning VK_ERROR_OUT_OF_DEVICE_MEMORY.
+    // Guarded by heapMutex: a context used by one thread may see its resources freed on another
+    // (the viewer's worker builds light tables that the main thread may release).
     std::vector<VkDeviceSize> heapUsed;
+    mutable std::mutex heapMutex;
 
     bool validation = false;
     std::atomic<int> validationErrors{0};
@@ -74,6 +78,12 @@ struct Context {
 
 // Throws VulkanUnavailable (no loader / no driver / no device) or VulkanError.
 std::unique_ptr<Context> createContext(const ContextOptions& options = {});
+// A second logical device (own queue, command pool and heap accounting) on parent's instance and
+// physical device, for work on another thread: Vulkan queues and command pools need external
+// synchronisation, separate devices need none. Validation messages go to the parent's
+// messenger and counts. options.needGraphics / needSwapchain apply; the instance options are
+// the parent's. Must be destroyed before the parent.
+std::unique_ptr<Context> createDeviceContext(const Context& parent, const ContextOptions& options = {});
 std::vector<DeviceInfo> listDevices();
 
 // Allocates, records, submits and waits: for one-off uploads and test dispatches.

@@ -69,6 +69,7 @@ Image createImage(Context& ctx, const ImageDesc& desc) {
     img.heap = ctx.memory.memoryTypes[type].heapIndex;
     const VkDeviceSize heapSize = ctx.memory.memoryHeaps[img.heap].size;
     const VkDeviceSize budget = VkDeviceSize(double(heapSize) * kHeapBudgetFraction);
+    std::unique_lock<std::mutex> heapLock(ctx.heapMutex);  // from the budget check to the charge (device.h)
     if ((ctx.maxAllocation && req.size > ctx.maxAllocation) || ctx.heapUsed[img.heap] + req.size > budget) {
         vkDestroyImage(ctx.device, img.image, nullptr);
         throw VulkanError("out of device memory: an image of " + mib(req.size) + " would exceed the budget of heap " +
@@ -85,6 +86,7 @@ Image createImage(Context& ctx, const ImageDesc& desc) {
         throwVkError(r, "vkAllocateMemory(image)", __FILE__, __LINE__);
     }
     ctx.heapUsed[img.heap] += req.size;
+    heapLock.unlock();
     img.allocSize = req.size;
     try {
         VK_CHECK(vkBindImageMemory(ctx.device, img.image, img.memory, 0));
@@ -102,6 +104,7 @@ void destroyImage(Context& ctx, Image& img) {
     if (img.image) vkDestroyImage(ctx.device, img.image, nullptr);
     if (img.memory) {
         vkFreeMemory(ctx.device, img.memory, nullptr);
+        std::lock_guard<std::mutex> lock(ctx.heapMutex);
         ctx.heapUsed[img.heap] -= img.allocSize;
     }
     img = Image{};

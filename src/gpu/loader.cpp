@@ -40,8 +40,8 @@ void loadInstanceFunctions(VkInstance instance) {
 #undef ENVLIGHT_VK_LOAD
 }
 
-void loadDeviceFunctions(VkDevice device) {
-#define ENVLIGHT_VK_LOAD(fn) fn = reinterpret_cast<PFN_##fn>(vkGetDeviceProcAddr(device, #fn));
+void loadDeviceFunctions(VkInstance instance) {
+#define ENVLIGHT_VK_LOAD(fn) fn = reinterpret_cast<PFN_##fn>(vkGetInstanceProcAddr(instance, #fn));
     ENVLIGHT_VK_DEVICE_FUNCS(ENVLIGHT_VK_LOAD)
 #undef ENVLIGHT_VK_LOAD
 }

@@ -1,7 +1,8 @@
 // Run-time Vulkan loader: libvulkan.so.1 is opened with dlopen, so a machine without any
 // Vulkan loader gets a one-line error (VulkanUnavailable) instead of a dynamic-linker failure.
 // The functions live in global pointers named like the prototypes (VK_NO_PROTOTYPES is set),
-// volk-style: one instance and one device per process.
+// volk-style: one instance per process at a time. Device functions come from
+// vkGetInstanceProcAddr, so they serve every device of that instance (the viewer has two).
 #pragma once
 
 #include <vulkan/vulkan.h>
@@ -132,6 +133,6 @@ namespace envlight::gpu {
 // overrides the library name (tests use it to simulate a machine without Vulkan).
 void loadVulkanLoader();
 void loadInstanceFunctions(VkInstance instance);
-void loadDeviceFunctions(VkDevice device);
+void loadDeviceFunctions(VkInstance instance);
 
 }  // namespace envlight::gpu

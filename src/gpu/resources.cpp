@@ -46,6 +46,7 @@ VkDeviceSize deviceBudgetLeft(const Context& ctx) {
     for (uint32_t h = 0; h < ctx.memory.memoryHeapCount; ++h) {
         if (!(ctx.memory.memoryHeaps[h].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT)) continue;
         const VkDeviceSize budget = VkDeviceSize(double(ctx.memory.memoryHeaps[h].size) * kHeapBudgetFraction);
+        std::lock_guard<std::mutex> lock(ctx.heapMutex);
         const VkDeviceSize used = ctx.heapUsed[h];
         best = std::max(best, budget > used ? budget - used : 0);
     }
@@ -71,6 +72,7 @@ Buffer createBuffer(Context& ctx, VkDeviceSize size, VkBufferUsageFlags usage, M
     b.heap = ctx.memory.memoryTypes[type].heapIndex;
     const VkDeviceSize heapSize = ctx.memory.memoryHeaps[b.heap].size;
     const VkDeviceSize budget = VkDeviceSize(double(heapSize) * kHeapBudgetFraction);
+    std::unique_lock<std::mutex> heapLock(ctx.heapMutex);  // from the budget check to the charge
     if (ctx.heapUsed[b.heap] + req.size > budget) {
         vkDestroyBuffer(ctx.device, b.buffer, nullptr);
         throw VulkanError("out of device memory: " + mib(req.size) + " more would exceed the budget of heap " +
@@ -90,6 +92,7 @@ Buffer createBuffer(Context& ctx, VkDeviceSize size, VkBufferUsageFlags usage, M
         VK_CHECK(r);
     }
     ctx.heapUsed[b.heap] += req.size;
+    heapLock.unlock();
     b.allocSize = req.size;
     VK_CHECK(vkBindBufferMemory(ctx.device, b.buffer, b.memory, 0));
     const auto f = ctx.memory.memoryTypes[type].propertyFlags;
@@ -109,6 +112,7 @@ void destroyBuffer(Context& ctx, Buffer& b) {
     if (b.buffer) vkDestroyBuffer(ctx.device, b.buffer, nullptr);
     if (b.memory) {
         vkFreeMemory(ctx.device, b.memory, nullptr);
+        std::lock_guard<std::mutex> lock(ctx.heapMutex);
         ctx.heapUsed[b.heap] -= std::min(ctx.heapUsed[b.heap], b.allocSize);
     }
     b = Buffer{};

@@ -32,12 +32,11 @@ std::shared_ptr<const Partition> MapData::partition(Method method, Split split, 
     return p;
 }
 
-std::shared_ptr<MapData> loadMapData(const std::string& arg, const app::GlobalOptions& g, bool refit) {
+std::shared_ptr<MapData> loadMapData(const std::string& arg, const app::GlobalOptions& g,
+                                     const app::LightDevice& device, bool refit) {
     auto d = std::make_shared<MapData>();
     d->arg = arg;
     d->options = g;
-    d->options.cpu = true;
-    d->options.gpu = false;
     auto t0 = std::chrono::steady_clock::now();
     d->map = app::loadMapArg(arg, d->options).map;
     d->loadMs = msSince(t0);
@@ -46,7 +45,7 @@ std::shared_ptr<MapData> loadMapData(const std::string& arg, const app::GlobalOp
     d->label = name + " (" + std::to_string(d->map.width) + "x" + std::to_string(d->map.height) + ")";
     const Weighting w = app::parseWeighting(d->options.weighting);
     t0 = std::chrono::steady_clock::now();
-    d->generator = std::make_unique<app::LightGenerator>(d->map, w, d->options);
+    d->generator = std::make_unique<app::LightGenerator>(d->map, w, device);
     d->satMs = msSince(t0);
     t0 = std::chrono::steady_clock::now();
     IrradianceOptions io;

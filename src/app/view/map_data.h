@@ -1,7 +1,8 @@
 // Everything the viewer derives from one environment map, built on the worker thread: the map,
-// its SAT (app/lightset.h's LightGenerator, always on the CPU here: the viewer's Vulkan context
-// belongs to the main thread, and on lavapipe the CPU build is the faster one anyway), the
-// irradiance reference of core/lights/irradiance.h, and the nested partitions per (method, split).
+// its SAT (app/lightset.h's LightGenerator, on the device the viewer gives it: the worker's own
+// Vulkan context on a GPU, the CPU on a CPU device such as lavapipe, as on the command line),
+// the irradiance reference of core/lights/irradiance.h, and the nested partitions per (method,
+// split).
 #pragma once
 
 #include <map>
@@ -21,7 +22,7 @@ constexpr int kMaxLights = 1024;
 struct MapData {
     std::string arg;             // as given: a path or builtin:sky[:WxH]
     std::string label;           // for the panel: file name and size
-    app::GlobalOptions options;  // a copy, forced to the CPU path (see above)
+    app::GlobalOptions options;  // a copy of the command line's
     EnvMap map;
     std::unique_ptr<app::LightGenerator> generator;  // references `map`: declared after it
     std::unique_ptr<IrradianceReference> irradiance;
@@ -36,9 +37,10 @@ private:
     std::map<std::pair<Method, Split>, std::shared_ptr<const Partition>> partitions_;
 };
 
-// Loads `arg` (loadMapArg: files, builtin:sky) and builds the SAT and the irradiance reference.
-// Throws what loading throws (InputError for a bad file) with a one-line message.
-// refit: also the map's fit irradiance of core/lights/refit.h.
-std::shared_ptr<MapData> loadMapData(const std::string& arg, const app::GlobalOptions& g, bool refit);
+// Loads `arg` (loadMapArg: files, builtin:sky) and builds the SAT (on `device`) and the
+// irradiance reference. Throws what loading throws (InputError for a bad file) with a one-line
+// message. refit: also the map's fit irradiance of core/lights/refit.h.
+std::shared_ptr<MapData> loadMapData(const std::string& arg, const app::GlobalOptions& g,
+                                     const app::LightDevice& device, bool refit);
 
 }  // namespace envlight::view

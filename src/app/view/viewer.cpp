@@ -1,4 +1,4 @@
-// The viewer's set-up, main loop and scripted (headless) mode.
+// The viewer's set-up and main loop (the scripted mode's steps are script.h's).
 #include "app/view/viewer.h"
 
 #include <cstdio>
@@ -33,6 +33,13 @@ Viewer::Viewer(const ViewOptions& o, app::GlobalOptions& g) : opt_(o), g_(g) {
     co.needGraphics = true;
     co.needSwapchain = true;
     ctx_ = gpu::createContext(co);
+    lightDevice_.cpuWhy = app::cpuPathReason(g, *ctx_);
+    if (lightDevice_.cpuWhy.empty()) {
+        workerCtx_ = gpu::createDeviceContext(*ctx_);
+        workerSat_ = std::make_unique<gpu::GpuSatBuilder>(*workerCtx_);
+        lightDevice_.ctx = workerCtx_.get();
+        lightDevice_.satBuilder = workerSat_.get();
+    }
     ui_.soft = o.soft.value_or(ctx_->info.type != VK_PHYSICAL_DEVICE_TYPE_CPU);
     display_ = std::make_unique<Display>(*ctx_, *window_);
     sceneTexture_ = display_->quads().createTexture();
@@ -54,76 +61,19 @@ void Viewer::waitForEvents() {
     // (glfwPostEmptyEvent), waking now and then for ImGui's animations and the idle refinement.
     // Sleeping while a map loads or a set is evaluated leaves the cores to the worker.
     const bool renderable = map_ && !lights_.empty();
-    const bool scripted = opt_.frames > 0;
-    if (renderable && (sceneDirty_ || toneDirty_ || (scripted && scriptReady())))
+    if (renderable && (sceneDirty_ || toneDirty_ || script_.ready(settled())))
         glfwPollEvents();
     else
-        glfwWaitEventsTimeout(scripted ? 0.02 : 0.25);
+        glfwWaitEventsTimeout(script_.active() ? 0.02 : 0.25);
 }
 
-bool Viewer::scriptReady() const {
+bool Viewer::settled() const {
     if (!map_ || !partition_ || partitionPending_ || !loading_.empty()) return false;
     if (partitionMethod_ != ui_.method || partitionSplit_ != ui_.split) return false;
     if (lightsFrom_ != partition_ || lightsCount_ != snapCount(ui_.count, partitionSplit_, maxCount(*partition_)))
         return false;
     if (analysisShown_ != analysisTicket_.load() || sceneDirty_ || hdr_.rgb.width <= 0) return false;
-    if (framesSinceAnalysis_ < 2) return false;  // the panel has taken the new thumbnail's size
-    return !opt_.exerciseWindow || exercisePhase_ >= 5;
-}
-
-// --exercise-window: resize, minimise, restore, resize back, once the first image is up. Under
-// a window manager-less X server (Xvfb) iconify may be ignored; the resizes always happen.
-void Viewer::scriptBeforeFrame() {
-    if (!opt_.exerciseWindow || exercisePhase_ >= 5) return;
-    if (exercisePhase_ == 0 && !(map_ && hdr_.rgb.width > 0)) return;
-    if (exerciseWait_ > 0) {
-        --exerciseWait_;
-        return;
-    }
-    GLFWwindow* w = window_->handle();
-    switch (exercisePhase_) {
-        case 0: glfwSetWindowSize(w, opt_.width * 3 / 4, opt_.height * 3 / 4); break;
-        case 1: glfwIconifyWindow(w); break;
-        case 2: glfwRestoreWindow(w); break;
-        case 3: glfwSetWindowSize(w, opt_.width, opt_.height); break;
-        case 4: {
-            int fw = 0, fh = 0;
-            window_->framebufferSize(fw, fh);
-            if ((fw != opt_.width || fh != opt_.height) && ++exerciseChecks_ < 200) return;
-            std::printf("view: window exercised: %d swapchain (re)creations\n", display_->recreations());
-            break;
-        }
-    }
-    ++exercisePhase_;
-    exerciseWait_ = 4;
-}
-
-bool Viewer::scriptAfterFrame(const Rgb8Image* shot) {
-    if (++scriptFrames_ < opt_.frames) return true;
-    const int count = lightsCount_;
-    if (!opt_.screenshot.empty()) {
-        if (!shot) {
-            std::fprintf(stderr, "envlight: view: the window surface cannot be read back (no TRANSFER_SRC usage)\n");
-            exitCode_ = app::kVulkanError;
-            return false;
-        }
-        const std::string path = screenshotPath(opt_.screenshot, count, opt_.counts.size());
-        try {
-            writePng(path, *shot);
-        } catch (const std::exception& e) {
-            std::fprintf(stderr, "envlight: %s\n", e.what());
-            exitCode_ = app::kInputError;
-            return false;
-        }
-        std::printf("view: wrote %s (%d lights, %dx%d)\n", path.c_str(), count, shot->width, shot->height);
-    }
-    std::printf("view: %d lights: %s\n", count, irradiance_.c_str());
-    std::fflush(stdout);
-    scriptFrames_ = 0;
-    if (scriptIndex_ == 0 && !opt_.scriptOpen.empty()) open(opt_.scriptOpen);  // the drop path
-    if (++scriptIndex_ >= opt_.counts.size()) return false;
-    ui_.count = opt_.counts[scriptIndex_];
-    return true;
+    return framesSinceAnalysis_ >= 2;  // the panel has taken the new thumbnail's size
 }
 
 void Viewer::printLayoutOnce() {
@@ -136,7 +86,6 @@ void Viewer::printLayoutOnce() {
 }
 
 int Viewer::run() {
-    const bool scripted = opt_.frames > 0;
     requestMap(opt_.map);
     while (!window_->shouldClose()) {
         waitForEvents();
@@ -145,16 +94,16 @@ int Viewer::run() {
         worker_->drain();
         for (const std::string& path : window_->takeDrops()) open(path);
         if (scriptFailed_) return app::kInputError;
-        if (scripted && std::chrono::duration<double>(Clock::now() - start_).count() > opt_.timeoutSeconds) {
+        if (script_.timedOut()) {
             std::fprintf(stderr, "envlight: view: scripted run timed out after %.0f s (%s)\n", opt_.timeoutSeconds,
                          loading_.empty() ? "waiting for the frames" : loading_.c_str());
             return app::kInputError;
         }
-        if (scripted) scriptBeforeFrame();
+        script_.beforeFrame(*window_, *display_, map_ && hdr_.rgb.width > 0);
         if (!display_->prepare()) continue;  // minimised: nothing to draw into
 
-        const bool ready = scripted && scriptReady();  // state as of the start of this frame
-        const bool lastOfCount = ready && scriptFrames_ + 1 >= opt_.frames;
+        const bool ready = script_.ready(settled());  // state as of the start of this frame
+        const bool lastOfCount = script_.lastOfCount(ready);
         if (ready && !lastOfCount && opt_.orbitDegrees != 0) {
             OrbitCamera c = orbit_;
             c.yaw += opt_.orbitDegrees * kPi / 180.0;
@@ -182,25 +131,21 @@ int Viewer::run() {
         const double sinceLast = msSince(lastFrame_);
         lastFrame_ = Clock::now();
         fps_ = 0.8 * fps_ + 0.2 * (1000.0 / std::max(sinceLast, 1e-3));
-        if (t.rendered) {
-            lastTiming_ = t;
-            if (opt_.timing) std::printf("%s\n", t.line().c_str());
-            // The goals' two kinds: camera-only frames and one-light slider steps.
-            if (t.lightsChanged) stepFrames_.push_back(t);
-            else if (t.cameraChanged) cameraFrames_.push_back(t);
-        }
+        if (t.rendered) lastTiming_ = t;
+        script_.record(t);
         if (ready && shown) {
             printLayoutOnce();
-            if (!scriptAfterFrame(shoot ? &shot : nullptr)) break;
+            std::string toOpen;
+            const bool more = script_.afterFrame(shoot ? &shot : nullptr, lightsCount_, irradiance_, ui_.count, toOpen);
+            if (!toOpen.empty()) open(toOpen);
+            if (!more) break;
         }
     }
-    if (opt_.timing) {
-        std::printf("%s\n%s\n", summarize("camera-only frames", cameraFrames_).c_str(),
-                    summarize("slider steps", stepFrames_).c_str());
-    }
+    script_.printSummary();
+    // (The worker's device reports through ctx_'s messenger, into ctx_'s counts.)
     if (ctx_->validationErrors > 0)
         std::fprintf(stderr, "envlight: view: %d Vulkan validation errors\n", ctx_->validationErrors.load());
-    return exitCode_;
+    return script_.exitCode();
 }
 
 int runViewer(const ViewOptions& options, app::GlobalOptions& g) {

@@ -53,7 +53,7 @@ void Viewer::requestMap(const std::string& arg) {
     const bool refit = opt_.refit == Refit::Irradiance;
     worker_->post([this, ticket, arg, method, split, g, refit] {
         try {
-            std::shared_ptr<MapData> d = loadMapData(arg, g, refit);
+            std::shared_ptr<MapData> d = loadMapData(arg, g, lightDevice_, refit);
             std::shared_ptr<const Partition> p = d->partition(method, split);
             worker_->toMain([this, ticket, d, p, method, split] {
                 if (ticket != mapTicket_) return;  // a newer map was asked for meanwhile
@@ -70,6 +70,9 @@ void Viewer::requestMap(const std::string& arg) {
                 if (!firstMap_ || opt_.autoExposure) autoEvPending_ = true;
                 firstMap_ = false;
                 glfwSetWindowTitle(window_->handle(), ("envlight view - " + d->label).c_str());
+                std::printf("view: %s: SAT %s; cuts %s\n", d->label.c_str(), d->generator->satHow().c_str(),
+                            d->generator->cutsHow().c_str());
+                std::fflush(stdout);
                 if (p->clamped) std::fprintf(stderr, "envlight: view: %s: %s\n", d->arg.c_str(), p->warning.c_str());
             });
         } catch (const std::exception& e) {

@@ -1,5 +1,6 @@
-// The viewer's state and its two halves: viewer.cpp (set-up, main loop, scripted mode) and
-// viewer_content.cpp (maps, meshes, lights, rendering, tone mapping, camera input).
+// The viewer's state and its two halves: viewer.cpp (set-up, main loop) and viewer_content.cpp
+// (maps, meshes, lights, rendering, tone mapping, camera input). The scripted mode is
+// script.h's, driven from the main loop.
 //
 // Threads: the main thread owns GLFW, Dear ImGui and every Vulkan object. The worker
 // (worker.h) loads maps and meshes, builds SATs, irradiance references and partitions, and
@@ -21,12 +22,14 @@
 #include "app/view/map_data.h"
 #include "app/view/orbit_camera.h"
 #include "app/view/panel.h"
+#include "app/view/script.h"
 #include "app/view/view_options.h"
 #include "app/view/window.h"
 #include "app/view/worker.h"
 #include "core/scene/scene.h"
 #include "core/image/tonemap.h"
 #include "gpu/raster.h"
+#include "gpu/sat_gpu.h"
 
 namespace envlight::view {
 
@@ -42,9 +45,9 @@ public:
 private:
     // viewer.cpp
     void waitForEvents();
-    bool scriptReady() const;
-    void scriptBeforeFrame();
-    bool scriptAfterFrame(const Rgb8Image* shot);  // false: the script is done
+    // The image on screen is of the current settings: map, partition, light count, analysis
+    // and thumbnail all arrived and were drawn (what a scripted frame waits for).
+    bool settled() const;
     void printLayoutOnce();
 
     // viewer_content.cpp
@@ -73,6 +76,13 @@ private:
     // the renderer and display go before the context, and the window outlives its surface.
     std::unique_ptr<Window> window_;
     std::unique_ptr<gpu::Context> ctx_;
+    // The worker's own logical device on the same GPU and instance (gpu::createDeviceContext),
+    // for SATs and cuts (none on a CPU device, where the CPU path is faster): the two threads
+    // never share a queue or a command pool. After ctx_ (destroyed first), before map_, whose
+    // tables live on it.
+    std::unique_ptr<gpu::Context> workerCtx_;
+    std::unique_ptr<gpu::GpuSatBuilder> workerSat_;
+    app::LightDevice lightDevice_;
     std::unique_ptr<Display> display_;
     std::unique_ptr<gpu::RasterRenderer> renderer_;
     int sceneTexture_ = -1, thumbTexture_ = -1;
@@ -127,14 +137,9 @@ private:
     bool haveCursor_ = false;
 
     // Scripted mode
-    size_t scriptIndex_ = 0;
-    int scriptFrames_ = 0;
-    int exercisePhase_ = 0, exerciseWait_ = 0, exerciseChecks_ = 0;
+    Script script_{opt_};
     bool layoutPrinted_ = false;
     int frameNumber_ = 0;
-    Clock::time_point start_ = Clock::now();
-    std::vector<FrameTiming> cameraFrames_, stepFrames_;
-    int exitCode_ = app::kOk;
     bool scriptFailed_ = false;  // the scripted run cannot go on (the first map failed)
 
     std::unique_ptr<Worker> worker_;

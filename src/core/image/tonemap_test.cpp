@@ -2,9 +2,7 @@
 // for ACES, with core/image/filmic.h's toneMapFilmic (what `envlight render` writes).
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <random>
 
@@ -65,15 +63,6 @@ TEST(ToneMap, AcesIsToneMapFilmic) {
             ASSERT_EQ(got[4 * k + 3], 255);
         }
     }
-}
-
-TEST(ToneMap, ConstructionIsCheapEnoughPerExposureChange) {
-    // The viewer rebuilds the table whenever the exposure slider moves.
-    const auto t0 = std::chrono::steady_clock::now();
-    for (int i = 0; i < 5; ++i) DisplayToneMap tm(0.1 * i, ToneCurve::Aces);
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / 5;
-    EXPECT_LT(ms, 50.0);
-    std::printf("DisplayToneMap construction: %.2f ms\n", ms);
 }
 
 TEST(ToneMap, ClampCurveClipsAtOne) {

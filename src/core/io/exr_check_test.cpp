@@ -16,7 +16,6 @@ namespace envlight {
 namespace {
 
 using namespace exrtest;
-namespace fs = std::filesystem;
 
 class ExrCheck : public TempDirTest {};
 

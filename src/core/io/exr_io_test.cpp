@@ -23,7 +23,6 @@ namespace envlight {
 namespace {
 
 using namespace exrtest;
-namespace fs = std::filesystem;
 
 class ExrRead : public TempDirTest {};
 class ExrWrite : public TempDirTest {};

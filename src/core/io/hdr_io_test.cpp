@@ -26,7 +26,6 @@ namespace envlight {
 namespace {
 
 using namespace exrtest;
-namespace fs = std::filesystem;
 
 class Hdr : public TempDirTest {};
 

@@ -15,6 +15,8 @@
 
 namespace envlight::exrtest {
 
+namespace fs = std::filesystem;
+
 // A fresh directory per test, removed afterwards.
 class TempDirTest : public ::testing::Test {
 protected:

@@ -1,10 +1,8 @@
-// The irradiance metric: closed-form cases, the block-reduced path, and the light-set table
-// the issue asks for (DISABLED_: run with --gtest_also_run_disabled_tests to print it).
+// The irradiance metric: closed-form cases and the block-reduced path. The light-set table it
+// feeds is `envlight bench irradiance` (app/cmd_bench_irradiance.cpp, tested in bench_cli_test.cpp).
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 
 #include <glm/geometric.hpp>
@@ -193,41 +191,6 @@ TEST(Irradiance, realMapsAreFitWellBy256Lights) {
             EXPECT_LT(e256.relRms, e16.relRms) << name << " " << methodName(m);
             EXPECT_LT(std::fabs(e256.bias), 5e-3) << name;
         }
-    }
-}
-
-// The table of the issue: rel-RMS for N = 16, 64, 256, both methods, dfs and greedy, on the
-// default sky at 1024x512 and on the test maps. ~1 minute on 2 cores, so not part of the
-// default run: envlight_tests --gtest_also_run_disabled_tests --gtest_filter='*IrradianceTable*'
-TEST(Irradiance, DISABLED_IrradianceTable) {
-    std::vector<EnvMap> maps = {makeDefaultSky(1024, 512)};
-    for (const char* name : {"city", "forest", "interior", "studio"}) {
-        const std::string path = std::string(ENVLIGHT_TEST_DATA) + "/" + name + ".exr";
-        maps.push_back(loadEnvMap(path).map);
-        maps.back().source = name;
-    }
-    for (const EnvMap& map : maps) {
-        const auto t0 = std::chrono::steady_clock::now();
-        const SummedAreaTable sat = buildSatFast(map);
-        const IrradianceReference ref(map);  // 4096 normals, exact at 1024x512
-        const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        std::printf("%s %dx%d (reference %.1f s, %d normals)\n", map.source.c_str(), map.width, map.height, secs,
-                    int(ref.normals().size()));
-        for (Split s : {Split::Dfs, Split::Greedy})
-            for (Method m : {Method::MedianCut, Method::Variance}) {
-                std::printf("  %-8s %-6s", methodName(m), splitName(s));
-                for (int n : {16, 64, 256}) {
-                    PartitionOptions o;
-                    o.method = m;
-                    o.split = s;
-                    o.count = n;
-                    const Partition p = partitionMap(sat, o);
-                    const IrradianceError e = ref.evaluate(computeLights(sat, p.leaves));
-                    std::printf("  N=%-3d %.4f (max %.4f%s)", n, e.relRms, e.maxRel,
-                                p.clamped ? (", " + std::to_string(p.produced()) + " lights").c_str() : "");
-                }
-                std::printf("\n");
-            }
     }
 }
 

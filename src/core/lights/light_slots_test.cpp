@@ -7,6 +7,7 @@
 
 #include "core/lights/cuts.h"
 #include "core/lights/light_slots.h"
+#include "core/lights/light_test_util.h"
 #include "core/lights/sat.h"
 #include "core/sky.h"
 
@@ -59,10 +60,7 @@ INSTANTIATE_TEST_SUITE_P(Methods, Slots,
 TEST(Slots, DfsPowersOfTwoAreFullLevels) {
     const EnvMap map = makeDefaultSky(128, 64);
     const SummedAreaTable sat = buildSatFast(map, kAllChannels, Weighting::Exact);
-    PartitionOptions po;
-    po.method = Method::Variance;
-    po.split = Split::Dfs;
-    po.count = 64;
+    PartitionOptions po = testutil::partitionOptions(Method::Variance, Split::Dfs, 64);
     const Partition big = partitionMap(sat, po);
     for (int n : {1, 2, 4, 8, 16, 32}) {
         po.count = n;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/envmap.h"
+#include "core/lights/cuts.h"
 #include "core/lights/sat.h"
 
 namespace envlight::testutil {
@@ -73,6 +74,14 @@ inline ::testing::AssertionResult tilesExactly(const std::vector<Box>& boxes, in
             if (c != 1) return ::testing::AssertionFailure() << "pixel " << x << "," << y << " covered " << c << " times";
         }
     return ::testing::AssertionSuccess();
+}
+
+inline PartitionOptions partitionOptions(Method method, Split split, int count) {
+    PartitionOptions o;
+    o.method = method;
+    o.split = split;
+    o.count = count;
+    return o;
 }
 
 inline std::string boxString(const Box& b) {

@@ -220,11 +220,7 @@ TEST(Lights, realMapsConserveEnergyAndTile) {
         mapIntegral(map, Weighting::Exact, ref);
         for (Method m : {Method::MedianCut, Method::Variance})
             for (Split s : {Split::Dfs, Split::Greedy}) {
-                PartitionOptions o;
-                o.method = m;
-                o.split = s;
-                o.count = 256;
-                const Partition p = partitionMap(sat, o);
+                const Partition p = partitionMap(sat, testutil::partitionOptions(m, s, 256));
                 EXPECT_TRUE(testutil::tilesExactly(p.leaves, map.width, map.height)) << name;
                 if (s == Split::Greedy) {
                     EXPECT_EQ(p.produced(), 256);

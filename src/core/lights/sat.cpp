@@ -31,35 +31,35 @@ void SummedAreaTable::recordDerivation(ChannelMask group, ChannelMask scanned) {
     if (!((scanned >> SAT_L) & 1u)) derivedFromRgb_ |= d;
 }
 
+namespace {
+// Along one axis of n pixels: the centred angle (angle(i, n) - centre), its square, its sine
+// and cosine (of the uncentred angle), in the same operations the shaders use.
+void axisTables(int n, double (*angle)(double, int), double centre, std::vector<double>& centred,
+                std::vector<double>& squared, std::vector<double>& sine, std::vector<double>& cosine) {
+    centred.resize(size_t(n));
+    squared.resize(size_t(n));
+    sine.resize(size_t(n));
+    cosine.resize(size_t(n));
+    for (int i = 0; i < n; ++i) {
+        const double a = angle(i, n);
+        centred[size_t(i)] = a - centre;
+        squared[size_t(i)] = centred[size_t(i)] * centred[size_t(i)];
+        sine[size_t(i)] = std::sin(a);
+        cosine[size_t(i)] = std::cos(a);
+    }
+}
+}  // namespace
+
 WeightTables pixelWeightTables(int width, int height, Weighting weighting) {
     WeightTables t;
     t.width = width;
     t.height = height;
     t.solidAngle.resize(height);
-    t.theta.resize(height);
-    t.theta2.resize(height);
-    t.sinTheta.resize(height);
-    t.cosTheta.resize(height);
-    for (int v = 0; v < height; ++v) {
-        const double th = pixelTheta(v, height);
+    for (int v = 0; v < height; ++v)
         t.solidAngle[v] = weighting == Weighting::Exact ? pixelSolidAngleExact(v, width, height)
                                                         : pixelSolidAngleReport(v, width, height);
-        t.theta[v] = th - 0.5 * kPi;
-        t.theta2[v] = t.theta[v] * t.theta[v];
-        t.sinTheta[v] = std::sin(th);
-        t.cosTheta[v] = std::cos(th);
-    }
-    t.phi.resize(width);
-    t.phi2.resize(width);
-    t.sinPhi.resize(width);
-    t.cosPhi.resize(width);
-    for (int u = 0; u < width; ++u) {
-        const double ph = pixelPhi(u, width);
-        t.phi[u] = ph - kPi;
-        t.phi2[u] = t.phi[u] * t.phi[u];
-        t.sinPhi[u] = std::sin(ph);
-        t.cosPhi[u] = std::cos(ph);
-    }
+    axisTables(height, pixelTheta, 0.5 * kPi, t.theta, t.theta2, t.sinTheta, t.cosTheta);
+    axisTables(width, pixelPhi, kPi, t.phi, t.phi2, t.sinPhi, t.cosPhi);
     return t;
 }
 

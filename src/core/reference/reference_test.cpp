@@ -22,13 +22,7 @@ using testutil::sceneOf;
 constexpr ShadingTerms kDiffuseOnly{true, false};
 
 Camera smallCamera(glm::dvec3 eye, glm::dvec3 target, int w, int h, double fov = 40) {
-    Camera c;
-    c.eye = eye;
-    c.target = target;
-    c.width = w;
-    c.height = h;
-    c.fovYDegrees = fov;
-    return c;
+    return Camera{eye, target, {0, 1, 0}, fov, w, h};
 }
 
 struct PixelStats {
@@ -68,19 +62,29 @@ TEST(Reference, cameraRayThroughTheImageCentreIsTheViewDirectionAndEdgesSpanTheF
 // sample is X = (rho/pi) cos+ * 1 / pdf = 4 rho max(cos, 0), cos uniform in [-1, 1] on the
 // sphere: E X = 4 rho (1/4) = rho, E X^2 = 16 rho^2 (1/2)(1/3) = 8 rho^2 / 3, so
 // Var X = 5 rho^2 / 3 and a pixel of S independent samples has sd rho sqrt(5 / (3 S)).
-TEST(Reference, furnaceWhiteLambertSphereReflectsItsAlbedoWithinFiveSigma) {
-    const double rho = 0.8;
+struct Furnace {
+    static constexpr double rho = 0.8;
+    static constexpr int spp = 16;
     const Scene scene = sceneOf({flatSphere({0, 0, 0}, 1.0, 24, 48)}, {lambert(float(rho))});
     const EnvMap map = testutil::constantMap(16, 8, 1.0f);
-    const ReferenceRenderer r(scene, map);
-    ReferenceOptions o;
-    o.spp = 16;
-    o.sampler = PixelSampler::Independent;
-    o.terms = kDiffuseOnly;
-    const ReferenceImage img = r.render(smallCamera({0, 0, 4}, {0, 0, 0}, 64, 48), o);
+    const ReferenceRenderer renderer{scene, map};
+    const double sdPixel = rho * std::sqrt(5.0 / (3.0 * spp));
+
+    ReferenceImage render(PixelSampler sampler) const {
+        ReferenceOptions o;
+        o.spp = spp;
+        o.sampler = sampler;
+        o.terms = kDiffuseOnly;
+        return renderer.render(smallCamera({0, 0, 4}, {0, 0, 0}, 64, 48), o);
+    }
+};
+
+TEST(Reference, furnaceWhiteLambertSphereReflectsItsAlbedoWithinFiveSigma) {
+    const Furnace f;
+    const double rho = f.rho, sdPixel = f.sdPixel;
+    const ReferenceImage img = f.render(PixelSampler::Independent);
     const PixelStats s = geometryStats(img, rho);
     ASSERT_GT(s.n, 500);
-    const double sdPixel = rho * std::sqrt(5.0 / (3.0 * o.spp));
     EXPECT_NEAR(s.mean, rho, 5.0 * sdPixel / std::sqrt(double(s.n)));
     EXPECT_LT(s.maxAbsDev, 5.0 * sdPixel);
     // The per-pixel spread is the derived one: sample variance of n normal-ish values is within
@@ -99,19 +103,10 @@ TEST(Reference, furnaceWhiteLambertSphereReflectsItsAlbedoWithinFiveSigma) {
 // The stratified sampler estimates the same integral (mean within the independent 5-sigma
 // bound, which holds since its per-pixel variance is not larger) with less spread.
 TEST(Reference, furnaceStratifiedIsUnbiasedAndLessNoisyThanIndependent) {
-    const double rho = 0.8;
-    const Scene scene = sceneOf({flatSphere({0, 0, 0}, 1.0, 24, 48)}, {lambert(float(rho))});
-    const EnvMap map = testutil::constantMap(16, 8, 1.0f);
-    const ReferenceRenderer r(scene, map);
-    ReferenceOptions o;
-    o.spp = 16;
-    o.terms = kDiffuseOnly;
-    o.sampler = PixelSampler::Stratified;
-    const PixelStats st = geometryStats(r.render(smallCamera({0, 0, 4}, {0, 0, 0}, 64, 48), o), rho);
-    o.sampler = PixelSampler::Independent;
-    const PixelStats in = geometryStats(r.render(smallCamera({0, 0, 4}, {0, 0, 0}, 64, 48), o), rho);
-    const double sdPixel = rho * std::sqrt(5.0 / (3.0 * o.spp));
-    EXPECT_NEAR(st.mean, rho, 5.0 * sdPixel / std::sqrt(double(st.n)));
+    const Furnace f;
+    const PixelStats st = geometryStats(f.render(PixelSampler::Stratified), f.rho);
+    const PixelStats in = geometryStats(f.render(PixelSampler::Independent), f.rho);
+    EXPECT_NEAR(st.mean, f.rho, 5.0 * f.sdPixel / std::sqrt(double(st.n)));
     EXPECT_LT(st.var, in.var);
     std::printf("furnace sd per pixel at 16 spp: stratified %.4f, independent %.4f\n", std::sqrt(st.var),
                 std::sqrt(in.var));

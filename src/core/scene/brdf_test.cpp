@@ -23,6 +23,14 @@ double hemisphereIntegral(F&& f, int n = 400) {
     return sum * (1.0 / n) * (kTwoPi / (2 * n));
 }
 
+ShadingParams paramsOf(glm::vec3 baseColor, float roughness, float metallic) {
+    Material m;
+    m.baseColor = baseColor;
+    m.roughness = roughness;
+    m.metallic = metallic;
+    return shadingParams(m);
+}
+
 TEST(Brdf, ggxDistributionIsNormalisedOverProjectedMicrofacetArea) {
     // integral of D(h) (n.h) dh = 1 for every alpha (the definition of a microfacet NDF).
     // Quadrature error: D is smooth for alpha >= 0.3 at this resolution (checked at 1e-3).
@@ -43,11 +51,7 @@ TEST(Brdf, lambertTermAloneIntegratesToTheAlbedo) {
 }
 
 TEST(Brdf, isReciprocalAndZeroBelowTheHorizon) {
-    Material m;
-    m.baseColor = glm::vec3(0.9f, 0.5f, 0.2f);
-    m.roughness = 0.4f;
-    m.metallic = 0.5f;
-    const ShadingParams p = shadingParams(m);
+    const ShadingParams p = paramsOf(glm::vec3(0.9f, 0.5f, 0.2f), 0.4f, 0.5f);
     const glm::dvec3 n(0, 1, 0);
     const glm::dvec3 a = glm::normalize(glm::dvec3(0.4, 0.8, -0.1)), b = glm::normalize(glm::dvec3(-0.6, 0.5, 0.3));
     // f(a, b) = f(b, a): compare f cos / cos.
@@ -60,11 +64,7 @@ TEST(Brdf, whiteMetalReflectsAtMostAllOfAUniformEnvironment) {
     // Directional albedo of a white metal (F0 = 1): the height-correlated Smith term only loses
     // energy (no multiple scattering), so 0 < albedo <= 1, and close to 1 for smooth-ish
     // surfaces seen head-on (> 0.9 for alpha = 0.3^2: the lost energy grows with roughness).
-    Material m;
-    m.baseColor = glm::vec3(1.0f);
-    m.metallic = 1.0f;
-    m.roughness = 0.3f;
-    const ShadingParams p = shadingParams(m);
+    const ShadingParams p = paramsOf(glm::vec3(1.0f), 0.3f, 1.0f);
     const glm::dvec3 n(0, 1, 0), v(0, 1, 0);
     const double a = hemisphereIntegral([&](const glm::dvec3& l) { return brdfCos(p, n, v, l).x; }, 800);
     EXPECT_LE(a, 1.0 + 1e-3);
@@ -78,11 +78,7 @@ TEST(Brdf, sampledDirectionsWithTheirPdfEstimateTheQuadratureAlbedo) {
     // it), i.e. the directional albedo. Checks that brdfPdf is the density brdfSample draws from.
     // Samples are bounded by 1/qd (diffuse: fcos / (qd cos/pi) = rho/qd... plus the lobe); the
     // 5-sigma band uses the measured standard error.
-    Material m;
-    m.baseColor = glm::vec3(0.6f, 0.5f, 0.4f);
-    m.roughness = 0.5f;
-    m.metallic = 0.3f;
-    const ShadingParams p = shadingParams(m);
+    const ShadingParams p = paramsOf(glm::vec3(0.6f, 0.5f, 0.4f), 0.5f, 0.3f);
     const glm::dvec3 n(0, 1, 0), v = glm::normalize(glm::dvec3(0.5, 0.7, 0.1));
     const double exact = hemisphereIntegral([&](const glm::dvec3& l) { return brdfCos(p, n, v, l).y; }, 800);
     std::mt19937_64 g(11);

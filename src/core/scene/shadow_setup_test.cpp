@@ -96,7 +96,7 @@ TEST(ShadowSetup, tapCountsStayUnderTheLoopLimitAndTheBudget) {
     for (int n = 1; n <= 4096; n = n < 16 ? n + 1 : n * 2) {
         const TapCounts t = tapsFor(n, kDefaultTapBudget);
         const int taps = t.blocker + t.filter;
-        EXPECT_LE(int64_t(n) * (1 + taps), 60000) << n;  // lavapipe: 65535 iterations per invocation
+        EXPECT_LE(int64_t(n) * (1 + taps), 60000) << n;  // below 65535 even counted per invocation
         EXPECT_LE(taps, RASTER_MAX_TAPS);
         EXPECT_LE(n * taps, kDefaultTapBudget);
         if (t.soft) {
