@@ -40,7 +40,7 @@ int runRefitBench(const RefitBenchOptions& o, GlobalOptions& g) {
     std::printf("|---|---|---:|---:|---:|---:|---:|---:|---|---:|---:|\n");
     for (const std::string& path : o.maps) {
         LoadedMap lm = loadMapArg(path, g);
-        LightGenerator gen(lm.map, weighting, g);
+        LightGenerator gen(lm.map, weighting, cliLightDevice(g));
         IrradianceOptions io;
         io.normals = o.normals;
         io.weighting = weighting;
