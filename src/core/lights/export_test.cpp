@@ -256,6 +256,7 @@ TEST(Export, mitsubaDirectionalEmittersRoundTrip) {
         c = e + 3;
     }
     size_t i = 0, pos = 0;
+    std::vector<double> weights;
     const std::string_view t(text);
     while ((pos = t.find("<emitter type=\"directional\"", pos)) != std::string_view::npos) {
         ASSERT_LT(i, f.lights.size());
@@ -274,9 +275,20 @@ TEST(Export, mitsubaDirectionalEmittersRoundTrip) {
         const std::vector<double> irr = numbersIn(between(between(e, "<rgb name=\"irradiance\"", "/>"), "value=\"", "\""));
         ASSERT_EQ(irr.size(), 3u);
         for (int ch = 0; ch < 3; ++ch) EXPECT_LE(relDiff(irr[size_t(ch)], f.lights[i].rgb[ch]), 1e-15);
+        // sampling_weight by power: the light's share of the total luminance x N.
+        const std::vector<double> w = numbersIn(between(between(e, "<float name=\"sampling_weight\"", "/>"), "value=\"", "\""));
+        ASSERT_EQ(w.size(), 1u);
+        weights.push_back(w[0]);
         ++i;
     }
     EXPECT_EQ(i, f.lights.size());
+    double total = 0, sum = 0;
+    for (const Light& l : f.lights) total += l.luminance;
+    for (size_t k = 0; k < weights.size(); ++k) {
+        EXPECT_NEAR(weights[k], f.lights[k].luminance / total * double(f.lights.size()), 1e-12 * double(f.lights.size()));
+        sum += weights[k];
+    }
+    EXPECT_NEAR(sum, double(f.lights.size()), 1e-9);
 }
 
 }  // namespace
