@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "gpu/device.h"
+#include "gpu/resources.h"  // Owned
 
 namespace envlight::gpu {
 
@@ -43,34 +44,7 @@ void imageBarrier(VkCommandBuffer cmd, const Image& image, VkImageLayout from, V
                   VkPipelineStageFlags srcStage, VkAccessFlags srcAccess, VkPipelineStageFlags dstStage,
                   VkAccessFlags dstAccess);
 
-// RAII owner (moves only), like OwnedBuffer.
-class OwnedImage {
-public:
-    OwnedImage() = default;
-    OwnedImage(Context& ctx, Image img) : ctx_(&ctx), img_(img) {}
-    OwnedImage(OwnedImage&& o) noexcept : ctx_(o.ctx_), img_(o.img_) { o.img_ = Image{}; }
-    OwnedImage& operator=(OwnedImage&& o) noexcept {
-        if (this != &o) {
-            reset();
-            ctx_ = o.ctx_;
-            img_ = o.img_;
-            o.img_ = Image{};
-        }
-        return *this;
-    }
-    ~OwnedImage() { reset(); }
-    void reset() {
-        if (ctx_ && img_.image) destroyImage(*ctx_, img_);
-        img_ = Image{};
-    }
-    explicit operator bool() const { return img_.image != VK_NULL_HANDLE; }
-    Image& get() { return img_; }
-    const Image& get() const { return img_; }
-    const Image* operator->() const { return &img_; }
-
-private:
-    Context* ctx_ = nullptr;
-    Image img_;
-};
+// RAII owner (moves only), like OwnedBuffer (resources.h).
+using OwnedImage = Owned<Image, destroyImage, &Image::image>;
 
 }  // namespace envlight::gpu

@@ -39,34 +39,39 @@ constexpr double kHeapBudgetFraction = 0.85;
 void uploadToBuffer(Context& ctx, Buffer& dst, const void* data, size_t bytes, VkDeviceSize offset = 0);
 void readbackFromBuffer(Context& ctx, const Buffer& src, void* data, size_t bytes, VkDeviceSize offset = 0);
 
-// RAII owner for a Buffer (moves only).
-class OwnedBuffer {
+// RAII owner of a T made on a Context (moves only): Destroy frees it; T::*Handle is its Vulkan
+// handle, null when empty. OwnedBuffer here, OwnedImage in images.h.
+template <class T, void (*Destroy)(Context&, T&), auto Handle>
+class Owned {
 public:
-    OwnedBuffer() = default;
-    OwnedBuffer(Context& ctx, Buffer b) : ctx_(&ctx), b_(b) {}
-    OwnedBuffer(OwnedBuffer&& o) noexcept : ctx_(o.ctx_), b_(o.b_) { o.b_ = Buffer{}; }
-    OwnedBuffer& operator=(OwnedBuffer&& o) noexcept {
+    Owned() = default;
+    Owned(Context& ctx, T value) : ctx_(&ctx), v_(value) {}
+    Owned(Owned&& o) noexcept : ctx_(o.ctx_), v_(o.v_) { o.v_ = T{}; }
+    Owned& operator=(Owned&& o) noexcept {
         if (this != &o) {
             reset();
             ctx_ = o.ctx_;
-            b_ = o.b_;
-            o.b_ = Buffer{};
+            v_ = o.v_;
+            o.v_ = T{};
         }
         return *this;
     }
-    ~OwnedBuffer() { reset(); }
+    ~Owned() { reset(); }
     void reset() {
-        if (ctx_ && b_.buffer) destroyBuffer(*ctx_, b_);
-        b_ = Buffer{};
+        if (ctx_ && v_.*Handle) Destroy(*ctx_, v_);
+        v_ = T{};
     }
-    Buffer& get() { return b_; }
-    const Buffer& get() const { return b_; }
-    Buffer* operator->() { return &b_; }
-    const Buffer* operator->() const { return &b_; }
+    explicit operator bool() const { return v_.*Handle != VK_NULL_HANDLE; }
+    T& get() { return v_; }
+    const T& get() const { return v_; }
+    T* operator->() { return &v_; }
+    const T* operator->() const { return &v_; }
 
 private:
     Context* ctx_ = nullptr;
-    Buffer b_;
+    T v_;
 };
+
+using OwnedBuffer = Owned<Buffer, destroyBuffer, &Buffer::buffer>;
 
 }  // namespace envlight::gpu
