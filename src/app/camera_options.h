@@ -15,7 +15,7 @@ class App;
 namespace envlight::app {
 
 struct CameraArgs {
-    std::string scene;  // empty or "builtin:default": makeDefaultScene()
+    std::string scene;  // empty or "builtin:default": makeDefaultScene(); "builtin:bench": the embedded bench scene
     SceneLoadOptions sceneOptions;
     std::vector<double> eye, target, up;
     double fov = 0;  // 0: the default camera's

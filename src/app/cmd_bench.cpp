@@ -16,19 +16,21 @@
 #include <filesystem>
 #include <sstream>
 
+#include <stdlib.h>
+
+#include "app/cli_util.h"
 #include "app/commands.h"
 #include "app/lightset.h"
 #include "core/io/envmap_io.h"
+#include "core/io/output_file.h"
 #include "core/sky.h"
-#include <unistd.h>
+#include "core/timing.h"
 #include "gpu/sat_gpu.h"
 #include "gpu/vk_check.h"
 
 namespace envlight::app {
 
 namespace {
-using Clock = std::chrono::steady_clock;
-double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 
 struct SatBenchOptions {
     std::vector<std::string> sizes{"1024x512", "2048x1024", "4096x2048", "8192x4096"};
@@ -62,6 +64,7 @@ double minTime(int repeat, F&& f) {
 int runSatBench(const SatBenchOptions& o, GlobalOptions& g) {
     const ChannelMask mask = o.channels == "cut" ? kCutChannels : kAllChannels;
     const int nch = std::popcount(mask);
+    checkOutputs({o.json}, {});
     gpu::Context& ctx = context(g);
     const std::string why = gpu::GpuSatBuilder::unsupportedReason(ctx);
     if (!why.empty()) throw gpu::VulkanUnavailable(why);
@@ -139,7 +142,7 @@ int runSatBench(const SatBenchOptions& o, GlobalOptions& g) {
                                   {"ratio_gpu_wall_over_cpu_fast", best.wallMs / fastMs}});
     }
     if (!o.json.empty()) {
-        writeFileAtomic(o.json, out.dump(2) + "\n");
+        writeOutputFile(o.json, out.dump(2) + "\n");
         if (o.json != "-") std::printf("wrote %s\n", o.json.c_str());
     }
     return kOk;
@@ -155,6 +158,7 @@ struct LightsBenchOptions {
 // Light generation after the SAT, and end to end from a file, for both methods on the GPU
 // path (GPU SAT + GPU cut evaluation where the cut tables fit) and the CPU path.
 int runLightsBench(const LightsBenchOptions& o, GlobalOptions& g) {
+    checkOutputs({o.json}, {});
     nlohmann::json out;
     const Split split = *parseSplit(o.split);
     std::printf("light-set benchmark, %s split, min of %d runs; ms\n", splitName(split), o.repeat);
@@ -166,8 +170,17 @@ int runLightsBench(const LightsBenchOptions& o, GlobalOptions& g) {
         LightGenerator gen(warm, Weighting::Exact, cliLightDevice(g));
         (void)gen.generate(LightSetOptions{});
     }
-    const auto tmpDir = std::filesystem::temp_directory_path() / ("envlight-bench-" + std::to_string(::getpid()));
-    std::filesystem::create_directories(tmpDir);
+    // A private folder (mkdtemp: a new, unpredictable name) for the maps this benchmark loads.
+    std::string tmpTemplate = (std::filesystem::temp_directory_path() / "envlight-bench-XXXXXX").string();
+    if (!::mkdtemp(tmpTemplate.data())) throw OutputError(tmpTemplate + ": cannot create a temporary folder");
+    const std::filesystem::path tmpDir = tmpTemplate;
+    struct RemoveOnExit {
+        std::filesystem::path p;
+        ~RemoveOnExit() {
+            std::error_code ec;
+            std::filesystem::remove_all(p, ec);
+        }
+    } removeTmp{tmpDir};
     for (const std::string& s : o.sizes) {
         const auto [W, H] = parseSize(s);
         const std::string file = (tmpDir / ("sky_" + s + ".exr")).string();
@@ -217,9 +230,8 @@ int runLightsBench(const LightsBenchOptions& o, GlobalOptions& g) {
         }
         std::filesystem::remove(file);
     }
-    std::filesystem::remove_all(tmpDir);
     if (!o.json.empty()) {
-        writeFileAtomic(o.json, out.dump(2) + "\n");
+        writeOutputFile(o.json, out.dump(2) + "\n");
         if (o.json != "-") std::printf("wrote %s\n", o.json.c_str());
     }
     return kOk;

@@ -34,11 +34,14 @@
 #include <sstream>
 
 #include "app/camera_options.h"
+#include "app/cli_util.h"
 #include "app/commands.h"
 #include "app/lightset.h"
 #include "core/image/contact_sheet.h"
 #include "core/image/image_compare.h"
 #include "core/io/image_io.h"
+#include "core/io/output_file.h"
+#include "core/timing.h"
 #include "core/reference/reference.h"
 #include "gpu/raster.h"
 
@@ -47,12 +50,10 @@ namespace envlight::app {
 namespace {
 
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
-double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 
 struct BenchRenderOptions {
     std::string map = "builtin:sky";
-    std::vector<std::string> scenes{"builtin:default", "tests/data/bench_scene.obj"};
+    std::vector<std::string> scenes{"builtin:default", "builtin:bench"};
     std::vector<int> counts{4, 16, 64, 256};
     std::string size = "480x270";
     int refSpp = 1024;
@@ -88,6 +89,7 @@ constexpr double kTrimFraction = 0.001;
 
 std::string sceneLabel(const std::string& s) {
     if (s.empty() || s == "builtin:default") return "default";
+    if (s == "builtin:bench") return "bench_scene";
     return fs::path(s).stem().string();
 }
 
@@ -102,6 +104,15 @@ std::string fmt(const char* f, double x) {
     std::snprintf(b, sizeof b, f, x);
     return b;
 }
+
+std::string referencePath(const BenchRenderOptions& o, const std::string& label) {
+    return (fs::path(o.outDir) / ("reference_" + label + ".exr")).string();
+}
+std::string contactPath(const BenchRenderOptions& o, const std::string& label) {
+    return (fs::path(o.outDir) / ("contact_" + label + ".png")).string();
+}
+std::string csvPath(const BenchRenderOptions& o) { return (fs::path(o.outDir) / "bench_render.csv").string(); }
+std::string mdPath(const BenchRenderOptions& o) { return (fs::path(o.outDir) / "bench_render.md").string(); }
 
 class BenchScene {
 public:
@@ -132,7 +143,7 @@ public:
         mask_ = maskOf(ref_.alpha);
         maskTrim_ = withoutBrightestPixels(ref_.rgb, mask_, kTrimFraction);
         refNoise_ = compareImages(a.rgb, b.rgb, mask_).relRmse / 2;
-        writeExrRgba((fs::path(o_.outDir) / ("reference_" + label_ + ".exr")).string(), ref_.rgb, ref_.alpha);
+        writeExr(referencePath(o_, label_), ref_.rgb, ref_.alpha);
         std::fprintf(stderr, "bench render: %s: reference %.1f s, estimated own relRMSE %.4g\n", label_.c_str(),
                      refMs_ / 1e3, refNoise_);
     }
@@ -270,7 +281,7 @@ public:
             grid.push_back(row);
         }
         const double exposure = autoExposure(ref_.rgb);
-        writePng((fs::path(o_.outDir) / ("contact_" + label_ + ".png")).string(), contactSheet(grid, exposure));
+        writePng(contactPath(o_, label_), contactSheet(grid, exposure));
     }
 
     const std::string& label() const { return label_; }
@@ -299,8 +310,7 @@ private:
 };
 
 int runBenchRender(const BenchRenderOptions& o, GlobalOptions& g) {
-    for (int n : o.counts)
-        if (n < 1) throw std::invalid_argument("--counts: every count must be >= 1");
+    for (int n : o.counts) checkLightCount(n, Split::Greedy);
     if (o.counts.empty()) throw std::invalid_argument("--counts: at least one count");
     int w, h;
     parseSize(o.size, w, h);
@@ -314,15 +324,22 @@ int runBenchRender(const BenchRenderOptions& o, GlobalOptions& g) {
     gpu::RasterRenderer raster(context(g), ro);
     const std::string device = context(g).info.name;
 
+    // Every scene is loaded and every output checked before the first (minutes-long) render.
     std::vector<std::unique_ptr<BenchScene>> scenes;
+    std::vector<std::string> inputs{o.map}, outputs{csvPath(o), mdPath(o)};
     for (const std::string& s : o.scenes) {
-        auto b = std::make_unique<BenchScene>(o, s, lm, gen, g);
+        scenes.push_back(std::make_unique<BenchScene>(o, s, lm, gen, g));
+        for (const std::string& in : sceneInputs(s, &scenes.back()->scene())) inputs.push_back(in);
+        outputs.push_back(referencePath(o, scenes.back()->label()));
+        outputs.push_back(contactPath(o, scenes.back()->label()));
+    }
+    checkOutputs(outputs, inputs);
+    for (const auto& b : scenes) {
         b->renderReference();
         b->renderRaster(raster);
         b->renderMonteCarlo();
         if (!o.noSearch) b->search();
         b->writeContactSheet();
-        scenes.push_back(std::move(b));
     }
 
     // CSV: one row per render; the Monte Carlo match columns are empty on Monte Carlo rows.
@@ -340,7 +357,7 @@ int runBenchRender(const BenchRenderOptions& o, GlobalOptions& g) {
                 csv << "," << r.match.spp << "," << r.match.mcMs << "," << r.speedup() << "," << r.matchTrim.spp << ","
                     << r.matchTrim.mcMs << "," << r.speedupTrim() << "\n";
         }
-    writeFileAtomic((fs::path(o.outDir) / "bench_render.csv").string(), csv.str());
+    writeOutputFile(csvPath(o), csv.str());
 
     // Markdown: per scene, the raster rows with their speedups, then the Monte Carlo rows.
     auto speedup = [&o](const Match& m, double x) {
@@ -386,7 +403,7 @@ int runBenchRender(const BenchRenderOptions& o, GlobalOptions& g) {
         for (size_t i = 0; i < o.counts.size(); ++i) md << (i ? ", " : "") << o.counts[i];
         md << "; last column: the reference. One exposure for all tiles.\n\n";
     }
-    writeFileAtomic((fs::path(o.outDir) / "bench_render.md").string(), md.str());
+    writeOutputFile(mdPath(o), md.str());
     std::printf("%s", md.str().c_str());
     std::printf("wrote %s/bench_render.md, bench_render.csv, contact_*.png, reference_*.exr\n", o.outDir.c_str());
     return kOk;
@@ -400,7 +417,7 @@ void addBenchRenderCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
     auto* cmd = bench->add_subcommand(
         "render", "The report's table: raster (median cut, variance) vs Monte Carlo, time and error per N");
     cmd->add_option("--map", o.map, "Environment map")->capture_default_str();
-    cmd->add_option("--scenes", o.scenes, "Scenes (builtin:default or files)")->delimiter(',')->capture_default_str();
+    cmd->add_option("--scenes", o.scenes, "Scenes (builtin:default, builtin:bench or files)")->delimiter(',')->capture_default_str();
     cmd->add_option("--counts", o.counts, "Light counts = Monte Carlo spp")->delimiter(',')->capture_default_str();
     cmd->add_option("--size", o.size, "Image size WxH")->capture_default_str();
     cmd->add_option("--ref-spp", o.refSpp, "Samples per pixel of the converged reference")

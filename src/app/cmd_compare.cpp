@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "app/cli_util.h"
 #include "app/commands.h"
 #include "core/image/image_compare.h"
 #include "core/io/file_read.h"
@@ -34,6 +35,7 @@ double defaultTolerance(const std::string& metric) {
 int runCompare(const CompareOptions& o, const GlobalOptions& g) {
     LoadOptions lo;
     lo.clampInfinite = g.clampInf;
+    lo.maxPixels = g.maxPixels;
     const RgbaImage ref = readExrRgba(o.reference, lo);
     const RgbaImage test = readExrRgba(o.test, lo);
     if (ref.rgb.width != test.rgb.width || ref.rgb.height != test.rgb.height)
@@ -92,7 +94,8 @@ void addCompareCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
         ->capture_default_str();
     cmd->add_option("--tolerance", o.tolerance,
                     "relrmse: at most (default 0.05); psnr: at least, dB (default 30); bias: |bias| at most (default "
-                    "0.01); relmse: at most (default 0.001)");
+                    "0.01); relmse: at most (default 0.001)")
+        ->check(finiteNumber());
     cmd->callback([&g, &exitCode] {
         // Every failure is exit 2 here (image-diff convention), so map exceptions ourselves.
         try {

@@ -3,15 +3,18 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 
+#include "app/cli_util.h"
 #include "app/commands.h"
 #include "app/lightset.h"
 #include "core/lights/export.h"
 #include "core/io/file_read.h"
 #include "core/io/image_io.h"
+#include "core/io/output_file.h"
 #include "core/lights/irradiance.h"
 #include "core/scene/shadow_setup.h"
 #include "core/image/preview.h"
@@ -47,18 +50,31 @@ std::vector<std::string> exportFormatNames() {
     return names;
 }
 
-// Folders expand to the .exr/.hdr/.pic files in them, sorted; builtin:sky passes through.
+bool isMapName(const fs::path& p) {
+    std::string ext = p.extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    return ext == ".exr" || ext == ".hdr" || ext == ".pic";
+}
+
+// Folders expand to the .exr/.hdr/.pic files in them, sorted; builtin:sky passes through. An
+// entry whose type cannot be read (a symlink loop, a dangling link) stays in the list: loading
+// it reports it, and the batch goes on.
 std::vector<std::string> expandInputs(const std::vector<std::string>& in) {
     std::vector<std::string> out;
     for (const std::string& a : in) {
         std::error_code ec;
         if (a.rfind("builtin:", 0) != 0 && fs::is_directory(a, ec)) {
             std::vector<std::string> found;
-            for (const auto& e : fs::directory_iterator(a, ec)) {
-                std::string ext = e.path().extension().string();
-                std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-                if (e.is_regular_file() && (ext == ".exr" || ext == ".hdr" || ext == ".pic")) found.push_back(e.path().string());
+            fs::directory_iterator it(a, ec);
+            if (ec) throw InputError(a + ": cannot list the folder (" + ec.message() + ")");
+            for (; it != fs::directory_iterator(); it.increment(ec)) {
+                if (ec) throw InputError(a + ": cannot list the folder (" + ec.message() + ")");
+                std::error_code typeErr;
+                const bool regular = it->is_regular_file(typeErr);
+                if (isMapName(it->path()) && (regular || typeErr || it->is_symlink(typeErr)))
+                    found.push_back(it->path().string());
             }
+            if (ec) throw InputError(a + ": cannot list the folder (" + ec.message() + ")");
             if (found.empty()) throw InputError(a + ": folder holds no .exr or .hdr maps");
             std::sort(found.begin(), found.end());
             out.insert(out.end(), found.begin(), found.end());
@@ -80,6 +96,7 @@ std::string stemOf(const std::string& input) {
 
 int runOne(const std::string& input, const LightsCliOptions& o, GlobalOptions& g, const std::string& outPath,
            const std::string& previewPath) {
+    checkOutputs({outPath, previewPath}, {input});
     const Weighting weighting = parseWeighting(g.weighting);
     LoadedMap lm = loadMapArg(input, g);
     LightGenerator gen(lm.map, weighting, cliLightDevice(g));
@@ -104,7 +121,7 @@ int runOne(const std::string& input, const LightsCliOptions& o, GlobalOptions& g
     info.refit = lo.refit;
     // USD writes each light's size: the radius its soft shadow uses (one pass over the map).
     if (o.format == "usda") info.angularRadii = energyAngularRadii(lm.map, ls.lights);
-    writeFileAtomic(outPath, exportLights(o.format, info, ls.lights, GltfOptions{o.luxPerUnit}));
+    writeOutputFile(outPath, exportLights(o.format, info, ls.lights, GltfOptions{o.luxPerUnit}));
     if (!previewPath.empty()) writePng(previewPath, renderPreview(lm.map, ls.lights));
 
     // Report and timings go to stdout unless the lights themselves do.
@@ -135,10 +152,7 @@ int runOne(const std::string& input, const LightsCliOptions& o, GlobalOptions& g
 }
 
 int runLights(const LightsCliOptions& o, GlobalOptions& g) {
-    if (o.count < 1) throw std::invalid_argument("--count must be >= 1 (got " + std::to_string(o.count) + ")");
-    if (o.split == "dfs" && (o.count & (o.count - 1)))
-        throw std::invalid_argument("--split dfs gives 2^k lights; --count " + std::to_string(o.count) +
-                                    " is not a power of two (use --split greedy for any count)");
+    checkLightCount(o.count, *parseSplit(o.split));
     const std::vector<std::string> inputs = expandInputs(o.inputs);
     const bool batch = inputs.size() > 1 || !o.outDir.empty();
     if (batch && !o.output.empty()) throw std::invalid_argument("-o names one file; with several maps use --out-dir DIR");
@@ -161,7 +175,7 @@ int runLights(const LightsCliOptions& o, GlobalOptions& g) {
         } catch (const InputError& e) {
             std::fprintf(stderr, "envlight: %s\n", e.what());
             if (rc == kOk) rc = kInputError;
-        } catch (const ImageWriteError& e) {
+        } catch (const OutputError& e) {
             std::fprintf(stderr, "envlight: %s\n", e.what());
             if (rc == kOk) rc = kInputError;
         }
@@ -195,6 +209,7 @@ void addLightsCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
     cmd->add_flag("--report", o.report, "Print the diffuse irradiance error against the full map");
     cmd->add_option("--normals", o.normals, "Normals for --report")->check(CLI::Range(16, 1 << 20))->capture_default_str();
     cmd->add_option("--lux-per-unit", o.luxPerUnit, "glTF and USD: lux per unit of map irradiance")
+        ->check(finiteNumber())
         ->check(CLI::PositiveNumber)
         ->capture_default_str();
     cmd->callback([&g, &exitCode] { exitCode = runLights(o, g); });

@@ -1,20 +1,18 @@
 // `envlight reference MAP`: the Monte Carlo ground truth (core/reference/reference.h) of the scene the
-// raster renderer draws, lit by the whole map. Writes a float RGBA EXR whose A channel is the
-// geometry mask (1 where the camera ray hit geometry) that `envlight compare --mask geometry`
-// reads.
+// raster renderer draws, lit by the whole map. -o by extension, as `render`: .exr is float RGBA
+// whose A channel is the geometry mask (1 where the camera ray hit geometry) that
+// `envlight compare --mask geometry` reads; .png is the same image tone-mapped (exposure, ACES
+// filmic, sRGB), to look at.
 #include <CLI/CLI.hpp>
-
-#include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
-#include <filesystem>
 #include <thread>
 
 #include "app/camera_options.h"
+#include "app/cli_util.h"
 #include "app/commands.h"
 #include "core/io/file_read.h"
-#include "core/image/image_compare.h"
 #include "core/reference/reference.h"
 
 namespace envlight::app {
@@ -30,23 +28,23 @@ struct ReferenceCliOptions {
     std::string sampler = "stratified";
     std::string estimator = "mis";
     std::string output;
+    std::string exposure = "auto";
     bool quiet = false;
 };
 
-// Fail before a long render, not after it: the output's folder must exist and be writable.
-void checkWritable(const std::string& path) {
-    namespace fs = std::filesystem;
-    fs::path dir = fs::path(path).parent_path();
-    if (dir.empty()) dir = ".";
-    std::error_code ec;
-    if (!fs::is_directory(dir, ec) || ::access(dir.c_str(), W_OK) != 0)
-        throw InputError(path + ": cannot write: folder " + dir.string() + " does not exist or is not writable");
-}
-
 int runReference(const ReferenceCliOptions& o, GlobalOptions& g) {
-    checkWritable(o.output);
+    // Fail before a long render, not after it.
+    checkImageExtension(o.output);
+    double exposureEv = 0;
+    const bool autoExposure = !parseExposure(o.exposure, 64, exposureEv);
+    std::vector<std::string> inputs = sceneInputs(o.camera.scene);
+    inputs.push_back(o.map);
+    checkOutputs({o.output}, inputs);
     const LoadedMap lm = loadMapArg(o.map, g);
     const Scene scene = loadSceneArg(o.camera.scene, o.camera.sceneOptions);
+    inputs = sceneInputs(o.camera.scene, &scene);
+    inputs.push_back(o.map);
+    checkOutputs({o.output}, inputs);
     const Camera camera = resolveCamera(o.camera, scene);
     const ReferenceRenderer renderer(scene, lm.map);
     ReferenceOptions ro;
@@ -68,15 +66,21 @@ int runReference(const ReferenceCliOptions& o, GlobalOptions& g) {
             std::fprintf(stderr, "reference: %3d%%  %.1f s elapsed, ~%.1f s left\n", pct, s, f > 0 ? s / f - s : 0.0);
         };
     const ReferenceImage img = renderer.render(camera, ro);
-    writeExrRgba(o.output, img.rgb, img.alpha);
+    const bool png = lowerExtension(o.output) == ".png";
+    exposureEv = writeRenderImage(o.output, img.rgb, img.alpha, autoExposure, exposureEv);
     const int threads = o.threads > 0 ? o.threads : int(std::max(1u, std::thread::hardware_concurrency()));
     std::printf("reference: %s, scene %s (%zu triangles), %dx%d, %d spp %s %s, seed %llu, %d threads\n",
                 printable(lm.map.source).c_str(), printable(scene.source).c_str(), scene.triangleCount(), camera.width, camera.height, o.spp,
                 o.estimator.c_str(), o.sampler.c_str(),
                 (unsigned long long)o.seed, threads);
-    std::printf("reference: %.3f s (%.4f s per spp), %.1f M shadow rays (%.2f M/s); wrote %s\n", img.seconds,
+    std::printf("reference: %.3f s (%.4f s per spp), %.1f M shadow rays (%.2f M/s); wrote %s", img.seconds,
                 img.seconds / o.spp, img.shadowRays / 1e6, img.shadowRays / 1e6 / std::max(img.seconds, 1e-9),
                 o.output.c_str());
+    if (png)
+        std::printf(" (exposure %+.2f EV%s, ACES filmic, sRGB; no geometry mask: compare needs the .exr)\n", exposureEv,
+                    autoExposure ? " auto" : "");
+    else
+        std::printf(" (linear RGBA float, A = geometry)\n");
     return kOk;
 }
 
@@ -99,7 +103,11 @@ void addReferenceCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
                     "mis: map + BRDF samples, power heuristic (2 shadow rays per sample); light: map samples only")
         ->check(CLI::IsMember({"mis", "light"}))
         ->capture_default_str();
-    cmd->add_option("-o,--output", o.output, "Output .exr (RGBA: A = geometry mask)")->required();
+    cmd->add_option("-o,--output", o.output,
+                    "Output .exr (linear RGBA, A = geometry mask: what compare reads) or .png (tone-mapped, to look at)")
+        ->required();
+    cmd->add_option("--exposure", o.exposure, "PNG exposure in EV stops, or auto (log-average of the geometry to 0.18)")
+        ->capture_default_str();
     cmd->add_flag("-q,--quiet", o.quiet, "No progress lines on stderr");
     cmd->callback([&g, &exitCode] { exitCode = runReference(o, g); });
 }

@@ -1,25 +1,20 @@
 // `envlight render MAP`: the scene lit by the map's N directional lights, rasterised with one
 // shadow map per light (gpu/raster.h). Output by extension: .exr (linear RGBA float, A = geometry
 // mask, as `envlight reference` writes, so `envlight compare --mask geometry` works on it) or
-// .png (exposure, ACES filmic, sRGB). Both are written atomically; nothing is written on error.
+// .png (exposure, ACES filmic, sRGB). Both go through core/io/output_file.h; nothing is written
+// on error, and an output that is one of the inputs is refused before the work starts.
 #include <CLI/CLI.hpp>
 
-#include <unistd.h>
-
 #include <algorithm>
-#include <cctype>
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
-#include <filesystem>
 
 #include "app/camera_options.h"
+#include "app/cli_util.h"
 #include "app/commands.h"
 #include "app/lightset.h"
 #include "core/io/file_read.h"
-#include "core/image/filmic.h"
-#include "core/image/image_compare.h"
-#include "core/io/image_io.h"
+#include "core/timing.h"
 #include "gpu/raster.h"
 #include "gpu/vk_check.h"
 
@@ -42,50 +37,26 @@ struct RenderCliOptions {
     std::string output;
 };
 
-std::string lowerExtension(const std::string& path) {
-    std::string ext = std::filesystem::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-    return ext;
-}
-
-void checkWritable(const std::string& path) {
-    namespace fs = std::filesystem;
-    fs::path dir = fs::path(path).parent_path();
-    if (dir.empty()) dir = ".";
-    std::error_code ec;
-    if (!fs::is_directory(dir, ec) || ::access(dir.c_str(), W_OK) != 0)
-        throw InputError(path + ": cannot write: folder " + dir.string() + " does not exist or is not writable");
-}
-
-double msSince(std::chrono::steady_clock::time_point t0) {
-    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
-
 int runRender(const RenderCliOptions& o, GlobalOptions& g) {
     // Everything that can be checked cheaply is checked before the work starts.
-    const std::string ext = lowerExtension(o.output);
-    if (ext != ".exr" && ext != ".png")
-        throw std::invalid_argument("-o " + o.output + ": the output must end in .exr or .png");
-    if (o.count < 1) throw std::invalid_argument("--count must be >= 1 (got " + std::to_string(o.count) + ")");
-    if (o.split == "dfs" && (o.count & (o.count - 1)))
-        throw std::invalid_argument("--split dfs gives 2^k lights; --count " + std::to_string(o.count) +
-                                    " is not a power of two (use --split greedy for any count)");
+    checkImageExtension(o.output);
+    checkLightCount(o.count, *parseSplit(o.split));
     double exposureEv = 0;
-    const bool autoExposure = o.exposure == "auto";
-    if (!autoExposure) {
-        char* end = nullptr;
-        exposureEv = std::strtod(o.exposure.c_str(), &end);
-        if (end == o.exposure.c_str() || *end != '\0' || !std::isfinite(exposureEv) || std::abs(exposureEv) > 64)
-            throw std::invalid_argument("--exposure: '" + o.exposure + "' is not 'auto' or a number of EV stops in [-64, 64]");
-    }
-    checkWritable(o.output);
+    const bool autoExposure = !parseExposure(o.exposure, 64, exposureEv);
+    std::vector<std::string> inputs = sceneInputs(o.camera.scene);
+    inputs.push_back(o.map);
+    checkOutputs({o.output}, inputs);
     const LoadedMap lm = loadMapArg(o.map, g);
     const Scene scene = loadSceneArg(o.camera.scene, o.camera.sceneOptions);
     for (const std::string& w : scene.warnings) std::fprintf(stderr, "envlight: %s\n", w.c_str());
+    // The files the scene referred to (materials, buffers, textures) are inputs too.
+    inputs = sceneInputs(o.camera.scene, &scene);
+    inputs.push_back(o.map);
+    checkOutputs({o.output}, inputs);
     const Camera camera = resolveCamera(o.camera, scene);
 
     // Lights: SAT, cuts, lights (app/lightset.h).
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = Clock::now();
     LightGenerator gen(lm.map, parseWeighting(g.weighting), cliLightDevice(g));
     LightSetOptions lo;
     lo.method = *parseMethod(o.method);
@@ -109,18 +80,14 @@ int runRender(const RenderCliOptions& o, GlobalOptions& g) {
     renderer.setEnvironment(lm.map);
     renderer.setLights(ls.lights);
     renderer.setCamera(camera);
-    const auto t1 = std::chrono::steady_clock::now();
+    const auto t1 = Clock::now();
     const gpu::RasterImage img = renderer.render();
     const double renderMs = msSince(t1);
     for (const std::string& n : renderer.notes()) std::fprintf(stderr, "envlight: note: %s\n", n.c_str());
 
     const gpu::RasterStats& st = renderer.stats();
-    if (ext == ".exr") {
-        writeExrRgba(o.output, img.rgb, img.alpha);
-    } else {
-        if (autoExposure) exposureEv = autoExposureEv(img.rgb, img.alpha);
-        writePng(o.output, toneMapFilmic(img.rgb, exposureEv));
-    }
+    const bool png = lowerExtension(o.output) == ".png";
+    exposureEv = writeRenderImage(o.output, img.rgb, img.alpha, autoExposure, exposureEv);
 
     std::printf("render: %s %dx%d, scene %s (%zu triangles), %dx%d, %zu lights (%s, %s)\n", printable(lm.map.source).c_str(),
                 lm.map.width, lm.map.height, printable(scene.source).c_str(), scene.triangleCount(), camera.width, camera.height,
@@ -134,7 +101,7 @@ int runRender(const RenderCliOptions& o, GlobalOptions& g) {
                            " filter taps per shadow map").c_str()
                         : "hard: one 2x2 PCF tap per shadow map",
                 renderMs);
-    if (ext == ".png")
+    if (png)
         std::printf("render: wrote %s (exposure %+.2f EV%s, ACES filmic, sRGB)\n", o.output.c_str(), exposureEv,
                     autoExposure ? " auto" : "");
     else

@@ -1,10 +1,7 @@
 #include "app/common.h"
 
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <iostream>
-#include <random>
 
 #include "core/io/file_read.h"
 #include "core/sky.h"
@@ -72,39 +69,10 @@ LoadedMap loadMapArg(const std::string& arg, const GlobalOptions& g) {
     }
     LoadOptions lo;
     lo.clampInfinite = g.clampInf;
+    lo.maxPixels = g.maxPixels;
     LoadedMap lm = loadEnvMap(arg, lo);
     if (lm.repairs.any()) std::cerr << "envlight: " << printable(arg) << ": " << lm.repairs.summary() << "\n";
     return lm;
-}
-
-void writeFileAtomic(const std::string& path, const std::string& contents) {
-    if (path == "-") {
-        std::cout << contents;
-        std::cout.flush();
-        if (!std::cout) throw InputError("cannot write to standard output");
-        return;
-    }
-    namespace fs = std::filesystem;
-    const fs::path target(path);
-    std::random_device rd;
-    const fs::path tmp = target.string() + ".tmp-" + std::to_string(rd());
-    {
-        std::ofstream out(tmp, std::ios::binary);
-        if (!out) throw InputError(path + ": cannot create output file");
-        out.write(contents.data(), std::streamsize(contents.size()));
-        out.close();
-        if (!out) {
-            std::error_code ec;
-            fs::remove(tmp, ec);
-            throw InputError(path + ": write failed");
-        }
-    }
-    std::error_code ec;
-    fs::rename(tmp, target, ec);
-    if (ec) {
-        fs::remove(tmp, ec);
-        throw InputError(path + ": cannot rename the temporary file into place");
-    }
 }
 
 }  // namespace envlight::app

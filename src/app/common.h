@@ -1,7 +1,9 @@
-// Shared by the subcommands: exit codes, map sources, the Vulkan context, atomic file output.
+// Shared by the subcommands: exit codes, map sources, the Vulkan context.
 #pragma once
 
+#include <cstdint>
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 #include "core/io/envmap_io.h"
@@ -21,7 +23,13 @@ enum Exit : int {
     kUsage = 2,         // command-line error
     kNoVulkan = 3,      // no loader, no driver or no suitable device
     kVulkanError = 4,   // a Vulkan call failed, or device memory ran out
-    kInternal = 5,      // a bug: an unexpected exception
+    kInternal = 5,      // a bug: an unexpected exception or a violated precondition (std::logic_error)
+    kNoDisplay = 6,     // `view`: no display to open a window on (run it under xvfb-run)
+};
+
+// `view` found no display (no DISPLAY / WAYLAND_DISPLAY, or it cannot be opened): exit 6.
+struct NoDisplay : std::runtime_error {
+    using std::runtime_error::runtime_error;
 };
 
 struct GlobalOptions {
@@ -31,6 +39,7 @@ struct GlobalOptions {
     bool cpu = false;  // --cpu: SATs and cuts on the CPU (no Vulkan needed for `lights`)
     bool gpu = false;  // --gpu: SATs and cuts on the GPU even on a CPU device (lavapipe)
     std::string weighting = "exact";
+    int64_t maxPixels = int64_t(1) << 28;  // --max-pixels: maps above are refused unread
 };
 
 // "builtin:sky" (2048x1024) or "builtin:sky:WxH" gives the embedded procedural sky;
@@ -51,8 +60,5 @@ Weighting parseWeighting(const std::string& s);
 gpu::Context& context(const GlobalOptions& g);
 bool haveContext();
 gpu::GpuSatBuilder& satBuilder(const GlobalOptions& g);
-
-// Writes through a temporary file in the same directory, then renames; "-" is stdout.
-void writeFileAtomic(const std::string& path, const std::string& contents);
 
 }  // namespace envlight::app

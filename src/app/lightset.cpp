@@ -7,13 +7,12 @@
 
 #include "gpu/cuts_gpu.h"
 #include "gpu/sat_gpu.h"
+#include "core/timing.h"
 #include "gpu/vk_check.h"
 
 namespace envlight::app {
 
 namespace {
-using Clock = std::chrono::steady_clock;
-double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 }  // namespace
 
 struct LightGenerator::Gpu {

@@ -1,11 +1,40 @@
 // envlight: HDR environment map -> directional lights. Subcommands live in cmd_*.cpp.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
+#include <cerrno>
+#include <climits>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
+#include <string>
+#include <vector>
 
 #include "app/commands.h"
+#include "core/io/output_file.h"
 #include "gpu/vk_check.h"
+
+namespace {
+
+// One line on stderr: the message with newlines folded (CLI11 messages may hold several).
+void printError(const std::string& prefix, std::string msg) {
+    std::replace(msg.begin(), msg.end(), '\n', ' ');
+    while (!msg.empty() && msg.back() == ' ') msg.pop_back();
+    std::fprintf(stderr, "envlight: %s%s\n", prefix.c_str(), msg.c_str());
+}
+
+// --device / ENVLIGHT_DEVICE: a decimal index that fits an int. Checked on the text, so that
+// "abc", "-1" and 99999999999999 are usage errors that name the value.
+std::string deviceIndexProblem(std::string& s) {
+    errno = 0;
+    char* end = nullptr;
+    const long long v = std::strtoll(s.c_str(), &end, 10);
+    if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos || *end || errno == ERANGE || v > INT_MAX)
+        return "'" + s + "' is not a device index (a number from 0; see `envlight devices`)";
+    return "";
+}
+
+}  // namespace
 
 using namespace envlight;
 using namespace envlight::app;
@@ -15,7 +44,8 @@ int main(int argc, char** argv) {
     app.set_version_flag("--version", "envlight 0.1.0");
     GlobalOptions g;
     app.add_option("--device", g.device, "Vulkan physical device index (see `envlight devices`); env ENVLIGHT_DEVICE")
-        ->check(CLI::NonNegativeNumber);
+        ->envname("ENVLIGHT_DEVICE")
+        ->check(CLI::Validator(deviceIndexProblem, "INDEX", "device index"));
     app.add_flag("--validation", g.validation, "Enable the Vulkan validation layer (env ENVLIGHT_VALIDATION=1)");
     app.add_flag("--clamp-inf", g.clampInf, "Clamp +Inf pixels to the largest finite value instead of failing");
     auto* cpuFlag = app.add_flag("--cpu", g.cpu, "Build SATs and evaluate cuts on the CPU (no Vulkan needed for `lights`)");
@@ -23,6 +53,9 @@ int main(int argc, char** argv) {
         ->excludes(cpuFlag);
     app.add_option("--weighting", g.weighting, "Pixel solid angle: exact (default) or report (sin theta)")
         ->check(CLI::IsMember({"exact", "report"}));
+    app.add_option("--max-pixels", g.maxPixels,
+                   "Refuse maps with more pixels than this, before reading them (default 2^28 = 16384 x 16384)")
+        ->check(CLI::Range(int64_t(1), int64_t(1) << 34));
     int exitCode = kOk;
     addInfoCommand(app, g, exitCode);
     addDevicesCommand(app, g, exitCode);
@@ -37,30 +70,39 @@ int main(int argc, char** argv) {
     addViewCommand(app, g, exitCode);
     app.footer(
         "With no subcommand, runs the main job on the built-in sky.\n"
-        "Exit codes: 0 ok, 1 bad input or output, 2 usage, 3 no Vulkan, 4 Vulkan error, 5 internal error.");
+        "Exit codes: 0 ok, 1 bad input or output, 2 usage, 3 no Vulkan, 4 Vulkan error, 5 internal error, "
+        "6 no display (view).");
     try {
         app.parse(argc, argv);
         if (app.get_subcommands().empty()) exitCode = runMainJob(g);
     } catch (const CLI::ParseError& e) {
-        const int rc = app.exit(e);
-        return rc == 0 ? kOk : kUsage;
+        if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+        printError("", std::string(e.what()) + " (see envlight --help)");
+        return kUsage;
+    } catch (const NoDisplay& e) {
+        printError("", e.what());
+        return kNoDisplay;
     } catch (const gpu::VulkanUnavailable& e) {
-        std::fprintf(stderr, "envlight: %s\n", e.what());
+        printError("", e.what());
         return kNoVulkan;
     } catch (const gpu::VulkanError& e) {
-        std::fprintf(stderr, "envlight: Vulkan error: %s\n", e.what());
+        printError("Vulkan error: ", e.what());
         return kVulkanError;
     } catch (const InputError& e) {
-        std::fprintf(stderr, "envlight: %s\n", e.what());
+        printError("", e.what());
+        return kInputError;
+    } catch (const OutputError& e) {
+        printError("", e.what());
         return kInputError;
     } catch (const std::invalid_argument& e) {
-        std::fprintf(stderr, "envlight: %s\n", e.what());
+        // The CLI's own usage checks (core preconditions throw std::logic_error: exit 5).
+        printError("", e.what());
         return kUsage;
     } catch (const std::bad_alloc&) {
-        std::fprintf(stderr, "envlight: out of host memory\n");
+        printError("", "out of host memory");
         return kInputError;
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "envlight: internal error: %s\n", e.what());
+        printError("internal error: ", e.what());
         return kInternal;
     }
     return exitCode;

@@ -34,7 +34,7 @@ std::string writeImage(const std::string& name, float value, int w = 8, int h = 
         a[0] = 1.0f;
     }
     const std::string p = (testDir() / name).string();
-    envlight::writeExrRgba(p, m, a);
+    envlight::writeExr(p, m, a);
     return p;
 }
 
@@ -71,7 +71,7 @@ TEST(CompareCli, geometryMaskComesFromTheReferenceAlpha) {
     envlight::EnvMap m = envlight::testutil::constantMap(8, 4, 1.0f);
     m.pixel(5, 2)[1] = 50.0f;
     const std::string b = (testDir() / "mb.exr").string();
-    envlight::writeExrRgba(b, m, {});
+    envlight::writeExr(b, m, {});
     EXPECT_EQ(run("compare " + a + " " + b).code, 1);
     const CliRun r = run("compare " + a + " " + b + " --mask geometry");
     EXPECT_EQ(r.code, 0) << r.out;

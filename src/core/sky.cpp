@@ -10,7 +10,7 @@
 namespace envlight {
 
 EnvMap makeDefaultSky(int width, int height, const SkyParams& p) {
-    if (width <= 0 || height <= 0) throw std::invalid_argument("sky size must be positive");
+    if (width <= 0 || height <= 0) throw std::logic_error("sky size must be positive");
     EnvMap m;
     m.width = width;
     m.height = height;

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "app/camera_options.h"
+#include "app/cli_util.h"
 #include "app/commands.h"
 #include "app/view/map_data.h"
 #include "app/view/viewer.h"
@@ -79,19 +80,11 @@ int runView(const ViewCliOptions& o, GlobalOptions& g) {
     for (int c : v.counts) {
         if (c < 1 || c > view::kMaxLights)
             throw std::invalid_argument("--count: " + std::to_string(c) + " is outside 1.." + std::to_string(view::kMaxLights));
-        if (v.split == Split::Dfs && (c & (c - 1)))
-            throw std::invalid_argument("--split dfs gives 2^k lights; --count " + std::to_string(c) +
-                                        " is not a power of two");
+        checkLightCount(c, v.split);
     }
     if (o.hard || o.soft) v.soft = o.soft;
     v.shadowResolution = o.shadowRes;
-    v.autoExposure = o.exposure == "auto";
-    if (!v.autoExposure) {
-        char* end = nullptr;
-        v.exposureEv = std::strtod(o.exposure.c_str(), &end);
-        if (end == o.exposure.c_str() || *end != '\0' || !std::isfinite(v.exposureEv) || std::abs(v.exposureEv) > 12)
-            throw std::invalid_argument("--exposure: '" + o.exposure + "' is not 'auto' or a number of EV stops in [-12, 12]");
-    }
+    v.autoExposure = !parseExposure(o.exposure, 12, v.exposureEv);
     v.curve = o.tonemap == "clamp" ? ToneCurve::Clamp : ToneCurve::Aces;
     v.background = !o.noBackground;
     v.frames = o.frames;
@@ -115,11 +108,8 @@ int runView(const ViewCliOptions& o, GlobalOptions& g) {
         namespace fs = std::filesystem;
         if (fs::path(v.screenshot).extension() != ".png")
             throw std::invalid_argument("--screenshot " + v.screenshot + ": must end in .png");
-        fs::path dir = fs::path(v.screenshot).parent_path();
-        if (dir.empty()) dir = ".";
-        std::error_code ec;
-        if (!fs::is_directory(dir, ec) || ::access(dir.c_str(), W_OK) != 0)
-            throw InputError(v.screenshot + ": cannot write: folder " + dir.string() + " does not exist or is not writable");
+        // Several counts write FILE_<count>.png beside it; the folder is the same.
+        checkOutputs({v.screenshot}, {v.map, v.scene});
     }
     return view::runViewer(v, g);
 }
@@ -154,10 +144,12 @@ void addViewCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
                     "While the camera or light count changes, render at 1/D resolution: auto (fit --interactive-budget) or 1..8")
         ->capture_default_str();
     cmd->add_option("--interactive-budget", o.interactiveBudget, "Target ms per frame while interacting (auto scale)")
+        ->check(finiteNumber())
         ->check(CLI::PositiveNumber)
         ->capture_default_str();
     cmd->add_option("--refine-budget", o.refineBudget,
                     "When input stops, re-render at the finest resolution predicted within this many ms")
+        ->check(finiteNumber())
         ->check(CLI::PositiveNumber)
         ->capture_default_str();
     cmd->add_option("--frames", o.frames, "Scripted mode: frames per --count value once ready, then exit")
@@ -165,11 +157,13 @@ void addViewCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
     cmd->add_option("--screenshot", o.screenshot,
                     "Scripted mode: PNG of the window after the last frame of each count (several counts: FILE_<count>.png)");
     cmd->add_flag("--timing", o.timing, "Print per-frame timings and a summary");
-    cmd->add_option("--orbit", o.orbit, "Scripted mode: turn the camera by this many degrees per frame");
+    cmd->add_option("--orbit", o.orbit, "Scripted mode: turn the camera by this many degrees per frame")
+        ->check(finiteNumber());
     cmd->add_flag("--exercise-window", o.exercise, "Scripted mode: resize, minimise and restore the window first");
     cmd->add_option("--script-open", o.scriptOpen,
                     "Scripted mode: after the first count, open FILE as if it had been dropped on the window");
     cmd->add_option("--timeout", o.timeout, "Scripted mode: give up (exit 1) after this many seconds")
+        ->check(finiteNumber())
         ->check(CLI::PositiveNumber)
         ->capture_default_str();
     cmd->callback([&g, &exitCode] { exitCode = runView(o, g); });

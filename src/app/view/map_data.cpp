@@ -3,13 +3,9 @@
 #include <chrono>
 #include <filesystem>
 
-namespace envlight::view {
+#include "core/timing.h"
 
-namespace {
-double msSince(std::chrono::steady_clock::time_point t) {
-    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
-}
-}  // namespace
+namespace envlight::view {
 
 std::shared_ptr<const Partition> MapData::partition(Method method, Split split, double* ms) {
     {

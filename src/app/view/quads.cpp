@@ -77,7 +77,7 @@ int QuadRenderer::createTexture() {
 
 uint8_t* QuadRenderer::stage(int id, int width, int height) {
     Texture& t = textures_.at(size_t(id));
-    if (width <= 0 || height <= 0) throw std::invalid_argument("QuadRenderer::stage: empty image");
+    if (width <= 0 || height <= 0) throw std::logic_error("QuadRenderer::stage: empty image");
     if (t.width != width || t.height != height) {
         t.image.reset();
         t.staging.reset();

@@ -28,13 +28,12 @@
 #include "app/view/worker.h"
 #include "core/scene/scene.h"
 #include "core/image/tonemap.h"
+#include "core/timing.h"
 #include "gpu/raster.h"
 #include "gpu/sat_gpu.h"
 
 namespace envlight::view {
 
-using Clock = std::chrono::steady_clock;
-inline double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 
 class Viewer {
 public:

@@ -2,6 +2,7 @@
 
 #include <string>
 
+#include "app/common.h"
 #include "gpu/vk_check.h"
 
 namespace envlight::view {
@@ -19,8 +20,8 @@ void onGlfwError(int code, const char* description) {
 Window::Window(int width, int height, const std::string& title) {
     glfwSetErrorCallback(onGlfwError);
     if (!glfwInit())
-        throw gpu::VulkanUnavailable("cannot open a window (" + gLastGlfwError +
-                                     "); is DISPLAY set? Headless: xvfb-run -a -s \"-screen 0 1280x800x24\"");
+        throw app::NoDisplay("no display is available to open a window on (" + gLastGlfwError +
+                             "); set DISPLAY, or run it headless: xvfb-run -a -s \"-screen 0 1280x800x24\" envlight view ...");
     if (!glfwVulkanSupported()) {
         glfwTerminate();
         throw gpu::VulkanUnavailable("GLFW found no Vulkan loader for window surfaces");

@@ -15,7 +15,8 @@ namespace envlight::view {
 
 class Window {
 public:
-    // Throws gpu::VulkanUnavailable when there is no display or GLFW finds no Vulkan loader.
+    // Throws app::NoDisplay when there is no display, gpu::VulkanUnavailable when GLFW finds no
+    // Vulkan loader.
     Window(int width, int height, const std::string& title);
     ~Window();
     Window(const Window&) = delete;

@@ -36,18 +36,18 @@ double autoExposure(const EnvMap& img, double percentile) {
 }
 
 Rgb8Image contactSheet(const std::vector<std::vector<const EnvMap*>>& tiles, double exposure, int gap) {
-    if (tiles.empty() || tiles[0].empty()) throw std::invalid_argument("contact sheet: no tiles");
+    if (tiles.empty() || tiles[0].empty()) throw std::logic_error("contact sheet: no tiles");
     const size_t cols = tiles[0].size();
     int tw = 0, th = 0;
     for (const auto& row : tiles) {
-        if (row.size() != cols) throw std::invalid_argument("contact sheet: ragged rows");
+        if (row.size() != cols) throw std::logic_error("contact sheet: ragged rows");
         for (const EnvMap* t : row) {
             if (!t) continue;
             if (tw == 0) tw = t->width, th = t->height;
-            if (t->width != tw || t->height != th) throw std::invalid_argument("contact sheet: tiles differ in size");
+            if (t->width != tw || t->height != th) throw std::logic_error("contact sheet: tiles differ in size");
         }
     }
-    if (tw == 0) throw std::invalid_argument("contact sheet: every tile is empty");
+    if (tw == 0) throw std::logic_error("contact sheet: every tile is empty");
     const int W = int(cols) * tw + (int(cols) + 1) * gap, H = int(tiles.size()) * th + (int(tiles.size()) + 1) * gap;
     Rgb8Image out(W, H);
     std::fill(out.pixels.begin(), out.pixels.end(), uint8_t(64));

@@ -18,7 +18,7 @@ Rgb8Image toneMap(const EnvMap& image, double exposure);
 double autoExposure(const EnvMap& image, double percentile = 0.95);
 
 // Tiles (rows x columns, all the same size; nullptr = a grey tile) with `gap` grey pixels
-// between them, each tone-mapped with `exposure`. Throws std::invalid_argument on ragged rows
+// between them, each tone-mapped with `exposure`. Throws std::logic_error on ragged rows
 // or differing sizes.
 Rgb8Image contactSheet(const std::vector<std::vector<const EnvMap*>>& tiles, double exposure, int gap = 4);
 

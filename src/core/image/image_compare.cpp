@@ -4,16 +4,11 @@
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
 #include <ImfInputFile.h>
-#include <ImfOutputFile.h>
 #include <ImfThreading.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <limits>
 #include <stdexcept>
 
@@ -21,13 +16,13 @@ namespace envlight {
 
 ImageMetrics compareImages(const EnvMap& ref, const EnvMap& test, const std::vector<uint8_t>& mask) {
     if (ref.width != test.width || ref.height != test.height)
-        throw std::invalid_argument("image sizes differ: " + std::to_string(ref.width) + "x" +
+        throw std::logic_error("image sizes differ: " + std::to_string(ref.width) + "x" +
                                     std::to_string(ref.height) + " vs " + std::to_string(test.width) + "x" +
                                     std::to_string(test.height));
     if (ref.rgb.size() != ref.pixelCount() * 3 || test.rgb.size() != test.pixelCount() * 3)
-        throw std::invalid_argument("inconsistent image buffers");
+        throw std::logic_error("inconsistent image buffers");
     if (!mask.empty() && mask.size() != ref.pixelCount())
-        throw std::invalid_argument("mask size differs from the image size");
+        throw std::logic_error("mask size differs from the image size");
     // long double sums: millions of terms of very different magnitudes (a sun next to shadow).
     long double sumD2 = 0, sumR2 = 0, sumD = 0, sumR = 0, sumRel = 0;
     double peak = 0;
@@ -105,43 +100,6 @@ RgbaImage readExrRgba(const std::string& path, const LoadOptions& options) {
     for (float& a : img.alpha)
         if (!std::isfinite(a)) a = 0.0f;
     return img;
-}
-
-void writeExrRgba(const std::string& path, const EnvMap& map, const std::vector<float>& alpha) {
-    if (map.width <= 0 || map.height <= 0 || map.rgb.size() != map.pixelCount() * 3 ||
-        (!alpha.empty() && alpha.size() != map.pixelCount()))
-        throw InputError(path + ": cannot write an empty or inconsistent image");
-    static std::atomic<unsigned> counter{0};
-    const std::string tmp = path + ".tmp-" + std::to_string(long(::getpid())) + "-" + std::to_string(counter++);
-    std::string error;
-    try {
-        Imf::Header header(map.width, map.height);
-        header.compression() = Imf::ZIP_COMPRESSION;
-        for (const char* c : {"R", "G", "B"}) header.channels().insert(c, Imf::Channel(Imf::FLOAT));
-        if (!alpha.empty()) header.channels().insert("A", Imf::Channel(Imf::FLOAT));
-        Imf::OutputFile file(tmp.c_str(), header, Imf::globalThreadCount());
-        Imf::FrameBuffer fb;
-        // The library only reads through these pointers when writing.
-        char* base = reinterpret_cast<char*>(const_cast<float*>(map.rgb.data()));
-        const size_t row = size_t(map.width) * 3 * sizeof(float);
-        for (int c = 0; c < 3; ++c)
-            fb.insert(c == 0 ? "R" : c == 1 ? "G" : "B",
-                      Imf::Slice(Imf::FLOAT, base + size_t(c) * sizeof(float), 3 * sizeof(float), row));
-        if (!alpha.empty())
-            fb.insert("A", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(const_cast<float*>(alpha.data())),
-                                      sizeof(float), size_t(map.width) * sizeof(float)));
-        file.setFrameBuffer(fb);
-        file.writePixels(map.height);
-    } catch (const std::exception& e) {
-        error = e.what();
-    }
-    if (error.empty() && std::rename(tmp.c_str(), path.c_str()) != 0)
-        error = std::string("cannot rename the temporary file into place: ") + std::strerror(errno);
-    if (!error.empty()) {
-        std::remove(tmp.c_str());
-        std::replace(error.begin(), error.end(), '\n', ' ');
-        throw InputError(path + ": cannot write: " + error);
-    }
 }
 
 }  // namespace envlight

@@ -1,5 +1,5 @@
-// Comparing a rendered image against a reference, and RGBA EXR I/O for renders with a
-// geometry mask.
+// Comparing a rendered image against a reference, and reading RGBA EXRs (renders with a
+// geometry mask; core/io/envmap_io.h writeExr writes them).
 //
 // Metrics, over the pixels p of the mask M (all pixels, or the geometry pixels) and the three
 // channels c, with r = reference, t = test, n = 3 |M|:
@@ -41,7 +41,7 @@ struct ImageMetrics {
 };
 
 // `mask`: empty = all pixels, else one byte per pixel (non-zero = in). Throws
-// std::invalid_argument if the sizes differ.
+// std::logic_error if the sizes differ.
 ImageMetrics compareImages(const EnvMap& reference, const EnvMap& test, const std::vector<uint8_t>& mask = {});
 
 // The mask without its brightest pixels: of the pixels in `mask` (empty: all), the ceil(fraction
@@ -60,10 +60,5 @@ struct RgbaImage {
 // RGB through loadEnvMap (which vets the file: every check and repair of the map loader), then
 // the "A" channel if present. Throws InputError.
 RgbaImage readExrRgba(const std::string& path, const LoadOptions& options = {});
-
-// Float RGBA OpenEXR (ZIP), written to a temporary file in the same directory and renamed into
-// place: a failure never leaves a partial file. alpha: one value per pixel, or empty for RGB
-// only. Throws InputError.
-void writeExrRgba(const std::string& path, const EnvMap& rgb, const std::vector<float>& alpha);
 
 }  // namespace envlight

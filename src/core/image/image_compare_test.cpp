@@ -1,5 +1,7 @@
 #include "core/image/image_compare.h"
 
+#include "core/io/output_file.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -61,7 +63,7 @@ TEST(ImageCompare, maskLimitsTheMetricsToTheSelectedPixels) {
 }
 
 TEST(ImageCompare, sizeMismatchIsAnError) {
-    EXPECT_THROW(compareImages(gradient(4, 2), gradient(2, 4)), std::invalid_argument);
+    EXPECT_THROW(compareImages(gradient(4, 2), gradient(2, 4)), std::logic_error);
 }
 
 TEST(ImageCompare, rgbaExrRoundTripsColourAndAlphaExactly) {
@@ -70,17 +72,17 @@ TEST(ImageCompare, rgbaExrRoundTripsColourAndAlphaExactly) {
     const EnvMap r = gradient(5, 3);
     std::vector<float> alpha(15, 0.0f);
     alpha[3] = alpha[7] = 1.0f;
-    writeExrRgba((dir / "a.exr").string(), r, alpha);
+    writeExr((dir / "a.exr").string(), r, alpha);
     const RgbaImage back = readExrRgba((dir / "a.exr").string());
     EXPECT_EQ(back.rgb.rgb, r.rgb);
     EXPECT_EQ(back.alpha, alpha);
-    writeExrRgba((dir / "b.exr").string(), r, {});
+    writeExr((dir / "b.exr").string(), r, {});
     EXPECT_TRUE(readExrRgba((dir / "b.exr").string()).alpha.empty());
 }
 
 TEST(ImageCompare, failedWriteLeavesNoFile) {
     const fs::path dir = fs::temp_directory_path() / "envlight_compare_test" / "missing_dir";
-    EXPECT_THROW(writeExrRgba((dir / "x.exr").string(), gradient(2, 2), {}), InputError);
+    EXPECT_THROW(writeExr((dir / "x.exr").string(), gradient(2, 2), {}), OutputError);
     EXPECT_FALSE(fs::exists(dir));
 }
 

@@ -34,7 +34,7 @@ double autoExposure(const EnvMap& map, double percentile, double target) {
 
 Rgb8Image renderPreview(const EnvMap& map, const std::vector<Light>& lights, const PreviewOptions& opt) {
     if (map.width <= 0 || map.height <= 0 || map.rgb.size() != map.pixelCount() * 3)
-        throw std::invalid_argument("preview of an empty or inconsistent map");
+        throw std::logic_error("preview of an empty or inconsistent map");
     const int f = opt.maxWidth > 0 ? std::max(1, (map.width + opt.maxWidth - 1) / opt.maxWidth) : 1;
     const int W = (map.width + f - 1) / f, H = (map.height + f - 1) / f;
     const double exposure = opt.exposure > 0 ? opt.exposure : autoExposure(map, opt.percentile, opt.target);

@@ -13,16 +13,7 @@
 #include "core/lights/sat.h"
 #include "core/sky.h"
 
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wunused-function"
-#pragma GCC diagnostic ignored "-Wsign-compare"
-#pragma GCC diagnostic ignored "-Wshadow"
-#pragma GCC diagnostic ignored "-Wpedantic"
-#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
-#define STB_IMAGE_STATIC
-#define STB_IMAGE_IMPLEMENTATION
-#include <stb_image.h>
-#pragma GCC diagnostic pop
+#include "core/io/stb.h"
 
 namespace envlight {
 namespace {
@@ -154,18 +145,18 @@ TEST(ImageIo, failedWriteThrowsOneLineAndLeavesNothing) {
     try {
         writePng(bad, img);
         FAIL() << "no exception";
-    } catch (const ImageWriteError& e) {
+    } catch (const OutputError& e) {
         const std::string msg = e.what();
         EXPECT_NE(msg.find(bad), std::string::npos) << msg;
         EXPECT_EQ(msg.find('\n'), std::string::npos);
     }
     // Renaming onto a directory fails after the temporary was written: it must be removed.
     fs::create_directories(dir.path / "d.png");
-    EXPECT_THROW(writePng((dir.path / "d.png").string(), img), ImageWriteError);
+    EXPECT_THROW(writePng((dir.path / "d.png").string(), img), OutputError);
     EXPECT_EQ(dir.entries(), 1u);
-    EXPECT_THROW(encodePng(0, 1, 3, img.pixels.data()), std::invalid_argument);
-    EXPECT_THROW(encodePng(1, 1, 2, img.pixels.data()), std::invalid_argument);
-    EXPECT_THROW(Rgb8Image(0, 3), std::invalid_argument);
+    EXPECT_THROW(encodePng(0, 1, 3, img.pixels.data()), std::logic_error);
+    EXPECT_THROW(encodePng(1, 1, 2, img.pixels.data()), std::logic_error);
+    EXPECT_THROW(Rgb8Image(0, 3), std::logic_error);
 }
 
 }  // namespace

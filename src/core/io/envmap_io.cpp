@@ -35,7 +35,7 @@ void checkMapSize(int64_t width, int64_t height, const std::string& name, const 
                        " pixels along an axis (corrupt header?)");
     if (width * height > options.maxPixels)
         fail(name, "image size " + size + " is more than the limit of " + std::to_string(options.maxPixels) +
-                       " pixels (corrupt header, or raise LoadOptions::maxPixels)");
+                       " pixels (a corrupt header, or a larger map: --max-pixels N raises the limit)");
 }
 
 }  // namespace detail
@@ -114,7 +114,7 @@ LoadedMap loadEnvMap(const std::string& path, const LoadOptions& options) {
 }
 
 LoadedMap loadEnvMapFromMemory(const void* data, size_t size, const std::string& name, const LoadOptions& options) {
-    if (options.maxPixels < 1) throw std::invalid_argument("LoadOptions::maxPixels must be at least 1");
+    if (options.maxPixels < 1) throw std::logic_error("LoadOptions::maxPixels must be at least 1");
     const auto* bytes = static_cast<const uint8_t*>(data);
     if (!bytes || size == 0) fail(name, "empty file");
 
@@ -144,7 +144,7 @@ LoadedMap loadEnvMapFromMemory(const void* data, size_t size, const std::string&
 
 RepairReport repairPixels(EnvMap& map, bool clampInfinite, const std::string& name) {
     if (map.width < 0 || map.height < 0 || map.rgb.size() != map.pixelCount() * 3)
-        throw std::invalid_argument("repairPixels: map size and pixel data disagree");
+        throw std::logic_error("repairPixels: map size and pixel data disagree");
     const size_t n = map.pixelCount();
     float* px = map.rgb.data();
 

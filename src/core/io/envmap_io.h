@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "core/envmap.h"
 
@@ -50,8 +51,10 @@ LoadedMap loadEnvMapFromMemory(const void* data, size_t size, const std::string&
 // Repairs NaN / negative / infinite values in place (the loaders call this).
 RepairReport repairPixels(EnvMap& map, bool clampInfinite, const std::string& name);
 
-// Writes a float RGB OpenEXR (ZIP compression), through a temporary file renamed into place,
-// so a failure never leaves a partial file. Throws InputError on failure.
-void writeExr(const std::string& path, const EnvMap& map);
+// The one EXR writer: float RGB, or RGBA when `alpha` holds one value per pixel (renders and
+// references: A = geometry mask), ZIP compression, through core/io/output_file.h (atomic
+// replace, devices and stdout written directly, nothing partial on failure or signal).
+// Throws OutputError; std::logic_error for an inconsistent image (a bug in the caller).
+void writeExr(const std::string& path, const EnvMap& map, const std::vector<float>& alpha = {});
 
 }  // namespace envlight

@@ -12,20 +12,18 @@
 #include <ImfStandardAttributes.h>
 #include <ImfThreading.h>
 #include <Iex.h>
-#include <fcntl.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <mutex>
-#include <random>
 #include <string>
 #include <vector>
 
 #include "core/io/envmap_io_detail.h"
+#include "core/io/file_read.h"
+#include "core/io/output_file.h"
 
 namespace envlight::detail {
 namespace {
@@ -209,50 +207,43 @@ LoadedMap loadExr(const uint8_t* data, size_t size, const std::string& name, con
 
 namespace {
 
-// Writes to a file descriptor. Errors are remembered as well as thrown, because OutputFile
-// writes its chunk table in its destructor, which swallows exceptions.
-class FdOStream final : public Imf::OStream {
+// OpenEXR's output stream over an OutputFile. A regular file is written in place (the library
+// seeks back to fill in its chunk table); a device, FIFO or stdout cannot seek, so the file is
+// assembled in memory and written in one go. Errors are remembered as well as thrown, because
+// OutputFile writes its chunk table in its destructor, which swallows exceptions.
+class OutputFileStream final : public Imf::OStream {
 public:
-    FdOStream(int fd, const std::string& name) : Imf::OStream(name.c_str()), fd_(fd) {}
+    explicit OutputFileStream(OutputFile& out) : Imf::OStream(out.path().c_str()), out_(out) {}
 
     void write(const char c[], int n) override {
-        while (n > 0) {
-            const ssize_t w = ::pwrite(fd_, c, size_t(n), off_t(pos_));
-            if (w < 0 && errno == EINTR) continue;
-            if (w <= 0) {
-                error_ = w < 0 ? errno : EIO;
-                throw Iex::ErrnoExc(std::strerror(error_));
+        if (n <= 0) return;
+        try {
+            if (out_.seekable()) {
+                out_.writeAt(pos_, c, size_t(n));
+            } else {
+                if (memory_.size() < pos_ + uint64_t(n)) memory_.resize(size_t(pos_) + size_t(n));
+                std::memcpy(memory_.data() + pos_, c, size_t(n));
             }
-            c += w;
-            n -= int(w);
-            pos_ += uint64_t(w);
+        } catch (const std::exception& e) {
+            if (error_.empty()) error_ = e.what();
+            throw Iex::IoExc(e.what());
         }
+        pos_ += uint64_t(n);
     }
     uint64_t tellp() override { return pos_; }
     void seekp(uint64_t pos) override { pos_ = pos; }
-    int error() const { return error_; }
+    // Sends what was assembled in memory (non-seekable outputs).
+    void finish() {
+        if (!out_.seekable()) out_.write(memory_.data(), memory_.size());
+    }
+    const std::string& error() const { return error_; }
 
 private:
-    int fd_;
+    OutputFile& out_;
     uint64_t pos_ = 0;
-    int error_ = 0;
+    std::string error_;  // the OutputError's message, which names the path
+    std::vector<char> memory_;
 };
-
-// Creates "path.tmp-XXXXXX" exclusively, with the usual 0666-minus-umask permissions (mkstemp
-// would make it 0600, and the rename would keep that).
-int createTemporary(const std::string& path, std::string& tmp) {
-    static std::atomic<unsigned> counter{0};
-    std::random_device rd;
-    for (int attempt = 0; attempt < 100; ++attempt) {
-        char suffix[16];
-        std::snprintf(suffix, sizeof suffix, "%06x", (rd() ^ (counter++ * 0x9e3779b9u)) & 0xffffffu);
-        tmp = path + ".tmp-" + suffix;
-        const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-        if (fd >= 0 || errno != EEXIST) return fd;
-    }
-    errno = EEXIST;
-    return -1;
-}
 
 }  // namespace
 
@@ -260,22 +251,21 @@ int createTemporary(const std::string& path, std::string& tmp) {
 
 namespace envlight {
 
-void writeExr(const std::string& path, const EnvMap& map) {
-    using detail::fail;
-    if (map.width <= 0 || map.height <= 0 || map.rgb.size() != map.pixelCount() * 3)
-        fail(path, "cannot write an empty or inconsistent map (" + std::to_string(map.width) + " x " +
-                       std::to_string(map.height) + ", " + std::to_string(map.rgb.size()) + " values)");
-    std::string tmp;
-    const int fd = detail::createTemporary(path, tmp);
-    if (fd < 0) fail(path, "cannot create a temporary file " + tmp + " (" + std::strerror(errno) + ")");
-
+void writeExr(const std::string& path, const EnvMap& map, const std::vector<float>& alpha) {
+    if (map.width <= 0 || map.height <= 0 || map.rgb.size() != map.pixelCount() * 3 ||
+        (!alpha.empty() && alpha.size() != map.pixelCount()))
+        throw std::logic_error("writeExr: empty or inconsistent image (" + std::to_string(map.width) + " x " +
+                               std::to_string(map.height) + ", " + std::to_string(map.rgb.size()) + " RGB values, " +
+                               std::to_string(alpha.size()) + " alpha values)");
+    OutputFile out(path);
     std::string error;
     try {
-        detail::FdOStream stream(fd, tmp);
+        detail::OutputFileStream stream(out);
         {
             Imf::Header header(map.width, map.height);
             header.compression() = Imf::ZIP_COMPRESSION;
             for (const char* c : {"R", "G", "B"}) header.channels().insert(c, Imf::Channel(Imf::FLOAT));
+            if (!alpha.empty()) header.channels().insert("A", Imf::Channel(Imf::FLOAT));
             Imf::OutputFile file(stream, header, Imf::globalThreadCount());
             Imf::FrameBuffer fb;
             // The library only reads through these pointers when writing.
@@ -284,24 +274,26 @@ void writeExr(const std::string& path, const EnvMap& map) {
             for (int c = 0; c < 3; ++c)
                 fb.insert(c == 0 ? "R" : c == 1 ? "G" : "B",
                           Imf::Slice(Imf::FLOAT, base + size_t(c) * sizeof(float), 3 * sizeof(float), row));
+            if (!alpha.empty())
+                fb.insert("A", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(const_cast<float*>(alpha.data())),
+                                          sizeof(float), size_t(map.width) * sizeof(float)));
             file.setFrameBuffer(fb);
             file.writePixels(map.height);
         }  // the destructor writes the chunk table
-        if (stream.error()) error = std::strerror(stream.error());
-    } catch (const std::exception& e) {
+        if (stream.error().empty()) stream.finish();
+        error = stream.error();
+    } catch (const OutputError& e) {
         error = e.what();
-    } catch (...) {
-        error = "unknown error";
+    } catch (const std::exception& e) {
+        error = printable(path) + ": cannot write: " + e.what();
     }
-    if (error.empty() && ::fsync(fd) != 0) error = std::string("fsync: ") + std::strerror(errno);
-    if (::close(fd) != 0 && error.empty()) error = std::string("close: ") + std::strerror(errno);
-    if (error.empty() && std::rename(tmp.c_str(), path.c_str()) != 0)
-        error = "cannot rename " + tmp + " into place (" + std::strerror(errno) + ")";
-    if (!error.empty()) {
-        ::unlink(tmp.c_str());
-        std::replace(error.begin(), error.end(), '\n', ' ');
-        fail(path, "cannot write: " + error);
+    if (error.empty()) {
+        out.commit();
+        return;
     }
+    out.discard();
+    std::replace(error.begin(), error.end(), '\n', ' ');
+    throw OutputError(error);
 }
 
 }  // namespace envlight

@@ -14,10 +14,12 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
 #include "core/io/io_test_util.h"
+#include "core/io/output_file.h"
 
 namespace envlight {
 namespace {
@@ -318,13 +320,24 @@ TEST_F(ExrWrite, writeIsAtomicAndRoundTripsExactly) {
     EXPECT_EQ(fs::status(path("out.exr")).permissions(), fs::perms(0666 & ~mask));
 }
 
+// Runs `write`, which must throw OutputError with one line naming `name` and containing `expected`.
+void expectOutputError(const std::function<void()>& write, const std::string& name, const std::string& expected) {
+    try {
+        write();
+        ADD_FAILURE() << "no OutputError for " << name;
+    } catch (const OutputError& e) {
+        const std::string msg = e.what();
+        EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+        EXPECT_NE(msg.find(name), std::string::npos) << msg;
+        EXPECT_NE(msg.find(expected), std::string::npos) << "expected \"" << expected << "\" in: " << msg;
+    }
+}
+
 TEST_F(ExrWrite, writeFailureLeavesNoPartialFile) {
     const EnvMap m = hdrPattern(64, 64);
-    expectInputError([&] { writeExr(path("missing-dir/out.exr"), m); }, "missing-dir/out.exr",
-                     "cannot create a temporary file");
-    // The target is a directory: the rename fails after a complete write; the temporary goes.
+    expectOutputError([&] { writeExr(path("missing-dir/out.exr"), m); }, "missing-dir/out.exr", "does not exist");
     fs::create_directory(path("taken.exr"));
-    expectInputError([&] { writeExr(path("taken.exr"), m); }, "taken.exr", "cannot rename");
+    expectOutputError([&] { writeExr(path("taken.exr"), m); }, "taken.exr", "is a folder");
     EXPECT_EQ(filesIn(dir_), std::vector<std::string>{"taken.exr"});
 
     // The disk "fills up" in the middle of writing (a file size limit): the old file survives.
@@ -339,7 +352,7 @@ TEST_F(ExrWrite, writeFailureLeavesNoPartialFile) {
     std::string msg;
     try {
         writeExr(path("keep.exr"), hdrPattern(256, 128));
-    } catch (const InputError& e) {
+    } catch (const OutputError& e) {
         msg = e.what();
     }
     setrlimit(RLIMIT_FSIZE, &old);
@@ -349,12 +362,24 @@ TEST_F(ExrWrite, writeFailureLeavesNoPartialFile) {
     EXPECT_EQ(filesIn(dir_), (std::vector<std::string>{"keep.exr", "taken.exr"}));
 }
 
-TEST_F(ExrWrite, writeRejectsEmptyOrInconsistentMap) {
+TEST_F(ExrWrite, alphaRoundTripsExactlyAsAFourthChannel) {
+    const EnvMap m = hdrPattern(7, 5);
+    std::vector<float> alpha(m.pixelCount(), 0.0f);
+    alpha[3] = 1.0f;
+    alpha[20] = 0.25f;
+    writeExr(path("a.exr"), m, alpha);
+    const LoadedMap back = loadEnvMap(path("a.exr"));
+    EXPECT_EQ(back.format, "OpenEXR float RGBA ZIP scanline 7x5");
+    EXPECT_EQ(back.map.rgb, m.rgb);
+}
+
+TEST_F(ExrWrite, anInconsistentImageIsABugNotAnOutputError) {
     EnvMap empty;
-    expectInputError([&] { writeExr(path("e.exr"), empty); }, "e.exr", "cannot write an empty or inconsistent map");
+    EXPECT_THROW(writeExr(path("e.exr"), empty), std::logic_error);
     EnvMap bad = hdrPattern(4, 4);
     bad.rgb.pop_back();
-    expectInputError([&] { writeExr(path("b.exr"), bad); }, "b.exr", "cannot write an empty or inconsistent map");
+    EXPECT_THROW(writeExr(path("b.exr"), bad), std::logic_error);
+    EXPECT_THROW(writeExr(path("c.exr"), hdrPattern(4, 4), std::vector<float>(3)), std::logic_error);
     EXPECT_TRUE(filesIn(dir_).empty());
 }
 

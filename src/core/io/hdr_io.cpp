@@ -14,22 +14,7 @@
 
 #include "core/io/envmap_io_detail.h"
 
-// Our own private copy of stb_image: static functions and state (so no other part of the program
-// can change its settings, e.g. the vertical flip), HDR only, from memory only.
-#define STB_IMAGE_STATIC
-#define STB_IMAGE_IMPLEMENTATION
-#define STBI_ONLY_HDR
-#define STBI_NO_STDIO
-#define STBI_MAX_DIMENSIONS (1 << 24)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wunused-function"
-#pragma GCC diagnostic ignored "-Wunused-parameter"
-#pragma GCC diagnostic ignored "-Wshadow"
-#pragma GCC diagnostic ignored "-Wsign-compare"
-#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
-#pragma GCC diagnostic ignored "-Wimplicit-fallthrough"
-#include <stb_image.h>
-#pragma GCC diagnostic pop
+#include "core/io/stb.h"
 
 namespace envlight::detail {
 namespace {

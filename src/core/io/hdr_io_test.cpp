@@ -13,14 +13,7 @@
 
 #include "core/io/io_test_util.h"
 
-// A private copy of the writer (static functions), so no other test's copy can collide.
-#define STB_IMAGE_WRITE_STATIC
-#define STB_IMAGE_WRITE_IMPLEMENTATION
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wunused-function"
-#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
-#include <stb_image_write.h>
-#pragma GCC diagnostic pop
+#include "core/io/stb.h"
 
 namespace envlight {
 namespace {

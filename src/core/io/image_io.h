@@ -1,10 +1,12 @@
-// 8-bit images and PNG output (stb_image_write, compiled privately into image_io.cpp).
+// 8-bit images and PNG output (stb_image_write; the file through core/io/output_file.h).
 #pragma once
 
 #include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "core/io/output_file.h"
 
 namespace envlight {
 
@@ -14,7 +16,7 @@ struct Rgb8Image {
     std::vector<uint8_t> pixels;  // width * height * 3
 
     Rgb8Image() = default;
-    Rgb8Image(int w, int h);  // black; throws std::invalid_argument unless w, h > 0
+    Rgb8Image(int w, int h);  // black; throws std::logic_error unless w, h > 0
     uint8_t* at(int x, int y) { return pixels.data() + (size_t(y) * size_t(width) + size_t(x)) * 3; }
     const uint8_t* at(int x, int y) const { return pixels.data() + (size_t(y) * size_t(width) + size_t(x)) * 3; }
     void set(int x, int y, uint8_t r, uint8_t g, uint8_t b) {
@@ -23,18 +25,12 @@ struct Rgb8Image {
     }
 };
 
-// A file we could not write. The message is one line and names the path.
-struct ImageWriteError : std::runtime_error {
-    using std::runtime_error::runtime_error;
-};
-
 // PNG bytes of `channels` (3: RGB, 4: RGBA) 8-bit interleaved pixels, rows top to bottom.
-// Throws std::invalid_argument for bad sizes, ImageWriteError if encoding fails.
+// Throws std::logic_error for bad sizes (a bug in the caller).
 std::vector<uint8_t> encodePng(int width, int height, int channels, const uint8_t* data);
 
-// Writes a PNG atomically: into a temporary file in the same directory, then renamed over
-// `path`, so readers never see a partial file; the temporary is removed on failure. Throws
-// ImageWriteError.
+// Writes a PNG through OutputFile (core/io/output_file.h: atomic replace, devices and stdout
+// written directly, nothing partial on failure). Throws OutputError.
 void writePng(const std::string& path, int width, int height, int channels, const uint8_t* data);
 void writePng(const std::string& path, const Rgb8Image& image);
 

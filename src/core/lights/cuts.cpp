@@ -99,16 +99,16 @@ struct Candidate {
 
 void requireCutChannels(const SummedAreaTable& sat) {
     if ((sat.channels() & kCutChannels) != kCutChannels)
-        throw std::invalid_argument("cut evaluation needs the SAT's L and moment channels (kCutChannels)");
+        throw std::logic_error("cut evaluation needs the SAT's L and moment channels (kCutChannels)");
 }
 
 }  // namespace
 
 double cutCost(const SummedAreaTable& sat, Method method, const Box& b, int axis, int position) {
-    if (axis != 0 && axis != 1) throw std::invalid_argument("cutCost: axis must be 0 or 1");
+    if (axis != 0 && axis != 1) throw std::logic_error("cutCost: axis must be 0 or 1");
     int lo, hi;
     axisRange(b, axis, lo, hi);
-    if (!(lo < position && position < hi)) throw std::invalid_argument("cutCost: position outside the box");
+    if (!(lo < position && position < hi)) throw std::logic_error("cutCost: position outside the box");
     return method == Method::MedianCut ? medianCost(sat, b, axis, position) : varianceCost(sat, b, axis, position);
 }
 
@@ -146,7 +146,7 @@ void CpuCutEvaluator::bestCuts(Method method, const std::vector<Box>& regions, s
 
 std::vector<Box> Partition::leavesAtCount(int n) const {
     if (nodes.empty() || n < 1 || n > int(splits.size()) + 1)
-        throw std::invalid_argument("leavesAtCount: n must be in 1.." + std::to_string(splits.size() + 1));
+        throw std::logic_error("leavesAtCount: n must be in 1.." + std::to_string(splits.size() + 1));
     // A node is internal in the n-leaf set iff it was among the first n-1 splits.
     std::vector<Box> out;
     out.reserve(size_t(n));
@@ -327,22 +327,26 @@ private:
 
 }  // namespace
 
-Partition partitionMap(const SummedAreaTable& sat, const PartitionOptions& opt, CutEvaluator& eval) {
-    if (opt.count < 1) throw std::invalid_argument("count must be >= 1");
-    if (opt.split == Split::Dfs && (opt.count & (opt.count - 1)) != 0) {
+std::string lightCountProblem(int count, Split split) {
+    if (count < 1) return "the light count must be >= 1 (got " + std::to_string(count) + ")";
+    if (split == Split::Dfs && (count & (count - 1)) != 0) {
         int lower = 1;
-        while (lower <= opt.count / 2) lower *= 2;
-        throw std::invalid_argument("the dfs split needs a power-of-two count, got " + std::to_string(opt.count) +
-                                    " (use " + std::to_string(lower) + " or " + std::to_string(int64_t(lower) * 2) +
-                                    ", or the greedy split)");
+        while (lower <= count / 2) lower *= 2;
+        return "the dfs split gives 2^k lights; " + std::to_string(count) + " is not a power of two (use " +
+               std::to_string(lower) + " or " + std::to_string(int64_t(lower) * 2) + ", or --split greedy for any count)";
     }
-    if (opt.batch < 1) throw std::invalid_argument("batch must be >= 1");
+    return "";
+}
+
+Partition partitionMap(const SummedAreaTable& sat, const PartitionOptions& opt, CutEvaluator& eval) {
+    if (const std::string why = lightCountProblem(opt.count, opt.split); !why.empty()) throw std::logic_error(why);
+    if (opt.batch < 1) throw std::logic_error("batch must be >= 1");
     requireCutChannels(sat);
     return Builder(sat, opt, eval).run();
 }
 
 Partition partitionMap(const SummedAreaTable& sat, const PartitionOptions& opt) {
-    if (opt.count < 1) throw std::invalid_argument("count must be >= 1");
+    if (opt.count < 1) throw std::logic_error(lightCountProblem(opt.count, opt.split));
     CpuCutEvaluator eval(sat);
     return partitionMap(sat, opt, eval);
 }

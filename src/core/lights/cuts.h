@@ -79,7 +79,7 @@ public:
 // The reference: an exhaustive scan of the candidates with the O(1) SAT costs above.
 class CpuCutEvaluator : public CutEvaluator {
 public:
-    // The SAT must carry kCutChannels (throws std::invalid_argument otherwise); it must outlive
+    // The SAT must carry kCutChannels (throws std::logic_error otherwise); it must outlive
     // the evaluator.
     explicit CpuCutEvaluator(const SummedAreaTable& sat);
     void bestCuts(Method method, const std::vector<Box>& regions, std::vector<CutChoice>& out) override;
@@ -135,13 +135,17 @@ struct Partition {
     int produced() const { return int(leaves.size()); }
     // The leaf set after the first n-1 splits (1 <= n <= splits.size() + 1), in tree order.
     // For a greedy run this is exactly partitionMap's result for count n, so one run with
-    // count Nmax serves every N <= Nmax (O(n) per call). Throws std::invalid_argument.
+    // count Nmax serves every N <= Nmax (O(n) per call). Throws std::logic_error.
     std::vector<Box> leavesAtCount(int n) const;
 };
 
+// Why `count` lights cannot be asked of `split` (count < 1, or not a power of two for dfs), in
+// one line; "" if they can. The CLI reports it as a usage error; partitionMap as a bug.
+std::string lightCountProblem(int count, Split split);
+
 // Splits the map into opt.count regions. The SAT must carry kCutChannels. Throws
-// std::invalid_argument (one-line message) for count < 1 ("count must be >= 1"), a
-// non-power-of-two count with Split::Dfs, or batch < 1. Asking for more lights than the map
+// std::logic_error (a precondition: callers check lightCountProblem first) for a count that
+// lightCountProblem refuses, or batch < 1. Asking for more lights than the map
 // yields returns as many as it yields with clamped set: greedy reaches one light per pixel;
 // dfs stops where regions become 1x1.
 // All-black map: still `count` regions that tile the map (geometric bisection by the tie

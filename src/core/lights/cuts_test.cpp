@@ -36,10 +36,10 @@ Partition run(const SummedAreaTable& sat, Method m, Split s, int n, int batch = 
     return partitionMap(sat, o);
 }
 
-std::string invalidArgumentMessage(const SummedAreaTable& sat, Method m, Split s, int n) {
+std::string preconditionMessage(const SummedAreaTable& sat, Method m, Split s, int n) {
     try {
         run(sat, m, s, n);
-    } catch (const std::invalid_argument& e) {
+    } catch (const std::logic_error& e) {
         return e.what();
     }
     return "(no exception)";
@@ -47,12 +47,13 @@ std::string invalidArgumentMessage(const SummedAreaTable& sat, Method m, Split s
 
 TEST(Cuts, countBelowOneIsAnError) {
     for (int n : {0, -1, -1000})
-        for (Split s : {Split::Dfs, Split::Greedy}) EXPECT_EQ(invalidArgumentMessage(sky256Sat(), Method::MedianCut, s, n), "count must be >= 1");
+        for (Split s : {Split::Dfs, Split::Greedy}) EXPECT_EQ(preconditionMessage(sky256Sat(), Method::MedianCut, s, n), lightCountProblem(n, s));
+    EXPECT_NE(lightCountProblem(0, Split::Greedy).find("must be >= 1"), std::string::npos);
 }
 
 TEST(Cuts, dfsNeedsAPowerOfTwoCount) {
-    const std::string msg = invalidArgumentMessage(sky256Sat(), Method::Variance, Split::Dfs, 5);
-    EXPECT_NE(msg.find("power-of-two"), std::string::npos) << msg;
+    const std::string msg = preconditionMessage(sky256Sat(), Method::Variance, Split::Dfs, 5);
+    EXPECT_NE(msg.find("power of two"), std::string::npos) << msg;
     EXPECT_NE(msg.find("use 4 or 8"), std::string::npos) << msg;
     EXPECT_EQ(msg.find('\n'), std::string::npos);
     EXPECT_NO_THROW(run(sky256Sat(), Method::Variance, Split::Greedy, 5));
@@ -371,8 +372,8 @@ TEST(Cuts, countAboveWhatTheMapYieldsIsClampedWithAWarning) {
 
 TEST(Cuts, leavesAtCountRejectsOutOfRange) {
     const Partition p = run(sky256Sat(), Method::MedianCut, Split::Greedy, 10);
-    EXPECT_THROW(p.leavesAtCount(0), std::invalid_argument);
-    EXPECT_THROW(p.leavesAtCount(11), std::invalid_argument);
+    EXPECT_THROW(p.leavesAtCount(0), std::logic_error);
+    EXPECT_THROW(p.leavesAtCount(11), std::logic_error);
     EXPECT_EQ(p.leavesAtCount(10), p.leaves);
 }
 
@@ -420,9 +421,9 @@ TEST(Cuts, customEvaluatorIsCalledInBatches) {
 
 TEST(Cuts, cutCostRejectsPositionsOutsideTheBox) {
     const Box b{10, 10, 20, 15};
-    EXPECT_THROW(cutCost(sky256Sat(), Method::Variance, b, 0, 10), std::invalid_argument);
-    EXPECT_THROW(cutCost(sky256Sat(), Method::Variance, b, 1, 15), std::invalid_argument);
-    EXPECT_THROW(cutCost(sky256Sat(), Method::Variance, b, 2, 12), std::invalid_argument);
+    EXPECT_THROW(cutCost(sky256Sat(), Method::Variance, b, 0, 10), std::logic_error);
+    EXPECT_THROW(cutCost(sky256Sat(), Method::Variance, b, 1, 15), std::logic_error);
+    EXPECT_THROW(cutCost(sky256Sat(), Method::Variance, b, 2, 12), std::logic_error);
     EXPECT_GE(cutCost(sky256Sat(), Method::MedianCut, b, 0, 15), 0.0);
 }
 
@@ -436,7 +437,7 @@ TEST(Cuts, namesParseBack) {
 TEST(Cuts, satWithoutCutChannelsIsRejected) {
     const SummedAreaTable sat = buildSatReference(testutil::randomMap(8, 4, 1), kLightChannels);
     PartitionOptions o;
-    EXPECT_THROW(partitionMap(sat, o), std::invalid_argument);
+    EXPECT_THROW(partitionMap(sat, o), std::logic_error);
 }
 
 }  // namespace

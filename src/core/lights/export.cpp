@@ -1,5 +1,7 @@
 #include "core/lights/export.h"
 
+#include "core/io/envmap_io.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -74,7 +76,7 @@ std::array<double, 4> shortestArc(const glm::dvec3& a, const glm::dvec3& b) {
 
 std::array<double, 4> rotationFromMinusZ(const glm::dvec3& travel) {
     const double len = std::sqrt(glm::dot(travel, travel));
-    if (!(len > 0) || !std::isfinite(len)) throw std::invalid_argument("rotationFromMinusZ: zero or non-finite direction");
+    if (!(len > 0) || !std::isfinite(len)) throw std::logic_error("rotationFromMinusZ: zero or non-finite direction");
     const glm::dvec3 t = travel / len;
     const glm::dvec3 minusZ{0, 0, -1};
     // 1 + a.b cancels as b approaches -a; there, first turn -Z to +Z (pi about Y), then take
@@ -123,7 +125,7 @@ std::string exportJson(const ExportInfo& info, const std::vector<Light>& lights)
 std::vector<Light> parseLightsJson(const std::string& text) {
     try {
         const json j = json::parse(text);
-        if (j.at("format").get<std::string>() != "envlight-lights") throw std::invalid_argument("not an envlight-lights file");
+        if (j.at("format").get<std::string>() != "envlight-lights") throw InputError("not an envlight-lights file");
         std::vector<Light> out;
         for (const json& e : j.at("lights")) {
             Light l;
@@ -145,12 +147,12 @@ std::vector<Light> parseLightsJson(const std::string& text) {
         }
         return out;
     } catch (const json::exception& e) {
-        throw std::invalid_argument(std::string("malformed light-set JSON: ") + e.what());
+        throw InputError(std::string("malformed light-set JSON: ") + e.what());
     }
 }
 
 std::string exportGltf(const ExportInfo& info, const std::vector<Light>& lights, const GltfOptions& opt) {
-    if (!(opt.luxPerUnit >= 0) || !std::isfinite(opt.luxPerUnit)) throw std::invalid_argument("luxPerUnit must be finite and >= 0");
+    if (!(opt.luxPerUnit >= 0) || !std::isfinite(opt.luxPerUnit)) throw std::logic_error("luxPerUnit must be finite and >= 0");
     json defs = json::array(), nodes = json::array(), sceneNodes = json::array();
     for (size_t i = 0; i < lights.size(); ++i) {
         const Light& l = lights[i];

@@ -101,7 +101,7 @@ struct ExportInfo {
 
 std::string exportJson(const ExportInfo& info, const std::vector<Light>& lights);
 // Lights back from exportJson's text (direction, rgb, luminance, solid angle, region, angles,
-// bounds). Throws std::invalid_argument with a one-line message on malformed input.
+// bounds). Throws std::logic_error with a one-line message on malformed input.
 std::vector<Light> parseLightsJson(const std::string& text);
 
 struct GltfOptions {

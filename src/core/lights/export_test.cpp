@@ -13,6 +13,7 @@
 #include "core/lights/export.h"
 
 #include "core/frame.h"
+#include "core/io/envmap_io.h"
 #include "core/lights/irradiance.h"
 #include "core/lights/light_test_util.h"
 #include "core/lights/lights.h"
@@ -93,8 +94,8 @@ TEST(Export, jsonRoundTripsEveryField) {
         total += a.rgb[1];
     }
     EXPECT_NEAR(j["totals"]["rgb"][1].get<double>(), total, 1e-12 * total);
-    EXPECT_THROW(parseLightsJson("{\"format\": \"other\"}"), std::invalid_argument);
-    EXPECT_THROW(parseLightsJson("not json"), std::invalid_argument);
+    EXPECT_THROW(parseLightsJson("{\"format\": \"other\"}"), InputError);
+    EXPECT_THROW(parseLightsJson("not json"), InputError);
 }
 
 TEST(Export, jsonSurvivesANonUtf8Source) {
@@ -184,7 +185,7 @@ TEST(Export, nodeRotationIsAccurateInEveryDirection) {
         EXPECT_NEAR(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3], 1.0, 1e-14);
         EXPECT_LT(glm::length(rotate(q, {0, 0, -1}) - t), 1e-14) << t.x << " " << t.y << " " << t.z;
     }
-    EXPECT_THROW(rotationFromMinusZ({0, 0, 0}), std::invalid_argument);
+    EXPECT_THROW(rotationFromMinusZ({0, 0, 0}), std::logic_error);
 }
 
 // Minimal parsing helpers (no std::regex: GCC 12 under -O2 + sanitizers reports false

@@ -19,7 +19,7 @@ std::string IrradianceError::summary() const {
 }
 
 std::vector<glm::dvec3> sphericalFibonacci(int count) {
-    if (count < 1) throw std::invalid_argument("normal count must be >= 1");
+    if (count < 1) throw std::logic_error("normal count must be >= 1");
     // Equal-area bands in y (Archimedes: area is linear in y), azimuth advancing by the golden
     // angle so successive points never line up.
     const double golden = kPi * (3.0 - std::sqrt(5.0));
@@ -128,8 +128,8 @@ IrradianceReference::IrradianceReference(const EnvMap& map, std::vector<glm::dve
                                          const IrradianceOptions& opt)
     : normals_(std::move(normals)) {
     if (map.width <= 0 || map.height <= 0 || map.rgb.size() != map.pixelCount() * 3)
-        throw std::invalid_argument("irradiance of an empty or inconsistent map");
-    if (normals_.empty()) throw std::invalid_argument("irradiance at no normals");
+        throw std::logic_error("irradiance of an empty or inconsistent map");
+    if (normals_.empty()) throw std::logic_error("irradiance at no normals");
     const WeightTables t = pixelWeightTables(map.width, map.height, opt.weighting);
     int f = 1;
     if (!opt.exact && opt.maxExactPixels > 0)

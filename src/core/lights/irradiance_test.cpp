@@ -41,7 +41,7 @@ TEST(Irradiance, sphericalFibonacciIsUnitAndBalanced) {
         sum += v;
     }
     EXPECT_LT(std::sqrt(glm::dot(sum, sum)) / 4096, 1e-3);
-    EXPECT_THROW(sphericalFibonacci(0), std::invalid_argument);
+    EXPECT_THROW(sphericalFibonacci(0), std::logic_error);
 }
 
 TEST(Irradiance, singleHotPixelIsReproducedExactlyByOneLight) {

@@ -7,7 +7,7 @@ namespace envlight {
 
 std::vector<Box> slotRegions(const Partition& p, int n) {
     if (p.nodes.empty() || n < 1 || n > maxCount(p))
-        throw std::invalid_argument("slotRegions: n must be in 1.." + std::to_string(maxCount(p)));
+        throw std::logic_error("slotRegions: n must be in 1.." + std::to_string(maxCount(p)));
     std::vector<int> slotNode(size_t(n), -1);
     std::vector<int> slotOf(p.nodes.size(), -1);
     slotNode[0] = 0;

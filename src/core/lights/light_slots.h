@@ -16,7 +16,7 @@
 namespace envlight {
 
 // The n-region set of `p` in slot order (1 <= n <= maxCount(p)); as a set it equals
-// p.leavesAtCount(n). Throws std::invalid_argument outside that range.
+// p.leavesAtCount(n). Throws std::logic_error outside that range.
 std::vector<Box> slotRegions(const Partition& p, int n);
 inline int maxCount(const Partition& p) { return int(p.splits.size()) + 1; }
 

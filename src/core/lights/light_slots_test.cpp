@@ -45,8 +45,8 @@ TEST_P(Slots, NestedSetsKeepEverySlotButOne) {
         }
         prev = s;
     }
-    EXPECT_THROW(slotRegions(p, 0), std::invalid_argument);
-    EXPECT_THROW(slotRegions(p, maxCount(p) + 1), std::invalid_argument);
+    EXPECT_THROW(slotRegions(p, 0), std::logic_error);
+    EXPECT_THROW(slotRegions(p, maxCount(p) + 1), std::logic_error);
 }
 
 INSTANTIATE_TEST_SUITE_P(Methods, Slots,

@@ -65,7 +65,7 @@ std::vector<long double> rowSolidAnglePrefix(int W, int H, Weighting weighting) 
 std::vector<Light> computeLights(const SummedAreaTable& sat, const std::vector<Box>& regions, Centroid centroid) {
     constexpr ChannelMask need = kLightChannels | (1u << SAT_LTHETA) | (1u << SAT_LPHI);
     if ((sat.channels() & need) != need)
-        throw std::invalid_argument("computeLights needs the SAT's R, G, B, L, L*theta, L*phi and L*xyz channels");
+        throw std::logic_error("computeLights needs the SAT's R, G, B, L, L*theta, L*phi and L*xyz channels");
     const int W = sat.width(), H = sat.height();
     const std::vector<long double> rows = rowSolidAnglePrefix(W, H, sat.weighting());
     const double noise = std::sqrt(std::pow(sat.boxSumErrorBound(SAT_LX), 2) + std::pow(sat.boxSumErrorBound(SAT_LY), 2) +
@@ -74,7 +74,7 @@ std::vector<Light> computeLights(const SummedAreaTable& sat, const std::vector<B
     out.reserve(regions.size());
     for (const Box& b : regions) {
         if (b.empty() || b.x0 < 0 || b.y0 < 0 || b.x1 > W || b.y1 > H)
-            throw std::invalid_argument("computeLights: region outside the map");
+            throw std::logic_error("computeLights: region outside the map");
         RegionSums s;
         s.L = sat.boxSum(SAT_L, b);
         s.Ltheta = sat.boxSum(SAT_LTHETA, b);
@@ -98,7 +98,7 @@ std::vector<Light> computeLightsBruteForce(const EnvMap& map, const std::vector<
     double w[SAT_CHANNEL_COUNT];
     for (const Box& b : regions) {
         if (b.empty() || b.x0 < 0 || b.y0 < 0 || b.x1 > W || b.y1 > H)
-            throw std::invalid_argument("computeLightsBruteForce: region outside the map");
+            throw std::logic_error("computeLightsBruteForce: region outside the map");
         long double acc[SAT_CHANNEL_COUNT] = {}, sa = 0;
         for (int v = b.y0; v < b.y1; ++v) {
             for (int u = b.x0; u < b.x1; ++u) {

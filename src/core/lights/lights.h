@@ -38,7 +38,7 @@ struct Light {
 };
 
 // O(1) per light from a SAT with kLightChannels, plus SAT_LTHETA/SAT_LPHI (kAllChannels
-// has all of them). Throws std::invalid_argument if a needed channel is missing.
+// has all of them). Throws std::logic_error if a needed channel is missing.
 std::vector<Light> computeLights(const SummedAreaTable& sat, const std::vector<Box>& regions,
                                  Centroid centroid = Centroid::Sphere);
 

@@ -243,9 +243,9 @@ TEST(Lights, realMapsConserveEnergyAndTile) {
 
 TEST(Lights, missingChannelsAreRejected) {
     const SummedAreaTable sat = buildSatReference(testutil::randomMap(8, 4, 1), kCutChannels);
-    EXPECT_THROW(computeLights(sat, {Box{0, 0, 8, 4}}), std::invalid_argument);
+    EXPECT_THROW(computeLights(sat, {Box{0, 0, 8, 4}}), std::logic_error);
     const SummedAreaTable full = buildSatReference(testutil::randomMap(8, 4, 1));
-    EXPECT_THROW(computeLights(full, {Box{0, 0, 9, 4}}), std::invalid_argument);
+    EXPECT_THROW(computeLights(full, {Box{0, 0, 9, 4}}), std::logic_error);
 }
 
 }  // namespace

@@ -84,7 +84,7 @@ void pixelWeights(const WeightTables& t, const float* rgb, int u, int v, double 
 
 SummedAreaTable::SummedAreaTable(int width, int height, ChannelMask channels, Weighting weighting)
     : width_(width), height_(height), channels_(channels & kAllChannels), weighting_(weighting) {
-    if (width <= 0 || height <= 0) throw std::invalid_argument("SAT of an empty map");
+    if (width <= 0 || height <= 0) throw std::logic_error("SAT of an empty map");
     for (int c = 0; c < SAT_CHANNEL_COUNT; ++c)
         if (has(c)) planes_[c].assign(size_t(width) * size_t(height), 0.0);
 }
@@ -144,7 +144,7 @@ void computeMagnitudes(const EnvMap& map, SummedAreaTable& sat) {
 
 static void checkMap(const EnvMap& map) {
     if (map.width <= 0 || map.height <= 0 || map.rgb.size() != map.pixelCount() * 3)
-        throw std::invalid_argument("SAT of an empty or inconsistent map");
+        throw std::logic_error("SAT of an empty or inconsistent map");
 }
 
 SummedAreaTable buildSatReference(const EnvMap& map, ChannelMask channels, Weighting weighting) {

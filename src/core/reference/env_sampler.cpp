@@ -10,7 +10,7 @@ namespace envlight {
 
 EnvSampler::EnvSampler(const EnvMap& map) : map_(map), width_(map.width), height_(map.height) {
     if (width_ <= 0 || height_ <= 0 || map.rgb.size() != map.pixelCount() * 3)
-        throw std::invalid_argument("EnvSampler: empty or inconsistent map");
+        throw std::logic_error("EnvSampler: empty or inconsistent map");
     const size_t W = size_t(width_), H = size_t(height_);
     rowCdf_.assign(H + 1, 0.0);
     colCdf_.assign(H * (W + 1), 0.0);

@@ -109,8 +109,8 @@ glm::dvec3 ReferenceRenderer::radiance(const glm::dvec3& origin, const glm::dvec
 }
 
 ReferenceImage ReferenceRenderer::render(const Camera& camera, const ReferenceOptions& o) const {
-    if (o.spp < 1) throw std::invalid_argument("--spp must be at least 1");
-    if (camera.width <= 0 || camera.height <= 0) throw std::invalid_argument("image size must be positive");
+    if (o.spp < 1) throw std::logic_error("--spp must be at least 1");
+    if (camera.width <= 0 || camera.height <= 0) throw std::logic_error("image size must be positive");
     const int W = camera.width, H = camera.height;
     ReferenceImage img;
     img.rgb.width = W;

@@ -88,7 +88,7 @@ public:
     // Both must outlive the renderer. Throws std::runtime_error if Embree fails.
     ReferenceRenderer(const Scene& scene, const EnvMap& map);
 
-    // Throws std::invalid_argument for spp < 1 or a camera with a non-positive size.
+    // Throws std::logic_error for spp < 1 or a camera with a non-positive size.
     ReferenceImage render(const Camera& camera, const ReferenceOptions& options) const;
 
     // The estimate L^ for one camera ray (origin, unit direction), with the S samples of

@@ -361,7 +361,7 @@ TEST(Reference, rejectsZeroSpp) {
     const ReferenceRenderer r(scene, map);
     ReferenceOptions o;
     o.spp = 0;
-    EXPECT_THROW(r.render(lookingDownAtOrigin(4, 4), o), std::invalid_argument);
+    EXPECT_THROW(r.render(lookingDownAtOrigin(4, 4), o), std::logic_error);
 }
 
 }  // namespace

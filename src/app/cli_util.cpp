@@ -1,0 +1,90 @@
+#include "app/cli_util.h"
+
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <stdexcept>
+
+#include "core/image/filmic.h"
+#include "core/io/envmap_io.h"
+#include "core/io/image_io.h"
+#include "core/io/output_file.h"
+
+namespace envlight::app {
+
+void checkOutputs(const std::vector<std::string>& outputs, const std::vector<std::string>& inputs) {
+    std::vector<OutputTarget> seen;
+    for (const std::string& out : outputs) {
+        if (out.empty()) continue;
+        const OutputTarget t = checkOutput(out, inputs);
+        for (const OutputTarget& s : seen)
+            if (t.kind != OutputKind::Stdout && s.resolved == t.resolved)
+                throw OutputError(s.path + " and " + t.path + ": two outputs are the same file");
+        seen.push_back(t);
+    }
+}
+
+std::vector<std::string> sceneInputs(const std::string& sceneArg, const Scene* scene) {
+    std::vector<std::string> in;
+    if (!sceneArg.empty() && sceneArg.rfind("builtin:", 0) != 0) in.push_back(sceneArg);
+    if (scene) in.insert(in.end(), scene->inputFiles.begin(), scene->inputFiles.end());
+    return in;
+}
+
+void checkLightCount(int count, Split split) {
+    const std::string why = lightCountProblem(count, split);
+    if (!why.empty()) throw std::invalid_argument("--count: " + why);
+}
+
+bool parseExposure(const std::string& s, double limit, double& ev) {
+    if (s == "auto") return false;
+    char* end = nullptr;
+    ev = std::strtod(s.c_str(), &end);
+    if (end == s.c_str() || *end != '\0' || !std::isfinite(ev) || std::abs(ev) > limit) {
+        char range[32];
+        std::snprintf(range, sizeof range, "[-%g, %g]", limit, limit);
+        throw std::invalid_argument("--exposure: '" + s + "' is not 'auto' or a number of EV stops in " + range);
+    }
+    return true;
+}
+
+std::string lowerExtension(const std::string& path) {
+    std::string ext = std::filesystem::path(path).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    return ext;
+}
+
+void checkImageExtension(const std::string& path) {
+    const std::string ext = lowerExtension(path);
+    if (ext != ".exr" && ext != ".png")
+        throw std::invalid_argument("-o " + path + ": the output must end in .exr (linear RGBA) or .png (tone-mapped)");
+}
+
+double writeRenderImage(const std::string& path, const EnvMap& rgb, const std::vector<float>& alpha, bool autoExposure,
+                        double exposureEv) {
+    if (lowerExtension(path) == ".exr") {
+        writeExr(path, rgb, alpha);
+        return 0;
+    }
+    if (autoExposure) exposureEv = autoExposureEv(rgb, alpha);
+    writePng(path, toneMapFilmic(rgb, exposureEv));
+    return exposureEv;
+}
+
+const CLI::Validator& finiteNumber() {
+    static const CLI::Validator v(
+        [](std::string& s) -> std::string {
+            char* end = nullptr;
+            const double x = std::strtod(s.c_str(), &end);
+            if (end == s.c_str() || *end != '\0' || !std::isfinite(x)) return "'" + s + "' is not a finite number";
+            return "";
+        },
+        "FINITE", "finite number");
+    return v;
+}
+
+}  // namespace envlight::app

@@ -1,0 +1,46 @@
+// Helpers the subcommands share: output checks before the work starts, light-count and
+// exposure parsing, writing a render by extension, and CLI11 validators.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/envmap.h"
+#include "core/lights/cuts.h"
+#include "core/scene/scene.h"
+
+namespace CLI {
+class Validator;
+}
+
+namespace envlight::app {
+
+// Before a long run: every output resolves to something writable (core/io/output_file.h), no
+// output is one of `inputs`, and no two outputs are the same file. Empty names are skipped.
+// Throws OutputError.
+void checkOutputs(const std::vector<std::string>& outputs, const std::vector<std::string>& inputs);
+
+// The files a command reads for a scene argument: the scene file itself (empty for builtin
+// scenes), and once loaded, every file it referred to.
+std::vector<std::string> sceneInputs(const std::string& sceneArg, const Scene* scene = nullptr);
+
+// --count N with --split: std::invalid_argument (usage) with lightCountProblem's message.
+void checkLightCount(int count, Split split);
+
+// "auto" or a finite number of EV stops within +-limit. Returns false for auto. Throws
+// std::invalid_argument naming --exposure.
+bool parseExposure(const std::string& s, double limit, double& ev);
+
+// ".exr" / ".png" / ... of a path, lower case.
+std::string lowerExtension(const std::string& path);
+// -o of render and reference: .exr or .png, else std::invalid_argument (usage).
+void checkImageExtension(const std::string& path);
+// .exr: linear float RGBA (A = `alpha`, the geometry mask); .png: exposure (auto: the log-average
+// of the geometry to 0.18), ACES filmic, sRGB. Returns the exposure used (0 for EXR).
+double writeRenderImage(const std::string& path, const EnvMap& rgb, const std::vector<float>& alpha, bool autoExposure,
+                        double exposureEv);
+
+// CLI11 check: a finite number (CLI::Range lets NaN through, and inf where the range is open).
+const CLI::Validator& finiteNumber();
+
+}  // namespace envlight::app
