@@ -30,7 +30,7 @@ std::string deviceIndexProblem(std::string& s) {
     char* end = nullptr;
     const long long v = std::strtoll(s.c_str(), &end, 10);
     if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos || *end || errno == ERANGE || v > INT_MAX)
-        return "'" + s + "' is not a device index (a number from 0; see `envlight devices`)";
+        return "'" + s + "' is not a device index (--device N or ENVLIGHT_DEVICE=N, N from 0; see `envlight devices`)";
     return "";
 }
 

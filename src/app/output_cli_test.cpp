@@ -90,6 +90,16 @@ TEST_F(OutputCli, aDeviceNodeOutputIsWrittenAndStaysADevice) {
     EXPECT_EQ(files(), std::vector<std::string>{"null"});
 }
 
+TEST_F(OutputCli, devStdoutIsWrittenInPlace) {
+    // Our own stdout (a pipe to this test): /dev/stdout -> /proc/self/fd/1 -> pipe:[N].
+    const CliRun r = runCli("--cpu lights builtin:sky:64x32 --count 2 -o /dev/stdout", "", false);
+    EXPECT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("\"envlight-lights\""), std::string::npos) << r.out;
+    const CliRun dash = runCli("--cpu lights builtin:sky:64x32 --count 2 -o -", "", false);
+    EXPECT_EQ(dash.code, 0) << dash.out;
+    EXPECT_NE(dash.out.find("\"envlight-lights\""), std::string::npos) << dash.out;
+}
+
 TEST_F(OutputCli, aFullDiskIsExitOneNamingThePath) {
     if (::mknod(path("full").c_str(), S_IFCHR | 0666, makedev(1, 7)) != 0)
         GTEST_SKIP() << "mknod not permitted here (needs CAP_MKNOD; CI runs as root)";

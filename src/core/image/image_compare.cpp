@@ -58,9 +58,9 @@ ImageMetrics compareImages(const EnvMap& ref, const EnvMap& test, const std::vec
 }
 
 std::vector<uint8_t> withoutBrightestPixels(const EnvMap& ref, const std::vector<uint8_t>& mask, double fraction) {
-    if (!(fraction >= 0.0 && fraction < 1.0)) throw std::invalid_argument("fraction of pixels must be in [0, 1)");
+    if (!(fraction >= 0.0 && fraction < 1.0)) throw std::logic_error("fraction of pixels must be in [0, 1)");
     if (!mask.empty() && mask.size() != ref.pixelCount())
-        throw std::invalid_argument("mask size differs from the image size");
+        throw std::logic_error("mask size differs from the image size");
     std::vector<uint8_t> out = mask.empty() ? std::vector<uint8_t>(ref.pixelCount(), 1) : mask;
     std::vector<std::pair<double, size_t>> lum;  // (-Y, index): sorting ascending puts the brightest first
     for (size_t p = 0; p < ref.pixelCount(); ++p)

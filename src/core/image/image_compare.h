@@ -48,7 +48,7 @@ ImageMetrics compareImages(const EnvMap& reference, const EnvMap& test, const st
 // x count) of largest luminance (Rec. 709 Y of the reference) are left out, ties broken by the
 // pixel index so the result is deterministic. With fraction 0.001, a sun's glint on a chrome
 // ball (a handful of pixels that can hold most of sum (t - r)^2) cannot decide relRMSE alone.
-// Throws std::invalid_argument for a fraction outside [0, 1) or a mask of the wrong size.
+// Throws std::logic_error for a fraction outside [0, 1) or a mask of the wrong size.
 std::vector<uint8_t> withoutBrightestPixels(const EnvMap& reference, const std::vector<uint8_t>& mask, double fraction);
 
 struct RgbaImage {

@@ -117,8 +117,8 @@ TEST(ImageCompare, brightestPixelsLeftOutAreTheCeilOfTheFractionWithinTheMask) {
     EXPECT_GT(compareImages(r, t).relRmse, 0.5);
     EXPECT_EQ(compareImages(r, t, all).relRmse, 0.0);
     EXPECT_EQ(withoutBrightestPixels(r, {}, 0.0), std::vector<uint8_t>(r.pixelCount(), 1));
-    EXPECT_THROW(withoutBrightestPixels(r, {}, 1.0), std::invalid_argument);
-    EXPECT_THROW(withoutBrightestPixels(r, {1, 0}, 0.001), std::invalid_argument);
+    EXPECT_THROW(withoutBrightestPixels(r, {}, 1.0), std::logic_error);
+    EXPECT_THROW(withoutBrightestPixels(r, {1, 0}, 0.001), std::logic_error);
 }
 
 }  // namespace

@@ -134,7 +134,7 @@ TEST(Repair, summaryIsOneShortLine) {
 TEST(Repair, rejectsInconsistentMap) {
     EnvMap m = mapOf({1, 2, 3}, 1);
     m.width = 2;
-    EXPECT_THROW(repairPixels(m, false, "m"), std::invalid_argument);
+    EXPECT_THROW(repairPixels(m, false, "m"), std::logic_error);
 }
 
 }  // namespace

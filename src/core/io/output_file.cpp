@@ -2,7 +2,6 @@
 
 #include <fcntl.h>
 #include <limits.h>
-#include <pthread.h>
 #include <signal.h>
 #include <sys/random.h>
 #include <sys/stat.h>
@@ -93,22 +92,6 @@ void unregisterTemporary(int slot) {
     gSlots[slot].state.store(0);
 }
 
-// Blocks the cleanup signals in this thread for a scope: between creating a temporary and
-// registering it, a signal would leave it behind.
-class SignalBlock {
-public:
-    SignalBlock() {
-        sigset_t set;
-        sigemptyset(&set);
-        for (int s : kCleanupSignals) sigaddset(&set, s);
-        pthread_sigmask(SIG_BLOCK, &set, &old_);
-    }
-    ~SignalBlock() { pthread_sigmask(SIG_SETMASK, &old_, nullptr); }
-
-private:
-    sigset_t old_;
-};
-
 // 12 characters from 62: 71 random bits, from the kernel's generator.
 std::string randomSuffix() {
     static const char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789";
@@ -169,6 +152,17 @@ OutputTarget resolveOutput(const std::string& path) {
         return t;
     }
     if (path.empty()) throw OutputError("an output path is empty");
+    // A device or FIFO, however it is reached, is written in place. This also covers the
+    // kernel's "magic" links such as /dev/stdout -> /proc/self/fd/1 -> pipe:[N], which stat()
+    // follows but whose link text names no path.
+    struct stat direct {};
+    if (::stat(path.c_str(), &direct) == 0 && (S_ISCHR(direct.st_mode) || S_ISFIFO(direct.st_mode))) {
+        t.kind = OutputKind::Direct;
+        int err = 0;
+        t.resolved = canonical(path, err);
+        if (err) t.resolved = path;
+        return t;
+    }
     // Follow symlinks ourselves, so that a dangling one leads to the file it will create.
     std::string p = path;
     struct stat st {};
@@ -262,14 +256,22 @@ OutputFile::OutputFile(const std::string& path) {
     const bool replacing = ::fstatat(dirFd_, target_.name.c_str(), &old, 0) == 0 && S_ISREG(old.st_mode);
     int err = EEXIST;
     {
-        const SignalBlock block;
         installHandlers();
+        // Registered before it is created: the block covers only this thread, and a signal for
+        // the process may run the handler on any other (a renderer's, OpenEXR's). A handler
+        // that runs before the file exists unlinks nothing; if the name was taken (EEXIST, which
+        // 71 random bits make a planted file's chance, not a collision's) the entry goes again
+        // before anything else can happen in this thread.
         for (int attempt = 0; attempt < 32 && fd_ < 0 && err == EEXIST; ++attempt) {
             tempName_ = std::string(kOutputTempPrefix) + randomSuffix();
+            slot_ = registerTemporary(join(target_.folder, tempName_));
             fd_ = ::openat(dirFd_, tempName_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
             err = fd_ < 0 ? errno : 0;
+            if (fd_ < 0) {
+                unregisterTemporary(slot_);
+                slot_ = -1;
+            }
         }
-        if (fd_ >= 0) slot_ = registerTemporary(join(target_.folder, tempName_));
     }
     if (fd_ < 0) {
         ::close(dirFd_);

@@ -107,6 +107,14 @@ TEST_F(OutputFileTest, aFifoIsWrittenDirectly) {
     struct stat st {};
     ASSERT_EQ(::lstat(path("fifo").c_str(), &st), 0);
     EXPECT_TRUE(S_ISFIFO(st.st_mode));
+    // Through a symlink (as /dev/stdout is one): the FIFO gets the bytes, the link stays.
+    fs::create_symlink("fifo", path("link"));
+    std::thread reader2([&] { got = readFile(path("fifo")); });
+    writeOutputFile(path("link"), std::string("via the link"));
+    reader2.join();
+    EXPECT_EQ(got, "via the link");
+    EXPECT_TRUE(fs::is_symlink(path("link")));
+    EXPECT_EQ(files(), (std::vector<std::string>{"fifo", "link"}));
 }
 
 TEST_F(OutputFileTest, aSymlinkIsFollowedToItsTargetAndKept) {
