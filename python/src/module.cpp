@@ -222,7 +222,7 @@ NB_MODULE(_envlight, m) {
             std::rethrow_exception(p);
         } catch (const InputError& e) {
             PyErr_SetString(gInputError, e.what());
-        } catch (const ImageWriteError& e) {
+        } catch (const OutputError& e) {
             PyErr_SetString(gInputError, e.what());
         }
     });
