@@ -285,7 +285,7 @@ std::string exportLights(std::string_view name, const ExportInfo& info, const st
     if (name == "usda") return exportUsda(info, lights, gltf.luxPerUnit);
     std::string known;
     for (const ExportFormat& f : kExportFormats) known += std::string(known.empty() ? "" : ", ") + f.name;
-    throw std::invalid_argument("unknown export format '" + std::string(name) + "' (known: " + known + ")");
+    throw std::logic_error("unknown export format '" + std::string(name) + "' (known: " + known + ")");
 }
 
 }  // namespace envlight

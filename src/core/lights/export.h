@@ -126,7 +126,7 @@ inline constexpr ExportFormat kExportFormats[] = {
     {"json", ".json"}, {"gltf", ".gltf"}, {"pbrt", ".pbrt"}, {"mitsuba", ".xml"}, {"usda", ".usda"}};
 // nullptr for an unknown name.
 const ExportFormat* findExportFormat(std::string_view name);
-// The text of `lights` in format `name`; throws std::invalid_argument for an unknown name.
+// The text of `lights` in format `name`; throws std::logic_error for an unknown name.
 std::string exportLights(std::string_view name, const ExportInfo& info, const std::vector<Light>& lights,
                          const GltfOptions& gltf = {});
 

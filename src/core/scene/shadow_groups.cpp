@@ -19,9 +19,9 @@ double angleBetween(const glm::dvec3& a, const glm::dvec3& b) {
 
 std::vector<ShadowGroup> groupLightsForShadows(const std::vector<Light>& lights, const std::vector<double>& radii,
                                                int maxGroups) {
-    if (maxGroups < 1) throw std::invalid_argument("shadow groups: need at least one group");
+    if (maxGroups < 1) throw std::logic_error("shadow groups: need at least one group");
     if (!radii.empty() && radii.size() != lights.size())
-        throw std::invalid_argument("shadow groups: one radius per light");
+        throw std::logic_error("shadow groups: one radius per light");
     const size_t n = lights.size();
     auto radius = [&](size_t i) { return radii.empty() ? 0.0 : radii[i]; };
     std::vector<glm::dvec3> dir(n);

@@ -30,7 +30,7 @@ struct ShadowGroup {
 // radii: each light's own angular radius (energyAngularRadii), or empty for 0. With at most
 // maxGroups lights every light is its own group (same direction and radius, in order). Groups
 // are ordered by their first member; every light is in exactly one. Throws
-// std::invalid_argument for maxGroups < 1 or radii of the wrong size.
+// std::logic_error for maxGroups < 1 or radii of the wrong size.
 std::vector<ShadowGroup> groupLightsForShadows(const std::vector<Light>& lights, const std::vector<double>& radii,
                                                int maxGroups);
 

@@ -37,8 +37,8 @@ TEST(ShadowGroups, upToTheLimitEveryLightIsItsOwnGroupInOrder) {
         EXPECT_NEAR(glm::length(g[size_t(i)].direction - lights[size_t(i)].direction), 0.0, 1e-15);
         EXPECT_DOUBLE_EQ(g[size_t(i)].angularRadius, 0.1 * (i + 1));
     }
-    EXPECT_THROW(groupLightsForShadows(lights, {}, 0), std::invalid_argument);
-    EXPECT_THROW(groupLightsForShadows(lights, {0.1}, 2), std::invalid_argument);
+    EXPECT_THROW(groupLightsForShadows(lights, {}, 0), std::logic_error);
+    EXPECT_THROW(groupLightsForShadows(lights, {0.1}, 2), std::logic_error);
 }
 
 TEST(ShadowGroups, tightClustersOfDirectionsBecomeOneGroupEachWithTheirEnergyWeightedMean) {
