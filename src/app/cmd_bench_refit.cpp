@@ -12,6 +12,7 @@
 
 #include "app/commands.h"
 #include "app/lightset.h"
+#include "core/io/output_file.h"
 #include "core/lights/irradiance.h"
 
 namespace envlight::app {
@@ -80,7 +81,7 @@ int runRefitBench(const RefitBenchOptions& o, GlobalOptions& g) {
     for (const auto& [key, w] : worst)
         std::printf("| %s | %d | %.3f%% | %.3f%% |\n", key.first.c_str(), key.second, 100 * w.first, 100 * w.second);
     if (!o.json.empty()) {
-        writeFileAtomic(o.json, rows.dump(2) + "\n");
+        writeOutputFile(o.json, rows.dump(2) + "\n");
         if (o.json != "-") std::printf("wrote %s\n", o.json.c_str());
     }
     return kOk;

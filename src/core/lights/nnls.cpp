@@ -29,7 +29,7 @@ Eigen::VectorXd solvePassive(const Eigen::MatrixXd& G, const Eigen::VectorXd& h,
 
 NnlsResult solveNnls(const Eigen::MatrixXd& G, const Eigen::VectorXd& h, const Eigen::VectorXd& x0, int maxIterations) {
     const Eigen::Index n = G.rows();
-    if (G.cols() != n || h.size() != n || x0.size() != n) throw std::invalid_argument("solveNnls: size mismatch");
+    if (G.cols() != n || h.size() != n || x0.size() != n) throw std::logic_error("solveNnls: size mismatch");
     if (maxIterations < 0) maxIterations = 3 * int(n) + 10;
     NnlsResult r;
     r.x = x0.cwiseMax(0.0);

@@ -82,7 +82,7 @@ TEST(Nnls, aFeasibleUnconstrainedSolutionTakesOneSolveFromAWarmStart) {
     EXPECT_TRUE(r.converged);
     EXPECT_EQ(r.solves, 1);
     EXPECT_LT((r.x - xTrue).norm(), 1e-12);
-    EXPECT_THROW(solveNnls(G, h, Eigen::VectorXd::Ones(4)), std::invalid_argument);
+    EXPECT_THROW(solveNnls(G, h, Eigen::VectorXd::Ones(4)), std::logic_error);
 }
 
 }  // namespace
