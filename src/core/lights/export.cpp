@@ -233,9 +233,9 @@ std::string usdaString(const std::string& s) {
 }  // namespace
 
 std::string exportUsda(const ExportInfo& info, const std::vector<Light>& lights, double luxPerUnit) {
-    if (!(luxPerUnit >= 0) || !std::isfinite(luxPerUnit)) throw std::invalid_argument("luxPerUnit must be finite and >= 0");
+    if (!(luxPerUnit >= 0) || !std::isfinite(luxPerUnit)) throw std::logic_error("luxPerUnit must be finite and >= 0");
     if (!info.angularRadii.empty() && info.angularRadii.size() != lights.size())
-        throw std::invalid_argument("exportUsda: one angular radius per light");
+        throw std::logic_error("exportUsda: one angular radius per light");
     std::string s = "#usda 1.0\n(\n    defaultPrim = \"envlight_lights\"\n";
     s += "    doc = " + usdaString("envlight: " + header(info, lights) + ". " + kFrameText +
                                  "; intensity = illuminance in lux (normalize) = max(rgb) x " + num(luxPerUnit) +

@@ -133,7 +133,7 @@ TEST(Export, usdaWritesOneDistantLightPerLightWithItsAngularDiameter) {
     }
     EXPECT_EQ(s.find("def DistantLight", at + 1), std::string::npos);
     f.info.angularRadii.pop_back();
-    EXPECT_THROW(exportUsda(f.info, f.lights), std::invalid_argument);
+    EXPECT_THROW(exportUsda(f.info, f.lights), std::logic_error);
 }
 
 TEST(Export, gltfFollowsKhrLightsPunctual) {

@@ -9,12 +9,11 @@
 
 #include "core/frame.h"
 #include "core/lights/nnls.h"
+#include "core/timing.h"
 
 namespace envlight {
 
 namespace {
-using Clock = std::chrono::steady_clock;
-double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 
 IrradianceOptions fitIrradianceOptions(const RefitOptions& o) {
     IrradianceOptions io;
