@@ -91,9 +91,10 @@ struct SceneLoadOptions {
     bool allowReferencesOutsideFolder = false;
     // Totals over the whole scene, glTF instances counted (a mesh used by three nodes counts
     // three times). OBJ files are counted before they are parsed (v / vn / vt lines, triangles
-    // after triangulation), glTF accessors before they are read.
-    uint64_t maxTriangles = 8'000'000;
-    uint64_t maxVertices = 8'000'000;
+    // after triangulation), glTF accessors before they are read. 4 M keeps a render's memory
+    // near 1 GB and, on lavapipe, its time under a minute (7.8 M took 55 s at load 17 on 2 cores).
+    uint64_t maxTriangles = 4'000'000;
+    uint64_t maxVertices = 4'000'000;
     uint64_t maxMeshes = 100'000;
     // glTF node visits while walking the hierarchy: a node reached along two paths counts twice,
     // so a DAG of 40 nodes that each list the next twice (2^40 paths) stops here.
