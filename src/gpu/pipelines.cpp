@@ -97,16 +97,20 @@ VkPipeline createGraphicsPipeline(Context& ctx, const GraphicsPipelineDesc& d) {
 
 VkAttachmentDescription attachmentDescription(VkFormat format, VkSampleCountFlagBits samples, VkAttachmentLoadOp load,
                                               VkAttachmentStoreOp store, VkImageLayout initial, VkImageLayout final) {
-    VkAttachmentDescription a{};
-    a.format = format;
-    a.samples = samples;
-    a.loadOp = load;
-    a.storeOp = store;
-    a.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
-    a.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-    a.initialLayout = initial;
-    a.finalLayout = final;
-    return a;
+    // No stencil: its load and store are don't-care.
+    return {0, format, samples, load, store, VK_ATTACHMENT_LOAD_OP_DONT_CARE, VK_ATTACHMENT_STORE_OP_DONT_CARE, initial,
+            final};
+}
+
+VkSubpassDependency subpassDependency(uint32_t src, uint32_t dst, VkPipelineStageFlags srcStage, VkAccessFlags srcAccess,
+                                      VkPipelineStageFlags dstStage, VkAccessFlags dstAccess) {
+    return {src, dst, srcStage, dstStage, srcAccess, dstAccess, 0};
+}
+
+VkSubpassDependency colorToTransferDependency() {
+    return subpassDependency(0, VK_SUBPASS_EXTERNAL, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
+                             VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                             VK_ACCESS_TRANSFER_READ_BIT);
 }
 
 VkRenderPass createRenderPass(Context& ctx, const RenderPassDesc& d) {

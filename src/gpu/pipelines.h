@@ -34,6 +34,13 @@ VkPipeline createGraphicsPipeline(Context& ctx, const GraphicsPipelineDesc& desc
 VkAttachmentDescription attachmentDescription(VkFormat format, VkSampleCountFlagBits samples, VkAttachmentLoadOp load,
                                               VkAttachmentStoreOp store, VkImageLayout initial, VkImageLayout final);
 
+// A dependency between a subpass and the outside of the pass (or another subpass), no flags.
+VkSubpassDependency subpassDependency(uint32_t src, uint32_t dst, VkPipelineStageFlags srcStage, VkAccessFlags srcAccess,
+                                      VkPipelineStageFlags dstStage, VkAccessFlags dstAccess);
+
+// The pass's colour writes finish before a transfer reads the image (a readback or screenshot copy).
+VkSubpassDependency colorToTransferDependency();
+
 // A render pass of one subpass (colour attachments, optional depth and resolve references).
 struct RenderPassDesc {
     std::vector<VkAttachmentDescription> attachments;

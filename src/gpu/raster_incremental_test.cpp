@@ -30,10 +30,14 @@ TEST_F(RasterIncremental, RedrawsOnlyChangedMapsAndMatchesAFullRedraw) {
     ro.shadowResolution = 128;
     ro.softShadows = true;
     ro.incrementalShadows = true;
+    // Both renderers see the same scene, map and camera: only the shadow-map reuse differs.
+    auto prepare = [&](RasterRenderer& r) {
+        r.setScene(scene);
+        r.setEnvironment(map);
+        r.setCamera(defaultCamera(scene, 96, 64));
+    };
     RasterRenderer inc(ctx(), ro);
-    inc.setScene(scene);
-    inc.setEnvironment(map);
-    inc.setCamera(defaultCamera(scene, 96, 64));
+    prepare(inc);
 
     inc.setLights(lightsAt(5));
     inc.render();
@@ -58,9 +62,7 @@ TEST_F(RasterIncremental, RedrawsOnlyChangedMapsAndMatchesAFullRedraw) {
 
     ro.incrementalShadows = false;
     RasterRenderer full(ctx(), ro);
-    full.setScene(scene);
-    full.setEnvironment(map);
-    full.setCamera(defaultCamera(scene, 96, 64));
+    prepare(full);
     full.setLights(lightsAt(12));
     const RasterImage want = full.render();
     EXPECT_EQ(full.stats().shadowMapsDrawn, 12);

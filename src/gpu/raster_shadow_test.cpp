@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <glm/geometric.hpp>
 #include "core/frame.h"
@@ -78,13 +79,9 @@ TEST_F(Render, boxAbovePlaneCastsAShadowExactlyWhereGeometrySays) {
             int lit = 0, dark = 0;
             for (int y = 0; y < cam.height; ++y)
                 for (int x = 0; x < cam.width; ++x) {
-                    const glm::dvec3 d = cameraRayDirection(cam, x + 0.5, y + 0.5);
-                    if (d.y >= 0) continue;
-                    const double tPlane = -cam.eye.y / d.y;
-                    const double tBox = hitBox(cam.eye, d, lo, hi);
-                    if (tBox > 0 && tBox < tPlane + 1e-3) continue;  // the box itself
-                    const glm::dvec3 p = cam.eye + tPlane * d;
-                    if (std::abs(p.x) > 3.9 || std::abs(p.z) > 3.9) continue;
+                    const std::optional<glm::dvec3> ground = groundPointSeen(cam, x, y, lo, hi, 1e-3);
+                    if (!ground) continue;  // sky, the box itself, or off the ground square
+                    const glm::dvec3 p = *ground;
                     const bool s = shadowed(p);
                     bool certain = true;
                     for (int k = 0; k < 8 && certain; ++k) {
@@ -138,13 +135,9 @@ TEST_F(Render, areaLightShadowHasAnUmbraAPenumbraOfTheRegionsWidthAndFullLightOu
     double binSum[bins] = {}, binCount[bins] = {};
     for (int y = 0; y < cam.height; ++y)
         for (int x = 0; x < cam.width; ++x) {
-            const glm::dvec3 dir = cameraRayDirection(cam, x + 0.5, y + 0.5);
-            if (dir.y >= 0) continue;
-            const double tPlane = -cam.eye.y / dir.y;
-            const double tBox = hitBox(cam.eye, dir, lo, hi);
-            if (tBox > 0 && tBox < tPlane) continue;
-            const glm::dvec3 p = cam.eye + tPlane * dir;
-            if (std::abs(p.x) > 3.9 || std::abs(p.z) > 3.9) continue;
+            const std::optional<glm::dvec3> ground = groundPointSeen(cam, x, y, lo, hi, 0);
+            if (!ground) continue;
+            const glm::dvec3 p = *ground;
             // Signed distance to the footprint's edge: exact inside, the nearest side's outside.
             const double d = std::max(std::abs(p.x), std::abs(p.z)) - 1.0;
             const float v = img.rgb.pixel(x, y)[0];

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <vector>
 
 #include <glm/geometric.hpp>
@@ -12,6 +13,7 @@
 #include "core/lights/light_test_util.h"
 #include "core/lights/lights.h"
 #include "core/lights/sat.h"
+#include "core/reference/reference.h"
 #include "core/scene/scene.h"
 
 namespace envlight::gpu::rastertest {
@@ -74,14 +76,7 @@ inline Scene sceneOf(std::vector<Mesh> meshes, Material mat = Material{glm::vec3
 }
 
 inline Camera lookAt(glm::dvec3 eye, glm::dvec3 target, int w, int h, double fov, glm::dvec3 up = {0, 1, 0}) {
-    Camera c;
-    c.eye = eye;
-    c.target = target;
-    c.up = up;
-    c.width = w;
-    c.height = h;
-    c.fovYDegrees = fov;
-    return c;
+    return Camera{.eye = eye, .target = target, .up = up, .fovYDegrees = fov, .width = w, .height = h};
 }
 
 inline Light pointLight(glm::dvec3 towardLight, double irradiance, double solidAngle = 0) {
@@ -107,6 +102,21 @@ inline double hitBox(glm::dvec3 o, glm::dvec3 d, glm::dvec3 lo, glm::dvec3 hi) {
         t1 = std::min(t1, b);
     }
     return t0 <= t1 ? t0 : -1;
+}
+
+// The ground point (y = 0, |x| and |z| <= 3.9) that pixel (x, y) of cam sees, or nothing where
+// the ray misses the ground, is off that square, or hits the box [lo, hi] first (up to slack
+// beyond the ground: a box resting on it).
+inline std::optional<glm::dvec3> groundPointSeen(const Camera& cam, int x, int y, glm::dvec3 lo, glm::dvec3 hi,
+                                                 double slack) {
+    const glm::dvec3 d = cameraRayDirection(cam, x + 0.5, y + 0.5);
+    if (d.y >= 0) return std::nullopt;
+    const double tPlane = -cam.eye.y / d.y;
+    const double tBox = hitBox(cam.eye, d, lo, hi);
+    if (tBox > 0 && tBox < tPlane + slack) return std::nullopt;
+    const glm::dvec3 p = cam.eye + tPlane * d;
+    if (std::abs(p.x) > 3.9 || std::abs(p.z) > 3.9) return std::nullopt;
+    return p;
 }
 
 }  // namespace envlight::gpu::rastertest
