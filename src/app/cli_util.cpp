@@ -5,10 +5,12 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <stdexcept>
 
+#include "app/lightset.h"
 #include "core/image/filmic.h"
 #include "core/io/envmap_io.h"
 #include "core/io/image_io.h"
@@ -33,6 +35,18 @@ std::vector<std::string> sceneInputs(const std::string& sceneArg, const Scene* s
     if (!sceneArg.empty() && sceneArg.rfind("builtin:", 0) != 0) in.push_back(sceneArg);
     if (scene) in.insert(in.end(), scene->inputFiles.begin(), scene->inputFiles.end());
     return in;
+}
+
+void checkRenderOutput(const std::string& output, const std::string& map, const std::string& sceneArg,
+                       const Scene* scene) {
+    std::vector<std::string> inputs = sceneInputs(sceneArg, scene);
+    inputs.push_back(map);
+    checkOutputs({output}, inputs);
+}
+
+void writeJsonReport(const std::string& path, const std::string& text) {
+    writeOutputFile(path, text);
+    if (path != "-") std::printf("wrote %s\n", path.c_str());
 }
 
 void checkLightCount(int count, Split split) {
@@ -85,6 +99,16 @@ const CLI::Validator& finiteNumber() {
         },
         "FINITE", "finite number");
     return v;
+}
+
+void addLightSetOptions(CLI::App* cmd, std::string& method, std::string& split, std::string& refit) {
+    cmd->add_option("--method", method, "median (Debevec 2005) or variance (Viriyothai & Debevec 2009)")
+        ->check(CLI::IsMember({"median", "variance"}))
+        ->capture_default_str();
+    cmd->add_option("--split", split, "greedy (any count, nested sets) or dfs (2^k, the papers' recursion)")
+        ->check(CLI::IsMember({"dfs", "greedy"}))
+        ->capture_default_str();
+    cmd->add_option("--refit", refit, kRefitHelp)->check(CLI::IsMember({"none", "irradiance"}))->capture_default_str();
 }
 
 }  // namespace envlight::app

@@ -10,6 +10,7 @@
 #include "core/scene/scene.h"
 
 namespace CLI {
+class App;
 class Validator;
 }
 
@@ -23,6 +24,12 @@ void checkOutputs(const std::vector<std::string>& outputs, const std::vector<std
 // The files a command reads for a scene argument: the scene file itself (empty for builtin
 // scenes), and once loaded, every file it referred to.
 std::vector<std::string> sceneInputs(const std::string& sceneArg, const Scene* scene = nullptr);
+// checkOutputs({output}) against the map and sceneInputs(sceneArg, scene): render and reference
+// call it before loading (cheap) and again once the scene's references are known.
+void checkRenderOutput(const std::string& output, const std::string& map, const std::string& sceneArg,
+                       const Scene* scene = nullptr);
+// --json FILE of the benchmarks: the document through the one output writer, "wrote FILE" unless stdout.
+void writeJsonReport(const std::string& path, const std::string& text);
 
 // --count N with --split: std::invalid_argument (usage) with lightCountProblem's message.
 void checkLightCount(int count, Split split);
@@ -39,6 +46,9 @@ void checkImageExtension(const std::string& path);
 // of the geometry to 0.18), ACES filmic, sRGB. Returns the exposure used (0 for EXR).
 double writeRenderImage(const std::string& path, const EnvMap& rgb, const std::vector<float>& alpha, bool autoExposure,
                         double exposureEv);
+
+// --method, --split and --refit, as lights, render and view spell them.
+void addLightSetOptions(CLI::App* cmd, std::string& method, std::string& split, std::string& refit);
 
 // CLI11 check: a finite number (CLI::Range lets NaN through, and inf where the range is open).
 const CLI::Validator& finiteNumber();

@@ -141,10 +141,7 @@ int runSatBench(const SatBenchOptions& o, GlobalOptions& g) {
                                   {"ratio_cpu_fast_over_gpu_kernel", fastMs / vs.satKernelMs},
                                   {"ratio_gpu_wall_over_cpu_fast", best.wallMs / fastMs}});
     }
-    if (!o.json.empty()) {
-        writeOutputFile(o.json, out.dump(2) + "\n");
-        if (o.json != "-") std::printf("wrote %s\n", o.json.c_str());
-    }
+    if (!o.json.empty()) writeJsonReport(o.json, out.dump(2) + "\n");
     return kOk;
 }
 struct LightsBenchOptions {
@@ -230,10 +227,7 @@ int runLightsBench(const LightsBenchOptions& o, GlobalOptions& g) {
         }
         std::filesystem::remove(file);
     }
-    if (!o.json.empty()) {
-        writeOutputFile(o.json, out.dump(2) + "\n");
-        if (o.json != "-") std::printf("wrote %s\n", o.json.c_str());
-    }
+    if (!o.json.empty()) writeJsonReport(o.json, out.dump(2) + "\n");
     return kOk;
 }
 }  // namespace

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <map>
 
+#include "app/cli_util.h"
 #include "app/commands.h"
 #include "app/lightset.h"
 #include "core/io/output_file.h"
@@ -80,10 +81,7 @@ int runRefitBench(const RefitBenchOptions& o, GlobalOptions& g) {
                 o.maps.size());
     for (const auto& [key, w] : worst)
         std::printf("| %s | %d | %.3f%% | %.3f%% |\n", key.first.c_str(), key.second, 100 * w.first, 100 * w.second);
-    if (!o.json.empty()) {
-        writeOutputFile(o.json, rows.dump(2) + "\n");
-        if (o.json != "-") std::printf("wrote %s\n", o.json.c_str());
-    }
+    if (!o.json.empty()) writeJsonReport(o.json, rows.dump(2) + "\n");
     return kOk;
 }
 

@@ -188,17 +188,11 @@ void addLightsCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
     static LightsCliOptions o;
     auto* cmd = app.add_subcommand("lights", "Turn maps into directional lights (JSON, glTF, pbrt-v4, Mitsuba 3, USD)");
     cmd->add_option("maps", o.inputs, "Map files or folders of maps (.exr, .hdr), or builtin:sky[:WxH]")->required();
-    cmd->add_option("--method", o.method, "median (Debevec 2005) or variance (Viriyothai & Debevec 2009)")
-        ->check(CLI::IsMember({"median", "variance"}))
-        ->capture_default_str();
+    addLightSetOptions(cmd, o.method, o.split, o.refit);
     cmd->add_option("--count,-n", o.count, "Number of lights (dfs: a power of two)")->capture_default_str();
-    cmd->add_option("--split", o.split, "greedy (any count, nested sets) or dfs (2^k, the papers' recursion)")
-        ->check(CLI::IsMember({"dfs", "greedy"}))
-        ->capture_default_str();
     cmd->add_option("--centroid", o.centroid, "sphere (energy-weighted mean direction) or thetaphi (the report's)")
         ->check(CLI::IsMember({"sphere", "thetaphi"}))
         ->capture_default_str();
-    cmd->add_option("--refit", o.refit, kRefitHelp)->check(CLI::IsMember({"none", "irradiance"}))->capture_default_str();
     cmd->add_option("--format,-f", o.format, "json, gltf, pbrt, mitsuba or usda")
         ->check(CLI::IsMember(exportFormatNames()))
         ->capture_default_str();

@@ -37,14 +37,10 @@ int runReference(const ReferenceCliOptions& o, GlobalOptions& g) {
     checkImageExtension(o.output);
     double exposureEv = 0;
     const bool autoExposure = !parseExposure(o.exposure, 64, exposureEv);
-    std::vector<std::string> inputs = sceneInputs(o.camera.scene);
-    inputs.push_back(o.map);
-    checkOutputs({o.output}, inputs);
+    checkRenderOutput(o.output, o.map, o.camera.scene);
     const LoadedMap lm = loadMapArg(o.map, g);
     const Scene scene = loadSceneArg(o.camera.scene, o.camera.sceneOptions);
-    inputs = sceneInputs(o.camera.scene, &scene);
-    inputs.push_back(o.map);
-    checkOutputs({o.output}, inputs);
+    checkRenderOutput(o.output, o.map, o.camera.scene, &scene);
     const Camera camera = resolveCamera(o.camera, scene);
     const ReferenceRenderer renderer(scene, lm.map);
     ReferenceOptions ro;

@@ -43,16 +43,12 @@ int runRender(const RenderCliOptions& o, GlobalOptions& g) {
     checkLightCount(o.count, *parseSplit(o.split));
     double exposureEv = 0;
     const bool autoExposure = !parseExposure(o.exposure, 64, exposureEv);
-    std::vector<std::string> inputs = sceneInputs(o.camera.scene);
-    inputs.push_back(o.map);
-    checkOutputs({o.output}, inputs);
+    checkRenderOutput(o.output, o.map, o.camera.scene);
     const LoadedMap lm = loadMapArg(o.map, g);
     const Scene scene = loadSceneArg(o.camera.scene, o.camera.sceneOptions);
     for (const std::string& w : scene.warnings) std::fprintf(stderr, "envlight: %s\n", w.c_str());
     // The files the scene referred to (materials, buffers, textures) are inputs too.
-    inputs = sceneInputs(o.camera.scene, &scene);
-    inputs.push_back(o.map);
-    checkOutputs({o.output}, inputs);
+    checkRenderOutput(o.output, o.map, o.camera.scene, &scene);
     const Camera camera = resolveCamera(o.camera, scene);
 
     // Lights: SAT, cuts, lights (app/lightset.h).
@@ -122,12 +118,8 @@ void addRenderCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
     static RenderCliOptions o;
     auto* cmd = app.add_subcommand("render", "Render a scene lit by the map's N directional lights, with shadow maps");
     cmd->add_option("MAP", o.map, "Environment map (.exr, .hdr, builtin:sky[:WxH])")->required();
-    cmd->add_option("--method", o.method, "median or variance")
-        ->check(CLI::IsMember({"median", "variance"}))
-        ->capture_default_str();
+    addLightSetOptions(cmd, o.method, o.split, o.refit);
     cmd->add_option("--count,-n", o.count, "Number of lights (dfs: a power of two)")->capture_default_str();
-    cmd->add_option("--split", o.split, "greedy or dfs")->check(CLI::IsMember({"dfs", "greedy"}))->capture_default_str();
-    cmd->add_option("--refit", o.refit, kRefitHelp)->check(CLI::IsMember({"none", "irradiance"}))->capture_default_str();
     addSceneCameraOptions(cmd, o.camera);
     cmd->add_option("--shadow-res", o.shadowRes, "Shadow map resolution (default: 1024 up to 64 lights, then ~64 M texels in all)")
         ->check(CLI::Range(16, 16384));

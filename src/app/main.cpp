@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
+#include <new>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -38,6 +40,19 @@ std::string deviceIndexProblem(std::string& s) {
 
 using namespace envlight;
 using namespace envlight::app;
+
+// README "Exit codes": what a failure that reached main means, in the order of precedence
+// (std::invalid_argument is the CLI's own usage checks; core preconditions throw
+// std::logic_error, exit 5).
+static int exitCodeOf(const std::exception& e) {
+    if (dynamic_cast<const NoDisplay*>(&e)) return kNoDisplay;
+    if (dynamic_cast<const gpu::VulkanUnavailable*>(&e)) return kNoVulkan;
+    if (dynamic_cast<const gpu::VulkanError*>(&e)) return kVulkanError;
+    if (dynamic_cast<const InputError*>(&e) || dynamic_cast<const OutputError*>(&e)) return kInputError;
+    if (dynamic_cast<const std::invalid_argument*>(&e)) return kUsage;
+    if (dynamic_cast<const std::bad_alloc*>(&e)) return kInputError;
+    return kInternal;
+}
 
 int main(int argc, char** argv) {
     CLI::App app{"envlight: turn an HDR environment map into directional lights that reproduce its illumination"};
@@ -79,31 +94,13 @@ int main(int argc, char** argv) {
         if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
         printError("", std::string(e.what()) + " (see envlight --help)");
         return kUsage;
-    } catch (const NoDisplay& e) {
-        printError("", e.what());
-        return kNoDisplay;
-    } catch (const gpu::VulkanUnavailable& e) {
-        printError("", e.what());
-        return kNoVulkan;
-    } catch (const gpu::VulkanError& e) {
-        printError("Vulkan error: ", e.what());
-        return kVulkanError;
-    } catch (const InputError& e) {
-        printError("", e.what());
-        return kInputError;
-    } catch (const OutputError& e) {
-        printError("", e.what());
-        return kInputError;
-    } catch (const std::invalid_argument& e) {
-        // The CLI's own usage checks (core preconditions throw std::logic_error: exit 5).
-        printError("", e.what());
-        return kUsage;
-    } catch (const std::bad_alloc&) {
-        printError("", "out of host memory");
-        return kInputError;
     } catch (const std::exception& e) {
-        printError("internal error: ", e.what());
-        return kInternal;
+        const int code = exitCodeOf(e);
+        if (code == kVulkanError) printError("Vulkan error: ", e.what());
+        else if (code == kInternal) printError("internal error: ", e.what());
+        else if (dynamic_cast<const std::bad_alloc*>(&e)) printError("", "out of host memory");
+        else printError("", e.what());
+        return code;
     }
     return exitCode;
 }

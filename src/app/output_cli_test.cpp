@@ -83,11 +83,7 @@ TEST_F(OutputCli, aDeviceNodeOutputIsWrittenAndStaysADevice) {
     expectOneLineExit1(r, "null", "two outputs are the same file");  // refused up front
     const CliRun ok = runCli("--cpu lights builtin:sky:64x32 --count 4 -o " + path("null"));
     EXPECT_EQ(ok.code, 0) << ok.out;
-    struct stat st {};
-    ASSERT_EQ(::lstat(path("null").c_str(), &st), 0);
-    EXPECT_TRUE(S_ISCHR(st.st_mode));
-    EXPECT_EQ(st.st_rdev, makedev(1, 3));
-    EXPECT_EQ(files(), std::vector<std::string>{"null"});
+    expectOnlyCharDevice("null", 1, 3);
 }
 
 TEST_F(OutputCli, devStdoutIsWrittenInPlace) {

@@ -125,13 +125,7 @@ void addViewCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
     cmd->add_option("--count,-n", o.counts,
                     "Lights (1..1024); a list '1,16,256' or range '64-72' steps through them in the scripted mode")
         ->capture_default_str();
-    cmd->add_option("--refit", o.refit, app::kRefitHelp)->check(CLI::IsMember({"none", "irradiance"}))->capture_default_str();
-    cmd->add_option("--method", o.method, "median or variance")
-        ->check(CLI::IsMember({"median", "variance"}))
-        ->capture_default_str();
-    cmd->add_option("--split", o.split, "greedy (any count) or dfs (powers of two)")
-        ->check(CLI::IsMember({"dfs", "greedy"}))
-        ->capture_default_str();
+    app::addLightSetOptions(cmd, o.method, o.split, o.refit);
     auto* soft = cmd->add_flag("--soft", o.soft, "Soft shadows (PCSS; default except on CPU devices such as lavapipe)");
     cmd->add_flag("--hard", o.hard, "Hard shadows: one 2x2 PCF tap per light (default on CPU devices)")->excludes(soft);
     cmd->add_option("--shadow-res", o.shadowRes, "Shadow map resolution; 0: automatic (the renderer's)")

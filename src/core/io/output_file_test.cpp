@@ -80,11 +80,7 @@ TEST_F(OutputFileTest, aCharacterDeviceIsWrittenInPlaceNeverReplaced) {
     if (!makeCharDevice("null", 1, 3)) GTEST_SKIP() << "mknod not permitted here (needs CAP_MKNOD; CI runs as root)";
     writeOutputFile(path("null"), std::string("discarded"));
     writePng(path("null"), Rgb8Image(4, 2));
-    struct stat st {};
-    ASSERT_EQ(::lstat(path("null").c_str(), &st), 0);
-    EXPECT_TRUE(S_ISCHR(st.st_mode));
-    EXPECT_EQ(st.st_rdev, makedev(1, 3));
-    EXPECT_EQ(files(), std::vector<std::string>{"null"});
+    expectOnlyCharDevice("null", 1, 3);
 }
 
 TEST_F(OutputFileTest, aFullDiskIsAnOutputErrorNamingThePath) {

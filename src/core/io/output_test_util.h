@@ -1,9 +1,11 @@
 // What the output tests (core/io/output_file_test.cpp, app/output_cli_test.cpp) share: a private
-// folder per test (mkdtemp: new, unpredictable), its listing, and reading a file back.
+// folder per test (mkdtemp: new, unpredictable), its listing, device checks, and reading a file back.
 #pragma once
 
 #include <gtest/gtest.h>
 #include <stdlib.h>
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -31,6 +33,15 @@ protected:
         for (const auto& e : std::filesystem::directory_iterator(dir_)) v.push_back(e.path().filename().string());
         std::sort(v.begin(), v.end());
         return v;
+    }
+    // `name` is still the character device major:minor and the only entry of the folder:
+    // nothing was renamed over it and no temporary was left beside it.
+    void expectOnlyCharDevice(const std::string& name, unsigned major, unsigned minor) const {
+        struct stat st {};
+        ASSERT_EQ(::lstat(path(name).c_str(), &st), 0);
+        EXPECT_TRUE(S_ISCHR(st.st_mode));
+        EXPECT_EQ(st.st_rdev, makedev(major, minor));
+        EXPECT_EQ(files(), std::vector<std::string>{name});
     }
     std::filesystem::path dir_;
 };
