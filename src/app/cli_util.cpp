@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "app/lightset.h"
+#include "core/io/file_read.h"
 #include "core/image/filmic.h"
 #include "core/io/envmap_io.h"
 #include "core/io/image_io.h"
@@ -46,7 +47,7 @@ void checkRenderOutput(const std::string& output, const std::string& map, const 
 
 void writeJsonReport(const std::string& path, const std::string& text) {
     writeOutputFile(path, text);
-    if (path != "-") std::printf("wrote %s\n", path.c_str());
+    if (path != "-") std::printf("wrote %s\n", printable(path).c_str());
 }
 
 void checkLightCount(int count, Split split) {

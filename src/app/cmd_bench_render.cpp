@@ -37,6 +37,7 @@
 #include "app/cli_util.h"
 #include "app/commands.h"
 #include "app/lightset.h"
+#include "core/io/file_read.h"
 #include "core/image/contact_sheet.h"
 #include "core/image/image_compare.h"
 #include "core/io/image_io.h"
@@ -405,7 +406,7 @@ int runBenchRender(const BenchRenderOptions& o, GlobalOptions& g) {
     }
     writeOutputFile(mdPath(o), md.str());
     std::printf("%s", md.str().c_str());
-    std::printf("wrote %s/bench_render.md, bench_render.csv, contact_*.png, reference_*.exr\n", o.outDir.c_str());
+    std::printf("wrote %s/bench_render.md, bench_render.csv, contact_*.png, reference_*.exr\n", printable(o.outDir).c_str());
     return kOk;
 }
 

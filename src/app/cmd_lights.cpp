@@ -146,8 +146,8 @@ int runOne(const std::string& input, const LightsCliOptions& o, GlobalOptions& g
             std::fprintf(rep, "%s: %s\n", printable(input).c_str(), e.summary().c_str());
         }
     }
-    if (outPath != "-") std::fprintf(rep, "%s: wrote %s%s%s\n", input.c_str(), outPath.c_str(),
-                                     previewPath.empty() ? "" : " and ", previewPath.c_str());
+    if (outPath != "-") std::fprintf(rep, "%s: wrote %s%s%s\n", printable(input).c_str(), printable(outPath).c_str(),
+                                     previewPath.empty() ? "" : " and ", printable(previewPath).c_str());
     return kOk;
 }
 

@@ -71,7 +71,7 @@ int runReference(const ReferenceCliOptions& o, GlobalOptions& g) {
                 (unsigned long long)o.seed, threads);
     std::printf("reference: %.3f s (%.4f s per spp), %.1f M shadow rays (%.2f M/s); wrote %s", img.seconds,
                 img.seconds / o.spp, img.shadowRays / 1e6, img.shadowRays / 1e6 / std::max(img.seconds, 1e-9),
-                o.output.c_str());
+                printable(o.output).c_str());
     if (png)
         std::printf(" (exposure %+.2f EV%s, ACES filmic, sRGB; no geometry mask: compare needs the .exr)\n", exposureEv,
                     autoExposure ? " auto" : "");

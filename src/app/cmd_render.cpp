@@ -98,10 +98,10 @@ int runRender(const RenderCliOptions& o, GlobalOptions& g) {
                         : "hard: one 2x2 PCF tap per shadow map",
                 renderMs);
     if (png)
-        std::printf("render: wrote %s (exposure %+.2f EV%s, ACES filmic, sRGB)\n", o.output.c_str(), exposureEv,
+        std::printf("render: wrote %s (exposure %+.2f EV%s, ACES filmic, sRGB)\n", printable(o.output).c_str(), exposureEv,
                     autoExposure ? " auto" : "");
     else
-        std::printf("render: wrote %s (linear RGBA float, A = geometry)\n", o.output.c_str());
+        std::printf("render: wrote %s (linear RGBA float, A = geometry)\n", printable(o.output).c_str());
     return kOk;
 }
 

@@ -5,6 +5,7 @@
 #include "app/common.h"
 #include "app/view/display.h"
 #include "app/view/window.h"  // (glfw3.h, after vulkan.h)
+#include "core/io/file_read.h"
 
 namespace envlight::view {
 
@@ -55,7 +56,7 @@ bool Script::afterFrame(const Rgb8Image* shot, int lights, const std::string& ir
             exitCode_ = app::kInputError;
             return false;
         }
-        std::printf("view: wrote %s (%d lights, %dx%d)\n", path.c_str(), lights, shot->width, shot->height);
+        std::printf("view: wrote %s (%d lights, %dx%d)\n", printable(path).c_str(), lights, shot->width, shot->height);
     }
     std::printf("view: %d lights: %s\n", lights, irradiance.c_str());
     std::fflush(stdout);
