@@ -12,10 +12,8 @@
 namespace {
 
 namespace fs = std::filesystem;
+using namespace envlight::testing;  // runCli, CliRun, lineCount
 using envlight::outputtest::readFile;
-using envlight::testing::CliRun;
-using envlight::testing::lineCount;
-using envlight::testing::runCli;
 
 class CliChecks : public envlight::outputtest::OutputTestDir {};
 

@@ -26,9 +26,7 @@
 namespace {
 
 namespace fs = std::filesystem;
-using envlight::testing::CliRun;
-using envlight::testing::lineCount;
-using envlight::testing::runCli;
+using namespace envlight::testing;  // runCli, CliRun, lineCount
 
 using envlight::outputtest::readFile;
 
