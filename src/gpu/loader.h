@@ -94,6 +94,7 @@
     X(vkCmdCopyBufferToImage)               \
     X(vkCmdCopyImageToBuffer)               \
     X(vkCmdBlitImage)                       \
+    X(vkCmdCopyImage)                       \
     X(vkCmdBeginRenderPass)                 \
     X(vkCmdEndRenderPass)                   \
     X(vkCmdBindVertexBuffers)               \

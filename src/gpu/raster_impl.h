@@ -64,8 +64,9 @@ struct RasterRenderer::Impl {
     std::vector<glm::mat4> layerClip;
     int mapsDrawn = 0;
     bool layersUndefined = false;  // a new array: layers never drawn still need a layout
-    // incrementalShadows: energyAngularRadii per light region (a pass over the region's pixels,
-    // so over the whole map per set: most of a slider step's time without it). Per map.
+    // energyAngularRadii per light region (a pass over the region's pixels, so over the whole
+    // map per set: most of a slider step's time without it, and 25-45 ms of a 64-light render
+    // at 2048x1024 whenever the same set is drawn again). Cleared with the map.
     std::map<std::tuple<int, int, int, int, double, double, double>, double> radiusCache;
     bool lightsDirty = true;  // the light buffer must be rebuilt (fits, penumbrae)
 
@@ -90,6 +91,7 @@ struct RasterRenderer::Impl {
     // Resolution wanted, then lowered (by halving) until the array fits half of the memory left.
     int chooseShadowResolution(int n);
     void prepareShadows();
+    void copyShadowLayers(const Image& from);
     std::vector<double> penumbraRadii();
     // Which lights share which shadow map. Incremental mode keeps one map per light, so that a
     // slider step redraws the maps of the lights that changed, not a regrouped set.

@@ -51,9 +51,14 @@ TEST_F(RasterIncremental, RedrawsOnlyChangedMapsAndMatchesAFullRedraw) {
     inc.setLights(lightsAt(5));  // back down: slot 5 unused, the split slot reverts
     inc.render();
     EXPECT_EQ(inc.stats().shadowMapsDrawn, 1);
-    inc.setLights(lightsAt(12));  // past the array: a new one, every map drawn
+    inc.setLights(lightsAt(8));  // the 8-layer array full: three new slots, two split ones
+    inc.render();
+    EXPECT_EQ(inc.stats().shadowMapsDrawn, 5);
+    inc.setLights(lightsAt(9));  // past the array: the drawn layers are copied into a 16-layer one
+    const RasterImage grown = inc.render();
+    EXPECT_EQ(inc.stats().shadowMapsDrawn, 2);
+    inc.setLights(lightsAt(12));  // every slot of 5..9 was split on the way to 12
     const RasterImage a = inc.render();
-    EXPECT_EQ(inc.stats().shadowMapsDrawn, 12);
     inc.setLights(lightsAt(11));
     inc.render();
     inc.setLights(lightsAt(12));  // 12's map of slot 11 was kept
@@ -67,6 +72,8 @@ TEST_F(RasterIncremental, RedrawsOnlyChangedMapsAndMatchesAFullRedraw) {
     const RasterImage want = full.render();
     EXPECT_EQ(full.stats().shadowMapsDrawn, 12);
     EXPECT_EQ(a.rgb.rgb, want.rgb.rgb);  // bit-identical: no stale or misplaced map
+    full.setLights(lightsAt(9));
+    EXPECT_EQ(grown.rgb.rgb, full.render().rgb.rgb);  // the copied layers are the drawn ones
     EXPECT_EQ(b.rgb.rgb, want.rgb.rgb);
 
     inc.setScene(scene);  // new geometry: everything is stale

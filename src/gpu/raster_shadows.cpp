@@ -55,19 +55,29 @@ void RasterRenderer::Impl::prepareShadows() {
     if (!shadow || r != shadowRes || (opt.incrementalShadows ? shadow->desc.layers < uint32_t(n)
                                                               : shadow->desc.layers != uint32_t(n))) {
         n = layers;  // every layer gets a view and a framebuffer
-        layerClip.clear();
-        layersUndefined = opt.incrementalShadows;
         vkDeviceWaitIdle(ctx.device);
+        // Incremental growth at the same resolution (the slider past a power of two) keeps the
+        // drawn layers: copied into the larger array instead of redrawn (64 maps of 512^2 copy
+        // in ~15 ms on lavapipe; redrawing them took ~150 ms of a slider step).
+        OwnedImage old;
+        if (opt.incrementalShadows && shadow && r == shadowRes) old = std::move(shadow);
+        if (!old) layerClip.clear();
+        layersUndefined = opt.incrementalShadows;
         destroyShadowTargets();
         ImageDesc d;
         d.format = kDepthFormat;
         d.width = d.height = uint32_t(r);
         d.layers = uint32_t(n);
         d.usage = VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT;
+        if (opt.incrementalShadows) d.usage |= VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
         d.aspect = VK_IMAGE_ASPECT_DEPTH_BIT;
         d.arrayView = true;  // sampler2DArray even for one light
         shadow = OwnedImage(ctx, createImage(ctx, d));
         shadowRes = r;
+        if (old) {
+            copyShadowLayers(old.get());
+            layersUndefined = false;
+        }
         for (int i = 0; i < n; ++i) {
             layerViews.push_back(createLayerView(ctx, shadow.get(), uint32_t(i)));
             VkFramebufferCreateInfo fi{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
@@ -84,9 +94,31 @@ void RasterRenderer::Impl::prepareShadows() {
     }
 }
 
+// Copies every layer of from (SHADER_READ_ONLY) into the first layers of the new array and leaves
+// the whole new array SHADER_READ_ONLY; layerClip keeps saying which layers are valid.
+void RasterRenderer::Impl::copyShadowLayers(const Image& from) {
+    VkCommandBuffer cmd = beginOneShot(ctx);
+    imageBarrier(cmd, from, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                 VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                 VK_ACCESS_TRANSFER_READ_BIT);
+    imageBarrier(cmd, shadow.get(), VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                 VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, 0, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT);
+    VkImageCopy region{};
+    region.srcSubresource = {VK_IMAGE_ASPECT_DEPTH_BIT, 0, 0, from.desc.layers};
+    region.dstSubresource = region.srcSubresource;
+    region.extent = {from.desc.width, from.desc.height, 1};
+    vkCmdCopyImage(cmd, from.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, shadow->image,
+                   VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
+    imageBarrier(cmd, shadow.get(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+                 VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT,
+                 VK_ACCESS_SHADER_READ_BIT);
+    submitAndWait(ctx, cmd);
+}
+
 std::vector<double> RasterRenderer::Impl::penumbraRadii() {
     if (envMap.width <= 0) return {};
-    if (!opt.incrementalShadows) return energyAngularRadii(envMap, lights);
+    // A bounded cache: a long viewer session or a bench over many sets starts afresh.
+    if (radiusCache.size() > 65536) radiusCache.clear();
     auto key = [](const Light& L) {
         return std::tuple(L.region.x0, L.region.y0, L.region.x1, L.region.y1, L.direction.x, L.direction.y, L.direction.z);
     };
@@ -145,7 +177,7 @@ void RasterRenderer::Impl::uploadLights() {
         if (!b->buffer || b->size < bytes) {
             vkDeviceWaitIdle(ctx.device);
             b.reset();
-            b = OwnedBuffer(ctx, createBuffer(ctx, bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+            b = OwnedBuffer(ctx, createBuffer(ctx, bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                                               MemoryUse::Device));
             descriptorsDirty = true;
         }
