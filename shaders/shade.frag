@@ -22,6 +22,11 @@ layout(push_constant) uniform MaterialBlock { RasterMaterial material; };
 // has one level and the sampler min = mag filter and maxLod = 0, so whatever the derivatives
 // after the loop's non-uniform `continue`, the LOD clamps to 0 and the result is the same.
 layout(constant_id = 0) const bool kSoftShadows = true;
+// Every map holds one light (no shadow groups: at most RasterOptions::shadowGroups lights, or
+// incremental maps), light g being map g: the loop over a map's lights goes. llvmpipe runs a
+// nested loop with a mask stack per outer iteration; without it a 64-light hard-shadow pass
+// at 480x270 shades about 20 % faster (bench render's shading ms, 152 -> 124).
+layout(constant_id = 1) const bool kOneLightPerMap = false;
 
 layout(location = 0) in vec3 worldPos;
 layout(location = 1) in vec3 worldNormal;
@@ -133,6 +138,15 @@ float visibility(uint i, vec3 p, vec3 ng, float nlg, vec2 cs) {
     return vis / float(np);
 }
 
+// Light i's BRDF term at this pixel; zero below the visible side's geometric horizon (where the
+// light would pass through the surface) or the shading normal's.
+vec3 lightTerm(uint i, vec3 diffuse, vec3 f0, float f90, float alpha, vec3 ns, vec3 ng, vec3 v, bool specular) {
+    const vec3 l = lights[i].direction.xyz;
+    const float nl = dot(ns, l);
+    if (dot(ng, l) <= 0.0 || nl <= 0.0) return vec3(0.0);
+    return brdfCos(diffuse, f0, f90, alpha, ns, v, l, nl, specular) * lights[i].rgb.xyz;
+}
+
 void main() {
     const vec3 v = normalize(frame.eye.xyz - worldPos);
     // Two-sided (brdf.h): both normals flipped toward the viewer, so any winding renders.
@@ -168,33 +182,22 @@ void main() {
     const uint maps = frame.counts.x;
     for (uint g = 0u; g < maps; ++g) {
         cs = rotated(cs, golden);
-        const uint first = shadowMaps[g].range.x, end = first + shadowMaps[g].range.y;
         vec3 sum = vec3(0.0);
-        for (uint i = first; i < end; ++i) {
-            const vec3 l = lights[i].direction.xyz;
-            const float nlg = dot(ng, l);
-            const float nl = dot(ns, l);
-            // Below the visible side's geometric horizon the light would pass through the surface.
-            // Kept as a branch: llvmpipe skips the rest for a vector of pixels that all have the
-            // light below their horizon (half the lights on a ground plane).
-            if (nlg <= 0.0 || nl <= 0.0) continue;
-            sum += brdfCos(diffuse, f0, f90, alpha, ns, v, l, nl, specular) * lights[i].rgb.xyz;
+        if (kOneLightPerMap) {
+            sum = lightTerm(g, diffuse, f0, f90, alpha, ns, ng, v, specular);
+        } else {
+            const uint first = shadowMaps[g].range.x, end = first + shadowMaps[g].range.y;
+            for (uint i = first; i < end; ++i) sum += lightTerm(i, diffuse, f0, f90, alpha, ns, ng, v, specular);
         }
-        if (!shadows) {
-            color += sum;
-            continue;
-        }
-        if (sum == vec3(0.0)) continue;  // every light below the horizon: no lookup
         // The map's own direction sets the normal offset and the receiver slope (for one light,
         // its direction, above the horizon here). A group whose mean direction is below this
         // receiver's horizon while some of its lights are above cannot see the receiver's side
-        // in its map: those lights graze it (small n.l) and count as unshadowed.
+        // in its map: those lights graze it (small n.l) and count as unshadowed. No lookup
+        // where every light is below the horizon (sum = 0).
         const float nlg = dot(ng, shadowMaps[g].direction.xyz);
-        if (nlg <= 0.0) {
-            color += sum;
-            continue;
-        }
-        color += sum * (kSoftShadows ? visibility(g, worldPos, ng, nlg, cs) : hardVisibility(g, worldPos, ng, nlg));
+        if (shadows && nlg > 0.0 && sum != vec3(0.0))
+            sum *= kSoftShadows ? visibility(g, worldPos, ng, nlg, cs) : hardVisibility(g, worldPos, ng, nlg);
+        color += sum;
     }
     outColor = vec4(color, 1.0);
 }

@@ -142,10 +142,11 @@ RasterPipelines createRasterPipelines(Context& ctx, VkSampleCountFlagBits sample
         geometry.depthWrite = false;
         geometry.depthCompare = VK_COMPARE_OP_EQUAL;
         geometry.colorWrite = true;
-        for (uint32_t soft : {0u, 1u}) {
-            geometry.fragmentConstants = {soft};  // shade.frag's kSoftShadows
-            (soft ? p.shadeSoft : p.shade) = createGraphicsPipeline(ctx, geometry);
-        }
+        for (uint32_t soft : {0u, 1u})
+            for (uint32_t single : {0u, 1u}) {
+                geometry.fragmentConstants = {soft, single};  // shade.frag's kSoftShadows, kOneLightPerMap
+                p.shade[soft][single] = createGraphicsPipeline(ctx, geometry);
+            }
         GraphicsPipelineDesc background;
         background.layout = p.shadeLayout;
         background.pass = p.mainPass;
@@ -163,7 +164,7 @@ RasterPipelines createRasterPipelines(Context& ctx, VkSampleCountFlagBits sample
 
 void destroyRasterPipelines(Context& ctx, RasterPipelines& p) {
     VkDevice d = ctx.device;
-    for (VkPipeline x : {p.shadow, p.prepass, p.shade, p.shadeSoft, p.background})
+    for (VkPipeline x : {p.shadow, p.prepass, p.shade[0][0], p.shade[0][1], p.shade[1][0], p.shade[1][1], p.background})
         if (x) vkDestroyPipeline(d, x, nullptr);
     for (VkPipelineLayout x : {p.shadowLayout, p.shadeLayout})
         if (x) vkDestroyPipelineLayout(d, x, nullptr);
