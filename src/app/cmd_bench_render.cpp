@@ -65,6 +65,7 @@ struct BenchRenderOptions {
     std::string outDir = "bench_render";
     bool noSearch = false;
     bool soft = false, hard = false;  // neither: the renderer's default for the device (cmd_render.cpp)
+    int shadowRes = 0;                // 0: the renderer's (autoShadowResolution)
 };
 
 // Monte Carlo's time to reach one raster row's error under one metric.
@@ -322,6 +323,7 @@ int runBenchRender(const BenchRenderOptions& o, GlobalOptions& g) {
     LightGenerator gen(lm.map, parseWeighting(g.weighting), cliLightDevice(g));
     gpu::RasterOptions ro;
     ro.softShadows = o.soft || (!o.hard && context(g).info.type != VK_PHYSICAL_DEVICE_TYPE_CPU);
+    ro.shadowResolution = o.shadowRes;
     gpu::RasterRenderer raster(context(g), ro);
     const std::string device = context(g).info.name;
 
@@ -434,6 +436,8 @@ void addBenchRenderCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
         ->capture_default_str();
     cmd->add_option("--refit", o.refit, kRefitHelp)->check(CLI::IsMember({"none", "irradiance"}))->capture_default_str();
     cmd->add_option("--out-dir", o.outDir, "Output folder")->capture_default_str();
+    cmd->add_option("--shadow-res", o.shadowRes, "Shadow map resolution (default: the renderer's, as for render)")
+        ->check(CLI::Range(16, 16384));
     auto* soft = cmd->add_flag("--soft", o.soft, "Raster with soft shadows (default on GPUs)");
     cmd->add_flag("--hard", o.hard, "Raster with hard shadows (default on CPU devices)")->excludes(soft);
     cmd->add_flag("--no-search", o.noSearch, "Skip the Monte Carlo ladder (no speedups)");

@@ -5,7 +5,7 @@
 //   shadow   only when the lights, the geometry or the shadow resolution changed: per shadow
 //            map (one per light; past RasterOptions::shadowGroups lights, one per group of
 //            lights with nearby directions, core/scene/shadow_groups.h), one render pass into its
-//            layer of a D32 2D-array image, an orthographic view fitted to the scene bounds along
+//            layer of a D16 2D-array image, an orthographic view fitted to the scene bounds along
 //            the map's direction (core/scene/shadow_setup.h), slope-scaled rasterisation bias;
 //   shading  a depth pre-pass, then the geometry once per pixel (EQUAL depth test): Lambert + GGX
 //            of core/scene/brdf.h summed over all lights, each map's visibility (PCSS or one

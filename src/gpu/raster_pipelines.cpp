@@ -15,7 +15,7 @@ namespace {
 VkRenderPass makeShadowPass(Context& ctx) {
     RenderPassDesc d;
     // Every layer is cleared and redrawn: no initial layout to keep.
-    d.attachments = {attachmentDescription(kDepthFormat, VK_SAMPLE_COUNT_1_BIT, VK_ATTACHMENT_LOAD_OP_CLEAR,
+    d.attachments = {attachmentDescription(kShadowDepthFormat, VK_SAMPLE_COUNT_1_BIT, VK_ATTACHMENT_LOAD_OP_CLEAR,
                                            VK_ATTACHMENT_STORE_OP_STORE, VK_IMAGE_LAYOUT_UNDEFINED,
                                            VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL)};
     d.hasDepth = true;
@@ -71,11 +71,14 @@ RasterPipelines createRasterPipelines(Context& ctx, VkSampleCountFlagBits sample
         ctx.props.limits.framebufferColorSampleCounts & ctx.props.limits.framebufferDepthSampleCounts;
     if (!(supported & samples))
         throw VulkanError("device does not support " + std::to_string(int(samples)) + "x multisampling", VK_ERROR_FEATURE_NOT_PRESENT);
-    VkFormatProperties fp;
-    vkGetPhysicalDeviceFormatProperties(ctx.physical, kDepthFormat, &fp);
+    VkFormatProperties fp, fpMain;
+    vkGetPhysicalDeviceFormatProperties(ctx.physical, kShadowDepthFormat, &fp);
+    vkGetPhysicalDeviceFormatProperties(ctx.physical, kDepthFormat, &fpMain);
     const VkFormatFeatureFlags need = VK_FORMAT_FEATURE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_FORMAT_FEATURE_SAMPLED_IMAGE_BIT;
     if ((fp.optimalTilingFeatures & need) != need)
-        throw VulkanError("device cannot render and sample D32_SFLOAT depth", VK_ERROR_FORMAT_NOT_SUPPORTED);
+        throw VulkanError("device cannot render and sample D16_UNORM depth", VK_ERROR_FORMAT_NOT_SUPPORTED);
+    if (!(fpMain.optimalTilingFeatures & VK_FORMAT_FEATURE_DEPTH_STENCIL_ATTACHMENT_BIT))
+        throw VulkanError("device cannot render D32_SFLOAT depth", VK_ERROR_FORMAT_NOT_SUPPORTED);
 
     RasterPipelines p;
     p.samples = samples;

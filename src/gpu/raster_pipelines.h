@@ -7,7 +7,13 @@
 namespace envlight::gpu {
 
 constexpr VkFormat kColorFormat = VK_FORMAT_R32G32B32A32_SFLOAT;  // linear HDR + geometry alpha
-constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;           // both passes
+constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;           // the main pass
+// Shadow maps: 16-bit depth (every device can render and sample it). Half the bytes of D32
+// per texel: the shading pass's compare fetches run 7-12 % faster on llvmpipe (64 lights hard
+// at 480x270, bench render's shading ms, min of 10) and the maps take half the memory, while
+// the bench's errors are unchanged to four digits. One step is 2^-16 of the map's depth range,
+// which the constant bias covers (raster_shadows.cpp).
+constexpr VkFormat kShadowDepthFormat = VK_FORMAT_D16_UNORM;
 
 // Rasterisation depth bias of the shadow pass (in addition to the receiver-side bias of
 // shade.frag): the slope term adds one texel's worth of the caster's own depth slope; the
@@ -16,7 +22,7 @@ constexpr float kShadowSlopeBias = 1.0f;
 
 struct RasterPipelines {
     VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT;
-    VkRenderPass shadowPass = VK_NULL_HANDLE;  // one D32 attachment: a layer of the shadow array
+    VkRenderPass shadowPass = VK_NULL_HANDLE;  // one D16 attachment: a layer of the shadow array
     VkRenderPass mainPass = VK_NULL_HANDLE;    // colour + depth (+ resolve when multisampled)
     VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
     VkPipelineLayout shadowLayout = VK_NULL_HANDLE, shadeLayout = VK_NULL_HANDLE;

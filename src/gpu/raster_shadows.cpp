@@ -30,7 +30,7 @@ int RasterRenderer::Impl::chooseShadowResolution(int n) {
     int r = std::min<int>(wanted, int(ctx.props.limits.maxImageDimension2D));
     const double avail = 0.5 * double(deviceBudgetLeft(ctx) + (shadow ? shadow->allocSize : 0));
     const double maxAlloc = ctx.maxAllocation ? double(ctx.maxAllocation) : INFINITY;
-    auto bytes = [&](int res) { return double(res) * res * 4.0 * n * 1.02; };  // + driver padding
+    auto bytes = [&](int res) { return double(res) * res * 2.0 * n * 1.02; };  // D16, + driver padding
     while (r > 16 && (bytes(r) > avail || bytes(r) > maxAlloc)) r /= 2;
     if (bytes(r) > avail || bytes(r) > maxAlloc)
         throw VulkanError("out of device memory: " + std::to_string(n) + " shadow maps do not fit even at " +
@@ -65,7 +65,7 @@ void RasterRenderer::Impl::prepareShadows() {
         layersUndefined = opt.incrementalShadows;
         destroyShadowTargets();
         ImageDesc d;
-        d.format = kDepthFormat;
+        d.format = kShadowDepthFormat;
         d.width = d.height = uint32_t(r);
         d.layers = uint32_t(n);
         d.usage = VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT;
@@ -167,8 +167,10 @@ void RasterRenderer::Impl::uploadLights() {
         g.clipRow1 = row(1);
         g.clipRow2 = row(2);
         const double tu = fit.extentU / shadowRes, tv = fit.extentV / shadowRes, range = fit.depthRange;
-        // Constant bias: half a texel of depth, in depth units.
-        g.direction = glm::vec4(glm::vec3(glm::normalize(G.direction)), float(0.5 * std::max(tu, tv) / range));
+        // Constant bias: half a texel of depth, in depth units, and at least one step of the
+        // 16-bit map (its rounding is at most half a step) for maps much deeper than wide.
+        g.direction = glm::vec4(glm::vec3(glm::normalize(G.direction)),
+                                float(std::max(0.5 * std::max(tu, tv) / range, 1.0 / 65535.0)));
         g.penumbra = glm::vec4(float(range * std::tan(a)), 0, 0, 0);
         // Receiver slope per texel: dot(n, axisU) tu / (n.l range), and axisU = row0 * (extentU / 2).
         g.texel = glm::vec4(float(tu), float(tv), float(0.5 * fit.extentU * tu / range), float(0.5 * fit.extentV * tv / range));

@@ -65,7 +65,7 @@ std::vector<double> energyAngularRadii(const EnvMap& map, const std::vector<Ligh
 // tan a), and at 40 degrees and more the shadow is a faint gradient anyway.
 constexpr double kMaxPenumbraAngle = 0.7;
 
-// Default shadow map resolution for n lights: at most 64 M texels (256 MiB of 32-bit depth) in
+// Default shadow map resolution for n lights: at most 64 M texels (128 MiB of 16-bit depth) in
 // all, per map a multiple of 128 in [256, 1024]: 1024 up to 64 lights, 512 at 256, 256 from
 // 1024 on. Measured against the Monte Carlo reference on the default scene (320x180): at 256
 // lights 256^2 maps double the error of 512^2 ones, at 64 lights 1024^2 beats 640^2 by a
