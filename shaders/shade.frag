@@ -13,6 +13,8 @@ layout(set = 0, binding = 1, std430) readonly buffer LightBlock { RasterLight li
 layout(set = 0, binding = 5, std430) readonly buffer ShadowBlock { RasterShadow shadowMaps[]; };
 layout(set = 0, binding = 2) uniform sampler2DArray shadowDepth;         // raw depth, nearest
 layout(set = 0, binding = 3) uniform sampler2DArrayShadow shadowCompare; // LESS_OR_EQUAL, bilinear
+layout(set = 0, binding = 6) uniform sampler2D brdfLut;      // split_sum.h: (A, B) over (n.v, roughness)
+layout(set = 0, binding = 7) uniform sampler2D prefiltered;  // split_sum.h: L_lo, mip k at roughness k / (levels - 1)
 layout(push_constant) uniform MaterialBlock { RasterMaterial material; };
 // Two pipelines (raster_pipelines.cpp): PCSS soft shadows, or one bilinear 2x2 PCF tap per light.
 // The hard variant has no soft-shadow code at all: llvmpipe runs every lane of a branch anyway
@@ -138,13 +140,20 @@ float visibility(uint i, vec3 p, vec3 ng, float nlg, vec2 cs) {
     return vis / float(np);
 }
 
-// Light i's BRDF term at this pixel; zero below the visible side's geometric horizon (where the
-// light would pass through the surface) or the shading normal's.
-vec3 lightTerm(uint i, vec3 diffuse, vec3 f0, float f90, float alpha, vec3 ns, vec3 ng, vec3 v, bool specular) {
+// Light i's terms at this pixel, added to irr (n.l rgb: the diffuse term over diffuse / pi) and
+// to hi and lo (its GGX term split by h = rgb.w, L_hi's share of the light: core/scene/
+// split_sum.h); nothing below the visible side's geometric horizon (where the light would pass
+// through the surface) or the shading normal's.
+void addLightTerms(uint i, vec3 f0, float f90, float alpha, vec3 ns, vec3 ng, vec3 v, bool specular, inout vec3 irr,
+                   inout vec3 hi, inout vec3 lo) {
     const vec3 l = lights[i].direction.xyz;
     const float nl = dot(ns, l);
-    if (dot(ng, l) <= 0.0 || nl <= 0.0) return vec3(0.0);
-    return brdfCos(diffuse, f0, f90, alpha, ns, v, l, nl, specular) * lights[i].rgb.xyz;
+    if (dot(ng, l) <= 0.0 || nl <= 0.0) return;
+    const vec4 rgbh = lights[i].rgb;
+    irr += nl * rgbh.rgb;
+    const vec3 s = brdfCos(vec3(0.0), f0, f90, alpha, ns, v, l, nl, specular) * rgbh.rgb;
+    hi += s * rgbh.w;
+    lo += s * (1.0 - rgbh.w);
 }
 
 void main() {
@@ -176,28 +185,57 @@ void main() {
     vec2 cs = vec2(cos(rot0), sin(rot0));
     const vec2 golden = vec2(cos(GOLDEN_ANGLE), sin(GOLDEN_ANGLE));
 
-    // Per shadow map: the BRDF terms of its lights (one, or a group sharing the map), then one
-    // visibility for all of them.
-    vec3 color = vec3(0.0);
+    // Per shadow map: the terms of its lights (one, or a group sharing the map), then one
+    // visibility for all of them. specLo is what the light set alone renders for L_lo; specLoAll
+    // (luminance) the same without shadows, so specLo / specLoAll is the lights' estimate of
+    // L_lo's visibility over the lobe.
+    vec3 color = vec3(0.0), specHi = vec3(0.0), specLo = vec3(0.0);
+    float specLoAll = 0.0, diffAll = 0.0, diffLit = 0.0;
+    const vec3 Y = vec3(0.2126, 0.7152, 0.0722);
     const uint maps = frame.counts.x;
     for (uint g = 0u; g < maps; ++g) {
         cs = rotated(cs, golden);
-        vec3 sum = vec3(0.0);
+        vec3 irr = vec3(0.0), hi = vec3(0.0), lo = vec3(0.0);
         if (kOneLightPerMap) {
-            sum = lightTerm(g, diffuse, f0, f90, alpha, ns, ng, v, specular);
+            addLightTerms(g, f0, f90, alpha, ns, ng, v, specular, irr, hi, lo);
         } else {
             const uint first = shadowMaps[g].range.x, end = first + shadowMaps[g].range.y;
-            for (uint i = first; i < end; ++i) sum += lightTerm(i, diffuse, f0, f90, alpha, ns, ng, v, specular);
+            for (uint i = first; i < end; ++i) addLightTerms(i, f0, f90, alpha, ns, ng, v, specular, irr, hi, lo);
         }
+        const float d = dot(irr, Y);
+        diffAll += d;
+        specLoAll += dot(lo, Y);
         // The map's own direction sets the normal offset and the receiver slope (for one light,
         // its direction, above the horizon here). A group whose mean direction is below this
         // receiver's horizon while some of its lights are above cannot see the receiver's side
         // in its map: those lights graze it (small n.l) and count as unshadowed. No lookup
-        // where every light is below the horizon (sum = 0).
+        // where every light is below the horizon (irr = 0).
         const float nlg = dot(ng, shadowMaps[g].direction.xyz);
-        if (shadows && nlg > 0.0 && sum != vec3(0.0))
-            sum *= kSoftShadows ? visibility(g, worldPos, ng, nlg, cs) : hardVisibility(g, worldPos, ng, nlg);
-        color += sum;
+        float vis = 1.0;
+        if (shadows && nlg > 0.0 && d > 0.0)
+            vis = kSoftShadows ? visibility(g, worldPos, ng, nlg, cs) : hardVisibility(g, worldPos, ng, nlg);
+        color += irr * vis;
+        specHi += hi * vis;
+        specLo += lo * vis;
+        diffLit += d * vis;
     }
-    outColor = vec4(color, 1.0);
+    color *= diffuse * (1.0 / PI);
+    // Split-sum specular of L_lo, weight t: 1 for lobes much narrower than the lights' spacing
+    // (frame.splitSum.z = sqrt(4 pi / N) rad, the side of a light's region), where N lights show
+    // N separate highlights instead of the map; 0 for lobes as wide as the spacing, where the
+    // lights resolve the lobe and their exact shadows are worth more. Its visibility: the lights'
+    // own (above); where no light with L_lo faces the lobe, that of their irradiance.
+    const float t = frame.splitSum.x > 0.0 && specular ? clamp(frame.splitSum.w - frame.splitSum.y * alpha / frame.splitSum.z, 0.0, 1.0) : 0.0;
+    vec3 spec = specHi + specLo;
+    if (t > 0.0) {
+        const float visLo = specLoAll > 1e-30 ? dot(specLo, Y) / specLoAll : diffAll > 1e-30 ? diffLit / diffAll : 1.0;
+        const vec3 r = reflect(-v, ns);
+        float phi = atan(r.x, -r.z);
+        if (phi < 0.0) phi += 2.0 * PI;
+        const vec2 uv = vec2(phi / (2.0 * PI), acos(clamp(r.y, -1.0, 1.0)) / PI);
+        const vec3 env = textureLod(prefiltered, uv, rough * frame.splitSum.x).rgb;
+        const vec2 ab = textureLod(brdfLut, vec2(max(dot(ns, v), kMinCos), rough), 0.0).rg;
+        spec = specHi + mix(specLo, env * (f0 * ab.x + f90 * ab.y) * visLo, t);
+    }
+    outColor = vec4(color + spec, 1.0);
 }

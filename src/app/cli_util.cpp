@@ -112,4 +112,12 @@ void addLightSetOptions(CLI::App* cmd, std::string& method, std::string& split, 
     cmd->add_option("--refit", refit, kRefitHelp)->check(CLI::IsMember({"none", "irradiance"}))->capture_default_str();
 }
 
+void addSpecularOption(CLI::App* cmd, std::string& specular) {
+    cmd->add_option("--specular", specular,
+                    "split-sum (the lights' specular for the map's concentrated part, a prefiltered map for the "
+                    "rest) or lights (every light's GGX lobe: the report's method)")
+        ->check(CLI::IsMember({"split-sum", "lights"}))
+        ->capture_default_str();
+}
+
 }  // namespace envlight::app

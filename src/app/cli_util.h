@@ -50,6 +50,9 @@ double writeRenderImage(const std::string& path, const EnvMap& rgb, const std::v
 // --method, --split and --refit, as lights, render and view spell them.
 void addLightSetOptions(CLI::App* cmd, std::string& method, std::string& split, std::string& refit);
 
+// --specular of render, bench render and view: split-sum (gpu::RasterOptions::splitSum) or lights.
+void addSpecularOption(CLI::App* cmd, std::string& specular);
+
 // CLI11 check: a finite number (CLI::Range lets NaN through, and inf where the range is open).
 const CLI::Validator& finiteNumber();
 

@@ -66,7 +66,13 @@ struct BenchRenderOptions {
     bool noSearch = false;
     bool soft = false, hard = false;  // neither: the renderer's default for the device (cmd_render.cpp)
     int shadowRes = 0;                // 0: the renderer's (autoShadowResolution)
+    std::string specular = "both";    // split-sum, lights or both (rows for each)
 };
+
+std::vector<std::string> specularModes(const BenchRenderOptions& o) {
+    if (o.specular == "both") return {"split-sum", "lights"};
+    return {o.specular};
+}
 
 // Monte Carlo's time to reach one raster row's error under one metric.
 struct Match {
@@ -77,6 +83,7 @@ struct Match {
 
 struct Row {
     std::string scene, method;
+    std::string specular;  // raster rows: split-sum or lights (gpu::RasterOptions::splitSum)
     int n = 0;
     double lightsMs = 0;  // cuts + lights (the SAT is per map, reported once)
     double shadowMs = 0, shadingMs = 0, renderMs = 0;
@@ -154,7 +161,9 @@ public:
         r.setScene(scene_);
         r.setEnvironment(map_);
         r.setCamera(camera_);
+        for (const std::string& spec : specularModes(o_))
         for (Method m : {Method::MedianCut, Method::Variance}) {
+            r.setSplitSum(spec == "split-sum");
             for (int n : o_.counts) {
                 LightSetOptions lo;
                 lo.method = m;
@@ -164,6 +173,7 @@ public:
                 Row row;
                 row.scene = label_;
                 row.method = m == Method::MedianCut ? "median cut" : "variance";
+                row.specular = spec;
                 row.n = int(ls.lights.size());
                 row.lightsMs = ls.cutsMs + ls.lightsMs;
                 row.shadowMs = row.shadingMs = row.renderMs = std::numeric_limits<double>::infinity();
@@ -179,11 +189,11 @@ public:
                 row.shadowRes = r.stats().shadowResolution;
                 row.err = compareImages(ref_.rgb, img.rgb, mask_);
                 row.errTrim = compareImages(ref_.rgb, img.rgb, maskTrim_);
-                std::fprintf(stderr, "bench render: %s: %s %d lights: %.1f ms, relRMSE %.4f (%.4f trimmed)\n",
-                             label_.c_str(), row.method.c_str(), row.n, row.renderMs, row.err.relRmse,
+                std::fprintf(stderr, "bench render: %s: %s %d lights (%s specular): %.1f ms, relRMSE %.4f (%.4f trimmed)\n",
+                             label_.c_str(), row.method.c_str(), row.n, spec.c_str(), row.renderMs, row.err.relRmse,
                              row.errTrim.relRmse);
                 rows.push_back(row);
-                tiles_[{row.method, n}] = std::move(img.rgb);
+                tiles_[{row.method + ", " + spec, n}] = std::move(img.rgb);
             }
         }
     }
@@ -240,8 +250,8 @@ public:
             if (r.method == "Monte Carlo") continue;
             r.match = matchOf(ladder, r.err.relRmse, false);
             r.matchTrim = matchOf(ladder, r.errTrim.relRmse, true);
-            std::fprintf(stderr, "bench render: %s: %s-%d: Monte Carlo reaches relRMSE %.4f at %.0f spp (%.2fx), "
-                         "trimmed %.4f at %.0f spp (%.2fx)\n", label_.c_str(), r.method.c_str(), r.n, r.err.relRmse,
+            std::fprintf(stderr, "bench render: %s: %s-%d (%s): Monte Carlo reaches relRMSE %.4f at %.0f spp (%.2fx), "
+                         "trimmed %.4f at %.0f spp (%.2fx)\n", label_.c_str(), r.method.c_str(), r.n, r.specular.c_str(), r.err.relRmse,
                          r.match.spp, r.speedup(), r.errTrim.relRmse, r.matchTrim.spp, r.speedupTrim());
         }
     }
@@ -273,13 +283,17 @@ public:
 
     void writeContactSheet() const {
         std::vector<std::vector<const EnvMap*>> grid;
-        for (const std::string method : {"median cut", "variance", "Monte Carlo"}) {
+        std::vector<std::string> kinds;
+        for (const std::string& spec : specularModes(o_))
+            for (const char* method : {"median cut", "variance"}) kinds.push_back(std::string(method) + ", " + spec);
+        kinds.push_back("Monte Carlo");
+        for (const std::string& kind : kinds) {
             std::vector<const EnvMap*> row;
             for (int n : o_.counts) {
-                auto it = tiles_.find({method, n});
+                auto it = tiles_.find({kind, n});
                 row.push_back(it == tiles_.end() ? nullptr : &it->second);
             }
-            row.push_back(method == "median cut" ? &ref_.rgb : nullptr);
+            row.push_back(grid.empty() ? &ref_.rgb : nullptr);
             grid.push_back(row);
         }
         const double exposure = autoExposure(ref_.rgb);
@@ -347,11 +361,11 @@ int runBenchRender(const BenchRenderOptions& o, GlobalOptions& g) {
 
     // CSV: one row per render; the Monte Carlo match columns are empty on Monte Carlo rows.
     std::ostringstream csv;
-    csv << "scene,method,n,lights_ms,shadow_pass_ms,shading_pass_ms,render_ms,relrmse,relrmse_trimmed,relmse,psnr,"
+    csv << "scene,method,specular,n,lights_ms,shadow_pass_ms,shading_pass_ms,render_ms,relrmse,relrmse_trimmed,relmse,psnr,"
            "bias,shadow_res,mc_spp,mc_ms,speedup,mc_spp_trimmed,mc_ms_trimmed,speedup_trimmed\n";
     for (const auto& s : scenes)
         for (const Row& r : s->rows) {
-            csv << r.scene << "," << r.method << "," << r.n << "," << r.lightsMs << "," << r.shadowMs << ","
+            csv << r.scene << "," << r.method << "," << r.specular << "," << r.n << "," << r.lightsMs << "," << r.shadowMs << ","
                 << r.shadingMs << "," << r.renderMs << "," << r.err.relRmse << "," << r.errTrim.relRmse << ","
                 << r.err.relMse << "," << r.err.psnr << "," << r.err.bias << "," << r.shadowRes;
             if (r.method == "Monte Carlo")
@@ -380,16 +394,19 @@ int runBenchRender(const BenchRenderOptions& o, GlobalOptions& g) {
           "Carlo's time to reach the row's error (spp interpolated between the 1, 2, 4, ... spp renders, "
           "log-log) over the raster's time; > marks a Monte Carlo that stayed above the error up to "
           "--ref-spp. Light generation: SAT "
-       << fmt("%.1f", gen.satMs()) << " ms (" << gen.satHow() << "), cuts " << gen.cutsHow() << ".\n\n";
+       << fmt("%.1f", gen.satMs()) << " ms (" << gen.satHow() << "), cuts " << gen.cutsHow()
+       << ". Specular: split-sum = the lights' GGX lobes for the map's concentrated part (sun, lamps) and a "
+          "GGX-prefiltered map with a BRDF table for the rest (`--specular split-sum`, the renderer's default); "
+          "lights = every light's GGX lobe (`--specular lights`, the report's method).\n\n";
     for (const auto& s : scenes) {
         md << "## Scene " << s->label() << " (" << s->scene().triangleCount() << " triangles)\n\n";
         md << "Reference: " << fmt("%.1f", s->refMs() / 1e3) << " s, its own estimated relRMSE "
            << fmt("%.2g", s->refNoise()) << ".\n\n";
-        md << "| method | N | raster ms (shadow + shading) | relRMSE | MC spp | speedup | relRMSE trimmed | MC spp "
-              "| speedup trimmed |\n|---|---|---|---|---|---|---|---|---|\n";
+        md << "| method | specular | N | raster ms (shadow + shading) | relRMSE | MC spp | speedup | relRMSE trimmed | "
+              "MC spp | speedup trimmed |\n|---|---|---|---|---|---|---|---|---|---|\n";
         for (const Row& r : s->rows) {
             if (r.method == "Monte Carlo") continue;
-            md << "| " << r.method << " | " << r.n << " | " << fmt("%.1f", r.renderMs) << " (" << fmt("%.1f", r.shadowMs)
+            md << "| " << r.method << " | " << r.specular << " | " << r.n << " | " << fmt("%.1f", r.renderMs) << " (" << fmt("%.1f", r.shadowMs)
                << " + " << fmt("%.1f", r.shadingMs) << ") | " << fmt("%.4f", r.err.relRmse) << " | "
                << (o.noSearch ? "-" : fmt("%.0f", r.match.spp)) << " | **" << speedup(r.match, r.speedup()) << "** | "
                << fmt("%.4f", r.errTrim.relRmse) << " | " << (o.noSearch ? "-" : fmt("%.0f", r.matchTrim.spp)) << " | **"
@@ -402,7 +419,10 @@ int runBenchRender(const BenchRenderOptions& o, GlobalOptions& g) {
                    << fmt("%.4f", r.errTrim.relRmse) << " | " << fmt("%.2e", r.err.relMse) << " |\n";
         if (o.noSearch) md << "\n(--no-search: no speedups measured.)\n";
         md << "\n![contact sheet](contact_" << s->label()
-           << ".png)\n\nContact sheet rows: median cut, variance, Monte Carlo; columns: N = ";
+           << ".png)\n\nContact sheet rows: median cut, variance";
+        if (specularModes(o).size() > 1) md << " with split-sum specular, then both with the lights' specular";
+        else md << " (" << o.specular << " specular)";
+        md << ", Monte Carlo; columns: N = ";
         for (size_t i = 0; i < o.counts.size(); ++i) md << (i ? ", " : "") << o.counts[i];
         md << "; last column: the reference. One exposure for all tiles.\n\n";
     }
@@ -440,6 +460,10 @@ void addBenchRenderCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
         ->check(CLI::Range(16, 16384));
     auto* soft = cmd->add_flag("--soft", o.soft, "Raster with soft shadows (default on GPUs)");
     cmd->add_flag("--hard", o.hard, "Raster with hard shadows (default on CPU devices)")->excludes(soft);
+    cmd->add_option("--specular", o.specular,
+                    "Raster specular: split-sum (the renderer's default), lights (the report's method) or both (rows for each)")
+        ->check(CLI::IsMember({"split-sum", "lights", "both"}))
+        ->capture_default_str();
     cmd->add_flag("--no-search", o.noSearch, "Skip the Monte Carlo ladder (no speedups)");
     cmd->callback([&g, &exitCode] { exitCode = runBenchRender(o, g); });
 }

@@ -34,6 +34,7 @@ struct RenderCliOptions {
     std::string exposure = "auto";
     int msaa = 1;
     int tapBudget = 0;
+    std::string specular = "split-sum";
     std::string output;
 };
 
@@ -71,6 +72,7 @@ int runRender(const RenderCliOptions& o, GlobalOptions& g) {
     ro.softShadows = o.soft || (!o.hard && context(g).info.type != VK_PHYSICAL_DEVICE_TYPE_CPU);
     ro.samples = o.msaa;
     ro.tapBudget = o.tapBudget;
+    ro.splitSum = o.specular == "split-sum";
     gpu::RasterRenderer renderer(context(g), ro);
     renderer.setScene(scene);
     renderer.setEnvironment(lm.map);
@@ -132,6 +134,7 @@ void addRenderCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
         ->capture_default_str();
     cmd->add_option("--tap-budget", o.tapBudget, "Soft-shadow taps per pixel over all lights (default 1024)")
         ->check(CLI::Range(1, 1 << 20));
+    addSpecularOption(cmd, o.specular);
     cmd->add_option("-o,--output", o.output, "Output .exr (linear RGBA) or .png (tone-mapped)")->required();
     cmd->callback([&g, &exitCode] { exitCode = runRender(o, g); });
 }

@@ -132,21 +132,35 @@ TEST(BenchRenderCli, writesTablesCsvAndContactSheetForATinyRun) {
     EXPECT_NE(header.find("relrmse_trimmed"), std::string::npos) << header;
     EXPECT_NE(header.find(",speedup,"), std::string::npos) << header;
     EXPECT_NE(header.find(",speedup_trimmed"), std::string::npos) << header;
-    int rows = 0, rasterRowsWithSpeedups = 0;
+    int rows = 0, rasterRowsWithSpeedups = 0, splitSumRows = 0, lightsRows = 0;
     for (std::string line; std::getline(csv, line);) {
         ++rows;
-        // Raster rows carry a positive speedup for both metrics in the last columns.
+        // Raster rows carry the specular they used and a positive speedup for both metrics in
+        // the last columns.
         if (line.find("Monte Carlo") != std::string::npos) continue;
         std::vector<std::string> cells;
         std::stringstream ss(line);
         for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
-        ASSERT_EQ(cells.size(), 19u) << line;
-        if (std::stod(cells[15]) > 0 && std::stod(cells[18]) > 0) ++rasterRowsWithSpeedups;
+        ASSERT_EQ(cells.size(), 20u) << line;
+        splitSumRows += cells[2] == "split-sum";
+        lightsRows += cells[2] == "lights";
+        if (std::stod(cells[16]) > 0 && std::stod(cells[19]) > 0) ++rasterRowsWithSpeedups;
     }
-    EXPECT_EQ(rows, 3 * 2);  // (median, variance, Monte Carlo) x 2 counts
-    EXPECT_EQ(rasterRowsWithSpeedups, 2 * 2);
-    EXPECT_NE(r.out.find("| variance | 4 |"), std::string::npos) << r.out;
+    EXPECT_EQ(rows, 5 * 2);  // (median, variance) x (split-sum, lights specular), Monte Carlo; x 2 counts
+    EXPECT_EQ(rasterRowsWithSpeedups, 4 * 2);
+    EXPECT_EQ(splitSumRows, 4);
+    EXPECT_EQ(lightsRows, 4);
+    EXPECT_NE(r.out.find("| variance | split-sum | 4 |"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("| variance | lights | 4 |"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("speedup trimmed"), std::string::npos) << r.out;
+
+    // One specular only: its rows alone.
+    const CliRun one = run("bench render --map builtin:sky:64x32 --scenes builtin:default --counts 2 --size 32x18 "
+                           "--ref-spp 8 --repeat 1 --no-search --specular lights --out-dir " + dir.string());
+    ASSERT_EQ(one.code, 0) << one.out;
+    EXPECT_NE(one.out.find("| variance | lights | 2 |"), std::string::npos) << one.out;
+    EXPECT_EQ(one.out.find("split-sum |"), std::string::npos) << one.out;
+    EXPECT_EQ(run("bench render --specular mirror --out-dir " + dir.string()).code, 2);
 }
 
 }  // namespace

@@ -144,3 +144,26 @@ TEST(RenderCli, rendersAnObjSceneWithItsMaterials) {
 }
 
 }  // namespace
+
+namespace {
+
+// --specular: split-sum (the default) and lights render the default scene's glossy sphere and
+// gold torus differently; anything else is a usage error.
+TEST(RenderCli, specularOptionChoosesSplitSumOrTheLightsLobes) {
+    TempDir dir;
+    const CliRun a = runCli(std::string("render ") + kSmall + " -o " + dir.file("split.exr"));
+    const CliRun b = runCli(std::string("render ") + kSmall + " --specular lights -o " + dir.file("lights.exr"));
+    ASSERT_EQ(a.code, 0) << a.out;
+    ASSERT_EQ(b.code, 0) << b.out;
+    const envlight::RgbaImage s = envlight::readExrRgba(dir.file("split.exr"));
+    const envlight::RgbaImage l = envlight::readExrRgba(dir.file("lights.exr"));
+    EXPECT_NE(s.rgb.rgb, l.rgb.rgb);
+    const CliRun c = runCli(std::string("render ") + kSmall + " --specular split-sum -o " + dir.file("again.exr"));
+    ASSERT_EQ(c.code, 0) << c.out;
+    EXPECT_EQ(envlight::readExrRgba(dir.file("again.exr")).rgb.rgb, s.rgb.rgb);  // the default, deterministic
+    const CliRun bad = runCli(std::string("render ") + kSmall + " --specular mirror -o " + dir.file("bad.exr"));
+    EXPECT_EQ(bad.code, 2) << bad.out;
+    EXPECT_FALSE(fs::exists(dir.file("bad.exr")));
+}
+
+}  // namespace

@@ -16,7 +16,7 @@ VkImageCreateInfo imageInfo(const ImageDesc& d) {
     ci.imageType = VK_IMAGE_TYPE_2D;
     ci.format = d.format;
     ci.extent = {d.width, d.height, 1};
-    ci.mipLevels = 1;
+    ci.mipLevels = d.mipLevels;
     ci.arrayLayers = d.layers;
     ci.samples = d.samples;
     ci.tiling = VK_IMAGE_TILING_OPTIMAL;
@@ -40,7 +40,7 @@ VkImageView makeView(Context& ctx, const Image& img, VkImageViewType type, uint3
     vi.image = img.image;
     vi.viewType = type;
     vi.format = img.desc.format;
-    vi.subresourceRange = {img.desc.aspect, 0, 1, layer, count};
+    vi.subresourceRange = {img.desc.aspect, 0, img.desc.mipLevels, layer, count};
     VkImageView view;
     VK_CHECK(vkCreateImageView(ctx.device, &vi, nullptr, &view));
     return view;
@@ -117,7 +117,7 @@ VkImageView createLayerView(Context& ctx, const Image& image, uint32_t layer) {
 void imageBarrier(VkCommandBuffer cmd, const Image& image, VkImageLayout from, VkImageLayout to,
                   VkPipelineStageFlags srcStage, VkAccessFlags srcAccess, VkPipelineStageFlags dstStage,
                   VkAccessFlags dstAccess) {
-    // Every layer of the one mip level; no queue family ownership transfer.
+    // Every layer and mip level; no queue family ownership transfer.
     const VkImageMemoryBarrier b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER,
                                  nullptr,
                                  srcAccess,
@@ -127,7 +127,7 @@ void imageBarrier(VkCommandBuffer cmd, const Image& image, VkImageLayout from, V
                                  VK_QUEUE_FAMILY_IGNORED,
                                  VK_QUEUE_FAMILY_IGNORED,
                                  image.image,
-                                 {image.desc.aspect, 0, 1, 0, image.desc.layers}};
+                                 {image.desc.aspect, 0, image.desc.mipLevels, 0, image.desc.layers}};
     vkCmdPipelineBarrier(cmd, srcStage, dstStage, 0, 0, nullptr, 0, nullptr, 1, &b);
 }
 

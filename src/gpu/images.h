@@ -13,6 +13,7 @@ namespace envlight::gpu {
 struct ImageDesc {
     VkFormat format = VK_FORMAT_UNDEFINED;
     uint32_t width = 1, height = 1, layers = 1;
+    uint32_t mipLevels = 1;  // the default view and imageBarrier cover them all
     VkImageUsageFlags usage = 0;
     VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT;
     VkImageAspectFlags aspect = VK_IMAGE_ASPECT_COLOR_BIT;

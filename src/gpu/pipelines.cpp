@@ -133,18 +133,18 @@ VkRenderPass createRenderPass(Context& ctx, const RenderPassDesc& d) {
 }
 
 VkSampler createSampler(Context& ctx, VkFilter filter, VkSamplerAddressMode u, VkSamplerAddressMode v, bool compare,
-                        VkBorderColor border) {
+                        VkBorderColor border, float maxLod) {
     VkSamplerCreateInfo si{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
     si.magFilter = filter;
     si.minFilter = filter;
-    si.mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
+    si.mipmapMode = maxLod > 0 ? VK_SAMPLER_MIPMAP_MODE_LINEAR : VK_SAMPLER_MIPMAP_MODE_NEAREST;
     si.addressModeU = u;
     si.addressModeV = v;
     si.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
     si.compareEnable = compare ? VK_TRUE : VK_FALSE;
     si.compareOp = VK_COMPARE_OP_LESS_OR_EQUAL;  // shadow maps: lit when (receiver depth - bias) <= stored depth
     si.minLod = 0;
-    si.maxLod = 0;
+    si.maxLod = maxLod;
     si.borderColor = border;  // shadow maps: outside the map depth 1, nothing in front
     VkSampler s;
     VK_CHECK(vkCreateSampler(ctx.device, &si, nullptr, &s));

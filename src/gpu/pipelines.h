@@ -51,7 +51,9 @@ struct RenderPassDesc {
 };
 VkRenderPass createRenderPass(Context& ctx, const RenderPassDesc& desc);
 
+// maxLod > 0: linear between mip levels up to maxLod (else one level).
 VkSampler createSampler(Context& ctx, VkFilter filter, VkSamplerAddressMode u, VkSamplerAddressMode v,
-                        bool compare = false, VkBorderColor border = VK_BORDER_COLOR_FLOAT_OPAQUE_WHITE);
+                        bool compare = false, VkBorderColor border = VK_BORDER_COLOR_FLOAT_OPAQUE_WHITE,
+                        float maxLod = 0.0f);
 
 }  // namespace envlight::gpu

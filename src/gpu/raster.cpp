@@ -39,7 +39,7 @@ void RasterRenderer::Impl::init() {
     pipes = createRasterPipelines(ctx, samples);
     const VkDescriptorPoolSize sizes[] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1},
                                           {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2},
-                                          {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 3}};
+                                          {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 5}};
     VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     pi.maxSets = 1;
     pi.poolSizeCount = 3;
@@ -55,6 +55,7 @@ void RasterRenderer::Impl::init() {
     EnvMap black;
     black.width = black.height = 1;
     black.rgb = {0, 0, 0};
+    uploadBrdfLut();
     uploadEnvironment(black);
 }
 
@@ -110,7 +111,9 @@ void RasterRenderer::Impl::updateDescriptors() {
     VkDescriptorImageInfo raw{pipes.depthRaw, shadow->view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
     VkDescriptorImageInfo cmp{pipes.depthCompare, shadow->view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
     VkDescriptorImageInfo tex{pipes.env, env->view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-    VkWriteDescriptorSet w[6];
+    VkDescriptorImageInfo lut{pipes.lut, brdfLut->view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+    VkDescriptorImageInfo pre{pipes.prefiltered, prefiltered->view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+    VkWriteDescriptorSet w[8];
     auto write = [&](uint32_t binding, VkDescriptorType type, const VkDescriptorBufferInfo* buffer,
                      const VkDescriptorImageInfo* image) {
         w[binding] = VkWriteDescriptorSet{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
@@ -126,8 +129,10 @@ void RasterRenderer::Impl::updateDescriptors() {
     write(kBindShadowDepth, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, nullptr, &raw);
     write(kBindShadowCompare, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, nullptr, &cmp);
     write(kBindEnv, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, nullptr, &tex);
+    write(kBindBrdfLut, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, nullptr, &lut);
+    write(kBindPrefiltered, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, nullptr, &pre);
     write(kBindShadows, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, &shadowInfo, nullptr);
-    vkUpdateDescriptorSets(ctx.device, 6, w, 0, nullptr);
+    vkUpdateDescriptorSets(ctx.device, 8, w, 0, nullptr);
     descriptorsDirty = false;
 }
 
@@ -163,6 +168,11 @@ RasterFrame RasterRenderer::Impl::frameConstants(const TapCounts& taps) const {
     if (taps.soft) flags |= RASTER_FLAG_SOFT;
     if (!opt.shadows) flags |= RASTER_FLAG_NO_SHADOW;
     if (!opt.specular) flags |= RASTER_FLAG_NO_SPECULAR;
+    // Split-sum weight t = clamp(2 - 4 alpha / spacing) (shade.frag): 1 while the lobe (about
+    // 2 alpha wide around the mirror direction) is at most half the lights' spacing, 0 from a
+    // lobe as wide as the spacing on.
+    fr.splitSum = glm::vec4(splitSumOn() ? float(prefilteredLevels - 1) : 0.0f, 4.0f,
+                            float(std::sqrt(4.0 * kPi / double(std::max<size_t>(lights.size(), 1)))), 2.0f);
     fr.counts = glm::uvec4(uint32_t(groups.size()), uint32_t(taps.blocker), uint32_t(taps.filter), flags);
     // Blocker search / penumbra radius capped at 1/8 of the map (beyond, the taps are too
     // sparse to find thin blockers); slope bias 1 x the receiver slope (the 2x2 footprint).
@@ -258,6 +268,11 @@ void RasterRenderer::setCamera(const Camera& camera) {
 }
 
 void RasterRenderer::setSoftShadows(bool soft) { impl_->opt.softShadows = soft; }
+void RasterRenderer::setSplitSum(bool on) {
+    if (impl_->opt.splitSum == on) return;
+    impl_->opt.splitSum = on;
+    impl_->lightsDirty = true;  // the lights' L_hi shares (the shadow maps stay)
+}
 
 const std::vector<std::string>& RasterRenderer::notes() const { return impl_->notes; }
 

@@ -35,6 +35,11 @@ struct RasterOptions {
     bool softShadows = true;   // false: one bilinear PCF tap per light (--hard)
     bool shadows = true;       // false: no occlusion at all (furnace tests)
     bool specular = true;      // false: Lambert only (furnace tests)
+    // Split-sum specular (core/scene/split_sum.h) for GGX lobes narrower than the lights'
+    // spacing: a GGX-prefiltered mip chain of the map and a BRDF table, scaled by the lights'
+    // shadowed / unshadowed specular; the lights keep the diffuse term and the shadows. false:
+    // the pure light-set specular of the report.
+    bool splitSum = true;
     int samples = 1;           // MSAA: 1 (pixel centres, like the reference renderer) or 4
     int tapBudget = 0;         // soft-shadow taps per pixel over all lights; 0: kDefaultTapBudget
     // Keep shadow maps across setLights(): a layer is redrawn only when its light's shadow
@@ -86,6 +91,7 @@ public:
     // Only the shading pass re-runs. validateCamera() it first (core/scene/scene.h).
     void setCamera(const Camera& camera);
     void setSoftShadows(bool soft);  // shading only
+    void setSplitSum(bool on);       // RasterOptions::splitSum; the shadow maps stay
 
     // Throws std::logic_error unless a scene, lights and a camera were set.
     RasterImage render();

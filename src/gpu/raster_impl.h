@@ -13,6 +13,7 @@
 
 #include "core/scene/shadow_groups.h"
 #include "core/scene/shadow_setup.h"
+#include "core/scene/split_sum.h"
 #include "gpu/images.h"
 #include "gpu/raster.h"
 #include "gpu/raster_pipelines.h"
@@ -49,6 +50,14 @@ struct RasterRenderer::Impl {
     // Environment: the texture, and the full-resolution map for the penumbra sizes.
     OwnedImage env;
     EnvMap envMap;
+    // Split-sum specular (core/scene/split_sum.h): the prefiltered map (0 levels: none) and the
+    // BRDF table.
+    OwnedImage prefiltered, brdfLut;
+    int prefilteredLevels = 0;
+    double concentrated = 0;       // the threshold T between L_hi and L_lo
+    ConcentratedPixels hiPixels;   // L_hi's pixels, for the lights' shares
+    bool lightsConsistent = true;  // every light's region lies in envMap (concentratedShares)
+    static constexpr int kPrefilterWidth = 1024, kPrefilterLevels = 6, kPrefilterSamples = 64;
 
     // Lights and shadows
     std::vector<Light> lights;
@@ -87,6 +96,12 @@ struct RasterRenderer::Impl {
     void destroyShadowTargets();
     void init();
     void uploadEnvironment(const EnvMap& map);
+    OwnedImage uploadTexture(const std::vector<const EnvMap*>& mips);
+    void uploadBrdfLut();
+    // Per light, L_hi's share h_i (core/scene/split_sum.h) while splitSumOn(), else 1 (the lights
+    // give the whole specular); sets lightsConsistent.
+    std::vector<float> concentratedShares();
+    bool splitSumOn() const { return opt.splitSum && prefilteredLevels > 0 && lightsConsistent; }
     void uploadScene(const Scene& scene);
     // Resolution wanted, then lowered (by halving) until the array fits half of the memory left.
     int chooseShadowResolution(int n);

@@ -1,9 +1,11 @@
 #include "gpu/raster_impl.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
 #include "core/io/envmap_io.h"  // InputError
+#include "core/scene/split_sum.h"
 #include "gpu/vk_check.h"
 
 namespace envlight::gpu {
@@ -34,34 +36,90 @@ void RasterRenderer::Impl::uploadEnvironment(const EnvMap& map) {
         notes.push_back("background map downsampled from " + std::to_string(map.width) + "x" +
                         std::to_string(map.height) + " to " + std::to_string(m.width) + "x" +
                         std::to_string(m.height) + " to fit the device");
-    const size_t texels = m.pixelCount();
-    std::vector<float> rgba(texels * 4);
-    for (size_t k = 0; k < texels; ++k) {
-        std::memcpy(&rgba[4 * k], &m.rgb[3 * k], 3 * sizeof(float));
-        rgba[4 * k + 3] = 1.0f;
-    }
     env.reset();
+    env = uploadTexture({&m});
+    // Split-sum specular (core/scene/split_sum.h): the GGX-prefiltered chain of the map's
+    // smooth part L_lo (from the full-resolution map, resampled to at most 1024 wide), one mip
+    // per roughness, down to 32 texels wide. Needs a 2:1 map at least 64 wide (every lat-long
+    // map envlight loads in practice); otherwise the lights give the whole specular, with a note.
+    prefiltered.reset();
+    concentrated = map.width > 0 ? concentratedThreshold(map) : 0.0;
+    hiPixels = ConcentratedPixels(map, concentrated);
+    int levels = 0;
+    for (int w = std::min(map.width, kPrefilterWidth); w >= 32 && levels < kPrefilterLevels; w /= 2) ++levels;
+    if (map.width == 2 * map.height && map.width >= 64 && levels >= 2) {
+        const PrefilteredMap pm = prefilterEnvironment(smoothPart(map, concentrated, kPrefilterWidth), kPrefilterWidth,
+                                                       levels, kPrefilterSamples);
+        std::vector<const EnvMap*> mips;
+        for (const EnvMap& lv : pm.levels) mips.push_back(&lv);
+        prefiltered = uploadTexture(mips);
+        prefilteredLevels = levels;
+    } else {
+        EnvMap black;
+        black.width = black.height = 1;
+        black.rgb = {0, 0, 0};
+        prefiltered = uploadTexture({&black});
+        prefilteredLevels = 0;
+        if (map.width > 1)
+            notes.push_back("split-sum specular needs a 2:1 map at least 64 wide; the lights give the specular");
+    }
+    descriptorsDirty = true;
+}
+
+std::vector<float> RasterRenderer::Impl::concentratedShares() {
+    lightsConsistent = true;
+    if (!opt.splitSum || prefilteredLevels == 0 || envMap.width <= 0) return std::vector<float>(lights.size(), 1.0f);
+    std::vector<float> h = hiPixels.fractions(envMap, lights, lightsConsistent);
+    if (!lightsConsistent) {
+        notes.push_back("split-sum specular: the lights' regions do not lie in the map; the lights give the specular");
+        std::fill(h.begin(), h.end(), 1.0f);
+    }
+    return h;
+}
+
+// RGB levels (level k half of level k - 1 in each axis) as one RGBA32F texture with mips.
+OwnedImage RasterRenderer::Impl::uploadTexture(const std::vector<const EnvMap*>& mips) {
+    std::vector<float> rgba;
+    std::vector<VkBufferImageCopy> regions;
+    for (uint32_t k = 0; k < mips.size(); ++k) {
+        const EnvMap& m = *mips[k];
+        VkBufferImageCopy region{};
+        region.bufferOffset = rgba.size() * sizeof(float);
+        region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, k, 0, 1};
+        region.imageExtent = {uint32_t(m.width), uint32_t(m.height), 1};
+        regions.push_back(region);
+        for (size_t p = 0; p < m.pixelCount(); ++p) rgba.insert(rgba.end(), {m.rgb[3 * p], m.rgb[3 * p + 1], m.rgb[3 * p + 2], 1.0f});
+    }
     ImageDesc d;
     d.format = VK_FORMAT_R32G32B32A32_SFLOAT;
-    d.width = uint32_t(m.width);
-    d.height = uint32_t(m.height);
+    d.width = uint32_t(mips[0]->width);
+    d.height = uint32_t(mips[0]->height);
+    d.mipLevels = uint32_t(mips.size());
     d.usage = VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
-    env = OwnedImage(ctx, createImage(ctx, d));
+    OwnedImage img(ctx, createImage(ctx, d));
     OwnedBuffer staging(ctx, createBuffer(ctx, rgba.size() * sizeof(float), VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
                                           MemoryUse::Upload));
     uploadToBuffer(ctx, staging.get(), rgba.data(), rgba.size() * sizeof(float));
     VkCommandBuffer cmd = beginOneShot(ctx);
-    imageBarrier(cmd, env.get(), VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+    imageBarrier(cmd, img.get(), VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
                  VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, 0, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT);
-    VkBufferImageCopy region{};
-    region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-    region.imageExtent = {d.width, d.height, 1};
-    vkCmdCopyBufferToImage(cmd, staging->buffer, env->image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
-    imageBarrier(cmd, env.get(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+    vkCmdCopyBufferToImage(cmd, staging->buffer, img->image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, uint32_t(regions.size()),
+                           regions.data());
+    imageBarrier(cmd, img.get(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
                  VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT,
                  VK_ACCESS_SHADER_READ_BIT);
     submitAndWait(ctx, cmd);
-    descriptorsDirty = true;
+    return img;
+}
+
+// The split-sum BRDF table (A, B in red, green), once per renderer.
+void RasterRenderer::Impl::uploadBrdfLut() {
+    const BrdfLut lut = computeBrdfLut(32, 512);
+    EnvMap m;
+    m.width = m.height = lut.size;
+    m.rgb.assign(m.pixelCount() * 3, 0.0f);
+    for (size_t k = 0; k < m.pixelCount(); ++k) m.rgb[3 * k] = lut.ab[2 * k], m.rgb[3 * k + 1] = lut.ab[2 * k + 1];
+    brdfLut = uploadTexture({&m});
 }
 
 void RasterRenderer::Impl::uploadScene(const Scene& scene) {

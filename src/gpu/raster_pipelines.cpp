@@ -91,6 +91,9 @@ RasterPipelines createRasterPipelines(Context& ctx, VkSampleCountFlagBits sample
         p.depthCompare = createSampler(ctx, p.linearDepthFilter ? VK_FILTER_LINEAR : VK_FILTER_NEAREST,
                                      VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_BORDER, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_BORDER, true);
         p.env = createSampler(ctx, VK_FILTER_NEAREST, VK_SAMPLER_ADDRESS_MODE_REPEAT, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE, false);
+        p.lut = createSampler(ctx, VK_FILTER_LINEAR, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE);
+        p.prefiltered = createSampler(ctx, VK_FILTER_LINEAR, VK_SAMPLER_ADDRESS_MODE_REPEAT,
+                                      VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE, false, VK_BORDER_COLOR_FLOAT_OPAQUE_WHITE, 16.0f);
 
         const VkShaderStageFlags frag = VK_SHADER_STAGE_FRAGMENT_BIT;
         const VkDescriptorSetLayoutBinding b[] = {
@@ -100,9 +103,11 @@ RasterPipelines createRasterPipelines(Context& ctx, VkSampleCountFlagBits sample
             {kBindShadowCompare, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, frag, nullptr},
             {kBindEnv, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, frag, nullptr},
             {kBindShadows, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, frag, nullptr},
+            {kBindBrdfLut, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, frag, nullptr},
+            {kBindPrefiltered, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, frag, nullptr},
         };
         VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-        li.bindingCount = 6;
+        li.bindingCount = 8;
         li.pBindings = b;
         VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &li, nullptr, &p.setLayout));
 
@@ -172,7 +177,7 @@ void destroyRasterPipelines(Context& ctx, RasterPipelines& p) {
     for (VkPipelineLayout x : {p.shadowLayout, p.shadeLayout})
         if (x) vkDestroyPipelineLayout(d, x, nullptr);
     if (p.setLayout) vkDestroyDescriptorSetLayout(d, p.setLayout, nullptr);
-    for (VkSampler x : {p.depthRaw, p.depthCompare, p.env})
+    for (VkSampler x : {p.depthRaw, p.depthCompare, p.env, p.lut, p.prefiltered})
         if (x) vkDestroySampler(d, x, nullptr);
     for (VkRenderPass x : {p.shadowPass, p.mainPass})
         if (x) vkDestroyRenderPass(d, x, nullptr);

@@ -32,6 +32,8 @@ struct RasterPipelines {
     VkSampler depthRaw = VK_NULL_HANDLE;      // nearest, for the blocker search
     VkSampler depthCompare = VK_NULL_HANDLE;  // LESS_OR_EQUAL, bilinear where the format allows
     VkSampler env = VK_NULL_HANDLE;           // nearest, repeat in phi, clamp in theta
+    VkSampler lut = VK_NULL_HANDLE;           // linear, clamped: the split-sum BRDF table
+    VkSampler prefiltered = VK_NULL_HANDLE;   // trilinear, repeat in phi, clamp in theta
     bool linearDepthFilter = false;
 };
 
@@ -43,6 +45,8 @@ enum RasterBinding : uint32_t {
     kBindShadowCompare = 3,
     kBindEnv = 4,
     kBindShadows = 5,
+    kBindBrdfLut = 6,
+    kBindPrefiltered = 7,
 };
 
 // samples: 1 or a count the device supports for colour and depth attachments (else VulkanError).

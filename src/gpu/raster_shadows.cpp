@@ -146,6 +146,7 @@ void RasterRenderer::Impl::groupLights() {
 
 void RasterRenderer::Impl::uploadLights() {
     std::vector<RasterLight> gpuLights;
+    const std::vector<float> hi = concentratedShares();
     std::vector<RasterShadow> gpu(groups.size());
     shadowClips.resize(groups.size());
     for (size_t i = 0; i < groups.size(); ++i) {
@@ -154,7 +155,7 @@ void RasterRenderer::Impl::uploadLights() {
         for (int k : G.members) {
             const Light& L = lights[size_t(k)];
             gpuLights.push_back({glm::vec4(glm::vec3(glm::normalize(L.direction)), 0.0f),
-                                 glm::vec4(float(L.rgb[0]), float(L.rgb[1]), float(L.rgb[2]), 0.0f)});
+                                 glm::vec4(float(L.rgb[0]), float(L.rgb[1]), float(L.rgb[2]), hi[size_t(k)])});
         }
         const double a = std::min(G.angularRadius, kMaxPenumbraAngle);
         // Padded for the penumbra even with hard shadows, so --soft/--hard toggles the

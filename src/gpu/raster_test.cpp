@@ -188,6 +188,7 @@ struct GoldenCase {
     Method method;
     int count;
     bool soft;
+    bool splitSum = true;  // false: the lights' specular (RasterOptions::splitSum)
 };
 
 TEST_F(Render, defaultSceneMatchesGoldenImages) {
@@ -197,11 +198,13 @@ TEST_F(Render, defaultSceneMatchesGoldenImages) {
     const Scene scene = makeDefaultScene();
     const GoldenCase cases[] = {{"default_median_16.exr", Method::MedianCut, 16, true},
                                 {"default_variance_64.exr", Method::Variance, 64, true},
-                                {"default_variance_256_hard.exr", Method::Variance, 256, false}};
+                                {"default_variance_256_hard.exr", Method::Variance, 256, false},
+                                {"default_variance_64_lights.exr", Method::Variance, 64, true, false}};
     for (const GoldenCase& gc : cases) {
         RasterOptions ro;
         ro.shadowResolution = 512;
         ro.softShadows = gc.soft;
+        ro.splitSum = gc.splitSum;
         RasterRenderer r(ctx(), ro);
         r.setScene(scene);
         r.setEnvironment(sky);

@@ -30,6 +30,9 @@ struct RasterFrame {
     vec4 camForward; // xyz: unit view direction
     vec4 viewport;   // width, height, 1/width, 1/height
     uvec4 counts;    // x: shadow maps (RasterShadow records), y: blocker-search taps, z: filter taps, w: RASTER_FLAG_*
+    vec4 splitSum;   // split-sum specular (shade.frag): x: prefiltered levels - 1 (LOD = roughness x),
+                     // 0 = off; z: the lights' spacing sqrt(4 pi / N) rad; weight
+                     // t = clamp(w - y alpha / z)
     vec4 shadow;     // x: shadow map resolution, y: max blocker-search / filter radius (texels),
                      // z: slope bias (x the receiver's depth slope per texel), w: 1 / resolution
     // Unit-disk tap positions (Vogel / sunflower: even for any count): xy the k-th of the
@@ -41,7 +44,7 @@ struct RasterFrame {
 // One directional light (std430): its BRDF term. Lights are stored group by group (RasterShadow.range).
 struct RasterLight {
     vec4 direction;  // xyz: unit, toward the light
-    vec4 rgb;        // xyz: irradiance at normal incidence
+    vec4 rgb;        // xyz: irradiance at normal incidence; w: h, L_hi's share of it (core/scene/split_sum.h)
 };
 
 // One shadow map (layer = index) and the lights that take their visibility from it: one light,
@@ -66,7 +69,7 @@ struct RasterMaterial {
 };
 
 #ifdef __cplusplus
-static_assert(sizeof(RasterFrame) == 176 + 16 * RASTER_MAX_TAPS, "RasterFrame layout");
+static_assert(sizeof(RasterFrame) == 192 + 16 * RASTER_MAX_TAPS, "RasterFrame layout");
 static_assert(sizeof(RasterLight) == 32, "RasterLight layout");
 static_assert(sizeof(RasterShadow) == 112, "RasterShadow layout");
 static_assert(sizeof(RasterMaterial) == 32, "RasterMaterial layout");

@@ -1,0 +1,297 @@
+#include "core/scene/split_sum.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+#include <glm/geometric.hpp>
+
+#include "core/frame.h"
+#include "core/scene/brdf.h"
+
+namespace envlight {
+
+namespace {
+
+double radicalInverse2(uint32_t i) {
+    i = (i << 16) | (i >> 16);
+    i = ((i & 0x55555555u) << 1) | ((i & 0xAAAAAAAAu) >> 1);
+    i = ((i & 0x33333333u) << 2) | ((i & 0xCCCCCCCCu) >> 2);
+    i = ((i & 0x0F0F0F0Fu) << 4) | ((i & 0xF0F0F0F0u) >> 4);
+    i = ((i & 0x00FF00FFu) << 8) | ((i & 0xFF00FF00u) >> 8);
+    return double(i) * 2.3283064365386963e-10;
+}
+
+// GGX half-vector with density D(h) (n.h), in the frame (t, b, n): cos^2 theta_h =
+// (1 - u) / (1 + (alpha^2 - 1) u) inverts the CDF of that density.
+glm::dvec3 sampleHalfVector(double u1, double u2, double alpha, const glm::dvec3& t, const glm::dvec3& b,
+                            const glm::dvec3& n) {
+    const double a2 = alpha * alpha;
+    const double c2 = (1.0 - u1) / (1.0 + (a2 - 1.0) * u1);
+    const double c = std::sqrt(c2), s = std::sqrt(std::max(0.0, 1.0 - c2)), phi = kTwoPi * u2;
+    return glm::normalize(t * (s * std::cos(phi)) + b * (s * std::sin(phi)) + n * c);
+}
+
+EnvMap halve(const EnvMap& m) {
+    EnvMap h;
+    h.width = std::max(1, m.width / 2);
+    h.height = std::max(1, m.height / 2);
+    h.source = m.source;
+    h.rgb.assign(h.pixelCount() * 3, 0.0f);
+    for (int y = 0; y < h.height; ++y)
+        for (int x = 0; x < h.width; ++x)
+            for (int c = 0; c < 3; ++c) {
+                double sum = 0;
+                int n = 0;
+                for (int dy = 0; dy < 2; ++dy)
+                    for (int dx = 0; dx < 2; ++dx) {
+                        const int sx = std::min(2 * x + dx, m.width - 1), sy = std::min(2 * y + dy, m.height - 1);
+                        sum += m.pixel(sx, sy)[c];
+                        ++n;
+                    }
+                h.pixel(x, y)[c] = float(sum / n);
+            }
+    return h;
+}
+
+const float* lookup(const EnvMap& m, const glm::dvec3& d) {
+    double theta, phi;
+    thetaPhiFromDirection(d, theta, phi);
+    const int x = std::clamp(int(phi / kTwoPi * m.width), 0, m.width - 1);
+    const int y = std::clamp(int(theta / kPi * m.height), 0, m.height - 1);
+    return m.pixel(x, y);
+}
+
+template <class F>
+void parallelRows(int rows, F&& row) {
+    const int threads = std::clamp(int(std::thread::hardware_concurrency()), 1, std::max(rows, 1));
+    std::vector<std::thread> pool;
+    for (int t = 1; t < threads; ++t)
+        pool.emplace_back([&, t] {
+            for (int y = t; y < rows; y += threads) row(y);
+        });
+    for (int y = 0; y < rows; y += threads) row(y);
+    for (std::thread& th : pool) th.join();
+}
+
+}  // namespace
+
+BrdfLut computeBrdfLut(int size, int samples) {
+    if (size < 2 || samples < 16) throw std::invalid_argument("BRDF LUT: size >= 2 and samples >= 16");
+    BrdfLut lut;
+    lut.size = size;
+    lut.ab.assign(size_t(size) * size_t(size) * 2, 0.0f);
+    lut.se.assign(lut.ab.size(), 0.0f);
+    const glm::dvec3 n(0, 0, 1), t(1, 0, 0), b(0, 1, 0);
+    for (int j = 0; j < size; ++j) {
+        const double rough = (j + 0.5) / size, alpha = std::max(rough * rough, kMinAlpha);
+        for (int i = 0; i < size; ++i) {
+            const double nv = (i + 0.5) / size;
+            const glm::dvec3 v(std::sqrt(1.0 - nv * nv), 0.0, nv);
+            // With l from a GGX half-vector (density D (n.h) / (4 v.h) in l), the integrand
+            // D Vis (n.l) x {1 - w, w} over that density is Vis (n.l) 4 (v.h) / (n.h) x {1 - w, w}.
+            double sa = 0, sb = 0, qa = 0, qb = 0;
+            for (int s = 0; s < samples; ++s) {
+                const glm::dvec3 h = sampleHalfVector((s + 0.5) / samples, radicalInverse2(uint32_t(s)), alpha, t, b, n);
+                const double vh = glm::dot(v, h);
+                const glm::dvec3 l = 2.0 * vh * h - v;
+                double a = 0, bb = 0;
+                if (l.z > 0.0 && vh > 0.0) {
+                    const double g = smithVisCorrelated(l.z, nv, alpha) * l.z * 4.0 * vh / h.z;
+                    const double w = pow5(1.0 - vh);
+                    a = g * (1.0 - w);
+                    bb = g * w;
+                }
+                sa += a, sb += bb, qa += a * a, qb += bb * bb;
+            }
+            const size_t k = 2 * (size_t(j) * size_t(size) + size_t(i));
+            const double ma = sa / samples, mb = sb / samples;
+            lut.ab[k] = float(ma);
+            lut.ab[k + 1] = float(mb);
+            lut.se[k] = float(std::sqrt(std::max(0.0, qa / samples - ma * ma) / samples));
+            lut.se[k + 1] = float(std::sqrt(std::max(0.0, qb / samples - mb * mb) / samples));
+        }
+    }
+    return lut;
+}
+
+PrefilteredMap prefilterEnvironment(const EnvMap& map, int baseWidth, int levels, int samples) {
+    if (map.width < 16 || map.height < 8 || map.rgb.size() != map.pixelCount() * 3)
+        throw std::invalid_argument("prefilterEnvironment: the map must be at least 16 x 8");
+    if (levels < 2 || samples < 1 || baseWidth < 16) throw std::invalid_argument("prefilterEnvironment: bad arguments");
+    // Box-filtered source chain from the (resampled) base: chain[m] has width base.width >> m.
+    std::vector<EnvMap> chain{map.width > baseWidth ? smoothPart(map, INFINITY, baseWidth) : map};
+    while (chain.back().width > 8 && chain.back().height > 4) chain.push_back(halve(chain.back()));
+    const size_t base = 0;
+    const double omegaP = (kTwoPi / chain[0].width) * (kPi / chain[0].height);
+    PrefilteredMap out;
+    out.levels.push_back(chain[base]);
+    for (int k = 1; k < levels; ++k) {
+        const double rough = double(k) / (levels - 1), alpha = std::max(rough * rough, kMinAlpha);
+        // Twice the samples per level (a quarter of the texels): the same cost per level, and
+        // wide lobes, whose samples look up coarse levels, keep a small bright patch sharp.
+        const int S = samples << std::min(k - 1, 8);
+        EnvMap lv;
+        lv.width = std::max(8, chain[base].width >> k);
+        lv.height = std::max(4, lv.width / 2);
+        lv.source = map.source;
+        lv.rgb.assign(lv.pixelCount() * 3, 0.0f);
+        parallelRows(lv.height, [&](int y) {
+            for (int x = 0; x < lv.width; ++x) {
+                const glm::dvec3 r = directionFromThetaPhi(pixelTheta(y, lv.height), pixelPhi(x, lv.width));
+                glm::dvec3 t, b;
+                orthonormalBasis(r, t, b);
+                glm::dvec3 sum(0.0);
+                double wsum = 0;
+                for (int s = 0; s < S; ++s) {
+                    const glm::dvec3 h = sampleHalfVector((s + 0.5) / S, radicalInverse2(uint32_t(s)), alpha, t, b, r);
+                    const double nh = glm::dot(r, h);
+                    const glm::dvec3 l = 2.0 * nh * h - r;  // n = v = r
+                    const double nl = glm::dot(r, l);
+                    if (nl <= 0.0) continue;
+                    // Solid angle of this sample, 1 / (S pdf), pdf = D (n.h) / (4 v.h) = D / 4;
+                    // the source level whose equatorial texel is as large.
+                    const double omegaS = 4.0 / (S * ggxD(nh, alpha));
+                    const double m = std::clamp(0.5 * std::log2(omegaS / omegaP) + 1.0, 0.0, double(chain.size() - 1));
+                    const float* p = lookup(chain[size_t(std::lround(m))], l);
+                    sum += nl * glm::dvec3(p[0], p[1], p[2]);
+                    wsum += nl;
+                }
+                float* o = lv.pixel(x, y);
+                for (int c = 0; c < 3; ++c) o[c] = wsum > 0 ? float(sum[c] / wsum) : 0.0f;
+            }
+        });
+        out.levels.push_back(std::move(lv));
+    }
+    return out;
+}
+
+double concentratedThreshold(const EnvMap& map) {
+    double sum = 0;
+    for (int y = 0; y < map.height; ++y) {
+        const double dOmega = pixelSolidAngleExact(y, map.width, map.height);
+        double row = 0;
+        for (int x = 0; x < map.width; ++x) {
+            const float* p = map.pixel(x, y);
+            row += std::max(0.0, luminance(p[0], p[1], p[2]));
+        }
+        sum += row * dOmega;
+    }
+    return kConcentratedRatio * sum / (4.0 * kPi);
+}
+
+namespace {
+// The factor that takes a pixel of luminance Y to its L_lo: min(1, T / Y).
+inline double lowFactor(double Y, double threshold) { return Y > threshold ? threshold / Y : 1.0; }
+}  // namespace
+
+EnvMap smoothPart(const EnvMap& map, double threshold, int maxWidth) {
+    if (map.width < 1 || map.height < 1 || maxWidth < 1 || map.rgb.size() != map.pixelCount() * 3)
+        throw std::invalid_argument("smoothPart: empty map");
+    EnvMap out;
+    out.source = map.source;
+    out.width = std::min(map.width, maxWidth);
+    out.height = std::max(1, int((int64_t(map.height) * out.width + map.width / 2) / map.width));
+    out.rgb.assign(out.pixelCount() * 3, 0.0f);
+    // Output row yo gathers the map rows whose centre it contains: y with y * Ho / H == yo.
+    parallelRows(out.height, [&](int yo) {
+        const int y0 = int((int64_t(yo) * map.height + out.height - 1) / out.height);
+        const int y1 = std::min(map.height, int((int64_t(yo + 1) * map.height + out.height - 1) / out.height));
+        std::vector<double> sum(size_t(out.width) * 3, 0.0), wsum(size_t(out.width), 0.0);
+        for (int y = y0; y < y1; ++y) {
+            const double dOmega = pixelSolidAngleExact(y, map.width, map.height);
+            for (int x = 0; x < map.width; ++x) {
+                const float* p = map.pixel(x, y);
+                const double k = lowFactor(luminance(p[0], p[1], p[2]), threshold) * dOmega;
+                const size_t xo = size_t(int64_t(x) * out.width / map.width);
+                for (int c = 0; c < 3; ++c) sum[3 * xo + size_t(c)] += k * p[c];
+                wsum[xo] += dOmega;
+            }
+        }
+        for (int xo = 0; xo < out.width; ++xo)
+            for (int c = 0; c < 3; ++c)
+                out.pixel(xo, yo)[c] = wsum[size_t(xo)] > 0 ? float(sum[3 * size_t(xo) + size_t(c)] / wsum[size_t(xo)]) : 0.0f;
+    });
+    return out;
+}
+
+ConcentratedPixels::ConcentratedPixels(const EnvMap& map, double threshold) {
+    cols_.resize(size_t(std::max(map.height, 0)));
+    hiY_.resize(cols_.size());
+    for (int y = 0; y < map.height; ++y)
+        for (int x = 0; x < map.width; ++x) {
+            const float* p = map.pixel(x, y);
+            const double Y = luminance(p[0], p[1], p[2]);
+            if (!(Y > threshold)) continue;
+            cols_[size_t(y)].push_back(x);
+            hiY_[size_t(y)].push_back(Y - threshold);
+        }
+}
+
+std::vector<float> ConcentratedPixels::fractions(const EnvMap& map, const std::vector<Light>& lights,
+                                                 bool& consistent) const {
+    consistent = true;
+    const std::vector<std::vector<int>>& cols = cols_;
+    const std::vector<std::vector<double>>& hiY = hiY_;
+    if (cols.size() != size_t(std::max(map.height, 0))) throw std::invalid_argument("ConcentratedPixels: another map");
+    std::vector<float> out(lights.size(), 0.0f);
+    for (size_t i = 0; i < lights.size(); ++i) {
+        const Box& b = lights[i].region;
+        if (b.empty() || b.x0 < 0 || b.y0 < 0 || b.x1 > map.width || b.y1 > map.height) {
+            consistent = false;
+            out[i] = 1.0f;
+            continue;
+        }
+        double hi = 0;
+        for (int y = b.y0; y < b.y1; ++y) {
+            const std::vector<int>& c = cols[size_t(y)];
+            if (c.empty()) continue;
+            const size_t e = size_t(std::lower_bound(c.begin(), c.end(), b.x1) - c.begin());
+            double row = 0;
+            for (size_t k = size_t(std::lower_bound(c.begin(), c.end(), b.x0) - c.begin()); k < e; ++k) row += hiY[size_t(y)][k];
+            hi += row * pixelSolidAngleExact(y, map.width, map.height);
+        }
+        if (!(hi > 0)) continue;
+        double all = 0;
+        for (int y = b.y0; y < b.y1; ++y) {
+            double row = 0;
+            for (int x = b.x0; x < b.x1; ++x) {
+                const float* p = map.pixel(x, y);
+                row += std::max(0.0, luminance(p[0], p[1], p[2]));
+            }
+            all += row * pixelSolidAngleExact(y, map.width, map.height);
+        }
+        out[i] = float(std::clamp(hi / all, 0.0, 1.0));
+    }
+    return out;
+}
+
+std::vector<float> concentratedFractions(const EnvMap& map, double threshold, const std::vector<Light>& lights,
+                                         bool& consistent) {
+    return ConcentratedPixels(map, threshold).fractions(map, lights, consistent);
+}
+
+glm::dvec3 prefilteredRadianceBruteForce(const EnvMap& map, const glm::dvec3& rIn, double roughness) {
+    const glm::dvec3 r = glm::normalize(rIn);
+    const double alpha = std::max(roughness * roughness, kMinAlpha);
+    glm::dvec3 sum(0.0);
+    double wsum = 0;
+    for (int y = 0; y < map.height; ++y) {
+        const double dOmega = pixelSolidAngleExact(y, map.width, map.height), theta = pixelTheta(y, map.height);
+        for (int x = 0; x < map.width; ++x) {
+            const glm::dvec3 l = directionFromThetaPhi(theta, pixelPhi(x, map.width));
+            const double nl = glm::dot(r, l);
+            if (nl <= 0.0) continue;
+            const glm::dvec3 h = glm::normalize(l + r);
+            const double w = ggxD(glm::dot(r, h), alpha) * 0.25 * nl * dOmega;
+            const float* p = map.pixel(x, y);
+            sum += w * glm::dvec3(p[0], p[1], p[2]);
+            wsum += w;
+        }
+    }
+    return wsum > 0 ? sum / wsum : glm::dvec3(0.0);
+}
+
+}  // namespace envlight

@@ -1,0 +1,244 @@
+#include "core/scene/split_sum.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include <glm/geometric.hpp>
+
+#include "core/frame.h"
+#include "core/lights/cuts.h"
+#include "core/lights/lights.h"
+#include "core/lights/sat.h"
+#include "core/scene/brdf.h"
+#include "core/sky.h"
+
+namespace envlight {
+namespace {
+
+// The lobe's albedo with F0 = F90 = 1 (A + B) and with F0 = 0, F90 = 1 (B) by quadrature of
+// brdf.h's brdfCos over the hemisphere (theta, phi midpoint grid, fine near the mirror
+// direction by brute resolution): an independent evaluation of the LUT's integrals.
+void quadrature(double nv, double rough, double& a, double& b) {
+    const glm::dvec3 n(0, 0, 1), v(std::sqrt(1 - nv * nv), 0, nv);
+    ShadingParams one{}, fres{};
+    one.alpha = fres.alpha = std::max(rough * rough, kMinAlpha);
+    one.f0 = glm::dvec3(1.0);
+    one.f90 = 1.0;
+    fres.f0 = glm::dvec3(0.0);
+    fres.f90 = 1.0;
+    ShadingTerms spec;
+    spec.diffuse = false;
+    const int nt = 800, np = 1600;
+    double s1 = 0, sb = 0;
+    for (int i = 0; i < nt; ++i) {
+        const double t0 = 0.5 * kPi * i / nt, t1 = 0.5 * kPi * (i + 1) / nt, th = 0.5 * (t0 + t1);
+        const double dOmega = (std::cos(t0) - std::cos(t1)) * kTwoPi / np;
+        for (int j = 0; j < np; ++j) {
+            const double ph = kTwoPi * (j + 0.5) / np;
+            const glm::dvec3 l(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
+            s1 += brdfCos(one, n, v, l, spec).x * dOmega;
+            sb += brdfCos(fres, n, v, l, spec).x * dOmega;
+        }
+    }
+    a = s1 - sb;
+    b = sb;
+}
+
+TEST(SplitSum, brdfLutAgreesWithQuadratureOfTheBrdfWithinItsStandardError) {
+    const BrdfLut lut = computeBrdfLut(8, 1024);
+    ASSERT_EQ(lut.ab.size(), 8u * 8u * 2u);
+    // Rough and medium lobes (the quadrature grid resolves them; a mirror needs no LUT test:
+    // A + B -> F at the mirror direction). Tolerance: 4 standard errors of the (stratified,
+    // so conservatively estimated) sample mean plus 2e-3 for the quadrature.
+    for (int j : {2, 4, 7})
+        for (int i : {0, 3, 7}) {
+            const double nv = (i + 0.5) / 8, rough = (j + 0.5) / 8;
+            double a, b;
+            quadrature(nv, rough, a, b);
+            const size_t k = 2 * (size_t(j) * 8 + size_t(i));
+            EXPECT_NEAR(lut.ab[k], a, 4 * lut.se[k] + 2e-3) << "n.v " << nv << " roughness " << rough;
+            EXPECT_NEAR(lut.ab[k + 1], b, 4 * lut.se[k + 1] + 2e-3) << "n.v " << nv << " roughness " << rough;
+            EXPECT_LE(lut.ab[k] + lut.ab[k + 1], 1.0 + 1e-3);  // energy: at most all of it
+        }
+}
+
+EnvMap smoothMap(int w, int h) {
+    EnvMap m;
+    m.width = w;
+    m.height = h;
+    m.rgb.resize(m.pixelCount() * 3);
+    const glm::dvec3 sun = glm::normalize(glm::dvec3(0.3, 0.8, -0.5));
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const glm::dvec3 d = directionFromThetaPhi(pixelTheta(y, h), pixelPhi(x, w));
+            const double lobe = std::exp(4.0 * (glm::dot(d, sun) - 1.0));
+            float* p = m.pixel(x, y);
+            p[0] = float(0.2 + 3.0 * lobe + 0.1 * d.x);
+            p[1] = float(0.3 + 2.0 * lobe + 0.2 * d.y * d.y);
+            p[2] = float(0.5 + 1.0 * lobe);
+        }
+    return m;
+}
+
+TEST(SplitSum, prefilteredLevelsAgreeWithBruteForceIntegrationOfTheMap) {
+    const EnvMap map = smoothMap(128, 64);
+    const PrefilteredMap pm = prefilterEnvironment(map, 128, 6, 256);
+    ASSERT_EQ(pm.levels.size(), 6u);
+    EXPECT_EQ(pm.levels[0].width, 128);
+    EXPECT_EQ(pm.levels[5].width, 8);
+    // Level 0 is the map itself.
+    EXPECT_EQ(pm.levels[0].rgb, map.rgb);
+    // Levels 2..5 (roughness 0.4..1) at a few texels: 256 Hammersley samples with filtered
+    // lookups against the exact weighted sum over every pixel. The map varies on the scale of
+    // its 0.5-rad lobe, so the lookups' blur and the sampling error stay a few per cent
+    // (measured: under 2 %); 4 % is the bound.
+    for (int k = 2; k < 6; ++k) {
+        const EnvMap& lv = pm.levels[size_t(k)];
+        for (const auto& [x, y] : {std::pair{1, 1}, std::pair{lv.width / 3, lv.height / 2}, std::pair{lv.width - 1, lv.height - 2}}) {
+            const glm::dvec3 r = directionFromThetaPhi(pixelTheta(y, lv.height), pixelPhi(x, lv.width));
+            const glm::dvec3 want = prefilteredRadianceBruteForce(map, r, double(k) / 5);
+            for (int c = 0; c < 3; ++c)
+                EXPECT_NEAR(lv.pixel(x, y)[c], want[c], 0.04 * want[c]) << "level " << k << " texel " << x << "," << y;
+        }
+    }
+    // A constant map stays constant at every level (the normalised weights sum to 1).
+    EnvMap flat = map;
+    std::fill(flat.rgb.begin(), flat.rgb.end(), 2.5f);
+    const PrefilteredMap pf = prefilterEnvironment(flat, 64, 4, 16);
+    for (const EnvMap& lv : pf.levels)
+        for (float v : lv.rgb) ASSERT_NEAR(v, 2.5f, 1e-5f);
+    EXPECT_THROW(prefilterEnvironment(smoothMap(8, 4)), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace envlight
+
+namespace envlight {
+namespace {
+
+double lowIntegral(const EnvMap& m, double T) {  // sum of Y(L_lo) dOmega, straight from the definition
+    double s = 0;
+    for (int y = 0; y < m.height; ++y) {
+        const double dOmega = pixelSolidAngleExact(y, m.width, m.height);
+        for (int x = 0; x < m.width; ++x) {
+            const float* p = m.pixel(x, y);
+            s += std::min(luminance(p[0], p[1], p[2]), T) * dOmega;
+        }
+    }
+    return s;
+}
+
+// L_lo keeps every pixel at or below T unchanged and takes the rest down to luminance T with its
+// colour; resampled (8192 x 4096 to 1024 x 512, whole rows per output row) it keeps the
+// integral: each output pixel is the solid-angle-weighted mean of the pixels it covers, whose
+// solid angles add up to its own. Tolerances: float storage (1e-6 relative per pixel, summed).
+TEST(SplitSum, smoothPartClipsAtTheThresholdKeepsColourAndPreservesTheIntegralWhenResampled) {
+    const EnvMap sky = makeDefaultSky(1024, 512);
+    const double T = concentratedThreshold(sky);
+    EXPECT_GT(T, 10.0);        // above the sky's gradients (at most ~3 here)
+    EXPECT_LT(T, 5.0e4 / 10);  // far below the sun
+    const EnvMap lo = smoothPart(sky, T, 1024);
+    ASSERT_EQ(lo.width, 1024);
+    ASSERT_EQ(lo.height, 512);
+    int clipped = 0;
+    for (size_t k = 0; k < sky.pixelCount(); ++k) {
+        const float* p = &sky.rgb[3 * k];
+        const float* q = &lo.rgb[3 * k];
+        const double Y = luminance(p[0], p[1], p[2]);
+        if (Y <= T) {
+            for (int c = 0; c < 3; ++c) ASSERT_NEAR(q[c], p[c], 1e-6 * p[c]);
+        } else {
+            ++clipped;
+            ASSERT_NEAR(luminance(q[0], q[1], q[2]), T, 1e-5 * T);
+            ASSERT_NEAR(q[0] / q[1], p[0] / p[1], 1e-5);
+        }
+    }
+    EXPECT_GT(clipped, 0);                  // the sun
+    EXPECT_LT(clipped, int(sky.pixelCount() / 1000));  // and nothing else
+
+    const EnvMap big = makeDefaultSky(8192, 4096);
+    const double Tb = concentratedThreshold(big);
+    EXPECT_NEAR(Tb, T, 1e-2 * T);  // the sun's energy is nearly resolution-independent (sky.h)
+    const EnvMap small = smoothPart(big, Tb, 1024);
+    ASSERT_EQ(small.width, 1024);
+    ASSERT_EQ(small.height, 512);
+    const double want = lowIntegral(big, Tb), got = lowIntegral(small, INFINITY);
+    EXPECT_NEAR(got, want, 1e-5 * want);
+}
+
+// h_i against a direct sum over each region's pixels, and the property that makes the split
+// exact: the regions tile the map, so sum_i h_i E_i (E_i the region's energy) is L_hi's integral.
+TEST(SplitSum, concentratedFractionsAreEachRegionsShareOfTheHighPartAndAddUpToIt) {
+    const EnvMap sky = makeDefaultSky(512, 256);
+    const double T = concentratedThreshold(sky);
+    const SummedAreaTable sat = buildSatFast(sky);
+    PartitionOptions o;
+    o.method = Method::Variance;
+    o.count = 16;
+    const std::vector<Light> lights = computeLights(sat, partitionMap(sat, o).leaves);
+    bool consistent = false;
+    const std::vector<float> h = concentratedFractions(sky, T, lights, consistent);
+    ASSERT_TRUE(consistent);
+    ASSERT_EQ(h.size(), lights.size());
+    double hiAll = 0, hiLights = 0;
+    int withSun = 0;
+    for (size_t i = 0; i < lights.size(); ++i) {
+        const Box& b = lights[i].region;
+        double hi = 0, all = 0;
+        for (int y = b.y0; y < b.y1; ++y)
+            for (int x = b.x0; x < b.x1; ++x) {
+                const float* p = sky.pixel(x, y);
+                const double Y = luminance(p[0], p[1], p[2]), dOmega = pixelSolidAngleExact(y, sky.width, sky.height);
+                hi += std::max(0.0, Y - T) * dOmega;
+                all += Y * dOmega;
+            }
+        EXPECT_NEAR(h[i], hi / all, 1e-6) << "light " << i;
+        hiLights += h[i] * all;
+        if (h[i] > 0) ++withSun;
+    }
+    for (int y = 0; y < sky.height; ++y)
+        for (int x = 0; x < sky.width; ++x) {
+            const float* p = sky.pixel(x, y);
+            hiAll += std::max(0.0, luminance(p[0], p[1], p[2]) - T) * pixelSolidAngleExact(y, sky.width, sky.height);
+        }
+    EXPECT_NEAR(hiLights, hiAll, 1e-5 * hiAll);
+    EXPECT_GE(withSun, 1);
+    EXPECT_LE(withSun, 4);  // the sun's region and at most a few neighbours
+    // A light whose region is not in the map: inconsistent, share 1.
+    std::vector<Light> bad = lights;
+    bad[0].region = Box{0, 0, sky.width + 1, 4};
+    const std::vector<float> hb = concentratedFractions(sky, T, bad, consistent);
+    EXPECT_FALSE(consistent);
+    EXPECT_EQ(hb[0], 1.0f);
+}
+
+// The renderer's chain for an 8192 x 4096 map: L_lo resampled to 1024 wide, then prefiltered
+// with the renderer's 64 samples, against brute force over a 2048-wide L_lo (whose integral
+// the test above ties to the full map) at the rough levels, where 2048 columns resolve the lobe
+// many times over. The clipped sun stays in L_lo as a small disk of luminance T, the hardest
+// case for the sampled levels: measured 3.2 %, bound 6 %.
+TEST(SplitSum, prefilteredChainOfAnEightKMapAgreesWithBruteForce) {
+    const EnvMap big = makeDefaultSky(8192, 4096);
+    const double T = concentratedThreshold(big);
+    const PrefilteredMap pm = prefilterEnvironment(smoothPart(big, T, 1024), 1024, 6, 64);
+    ASSERT_EQ(pm.levels.size(), 6u);
+    EXPECT_EQ(pm.levels[0].width, 1024);
+    const EnvMap ref = smoothPart(big, T, 2048);
+    double worst = 0;
+    for (int k = 3; k < 6; ++k) {
+        const EnvMap& lv = pm.levels[size_t(k)];
+        for (const auto& [x, y] : {std::pair{lv.width / 4, lv.height / 3}, std::pair{lv.width / 2 + 3, lv.height / 2 - 2}}) {
+            const glm::dvec3 r = directionFromThetaPhi(pixelTheta(y, lv.height), pixelPhi(x, lv.width));
+            const glm::dvec3 want = prefilteredRadianceBruteForce(ref, r, double(k) / 5);
+            for (int c = 0; c < 3; ++c) {
+                EXPECT_NEAR(lv.pixel(x, y)[c], want[c], 0.06 * want[c]) << "level " << k << " texel " << x << "," << y;
+                worst = std::max(worst, std::abs(lv.pixel(x, y)[c] / want[c] - 1.0));
+            }
+        }
+    }
+    std::printf("8192x4096 map, prefiltered levels 3-5: worst relative error %.3f\n", worst);
+}
+
+}  // namespace
+}  // namespace envlight

@@ -1,0 +1,110 @@
+// The raster renderer's split-sum specular (core/scene/split_sum.h, shade.frag) against its plain
+// C++ terms: a white furnace (a uniform map has no concentrated part, so the whole lobe comes
+// from the prefiltered map, which is the constant itself at every level, times the BRDF table),
+// and the switch back to the lights' specular.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include <glm/geometric.hpp>
+
+#include "core/frame.h"
+#include "core/reference/reference.h"
+#include "core/scene/split_sum.h"
+#include "gpu/raster.h"
+#include "gpu/raster_test_util.h"
+#include "gpu/test_context.h"
+
+namespace envlight::gpu {
+namespace {
+
+using namespace rastertest;
+using SplitSumRender = GpuTest;
+
+// The table as the sampler reads it: bilinear between texel centres, clamped at the edges.
+double lutAt(const BrdfLut& lut, double nv, double rough, double& maxStep) {
+    const int n = lut.size;
+    const double u = std::clamp(nv * n - 0.5, 0.0, n - 1.0), w = std::clamp(rough * n - 0.5, 0.0, n - 1.0);
+    const int i0 = int(u), j0 = int(w), i1 = std::min(i0 + 1, n - 1), j1 = std::min(j0 + 1, n - 1);
+    auto ab = [&](int i, int j) {
+        const size_t k = 2 * (size_t(j) * size_t(n) + size_t(i));
+        return double(lut.ab[k]) + double(lut.ab[k + 1]);  // F0 = F90 = 1
+    };
+    const double fu = u - i0, fw = w - j0;
+    const double a00 = ab(i0, j0), a10 = ab(i1, j0), a01 = ab(i0, j1), a11 = ab(i1, j1);
+    maxStep = std::max({std::abs(a10 - a00), std::abs(a11 - a01), std::abs(a01 - a00), std::abs(a11 - a10)});
+    return (a00 * (1 - fu) + a10 * fu) * (1 - fw) + (a01 * (1 - fu) + a11 * fu) * fw;
+}
+
+// White furnace, a mirror-like metal (F0 = F90 = 1, no diffuse) on a plane seen at many angles:
+// every pixel is the table's A + B at its n.v, as the C++ table gives it. Tolerance: the
+// sampler's filter weights (Vulkan lets them carry 8 fractional bits: 2^-8 of the step between
+// neighbouring entries per axis), plus 1e-4 relative for float arithmetic. With the lights'
+// specular instead, the same plane is N highlights on black: far from it.
+TEST_F(SplitSumRender, whiteFurnaceMetalPlaneReflectsTheBrdfTablesAlbedoAtEveryViewAngle) {
+    const EnvMap map = constantMap(128, 64, 1.0f);
+    const std::vector<Light> lights = lightsOf(map, 64);
+    const BrdfLut lut = computeBrdfLut(32, 512);  // the renderer's table
+    const Material chrome{glm::vec3(1.0f), 0.15f, 1.0f, 1.0f};
+    const Camera cam = lookAt({0, 1.5, 3.5}, {0, 0, 0}, 48, 32, 60);
+    for (const bool split : {true, false}) {
+        RasterOptions ro;
+        ro.splitSum = split;
+        ro.shadowResolution = 256;
+        RasterRenderer r(ctx(), ro);
+        r.setScene(sceneOf({square({0, 0, 0}, {0, 1, 0}, 10.0f)}, chrome));
+        r.setEnvironment(map);
+        r.setLights(lights);
+        r.setCamera(cam);
+        const RasterImage img = r.render();
+        int checked = 0, far = 0;
+        for (int y = 0; y < cam.height; ++y)
+            for (int x = 0; x < cam.width; ++x) {
+                const size_t k = size_t(y) * size_t(cam.width) + size_t(x);
+                if (img.alpha[k] < 0.5f) continue;
+                const glm::dvec3 d = cameraRayDirection(cam, x + 0.5, y + 0.5);
+                const double nv = -d.y;  // n = +Y, v = -d
+                double step = 0;
+                const double want = lutAt(lut, nv, 0.15, step);
+                const double tol = 2.0 * step / 256.0 + 1e-4 * want;
+                for (int c = 0; c < 3; ++c) {
+                    const double got = img.rgb.rgb[3 * k + size_t(c)];
+                    if (split)
+                        ASSERT_NEAR(got, want, tol) << "pixel " << x << "," << y << " n.v " << nv;
+                    else if (std::abs(got - want) > 0.2 * want)
+                        ++far;
+                }
+                ++checked;
+            }
+        EXPECT_GT(checked, cam.width * cam.height / 3);
+        if (!split) {
+            EXPECT_GT(far, checked / 2);  // the lights' highlights: not the map
+        }
+    }
+}
+
+// Where the lights resolve the lobe (alpha at least the lights' spacing) the split-sum weight is
+// 0: both settings render the same image (a rough dielectric, 16 lights, the sky).
+TEST_F(SplitSumRender, roughLobesWiderThanTheLightsSpacingKeepTheLightsSpecular) {
+    const EnvMap map = constantMap(128, 64, 1.0f);
+    const std::vector<Light> lights = lightsOf(map, 16);
+    const Material rough{glm::vec3(0.5f, 0.4f, 0.3f), 1.0f, 0.0f, 1.0f};  // alpha 1 > sqrt(4 pi / 16)
+    auto renderWith = [&](bool split) {
+        RasterOptions ro;
+        ro.splitSum = split;
+        ro.shadowResolution = 256;
+        RasterRenderer r(ctx(), ro);
+        r.setScene(sceneOf({square({0, 0, 0}, {0, 1, 0}, 10.0f), box({-0.5f, 0, -0.5f}, {0.5f, 1, 0.5f})}, rough));
+        r.setEnvironment(map);
+        r.setLights(lights);
+        r.setCamera(lookAt({0, 2, 4}, {0, 0, 0}, 48, 32, 60));
+        return r.render();
+    };
+    const RasterImage a = renderWith(true), b = renderWith(false);
+    ASSERT_EQ(a.rgb.rgb.size(), b.rgb.rgb.size());
+    for (size_t i = 0; i < a.rgb.rgb.size(); ++i) ASSERT_NEAR(a.rgb.rgb[i], b.rgb.rgb[i], 1e-5f * (1.0f + b.rgb.rgb[i]));
+}
+
+}  // namespace
+}  // namespace envlight::gpu
