@@ -213,12 +213,12 @@ void RasterRenderer::Impl::recordShadingPass(VkCommandBuffer cmd, bool soft) {
     // Depth pre-pass: the nearest surface's depth, so the shading draws below run the light
     // loop once per pixel (EQUAL test) instead of once per covering triangle.
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipes.prepass);
-    for (const Draw& d : draws) vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, d.vertexOffset, 0);
+    for (const Draw& d : draws) vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, 0, 0);
     const bool single = lights.size() == groups.size();  // groups keep their lights in order
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipes.shade[soft][single]);
     for (const Draw& d : draws) {
         vkCmdPushConstants(cmd, pipes.shadeLayout, VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(RasterMaterial), &d.material);
-        vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, d.vertexOffset, 0);
+        vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, 0, 0);
     }
     // Background last: the depth test drops it wherever geometry was drawn.
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipes.background);

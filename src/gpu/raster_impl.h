@@ -27,8 +27,7 @@ namespace envlight::gpu {
 enum : uint32_t { kTsShadow0 = 0, kTsShadow1 = 1, kTsShade0 = 2, kTsShade1 = 3, kTsCount = 4 };
 
 struct Draw {
-    uint32_t firstIndex = 0, indexCount = 0;
-    int32_t vertexOffset = 0;
+    uint32_t firstIndex = 0, indexCount = 0;  // into one index buffer of absolute vertex indices
     RasterMaterial material{};
 };
 
@@ -43,6 +42,7 @@ struct RasterRenderer::Impl {
     // Geometry
     OwnedBuffer positions, normals, indices;
     std::vector<Draw> draws;
+    uint32_t indexCount = 0;  // every draw's triangles, contiguous: the shadow pass's one draw
     glm::dvec3 boundsMin{0.0}, boundsMax{0.0};
     ShadowBounds shadowBox;
     bool haveScene = false;

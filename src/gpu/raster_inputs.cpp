@@ -135,13 +135,15 @@ void RasterRenderer::Impl::uploadScene(const Scene& scene) {
         Draw d;
         d.firstIndex = uint32_t(idx.size());
         d.indexCount = uint32_t(m.indices.size() / 3 * 3);
-        d.vertexOffset = int32_t(pos.size());
         const Material mat = m.material < scene.materials.size() ? scene.materials[m.material] : Material{};
         d.material.baseColorRoughness = glm::vec4(mat.baseColor, mat.roughness);
         d.material.metallic = glm::vec4(mat.metallic, mat.specular, 0, 0);
         for (uint32_t i : m.indices)
             if (i >= m.positions.size()) throw InputError(scene.source + ": vertex index out of range");
-        idx.insert(idx.end(), m.indices.begin(), m.indices.begin() + d.indexCount);
+        // Absolute indices: the shadow pass draws every mesh in one call per map (on llvmpipe
+        // each draw call has a fixed set-up cost).
+        const uint32_t base = uint32_t(pos.size());
+        for (uint32_t k = 0; k < d.indexCount; ++k) idx.push_back(m.indices[k] + base);
         pos.insert(pos.end(), m.positions.begin(), m.positions.end());
         nrm.insert(nrm.end(), m.normals.begin(), m.normals.end());
         for (const glm::vec3& p : m.positions) {
@@ -159,6 +161,7 @@ void RasterRenderer::Impl::uploadScene(const Scene& scene) {
     upload(positions, pos.data(), pos.size() * sizeof(glm::vec3), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
     upload(normals, nrm.data(), nrm.size() * sizeof(glm::vec3), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
     upload(indices, idx.data(), idx.size() * sizeof(uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+    indexCount = uint32_t(idx.size());
     boundsMin = lo;
     boundsMax = hi;
     shadowBox = shadowBounds(scene);

@@ -223,7 +223,7 @@ void RasterRenderer::Impl::recordShadowPass(VkCommandBuffer cmd) {
         vkCmdBindVertexBuffers(cmd, 0, 1, &positions->buffer, &zero);
         vkCmdBindIndexBuffer(cmd, indices->buffer, 0, VK_INDEX_TYPE_UINT32);
         vkCmdPushConstants(cmd, pipes.shadowLayout, VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof(glm::mat4), &shadowClips[i]);
-        for (const Draw& d : draws) vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, d.vertexOffset, 0);
+        vkCmdDrawIndexed(cmd, indexCount, 1, 0, 0, 0);  // every mesh: depth has no materials
         vkCmdEndRenderPass(cmd);
     }
 }
