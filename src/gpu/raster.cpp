@@ -52,11 +52,8 @@ void RasterRenderer::Impl::init() {
     VK_CHECK(vkAllocateDescriptorSets(ctx.device, &ai, &set));
     frameUbo = OwnedBuffer(ctx, createBuffer(ctx, sizeof(RasterFrame), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryUse::Upload));
     // A black 1x1 background until setEnvironment().
-    EnvMap black;
-    black.width = black.height = 1;
-    black.rgb = {0, 0, 0};
     uploadBrdfLut();
-    uploadEnvironment(black);
+    uploadEnvironment(black1x1());
 }
 
 void RasterRenderer::Impl::prepareTargets() {
@@ -272,6 +269,7 @@ void RasterRenderer::setSplitSum(bool on) {
     if (impl_->opt.splitSum == on) return;
     impl_->opt.splitSum = on;
     impl_->lightsDirty = true;  // the lights' L_hi shares (the shadow maps stay)
+    if (on && impl_->splitSumStale && impl_->envMap.width > 0) impl_->prepareSplitSum(impl_->envMap);
 }
 
 const std::vector<std::string>& RasterRenderer::notes() const { return impl_->notes; }

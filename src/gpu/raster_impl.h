@@ -54,10 +54,11 @@ struct RasterRenderer::Impl {
     // BRDF table.
     OwnedImage prefiltered, brdfLut;
     int prefilteredLevels = 0;
+    bool splitSumStale = true;     // a new map, not yet prepared (prepareSplitSum)
     double concentrated = 0;       // the threshold T between L_hi and L_lo
     ConcentratedPixels hiPixels;   // L_hi's pixels, for the lights' shares
     bool lightsConsistent = true;  // every light's region lies in envMap (concentratedShares)
-    static constexpr int kPrefilterWidth = 1024, kPrefilterLevels = 6, kPrefilterSamples = 64;
+    static constexpr int kPrefilterWidth = 1024, kPrefilterLevels = 6, kPrefilterSamples = 32;
 
     // Lights and shadows
     std::vector<Light> lights;
@@ -98,6 +99,8 @@ struct RasterRenderer::Impl {
     void uploadEnvironment(const EnvMap& map);
     OwnedImage uploadTexture(const std::vector<const EnvMap*>& mips);
     void uploadBrdfLut();
+    void prepareSplitSum(const EnvMap& map);
+    static const EnvMap& black1x1();
     // Per light, L_hi's share h_i (core/scene/split_sum.h) while splitSumOn(), else 1 (the lights
     // give the whole specular); sets lightsConsistent.
     std::vector<float> concentratedShares();

@@ -38,11 +38,24 @@ void RasterRenderer::Impl::uploadEnvironment(const EnvMap& map) {
                         std::to_string(m.height) + " to fit the device");
     env.reset();
     env = uploadTexture({&m});
-    // Split-sum specular (core/scene/split_sum.h): the GGX-prefiltered chain of the map's
-    // smooth part L_lo (from the full-resolution map, resampled to at most 1024 wide), one mip
-    // per roughness, down to 32 texels wide. Needs a 2:1 map at least 64 wide (every lat-long
-    // map envlight loads in practice); otherwise the lights give the whole specular, with a note.
+    // Split-sum: computed now if on, else when setSplitSum(true) asks (1/2 s for the chain).
+    splitSumStale = true;
+    prefilteredLevels = 0;
+    if (!prefiltered) prefiltered = uploadTexture({&black1x1()});  // the descriptor needs an image
+    if (opt.splitSum) prepareSplitSum(map);
+    descriptorsDirty = true;
+}
+
+// Split-sum specular (core/scene/split_sum.h): the threshold T, L_hi's pixels, and the
+// GGX-prefiltered chain of the map's smooth part L_lo (from the full-resolution map, resampled to
+// at most 1024 wide), one mip per roughness, down to 32 texels wide. Needs a 2:1 map at least 64
+// wide (every lat-long map envlight loads in practice); otherwise the lights give the whole
+// specular, with a note.
+void RasterRenderer::Impl::prepareSplitSum(const EnvMap& map) {
+    splitSumStale = false;
+    lightsDirty = descriptorsDirty = true;  // the lights' shares, the chain's image
     prefiltered.reset();
+    prefilteredLevels = 0;
     concentrated = map.width > 0 ? concentratedThreshold(map) : 0.0;
     hiPixels = ConcentratedPixels(map, concentrated);
     int levels = 0;
@@ -55,15 +68,20 @@ void RasterRenderer::Impl::uploadEnvironment(const EnvMap& map) {
         prefiltered = uploadTexture(mips);
         prefilteredLevels = levels;
     } else {
-        EnvMap black;
-        black.width = black.height = 1;
-        black.rgb = {0, 0, 0};
-        prefiltered = uploadTexture({&black});
-        prefilteredLevels = 0;
+        prefiltered = uploadTexture({&black1x1()});
         if (map.width > 1)
             notes.push_back("split-sum specular needs a 2:1 map at least 64 wide; the lights give the specular");
     }
-    descriptorsDirty = true;
+}
+
+const EnvMap& RasterRenderer::Impl::black1x1() {
+    static const EnvMap black = [] {
+        EnvMap m;
+        m.width = m.height = 1;
+        m.rgb = {0, 0, 0};
+        return m;
+    }();
+    return black;
 }
 
 std::vector<float> RasterRenderer::Impl::concentratedShares() {

@@ -6,12 +6,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include <glm/geometric.hpp>
 
 #include "core/frame.h"
 #include "core/reference/reference.h"
 #include "core/scene/split_sum.h"
+#include "core/sky.h"
 #include "gpu/raster.h"
 #include "gpu/raster_test_util.h"
 #include "gpu/test_context.h"
@@ -104,6 +106,37 @@ TEST_F(SplitSumRender, roughLobesWiderThanTheLightsSpacingKeepTheLightsSpecular)
     const RasterImage a = renderWith(true), b = renderWith(false);
     ASSERT_EQ(a.rgb.rgb.size(), b.rgb.rgb.size());
     for (size_t i = 0; i < a.rgb.rgb.size(); ++i) ASSERT_NEAR(a.rgb.rgb[i], b.rgb.rgb[i], 1e-5f * (1.0f + b.rgb.rgb[i]));
+}
+
+// setSplitSum switches a renderer (the bench's rows): the chain is prepared on the first switch
+// to split-sum, and each setting renders what a renderer made with it renders (the sky: the
+// sun is L_hi, so the lights' shares matter too).
+TEST_F(SplitSumRender, switchingTheSpecularOnARendererMatchesARendererMadeWithIt) {
+    const EnvMap sky = makeDefaultSky(256, 128);
+    const std::vector<Light> lights = lightsOf(sky, 16);
+    const Scene scene = sceneOf({square({0, 0, 0}, {0, 1, 0}, 10.0f), box({-0.5f, 0, -0.5f}, {0.5f, 1, 0.5f}, 1)},
+                                Material{glm::vec3(0.9f), 0.1f, 1.0f, 1.0f});
+    const Camera cam = lookAt({0, 2, 4}, {0, 0.5, 0}, 48, 32, 60);
+    auto made = [&](bool split) {
+        RasterOptions ro;
+        ro.splitSum = split;
+        ro.shadowResolution = 256;
+        auto r = std::make_unique<RasterRenderer>(ctx(), ro);
+        r->setScene(scene);
+        r->setEnvironment(sky);
+        r->setLights(lights);
+        r->setCamera(cam);
+        return r;
+    };
+    const std::vector<float> split = made(true)->render().rgb.rgb, light = made(false)->render().rgb.rgb;
+    EXPECT_NE(split, light);
+    const std::unique_ptr<RasterRenderer> switched = made(false);
+    RasterRenderer& r = *switched;
+    EXPECT_EQ(r.render().rgb.rgb, light);
+    r.setSplitSum(true);
+    EXPECT_EQ(r.render().rgb.rgb, split);
+    r.setSplitSum(false);
+    EXPECT_EQ(r.render().rgb.rgb, light);
 }
 
 }  // namespace

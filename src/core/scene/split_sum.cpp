@@ -138,6 +138,24 @@ PrefilteredMap prefilterEnvironment(const EnvMap& map, int baseWidth, int levels
         lv.height = std::max(4, lv.width / 2);
         lv.source = map.source;
         lv.rgb.assign(lv.pixelCount() * 3, 0.0f);
+        // With n = v = r, a sample's l, n.l and source level depend on the texel only through
+        // the frame (t, b, r): one table per level, in the frame's coordinates.
+        struct Sample {
+            glm::dvec3 l;  // (t, b, r) coordinates
+            size_t level;
+        };
+        std::vector<Sample> table;
+        for (int s = 0; s < S; ++s) {
+            const glm::dvec3 h = sampleHalfVector((s + 0.5) / S, radicalInverse2(uint32_t(s)), alpha, {1, 0, 0}, {0, 1, 0},
+                                                  {0, 0, 1});
+            const glm::dvec3 l = 2.0 * h.z * h - glm::dvec3(0, 0, 1);
+            if (l.z <= 0.0) continue;
+            // Solid angle of this sample, 1 / (S pdf), pdf = D (n.h) / (4 v.h) = D / 4; the source
+            // level whose equatorial texel is as large.
+            const double omegaS = 4.0 / (S * ggxD(h.z, alpha));
+            const double m = std::clamp(0.5 * std::log2(omegaS / omegaP) + 1.0, 0.0, double(chain.size() - 1));
+            table.push_back({l, size_t(std::lround(m))});
+        }
         parallelRows(lv.height, [&](int y) {
             for (int x = 0; x < lv.width; ++x) {
                 const glm::dvec3 r = directionFromThetaPhi(pixelTheta(y, lv.height), pixelPhi(x, lv.width));
@@ -145,19 +163,10 @@ PrefilteredMap prefilterEnvironment(const EnvMap& map, int baseWidth, int levels
                 orthonormalBasis(r, t, b);
                 glm::dvec3 sum(0.0);
                 double wsum = 0;
-                for (int s = 0; s < S; ++s) {
-                    const glm::dvec3 h = sampleHalfVector((s + 0.5) / S, radicalInverse2(uint32_t(s)), alpha, t, b, r);
-                    const double nh = glm::dot(r, h);
-                    const glm::dvec3 l = 2.0 * nh * h - r;  // n = v = r
-                    const double nl = glm::dot(r, l);
-                    if (nl <= 0.0) continue;
-                    // Solid angle of this sample, 1 / (S pdf), pdf = D (n.h) / (4 v.h) = D / 4;
-                    // the source level whose equatorial texel is as large.
-                    const double omegaS = 4.0 / (S * ggxD(nh, alpha));
-                    const double m = std::clamp(0.5 * std::log2(omegaS / omegaP) + 1.0, 0.0, double(chain.size() - 1));
-                    const float* p = lookup(chain[size_t(std::lround(m))], l);
-                    sum += nl * glm::dvec3(p[0], p[1], p[2]);
-                    wsum += nl;
+                for (const Sample& smp : table) {
+                    const float* p = lookup(chain[smp.level], t * smp.l.x + b * smp.l.y + r * smp.l.z);
+                    sum += smp.l.z * glm::dvec3(p[0], p[1], p[2]);
+                    wsum += smp.l.z;
                 }
                 float* o = lv.pixel(x, y);
                 for (int c = 0; c < 3; ++c) o[c] = wsum > 0 ? float(sum[c] / wsum) : 0.0f;

@@ -53,11 +53,11 @@ BrdfLut computeBrdfLut(int size = 32, int samples = 1024);
 
 // Level k of `levels`: perceptual roughness k / (levels - 1), width max(8, baseWidth >> k),
 // height width / 2. Level 0 is the map box-filtered to baseWidth (a mirror); the others are
-// GGX-prefiltered with samples x 2^(k-1) half-vector samples per texel (Hammersley), each looked up in
-// the box-filtered source level whose texel matches the sample's solid angle (filtered
-// importance sampling, Krivanek and Colbert 2008), so that few samples do not alias.
-// A map wider than baseWidth is first resampled to it (as smoothPart does); the map must be at
-// least 16 x 8.
+// GGX-prefiltered with samples x 2^(k-1) half-vector samples per texel (Hammersley; the same
+// cost per level, a quarter of the texels), each looked up in the box-filtered source level
+// whose texel matches the sample's solid angle (filtered importance sampling, Krivanek and
+// Colbert 2008), so that few samples do not alias. A map wider than baseWidth is first
+// resampled to it (as smoothPart does); the map must be at least 16 x 8.
 struct PrefilteredMap {
     std::vector<EnvMap> levels;
 };

@@ -214,14 +214,14 @@ TEST(SplitSum, concentratedFractionsAreEachRegionsShareOfTheHighPartAndAddUpToIt
 }
 
 // The renderer's chain for an 8192 x 4096 map: L_lo resampled to 1024 wide, then prefiltered
-// with the renderer's 64 samples, against brute force over a 2048-wide L_lo (whose integral
-// the test above ties to the full map) at the rough levels, where 2048 columns resolve the lobe
-// many times over. The clipped sun stays in L_lo as a small disk of luminance T, the hardest
-// case for the sampled levels: measured 3.2 %, bound 6 %.
+// with the renderer's samples (32 at level 1, twice as many per level up), against brute force
+// over a 2048-wide L_lo (whose integral the test above ties to the full map) at the rough
+// levels, where 2048 columns resolve the lobe many times over. The clipped sun stays in L_lo as
+// a small disk of luminance T, the hardest case for the sampled levels: measured 3.0 %, bound 6 %.
 TEST(SplitSum, prefilteredChainOfAnEightKMapAgreesWithBruteForce) {
     const EnvMap big = makeDefaultSky(8192, 4096);
     const double T = concentratedThreshold(big);
-    const PrefilteredMap pm = prefilterEnvironment(smoothPart(big, T, 1024), 1024, 6, 64);
+    const PrefilteredMap pm = prefilterEnvironment(smoothPart(big, T, 1024), 1024, 6, 32);
     ASSERT_EQ(pm.levels.size(), 6u);
     EXPECT_EQ(pm.levels[0].width, 1024);
     const EnvMap ref = smoothPart(big, T, 2048);
