@@ -95,6 +95,7 @@
     X(vkCmdCopyImageToBuffer)               \
     X(vkCmdBlitImage)                       \
     X(vkCmdCopyImage)                       \
+    X(vkCmdClearDepthStencilImage)          \
     X(vkCmdBeginRenderPass)                 \
     X(vkCmdEndRenderPass)                   \
     X(vkCmdBindVertexBuffers)               \

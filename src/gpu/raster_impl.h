@@ -43,6 +43,7 @@ struct RasterRenderer::Impl {
     OwnedBuffer positions, normals, indices;
     std::vector<Draw> draws;
     uint32_t indexCount = 0;  // every draw's triangles, contiguous: the shadow pass's one draw
+    uint32_t groundFirst = 0, groundCount = 0;  // shadowBox.ground's indices (0 count: none)
     glm::dvec3 boundsMin{0.0}, boundsMax{0.0};
     ShadowBounds shadowBox;
     bool haveScene = false;
@@ -64,6 +65,7 @@ struct RasterRenderer::Impl {
     std::vector<Light> lights;
     std::vector<ShadowGroup> groups;     // per shadow map: its lights (core/scene/shadow_groups.h)
     std::vector<glm::mat4> shadowClips;  // per shadow map, for the shadow pass
+    std::vector<char> skipGround;        // per shadow map: groundCannotOcclude for every member
     OwnedBuffer lightBuffer, shadowBuffer;
     OwnedImage shadow;
     std::vector<VkImageView> layerViews;

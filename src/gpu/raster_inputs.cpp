@@ -144,8 +144,11 @@ void RasterRenderer::Impl::uploadScene(const Scene& scene) {
     std::vector<glm::vec3> pos, nrm;
     std::vector<uint32_t> idx;
     draws.clear();
+    shadowBox = shadowBounds(scene);
+    groundFirst = groundCount = 0;
     glm::dvec3 lo(INFINITY), hi(-INFINITY);
-    for (const Mesh& m : scene.meshes) {
+    for (size_t mi = 0; mi < scene.meshes.size(); ++mi) {
+        const Mesh& m = scene.meshes[mi];
         if (m.indices.empty()) continue;
         if (m.normals.size() != m.positions.size()) throw InputError(scene.source + ": a mesh lacks normals");
         if (pos.size() + m.positions.size() > size_t(INT32_MAX) || idx.size() + m.indices.size() > size_t(UINT32_MAX))
@@ -168,6 +171,7 @@ void RasterRenderer::Impl::uploadScene(const Scene& scene) {
             lo = glm::min(lo, glm::dvec3(p));
             hi = glm::max(hi, glm::dvec3(p));
         }
+        if (int(mi) == shadowBox.ground) groundFirst = d.firstIndex, groundCount = d.indexCount;
         if (d.indexCount) draws.push_back(d);
     }
     if (draws.empty()) throw InputError(scene.source + ": no triangles");
@@ -182,7 +186,6 @@ void RasterRenderer::Impl::uploadScene(const Scene& scene) {
     indexCount = uint32_t(idx.size());
     boundsMin = lo;
     boundsMax = hi;
-    shadowBox = shadowBounds(scene);
     haveScene = true;
     shadowDirty = lightsDirty = true;
     layerClip.clear();  // new geometry: every map is stale

@@ -58,7 +58,7 @@ double penumbraPad(const Aabb& area, double angularRadius) {
     return glm::length(area.hi - area.lo) * std::tan(std::clamp(angularRadius, 0.0, kMaxPenumbraAngle));
 }
 
-bool isFlatMesh(const Mesh& m) {
+bool isFlatMesh(const Mesh& m, glm::dvec3* normal, glm::dvec3* point) {
     if (m.positions.size() < 3) return true;
     glm::dvec3 lo(INFINITY), hi(-INFINITY);
     for (const glm::vec3& p : m.positions) lo = glm::min(lo, glm::dvec3(p)), hi = glm::max(hi, glm::dvec3(p));
@@ -75,6 +75,8 @@ bool isFlatMesh(const Mesh& m) {
     if (!(best > 0)) return true;
     for (const glm::vec3& p : m.positions)
         if (std::abs(glm::dot(glm::dvec3(p) - origin, n)) > 1e-6 * extent) return false;
+    if (normal) *normal = n;
+    if (point) *point = origin;
     return true;
 }
 
@@ -107,7 +109,27 @@ ShadowBounds shadowBounds(const Scene& scene) {
     }
     if (sb.depth.lo.x > sb.depth.hi.x) sb.depth = Aabb{};
     if (sb.area.lo.x > sb.area.hi.x) sb.area = sb.depth;
+    sb.ground = excluded;
+    glm::dvec3 n, o;
+    if (excluded >= 0 && isFlatMesh(scene.meshes[size_t(excluded)], &n, &o) && glm::dot(n, n) > 0) {
+        // Which side the rest of the scene is on, if one: signed distances of every other vertex.
+        const double tol = 1e-6 * glm::length(sb.depth.hi - sb.depth.lo);
+        double lo = INFINITY, hi = -INFINITY;
+        for (size_t i = 0; i < scene.meshes.size(); ++i) {
+            if (int(i) == excluded || scene.meshes[i].indices.empty()) continue;
+            for (const glm::vec3& p : scene.meshes[i].positions) {
+                const double s = glm::dot(glm::dvec3(p) - o, n);
+                lo = std::min(lo, s), hi = std::max(hi, s);
+            }
+        }
+        if (lo >= -tol) sb.groundSide = glm::dvec4(n, -glm::dot(n, o));
+        else if (hi <= tol) sb.groundSide = glm::dvec4(-n, glm::dot(n, o));
+    }
     return sb;
+}
+
+bool groundCannotOcclude(const ShadowBounds& b, const glm::dvec3& l) {
+    return b.ground >= 0 && glm::dot(glm::dvec3(b.groundSide), l) > 0;
 }
 
 double regionAngularRadius(const Light& light) {

@@ -7,6 +7,7 @@
 
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
 
 #include "core/envmap.h"
 #include "core/lights/lights.h"
@@ -43,12 +44,24 @@ double penumbraPad(const Aabb& area, double angularRadius);
 // meshes of its (receiver, occluder) pair; a flat mesh cannot shadow itself, so at most one of
 // the pair is the excluded mesh, and the other one is inside `area`. Receivers outside the
 // rectangle are therefore unshadowed, and a large ground no longer dilutes the texels.
+//
+// ground: that excluded mesh (index into scene.meshes; -1: none). groundSide: when every other
+// mesh lies on one side of its plane (within 1e-6 of the scene's extent), (n, d) with n the unit
+// normal toward that side and n.p + d >= 0 there; else (0, 0, 0, 0). A light with n.l > 0 then
+// never finds the ground between a receiver and itself: a receiver above the plane looks away
+// from it, one on it cannot be shadowed by its own plane. So the ground need not be drawn into
+// that light's map, which on llvmpipe is most of a map's depth traffic (it covers the map).
 struct ShadowBounds {
     Aabb area, depth;
+    int ground = -1;
+    glm::dvec4 groundSide{0.0};
 };
 ShadowBounds shadowBounds(const Scene& scene);
-// A mesh whose vertices all lie within 1e-6 of its extent from one plane.
-bool isFlatMesh(const Mesh& mesh);
+// True when the ground cannot shadow anything from direction l (toward the light): n.l > 0.
+bool groundCannotOcclude(const ShadowBounds& bounds, const glm::dvec3& towardLight);
+// A mesh whose vertices all lie within 1e-6 of its extent from one plane; plane (optional):
+// that plane's unit normal and a point on it.
+bool isFlatMesh(const Mesh& mesh, glm::dvec3* normal = nullptr, glm::dvec3* origin = nullptr);
 
 // Angular radius of the disk with the light region's solid angle: Omega = 2 pi (1 - cos a).
 double regionAngularRadius(const Light& light);

@@ -69,6 +69,24 @@ TEST(ShadowSetup, boundsExcludeOnlyTheLargestFlatMeshFromTheArea) {
     one.meshes = {s.meshes[0]};
     const ShadowBounds b1 = shadowBounds(one);
     EXPECT_DOUBLE_EQ(b1.area.lo.x, -200.0);
+    EXPECT_EQ(b1.ground, -1);
+    EXPECT_FALSE(groundCannotOcclude(b1, {0, 1, 0}));
+}
+
+TEST(ShadowSetup, groundIsSkippableOnlyForLightsOnTheSideOfEverythingElse) {
+    Scene s = makeDefaultScene();  // ground y = 0, every object above it
+    const ShadowBounds b = shadowBounds(s);
+    ASSERT_EQ(b.ground, 0);
+    EXPECT_NEAR(std::abs(b.groundSide.y), 1.0, 1e-12);
+    EXPECT_TRUE(groundCannotOcclude(b, glm::normalize(glm::dvec3(0.3, 0.2, 0.1))));
+    EXPECT_FALSE(groundCannotOcclude(b, glm::normalize(glm::dvec3(0.3, -0.2, 0.1))));  // from below: it blocks
+    EXPECT_FALSE(groundCannotOcclude(b, {1, 0, 0}));                                   // grazing: drawn
+    // An object through the ground: both sides hold geometry, so the ground is always drawn.
+    s.meshes[1].positions.push_back({0.0f, -1.0f, 0.0f});
+    const ShadowBounds both = shadowBounds(s);
+    EXPECT_EQ(both.ground, 0);
+    EXPECT_FALSE(groundCannotOcclude(both, {0, 1, 0}));
+    EXPECT_FALSE(groundCannotOcclude(both, {0, -1, 0}));
 }
 
 TEST(ShadowSetup, angularRadiusOfADiskAndOfTheEnergyInsideARegion) {
