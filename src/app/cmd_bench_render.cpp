@@ -20,8 +20,9 @@
 //
 // Timing: raster times are the minimum over --repeat renders (GPU timestamps for the passes,
 // wall for the whole render() including the read-back); each repeat re-uploads the lights so
-// the shadow pass runs every time. Monte Carlo times are the wall time of one render. Both run
-// on the same CPU cores when the Vulkan device is lavapipe.
+// the shadow pass runs every time, and renders every --specular setting in turn. Monte Carlo
+// times are the wall time of one render. Both run on the same CPU cores when the Vulkan device
+// is lavapipe.
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -157,45 +158,54 @@ public:
                      refMs_ / 1e3, refNoise_);
     }
 
+    // Per light set, the specular settings' renders alternate within each repeat, so that a
+    // change in the machine's load hits both alike (their ratio is what the table compares).
     void renderRaster(gpu::RasterRenderer& r) {
         r.setScene(scene_);
         r.setEnvironment(map_);
         r.setCamera(camera_);
-        for (const std::string& spec : specularModes(o_))
+        const std::vector<std::string> modes = specularModes(o_);
+        std::vector<std::vector<Row>> byMode(modes.size());
         for (Method m : {Method::MedianCut, Method::Variance}) {
-            r.setSplitSum(spec == "split-sum");
             for (int n : o_.counts) {
                 LightSetOptions lo;
                 lo.method = m;
                 lo.count = n;
                 lo.refit = *parseRefit(o_.refit);
                 const LightSet ls = gen_.generate(lo);
-                Row row;
-                row.scene = label_;
-                row.method = m == Method::MedianCut ? "median cut" : "variance";
-                row.specular = spec;
-                row.n = int(ls.lights.size());
-                row.lightsMs = ls.cutsMs + ls.lightsMs;
-                row.shadowMs = row.shadingMs = row.renderMs = std::numeric_limits<double>::infinity();
-                gpu::RasterImage img;
-                for (int k = 0; k < o_.repeat; ++k) {
-                    r.setLights(ls.lights);  // stale shadow maps: the shadow pass runs every repeat
-                    const auto t0 = Clock::now();
-                    img = r.render();
-                    row.renderMs = std::min(row.renderMs, msSince(t0));
-                    row.shadowMs = std::min(row.shadowMs, r.stats().shadowMs);
-                    row.shadingMs = std::min(row.shadingMs, r.stats().shadingMs);
+                std::vector<Row> row(modes.size());
+                std::vector<gpu::RasterImage> img(modes.size());
+                for (size_t j = 0; j < modes.size(); ++j) {
+                    row[j].scene = label_;
+                    row[j].method = m == Method::MedianCut ? "median cut" : "variance";
+                    row[j].specular = modes[j];
+                    row[j].n = int(ls.lights.size());
+                    row[j].lightsMs = ls.cutsMs + ls.lightsMs;
+                    row[j].shadowMs = row[j].shadingMs = row[j].renderMs = std::numeric_limits<double>::infinity();
                 }
-                row.shadowRes = r.stats().shadowResolution;
-                row.err = compareImages(ref_.rgb, img.rgb, mask_);
-                row.errTrim = compareImages(ref_.rgb, img.rgb, maskTrim_);
-                std::fprintf(stderr, "bench render: %s: %s %d lights (%s specular): %.1f ms, relRMSE %.4f (%.4f trimmed)\n",
-                             label_.c_str(), row.method.c_str(), row.n, spec.c_str(), row.renderMs, row.err.relRmse,
-                             row.errTrim.relRmse);
-                rows.push_back(row);
-                tiles_[{row.method + ", " + spec, n}] = std::move(img.rgb);
+                for (int k = 0; k < o_.repeat; ++k)
+                    for (size_t j = 0; j < modes.size(); ++j) {
+                        r.setSplitSum(modes[j] == "split-sum");
+                        r.setLights(ls.lights);  // stale shadow maps: the shadow pass runs every repeat
+                        const auto t0 = Clock::now();
+                        img[j] = r.render();
+                        row[j].renderMs = std::min(row[j].renderMs, msSince(t0));
+                        row[j].shadowMs = std::min(row[j].shadowMs, r.stats().shadowMs);
+                        row[j].shadingMs = std::min(row[j].shadingMs, r.stats().shadingMs);
+                        row[j].shadowRes = r.stats().shadowResolution;
+                    }
+                for (size_t j = 0; j < modes.size(); ++j) {
+                    row[j].err = compareImages(ref_.rgb, img[j].rgb, mask_);
+                    row[j].errTrim = compareImages(ref_.rgb, img[j].rgb, maskTrim_);
+                    std::fprintf(stderr, "bench render: %s: %s %d lights (%s specular): %.1f ms, relRMSE %.4f (%.4f trimmed)\n",
+                                 label_.c_str(), row[j].method.c_str(), row[j].n, modes[j].c_str(), row[j].renderMs,
+                                 row[j].err.relRmse, row[j].errTrim.relRmse);
+                    byMode[j].push_back(row[j]);
+                    tiles_[{row[j].method + ", " + modes[j], n}] = std::move(img[j].rgb);
+                }
             }
         }
+        for (const std::vector<Row>& b : byMode) rows.insert(rows.end(), b.begin(), b.end());
     }
 
     // One Monte Carlo render at spp (cached): its metrics and wall time.

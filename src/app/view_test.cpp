@@ -175,6 +175,20 @@ TEST(ViewCli, ResizeMinimiseRestoreAreValidationClean) {
     EXPECT_EQ(img.h, 400);
 }
 
+// --specular lights renders the default scene's glossy sphere as the lights' highlights: a
+// different frame from the default split-sum one, validation-clean either way.
+TEST(ViewCli, SpecularOptionChangesTheGlossyShading) {
+    REQUIRE_XVFB();
+    const fs::path dir = testDir("specular");
+    const std::string args = "builtin:sky:256x128 --size 320x200 --hard --shadow-res 128 --frames 1 --count 8 --screenshot '";
+    const ViewRun split = runView(dir, args + (dir / "split.png").string() + "'");
+    const ViewRun lights = runView(dir, args + (dir / "lights.png").string() + "' --specular lights");
+    expectClean(split);
+    expectClean(lights);
+    const Image a = load(dir / "split.png"), b = load(dir / "lights.png");
+    EXPECT_GT(meanAbsDiff(a, b, Rect{0, 0, a.w, a.h}), 0.0);
+}
+
 // The worker builds SATs and searches cuts on the viewer's GPU (its own context on the same
 // device), as the command line does; on a CPU device only with --gpu, since there the CPU is faster.
 TEST(ViewCli, SatsAndCutsRunOnTheGpuWhereTheCommandLineWouldUseIt) {
@@ -232,6 +246,7 @@ TEST(ViewCli, UsageErrors) {
     EXPECT_EQ(code("--screenshot out.png"), 2);  // needs --frames
     EXPECT_EQ(code("--frames 1 --screenshot /nonexistent/dir/out.png"), 1);
     EXPECT_EQ(code("--interactive-scale 9"), 2);
+    EXPECT_EQ(code("--specular mirror --frames 1"), 2);
 }
 
 }  // namespace

@@ -41,8 +41,8 @@ double lutAt(const BrdfLut& lut, double nv, double rough, double& maxStep) {
 
 // White furnace, a mirror-like metal (F0 = F90 = 1, no diffuse) on a plane seen at many angles:
 // every pixel is the table's A + B at its n.v, as the C++ table gives it. Tolerance: the
-// sampler's filter weights (Vulkan lets them carry 8 fractional bits: 2^-8 of the step between
-// neighbouring entries per axis), plus 1e-4 relative for float arithmetic. With the lights'
+// sampler's filter weights (the device's subTexelPrecisionBits b, at least 4 in Vulkan: 2^-b of
+// the step between neighbouring entries, per axis), plus 1e-4 relative for float arithmetic. With the lights'
 // specular instead, the same plane is N highlights on black: far from it.
 TEST_F(SplitSumRender, whiteFurnaceMetalPlaneReflectsTheBrdfTablesAlbedoAtEveryViewAngle) {
     const EnvMap map = constantMap(128, 64, 1.0f);
@@ -50,6 +50,7 @@ TEST_F(SplitSumRender, whiteFurnaceMetalPlaneReflectsTheBrdfTablesAlbedoAtEveryV
     const BrdfLut lut = computeBrdfLut(32, 512);  // the renderer's table
     const Material chrome{glm::vec3(1.0f), 0.15f, 1.0f, 1.0f};
     const Camera cam = lookAt({0, 1.5, 3.5}, {0, 0, 0}, 48, 32, 60);
+    const double weightStep = std::ldexp(1.0, -int(ctx().props.limits.subTexelPrecisionBits));
     for (const bool split : {true, false}) {
         RasterOptions ro;
         ro.splitSum = split;
@@ -69,7 +70,7 @@ TEST_F(SplitSumRender, whiteFurnaceMetalPlaneReflectsTheBrdfTablesAlbedoAtEveryV
                 const double nv = -d.y;  // n = +Y, v = -d
                 double step = 0;
                 const double want = lutAt(lut, nv, 0.15, step);
-                const double tol = 2.0 * step / 256.0 + 1e-4 * want;
+                const double tol = 2.0 * step * weightStep + 1e-4 * want;
                 for (int c = 0; c < 3; ++c) {
                     const double got = img.rgb.rgb[3 * k + size_t(c)];
                     if (split)

@@ -29,6 +29,7 @@ struct ViewCliOptions {
     std::string split = "greedy";
     std::string refit = app::kDefaultRefit;
     bool hard = false, soft = false;
+    std::string specular = "split-sum";
     int shadowRes = 512;
     std::string exposure = "auto";
     std::string tonemap = "aces";
@@ -83,6 +84,7 @@ int runView(const ViewCliOptions& o, GlobalOptions& g) {
         checkLightCount(c, v.split);
     }
     if (o.hard || o.soft) v.soft = o.soft;
+    v.splitSum = o.specular == "split-sum";
     v.shadowResolution = o.shadowRes;
     v.autoExposure = !parseExposure(o.exposure, 12, v.exposureEv);
     v.curve = o.tonemap == "clamp" ? ToneCurve::Clamp : ToneCurve::Aces;
@@ -128,6 +130,7 @@ void addViewCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
     app::addLightSetOptions(cmd, o.method, o.split, o.refit);
     auto* soft = cmd->add_flag("--soft", o.soft, "Soft shadows (PCSS; default except on CPU devices such as lavapipe)");
     cmd->add_flag("--hard", o.hard, "Hard shadows: one 2x2 PCF tap per light (default on CPU devices)")->excludes(soft);
+    app::addSpecularOption(cmd, o.specular);
     cmd->add_option("--shadow-res", o.shadowRes, "Shadow map resolution; 0: automatic (the renderer's)")
         ->check(CLI::Range(0, 16384))
         ->capture_default_str();
