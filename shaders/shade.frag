@@ -91,7 +91,7 @@ float hardVisibility(uint i, vec3 p, vec3 ng, float nlg) {
 
 // Visibility of light i from point p with geometric normal ng (facing the viewer and the light,
 // nlg = ng . l > 0); cs rotates this pixel's tap disks for this light.
-float visibility(uint i, vec3 p, vec3 ng, float nlg, vec2 cs) {
+float visibility(uint i, vec3 p, vec3 ng, float nlg, vec2 cs, int nb, int np) {
     const vec4 row0 = shadowMaps[i].clipRow0, row1 = shadowMaps[i].clipRow1, row2 = shadowMaps[i].clipRow2;
     const vec4 texel = shadowMaps[i].texel;
     // Normal offset: look up from a point one texel off the surface, scaled by sin(angle to the
@@ -113,8 +113,7 @@ float visibility(uint i, vec3 p, vec3 ng, float nlg, vec2 cs) {
     const float bias = frame.shadow.z * (abs(slope.x) + abs(slope.y)) + shadowMaps[i].direction.w;
 
     const float penumbraPerDepth = shadowMaps[i].penumbra.x;
-    const int nb = int(frame.counts.y), np = int(frame.counts.z);
-    if ((frame.counts.w & RASTER_FLAG_SOFT) == 0u || penumbraPerDepth <= 0.0 || np < 2)
+    if (penumbraPerDepth <= 0.0 || np < 2)
         return pcfTap(uv, layer, z, slope, bias, vec2(0.0));
 
     // PCSS. Blocker search over the widest penumbra any occluder between the map's near plane
@@ -213,11 +212,36 @@ void main() {
         const float nlg = dot(ng, shadowMaps[g].direction.xyz);
         float vis = 1.0;
         if (shadows && nlg > 0.0 && d > 0.0)
-            vis = kSoftShadows ? visibility(g, worldPos, ng, nlg, cs) : hardVisibility(g, worldPos, ng, nlg);
+            vis = kSoftShadows ? visibility(g, worldPos, ng, nlg, cs, int(frame.counts.y), int(frame.counts.z))
+                               : hardVisibility(g, worldPos, ng, nlg);
         color += irr * vis;
         specHi += hi * vis;
         specLo += lo * vis;
         diffLit += d * vis;
+    }
+    // Hard pipeline: the maps of the concentrated part (frame.concentrated) get PCSS instead of
+    // their hard tap. Why: the sun's penumbra is a pixel or two wide, and a hard tap renders it
+    // as a step: most of the remaining error against the reference lies on those edge pixels. A
+    // loop over those maps only (a real loop on llvmpipe: no cost where there are none), which
+    // replaces their hard visibility by the soft one in every sum.
+    if (!kSoftShadows && shadows) {
+        for (uint s = 0u; s < frame.concentrated.x; ++s) {
+            const uint g = frame.concentrated[s + 1u];
+            vec3 irr = vec3(0.0), hi = vec3(0.0), lo = vec3(0.0);
+            const uint first = shadowMaps[g].range.x, end = first + shadowMaps[g].range.y;
+            for (uint i = first; i < end; ++i) addLightTerms(i, f0, f90, alpha, ns, ng, v, specular, irr, hi, lo);
+            const float d = dot(irr, Y);
+            const float nlg = dot(ng, shadowMaps[g].direction.xyz);
+            if (nlg > 0.0 && d > 0.0) {
+                const float a = rot0 + float(g + 1u) * GOLDEN_ANGLE;  // map g's disk rotation, as above
+                const float dv = visibility(g, worldPos, ng, nlg, vec2(cos(a), sin(a)), int(frame.counts.y), int(frame.counts.z)) -
+                                 hardVisibility(g, worldPos, ng, nlg);
+                color += irr * dv;
+                specHi += hi * dv;
+                specLo += lo * dv;
+                diffLit += d * dv;
+            }
+        }
     }
     color *= diffuse * (1.0 / PI);
     // Split-sum specular of L_lo, weight t: 1 for lobes much narrower than the lights' spacing

@@ -170,7 +170,16 @@ RasterFrame RasterRenderer::Impl::frameConstants(const TapCounts& taps) const {
     // lobe as wide as the spacing on.
     fr.splitSum = glm::vec4(splitSumOn() ? float(prefilteredLevels - 1) : 0.0f, 4.0f,
                             float(std::sqrt(4.0 * kPi / double(std::max<size_t>(lights.size(), 1)))), 2.0f);
-    fr.counts = glm::uvec4(uint32_t(groups.size()), uint32_t(taps.blocker), uint32_t(taps.filter), flags);
+    // Hard pipeline: PCSS for the maps of the concentrated part (the sun's edge is a penumbra a
+    // pixel or two wide that one hard tap renders as a step), with taps of their own.
+    TapCounts tc = taps;
+    if (!taps.soft && opt.shadows && !concentratedMaps.empty()) {
+        tc.blocker = kConcentratedBlockerTaps;
+        tc.filter = kConcentratedFilterTaps;
+        fr.concentrated.x = uint32_t(concentratedMaps.size());
+        for (size_t i = 0; i < concentratedMaps.size(); ++i) fr.concentrated[int(i) + 1] = concentratedMaps[i];
+    }
+    fr.counts = glm::uvec4(uint32_t(groups.size()), uint32_t(tc.blocker), uint32_t(tc.filter), flags);
     // Blocker search / penumbra radius capped at 1/8 of the map (beyond, the taps are too
     // sparse to find thin blockers); slope bias 1 x the receiver slope (the 2x2 footprint).
     fr.shadow = glm::vec4(float(shadowRes), std::max(4.0f, float(shadowRes) / 8.0f), 1.0f, 1.0f / float(shadowRes));
@@ -180,8 +189,8 @@ RasterFrame RasterRenderer::Impl::frameConstants(const TapCounts& taps) const {
         return glm::vec2(float(radius * std::cos(angle)), float(radius * std::sin(angle)));
     };
     for (int k = 0; k < RASTER_MAX_TAPS; ++k) {
-        const glm::vec2 blocker = k < taps.blocker ? vogel(k, taps.blocker) : glm::vec2(0.0f);
-        const glm::vec2 filter = k < taps.filter ? vogel(k, taps.filter) : glm::vec2(0.0f);
+        const glm::vec2 blocker = k < tc.blocker ? vogel(k, tc.blocker) : glm::vec2(0.0f);
+        const glm::vec2 filter = k < tc.filter ? vogel(k, tc.filter) : glm::vec2(0.0f);
         fr.taps[k] = glm::vec4(blocker, filter);
     }
     return fr;

@@ -106,6 +106,12 @@ struct RasterRenderer::Impl {
     // Per light, L_hi's share h_i (core/scene/split_sum.h) while splitSumOn(), else 1 (the lights
     // give the whole specular); sets lightsConsistent.
     std::vector<float> concentratedShares();
+    // The shadow maps whose lights carry most of L_hi (h >= 1/2), by L_hi energy, at most
+    // kMaxConcentratedMaps: the hard pipeline gives them PCSS (shade.frag). None unless
+    // splitSumOn().
+    void chooseConcentratedMaps(const std::vector<float>& hi);
+    std::vector<uint32_t> concentratedMaps;
+    static constexpr int kMaxConcentratedMaps = 3, kConcentratedBlockerTaps = 8, kConcentratedFilterTaps = 24;
     bool splitSumOn() const { return opt.splitSum && prefilteredLevels > 0 && lightsConsistent; }
     void uploadScene(const Scene& scene);
     // Resolution wanted, then lowered (by halving) until the array fits half of the memory left.

@@ -1,6 +1,7 @@
 #include "gpu/raster_impl.h"
 
 #include <algorithm>
+#include <functional>
 #include <cmath>
 #include <cstring>
 
@@ -93,6 +94,24 @@ std::vector<float> RasterRenderer::Impl::concentratedShares() {
         std::fill(h.begin(), h.end(), 1.0f);
     }
     return h;
+}
+
+void RasterRenderer::Impl::chooseConcentratedMaps(const std::vector<float>& hi) {
+    concentratedMaps.clear();
+    if (!splitSumOn()) return;
+    std::vector<std::pair<double, uint32_t>> byEnergy;
+    for (size_t g = 0; g < groups.size(); ++g) {
+        double e = 0;
+        bool any = false;
+        for (int k : groups[g].members) {
+            const Light& L = lights[size_t(k)];
+            e += hi[size_t(k)] * luminance(L.rgb[0], L.rgb[1], L.rgb[2]);
+            any = any || hi[size_t(k)] >= 0.5f;
+        }
+        if (any) byEnergy.push_back({e, uint32_t(g)});
+    }
+    std::sort(byEnergy.begin(), byEnergy.end(), std::greater<>());
+    for (size_t i = 0; i < byEnergy.size() && i < size_t(kMaxConcentratedMaps); ++i) concentratedMaps.push_back(byEnergy[i].second);
 }
 
 // RGB levels (level k half of level k - 1 in each axis) as one RGBA32F texture with mips.

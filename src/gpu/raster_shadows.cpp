@@ -147,6 +147,7 @@ void RasterRenderer::Impl::groupLights() {
 void RasterRenderer::Impl::uploadLights() {
     std::vector<RasterLight> gpuLights;
     const std::vector<float> hi = concentratedShares();
+    chooseConcentratedMaps(hi);
     std::vector<RasterShadow> gpu(groups.size());
     shadowClips.resize(groups.size());
     skipGround.assign(groups.size(), 1);

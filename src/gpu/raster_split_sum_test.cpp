@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 
 #include <glm/geometric.hpp>
@@ -138,6 +139,61 @@ TEST_F(SplitSumRender, switchingTheSpecularOnARendererMatchesARendererMadeWithIt
     EXPECT_EQ(r.render().rgb.rgb, split);
     r.setSplitSum(false);
     EXPECT_EQ(r.render().rgb.rgb, light);
+}
+
+}  // namespace
+}  // namespace envlight::gpu
+
+namespace envlight::gpu {
+namespace {
+
+RasterImage renderHard(Context& context, bool split, const Scene& scene, const EnvMap& map,
+                       const std::vector<Light>& lights, const Camera& cam) {
+    RasterOptions ro;
+    ro.splitSum = split;
+    ro.softShadows = false;
+    ro.shadowResolution = 1024;
+    RasterRenderer r(context, ro);
+    r.setScene(scene);
+    r.setEnvironment(map);
+    r.setLights(lights);
+    r.setCamera(cam);
+    return r.render();
+}
+
+// With hard shadows, the maps of the lights that carry the map's concentrated part get PCSS:
+// a sun of radius 0.08 rad over a box 1 high casts a penumbra about 0.16 wide (two pixels
+// here) where one hard tap per map draws a step. Counted: ground pixels between 10 % and 90 %
+// of the lit ground's level; with --specular lights (the report's method) every map stays hard.
+TEST_F(SplitSumRender, hardShadowsSoftenTheConcentratedLightsShadowEdge) {
+    EnvMap map = constantMap(256, 128, 0.05f);
+    const glm::dvec3 sun = glm::normalize(glm::dvec3(0.3, 0.9, 0.2));
+    for (int y = 0; y < map.height; ++y)
+        for (int x = 0; x < map.width; ++x) {
+            const glm::dvec3 d = directionFromThetaPhi(pixelTheta(y, map.height), pixelPhi(x, map.width));
+            if (std::acos(std::min(1.0, glm::dot(d, sun))) < 0.08)
+                for (int c = 0; c < 3; ++c) map.pixel(x, y)[c] = 500.0f;
+        }
+    const std::vector<Light> lights = lightsOf(map, 4);
+    const Scene scene = sceneOf({square({0, 0, 0}, {0, 1, 0}, 4.0f), box({-0.5f, 0, -0.5f}, {0.5f, 1, 0.5f})},
+                                Material{glm::vec3(0.8f), 1.0f, 0.0f, 0.0f});
+    const Camera cam = lookAt({0, 8, 0.01}, {0, 0, 0}, 96, 96, 40);
+    auto intermediate = [&](bool split) {
+        const RasterImage img = renderHard(ctx(), split, scene, map, lights, cam);
+        std::vector<double> ground;
+        for (int y = 0; y < cam.height; ++y)
+            for (int x = 0; x < cam.width; ++x)
+                if (groundPointSeen(cam, x, y, {-0.5, 0, -0.5}, {0.5, 1, 0.5}, 1e-3))
+                    ground.push_back(img.rgb.pixel(x, y)[1]);
+        const double lit = *std::max_element(ground.begin(), ground.end());
+        const double dark = *std::min_element(ground.begin(), ground.end());
+        int n = 0;
+        for (double g : ground) n += g > dark + 0.1 * (lit - dark) && g < dark + 0.9 * (lit - dark);
+        return n;
+    };
+    const int soft = intermediate(true), hard = intermediate(false);
+    std::printf("sun shadow edge: %d pixels in the penumbra with split-sum, %d with the lights' specular\n", soft, hard);
+    EXPECT_GT(soft, 2 * hard + 10);
 }
 
 }  // namespace

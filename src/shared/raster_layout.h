@@ -33,6 +33,9 @@ struct RasterFrame {
     vec4 splitSum;   // split-sum specular (shade.frag): x: prefiltered levels - 1 (LOD = roughness x),
                      // 0 = off; z: the lights' spacing sqrt(4 pi / N) rad; weight
                      // t = clamp(w - y alpha / z)
+    uvec4 concentrated;  // hard pipeline: x maps (at most 3) whose lights carry the map's
+                         // concentrated part, softened with counts.y + counts.z PCSS taps;
+                         // y, z, w: their indices (core/scene/split_sum.h, shade.frag)
     vec4 shadow;     // x: shadow map resolution, y: max blocker-search / filter radius (texels),
                      // z: slope bias (x the receiver's depth slope per texel), w: 1 / resolution
     // Unit-disk tap positions (Vogel / sunflower: even for any count): xy the k-th of the
@@ -69,7 +72,7 @@ struct RasterMaterial {
 };
 
 #ifdef __cplusplus
-static_assert(sizeof(RasterFrame) == 192 + 16 * RASTER_MAX_TAPS, "RasterFrame layout");
+static_assert(sizeof(RasterFrame) == 208 + 16 * RASTER_MAX_TAPS, "RasterFrame layout");
 static_assert(sizeof(RasterLight) == 32, "RasterLight layout");
 static_assert(sizeof(RasterShadow) == 112, "RasterShadow layout");
 static_assert(sizeof(RasterMaterial) == 32, "RasterMaterial layout");
