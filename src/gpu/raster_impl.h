@@ -111,6 +111,7 @@ struct RasterRenderer::Impl {
     // splitSumOn().
     void chooseConcentratedMaps(const std::vector<float>& hi);
     std::vector<uint32_t> concentratedMaps;
+    std::vector<float> hiRadius;  // per light, its L_hi's angular radius (concentratedShares)
     static constexpr int kMaxConcentratedMaps = 3, kConcentratedBlockerTaps = 8, kConcentratedFilterTaps = 24;
     bool splitSumOn() const { return opt.splitSum && prefilteredLevels > 0 && lightsConsistent; }
     void uploadScene(const Scene& scene);

@@ -176,6 +176,13 @@ void RasterRenderer::Impl::uploadLights() {
         g.direction = glm::vec4(glm::vec3(glm::normalize(G.direction)),
                                 float(std::max(0.5 * std::max(tu, tv) / range, 1.0 / 65535.0)));
         g.penumbra = glm::vec4(float(range * std::tan(a)), 0, 0, 0);
+        // The concentrated part's maps: the penumbra of L_hi alone (the sun's, not its region's).
+        if (std::find(concentratedMaps.begin(), concentratedMaps.end(), uint32_t(i)) != concentratedMaps.end()) {
+            double ah = 0;
+            for (int k : G.members)
+                if (hi[size_t(k)] >= 0.5f) ah = std::max(ah, double(hiRadius[size_t(k)]));
+            g.penumbra.x = float(range * std::tan(std::min(ah, kMaxPenumbraAngle)));
+        }
         // Receiver slope per texel: dot(n, axisU) tu / (n.l range), and axisU = row0 * (extentU / 2).
         g.texel = glm::vec4(float(tu), float(tv), float(0.5 * fit.extentU * tu / range), float(0.5 * fit.extentV * tv / range));
     }

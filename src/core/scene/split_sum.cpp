@@ -240,12 +240,13 @@ ConcentratedPixels::ConcentratedPixels(const EnvMap& map, double threshold) {
 }
 
 std::vector<float> ConcentratedPixels::fractions(const EnvMap& map, const std::vector<Light>& lights,
-                                                 bool& consistent) const {
+                                                 bool& consistent, std::vector<float>* radius) const {
     consistent = true;
     const std::vector<std::vector<int>>& cols = cols_;
     const std::vector<std::vector<double>>& hiY = hiY_;
     if (cols.size() != size_t(std::max(map.height, 0))) throw std::invalid_argument("ConcentratedPixels: another map");
     std::vector<float> out(lights.size(), 0.0f);
+    if (radius) radius->assign(lights.size(), 0.0f);
     for (size_t i = 0; i < lights.size(); ++i) {
         const Box& b = lights[i].region;
         if (b.empty() || b.x0 < 0 || b.y0 < 0 || b.x1 > map.width || b.y1 > map.height) {
@@ -253,14 +254,22 @@ std::vector<float> ConcentratedPixels::fractions(const EnvMap& map, const std::v
             out[i] = 1.0f;
             continue;
         }
-        double hi = 0;
+        const glm::dvec3 dir = glm::normalize(lights[i].direction);
+        double hi = 0, hiA2 = 0;
         for (int y = b.y0; y < b.y1; ++y) {
             const std::vector<int>& c = cols[size_t(y)];
             if (c.empty()) continue;
+            const double dOmega = pixelSolidAngleExact(y, map.width, map.height), theta = pixelTheta(y, map.height);
             const size_t e = size_t(std::lower_bound(c.begin(), c.end(), b.x1) - c.begin());
-            double row = 0;
-            for (size_t k = size_t(std::lower_bound(c.begin(), c.end(), b.x0) - c.begin()); k < e; ++k) row += hiY[size_t(y)][k];
-            hi += row * pixelSolidAngleExact(y, map.width, map.height);
+            for (size_t k = size_t(std::lower_bound(c.begin(), c.end(), b.x0) - c.begin()); k < e; ++k) {
+                const double w = hiY[size_t(y)][k] * dOmega;
+                hi += w;
+                if (radius) {
+                    const glm::dvec3 d = directionFromThetaPhi(theta, pixelPhi(c[k], map.width));
+                    const double a = std::acos(std::clamp(glm::dot(d, dir), -1.0, 1.0));
+                    hiA2 += w * a * a;
+                }
+            }
         }
         if (!(hi > 0)) continue;
         double all = 0;
@@ -273,6 +282,7 @@ std::vector<float> ConcentratedPixels::fractions(const EnvMap& map, const std::v
             all += row * pixelSolidAngleExact(y, map.width, map.height);
         }
         out[i] = float(std::clamp(hi / all, 0.0, 1.0));
+        if (radius) (*radius)[i] = float(std::sqrt(2.0 * hiA2 / hi));
     }
     return out;
 }

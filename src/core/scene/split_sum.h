@@ -95,7 +95,12 @@ class ConcentratedPixels {
 public:
     ConcentratedPixels() = default;
     ConcentratedPixels(const EnvMap& map, double threshold);
-    std::vector<float> fractions(const EnvMap& map, const std::vector<Light>& lights, bool& consistent) const;
+    // radius (optional): per light, sqrt(2) x the Y(L_hi)-weighted RMS angle of its L_hi pixels
+    // from its direction (a uniform disk of radius a: a; 0 without L_hi): the penumbra of the
+    // concentrated part alone, which a region's whole energy (energyAngularRadii) overstates
+    // when the region also holds much dim sky.
+    std::vector<float> fractions(const EnvMap& map, const std::vector<Light>& lights, bool& consistent,
+                                 std::vector<float>* radius = nullptr) const;
 
 private:
     std::vector<std::vector<int>> cols_;

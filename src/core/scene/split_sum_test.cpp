@@ -205,6 +205,18 @@ TEST(SplitSum, concentratedFractionsAreEachRegionsShareOfTheHighPartAndAddUpToIt
     EXPECT_NEAR(hiLights, hiAll, 1e-5 * hiAll);
     EXPECT_GE(withSun, 1);
     EXPECT_LE(withSun, 4);  // the sun's region and at most a few neighbours
+    // The concentrated part's own radius: the sun's disk (sky.h: 0.02 rad), within a pixel
+    // (0.012 rad here) and the offset of the light's direction from the sun's centre.
+    std::vector<float> radius;
+    ConcentratedPixels(sky, T).fractions(sky, lights, consistent, &radius);
+    for (size_t i = 0; i < lights.size(); ++i) {
+        if (h[i] >= 0.5f) {
+            EXPECT_NEAR(radius[i], 0.02, 0.012) << "light " << i;
+        }
+        if (h[i] == 0.0f) {
+            EXPECT_EQ(radius[i], 0.0f);
+        }
+    }
     // A light whose region is not in the map: inconsistent, share 1.
     std::vector<Light> bad = lights;
     bad[0].region = Box{0, 0, sky.width + 1, 4};
