@@ -29,6 +29,11 @@ layout(constant_id = 0) const bool kSoftShadows = true;
 // nested loop with a mask stack per outer iteration; without it a 64-light hard-shadow pass
 // at 480x270 shades about 20 % faster (bench render's shading ms, 152 -> 124).
 layout(constant_id = 1) const bool kOneLightPerMap = false;
+// Hard pipeline with the concentrated part's maps soft (the loop after the main one). A variant
+// of its own because llvmpipe runs a loop's body once, masked, even for a trip count of 0: with
+// the loop in every hard pipeline, a hard render without such maps paid one PCSS lookup (32
+// taps) per pixel, which more than doubled the viewer's 64-light shading pass.
+layout(constant_id = 2) const bool kConcentratedSoft = false;
 
 layout(location = 0) in vec3 worldPos;
 layout(location = 1) in vec3 worldNormal;
@@ -224,7 +229,7 @@ void main() {
     // as a step: most of the remaining error against the reference lies on those edge pixels. A
     // loop over those maps only (a real loop on llvmpipe: no cost where there are none), which
     // replaces their hard visibility by the soft one in every sum.
-    if (!kSoftShadows && shadows) {
+    if (!kSoftShadows && kConcentratedSoft && shadows) {
         for (uint s = 0u; s < frame.concentrated.x; ++s) {
             const uint g = frame.concentrated[s + 1u];
             vec3 irr = vec3(0.0), hi = vec3(0.0), lo = vec3(0.0);

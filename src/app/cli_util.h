@@ -53,6 +53,10 @@ void addLightSetOptions(CLI::App* cmd, std::string& method, std::string& split, 
 // --specular of render, bench render and view: split-sum (gpu::RasterOptions::splitSum) or lights.
 void addSpecularOption(CLI::App* cmd, std::string& specular);
 
+// --no-soft-sun of render, bench render and view: with hard shadows, the concentrated part's
+// maps get one tap too (gpu::RasterOptions::softConcentrated false).
+void addNoSoftSunOption(CLI::App* cmd, bool& noSoftSun);
+
 // CLI11 check: a finite number (CLI::Range lets NaN through, and inf where the range is open).
 const CLI::Validator& finiteNumber();
 

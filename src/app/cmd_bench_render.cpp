@@ -66,6 +66,7 @@ struct BenchRenderOptions {
     std::string outDir = "bench_render";
     bool noSearch = false;
     bool soft = false, hard = false;  // neither: the renderer's default for the device (cmd_render.cpp)
+    bool noSoftSun = false;
     int shadowRes = 0;                // 0: the renderer's (autoShadowResolution)
     std::string specular = "both";    // split-sum, lights or both (rows for each)
 };
@@ -347,6 +348,7 @@ int runBenchRender(const BenchRenderOptions& o, GlobalOptions& g) {
     LightGenerator gen(lm.map, parseWeighting(g.weighting), cliLightDevice(g));
     gpu::RasterOptions ro;
     ro.softShadows = o.soft || (!o.hard && context(g).info.type != VK_PHYSICAL_DEVICE_TYPE_CPU);
+    ro.softConcentrated = !o.noSoftSun;
     ro.shadowResolution = o.shadowRes;
     gpu::RasterRenderer raster(context(g), ro);
     const std::string device = context(g).info.name;
@@ -469,7 +471,8 @@ void addBenchRenderCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
     cmd->add_option("--shadow-res", o.shadowRes, "Shadow map resolution (default: the renderer's, as for render)")
         ->check(CLI::Range(16, 16384));
     auto* soft = cmd->add_flag("--soft", o.soft, "Raster with soft shadows (default on GPUs)");
-    cmd->add_flag("--hard", o.hard, "Raster with hard shadows (default on CPU devices)")->excludes(soft);
+    cmd->add_flag("--hard", o.hard, "Raster with hard shadows, PCSS for the sun's maps (default on CPU devices)")->excludes(soft);
+    addNoSoftSunOption(cmd, o.noSoftSun);
     cmd->add_option("--specular", o.specular,
                     "Raster specular: split-sum (the renderer's default), lights (the report's method) or both (rows for each)")
         ->check(CLI::IsMember({"split-sum", "lights", "both"}))

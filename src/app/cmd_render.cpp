@@ -30,7 +30,7 @@ struct RenderCliOptions {
     int count = 64;
     CameraArgs camera;
     int shadowRes = 0;
-    bool soft = false, hard = false;
+    bool soft = false, hard = false, noSoftSun = false;
     std::string exposure = "auto";
     int msaa = 1;
     int tapBudget = 0;
@@ -70,6 +70,7 @@ int runRender(const RenderCliOptions& o, GlobalOptions& g) {
     // there PCSS costs 4-7x the hard pass for 20-30 % less error, and at equal error Monte
     // Carlo catches up (bench render: speedup = MC time at the raster's error / raster time).
     ro.softShadows = o.soft || (!o.hard && context(g).info.type != VK_PHYSICAL_DEVICE_TYPE_CPU);
+    ro.softConcentrated = !o.noSoftSun;
     ro.samples = o.msaa;
     ro.tapBudget = o.tapBudget;
     ro.splitSum = o.specular == "split-sum";
@@ -97,6 +98,9 @@ int runRender(const RenderCliOptions& o, GlobalOptions& g) {
                 st.shadingMs,
                 st.soft ? ("soft: " + std::to_string(st.blockerTaps) + " blocker + " + std::to_string(st.filterTaps) +
                            " filter taps per shadow map").c_str()
+                        : st.concentratedSoftMaps
+                        ? ("hard: one 2x2 PCF tap per shadow map, PCSS for the " + std::to_string(st.concentratedSoftMaps) +
+                           " of the map's concentrated part").c_str()
                         : "hard: one 2x2 PCF tap per shadow map",
                 renderMs);
     if (png)
@@ -126,7 +130,10 @@ void addRenderCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
     cmd->add_option("--shadow-res", o.shadowRes, "Shadow map resolution (default: 1024 up to 64 lights, then ~64 M texels in all)")
         ->check(CLI::Range(16, 16384));
     auto* soft = cmd->add_flag("--soft", o.soft, "Soft shadows sized by each light's region (default on GPUs)");
-    cmd->add_flag("--hard", o.hard, "Hard shadows: one 2x2 PCF tap per shadow map (default on CPU devices)")->excludes(soft);
+    cmd->add_flag("--hard", o.hard,
+                  "Hard shadows: one 2x2 PCF tap per shadow map, but PCSS for the sun's (default on CPU devices)")
+        ->excludes(soft);
+    addNoSoftSunOption(cmd, o.noSoftSun);
     cmd->add_option("--exposure", o.exposure, "PNG exposure in EV stops, or auto (log-average of the geometry to 0.18)")
         ->capture_default_str();
     cmd->add_option("--msaa", o.msaa, "Samples per pixel: 1 (pixel centres, like `reference`) or 4")

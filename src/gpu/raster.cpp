@@ -133,6 +133,11 @@ void RasterRenderer::Impl::updateDescriptors() {
     descriptorsDirty = false;
 }
 
+// Hard shadows, and the concentrated part's maps get PCSS (kShadeHardConcentratedSoft).
+bool RasterRenderer::Impl::concentratedSoftOn(const TapCounts& taps) const {
+    return !taps.soft && opt.shadows && opt.softConcentrated && !concentratedMaps.empty();
+}
+
 RasterFrame RasterRenderer::Impl::frameConstants(const TapCounts& taps) const {
     const Camera& c = camera;
     const glm::dvec3 f = glm::normalize(c.target - c.eye);
@@ -173,7 +178,7 @@ RasterFrame RasterRenderer::Impl::frameConstants(const TapCounts& taps) const {
     // Hard pipeline: PCSS for the maps of the concentrated part (the sun's edge is a penumbra a
     // pixel or two wide that one hard tap renders as a step), with taps of their own.
     TapCounts tc = taps;
-    if (!taps.soft && opt.shadows && !concentratedMaps.empty()) {
+    if (concentratedSoftOn(taps)) {
         tc.blocker = kConcentratedBlockerTaps;
         tc.filter = kConcentratedFilterTaps;
         fr.concentrated.x = uint32_t(concentratedMaps.size());
@@ -196,7 +201,7 @@ RasterFrame RasterRenderer::Impl::frameConstants(const TapCounts& taps) const {
     return fr;
 }
 
-void RasterRenderer::Impl::recordShadingPass(VkCommandBuffer cmd, bool soft) {
+void RasterRenderer::Impl::recordShadingPass(VkCommandBuffer cmd, uint32_t mode) {
     VkClearValue clears[3]{};
     clears[0].color = {{0, 0, 0, 0}};
     clears[1].depthStencil = {0.0f, 0};  // reversed Z: 0 is the far plane
@@ -221,7 +226,7 @@ void RasterRenderer::Impl::recordShadingPass(VkCommandBuffer cmd, bool soft) {
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipes.prepass);
     for (const Draw& d : draws) vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, 0, 0);
     const bool single = lights.size() == groups.size();  // groups keep their lights in order
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipes.shade[soft][single]);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipes.shade[mode][single]);
     for (const Draw& d : draws) {
         vkCmdPushConstants(cmd, pipes.shadeLayout, VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(RasterMaterial), &d.material);
         vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, 0, 0);
@@ -309,7 +314,10 @@ RasterImage RasterRenderer::render() {
         m.timer.stamp(cmd, kTsShadow1, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT);
     }
     m.timer.stamp(cmd, kTsShade0, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT);
-    m.recordShadingPass(cmd, taps.soft && m.opt.shadows);
+    const uint32_t mode = taps.soft && m.opt.shadows ? kShadeSoft
+                          : m.concentratedSoftOn(taps)  ? kShadeHardConcentratedSoft
+                                                        : kShadeHard;
+    m.recordShadingPass(cmd, mode);
     m.timer.stamp(cmd, kTsShade1, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT);
     const Image& result = m.opt.samples > 1 ? m.resolve.get() : m.color.get();
     VkBufferImageCopy region{};
@@ -334,6 +342,7 @@ RasterImage RasterRenderer::render() {
     stats_.blockerTaps = taps.blocker;
     stats_.filterTaps = taps.filter;
     stats_.soft = taps.soft;
+    stats_.concentratedSoftMaps = mode == kShadeHardConcentratedSoft ? int(m.concentratedMaps.size()) : 0;
     stats_.shadowBytes = size_t(m.shadow->allocSize);
     if (rebuildNow) ++shadowPasses_;
     m.shadowDirty = false;

@@ -33,6 +33,10 @@ namespace envlight::gpu {
 struct RasterOptions {
     int shadowResolution = 0;  // 0: autoShadowResolution(N); lowered (with a note) to fit memory
     bool softShadows = true;   // false: one bilinear PCF tap per light (--hard)
+    // With hard shadows, the shadow maps of the lights that carry the map's concentrated part
+    // (the sun; split-sum on) still get PCSS: the sun's penumbra is most of a hard render's
+    // error against the reference. false (--no-soft-sun): one tap for every map, the fastest.
+    bool softConcentrated = true;
     bool shadows = true;       // false: no occlusion at all (furnace tests)
     bool specular = true;      // false: Lambert only (furnace tests)
     // Split-sum specular (core/scene/split_sum.h) for GGX lobes narrower than the lights'
@@ -67,6 +71,7 @@ struct RasterStats {
     int shadowMaps = 0;          // one per light, or per group of lights past RasterOptions::shadowGroups
     int blockerTaps = 0, filterTaps = 0;
     bool soft = false;      // PCSS in use (soft requested and the tap budget allows it)
+    int concentratedSoftMaps = 0;  // hard shadows: maps that still got PCSS (softConcentrated)
     size_t shadowBytes = 0;
 };
 

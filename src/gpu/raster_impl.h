@@ -128,7 +128,8 @@ struct RasterRenderer::Impl {
     void updateDescriptors();
     RasterFrame frameConstants(const TapCounts& taps) const;
     void recordShadowPass(VkCommandBuffer cmd);
-    void recordShadingPass(VkCommandBuffer cmd, bool soft);
+    void recordShadingPass(VkCommandBuffer cmd, uint32_t mode);  // a RasterShadeMode
+    bool concentratedSoftOn(const TapCounts& taps) const;
 };
 
 }  // namespace envlight::gpu

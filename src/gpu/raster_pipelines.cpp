@@ -150,10 +150,11 @@ RasterPipelines createRasterPipelines(Context& ctx, VkSampleCountFlagBits sample
         geometry.depthWrite = false;
         geometry.depthCompare = VK_COMPARE_OP_EQUAL;
         geometry.colorWrite = true;
-        for (uint32_t soft : {0u, 1u})
+        for (uint32_t mode : {kShadeHard, kShadeSoft, kShadeHardConcentratedSoft})
             for (uint32_t single : {0u, 1u}) {
-                geometry.fragmentConstants = {soft, single};  // shade.frag's kSoftShadows, kOneLightPerMap
-                p.shade[soft][single] = createGraphicsPipeline(ctx, geometry);
+                // shade.frag's kSoftShadows, kOneLightPerMap, kConcentratedSoft
+                geometry.fragmentConstants = {mode == kShadeSoft, single, mode == kShadeHardConcentratedSoft};
+                p.shade[mode][single] = createGraphicsPipeline(ctx, geometry);
             }
         GraphicsPipelineDesc background;
         background.layout = p.shadeLayout;
@@ -172,8 +173,11 @@ RasterPipelines createRasterPipelines(Context& ctx, VkSampleCountFlagBits sample
 
 void destroyRasterPipelines(Context& ctx, RasterPipelines& p) {
     VkDevice d = ctx.device;
-    for (VkPipeline x : {p.shadow, p.prepass, p.shade[0][0], p.shade[0][1], p.shade[1][0], p.shade[1][1], p.background})
+    for (VkPipeline x : {p.shadow, p.prepass, p.background})
         if (x) vkDestroyPipeline(d, x, nullptr);
+    for (auto& modes : p.shade)
+        for (VkPipeline x : modes)
+            if (x) vkDestroyPipeline(d, x, nullptr);
     for (VkPipelineLayout x : {p.shadowLayout, p.shadeLayout})
         if (x) vkDestroyPipelineLayout(d, x, nullptr);
     if (p.setLayout) vkDestroyDescriptorSetLayout(d, p.setLayout, nullptr);

@@ -27,8 +27,8 @@ struct RasterPipelines {
     VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
     VkPipelineLayout shadowLayout = VK_NULL_HANDLE, shadeLayout = VK_NULL_HANDLE;
     VkPipeline shadow = VK_NULL_HANDLE, prepass = VK_NULL_HANDLE, background = VK_NULL_HANDLE;
-    // [soft][single]: hard (one PCF tap) / PCSS shadows; shadow groups / one light per map.
-    VkPipeline shade[2][2] = {};
+    // [mode][single]: RasterShadeMode; shadow groups / one light per map.
+    VkPipeline shade[3][2] = {};
     VkSampler depthRaw = VK_NULL_HANDLE;      // nearest, for the blocker search
     VkSampler depthCompare = VK_NULL_HANDLE;  // LESS_OR_EQUAL, bilinear where the format allows
     VkSampler env = VK_NULL_HANDLE;           // nearest, repeat in phi, clamp in theta
@@ -36,6 +36,10 @@ struct RasterPipelines {
     VkSampler prefiltered = VK_NULL_HANDLE;   // trilinear, repeat in phi, clamp in theta
     bool linearDepthFilter = false;
 };
+
+// The shading pipelines' shadow variants: one PCF tap per map; PCSS for every map; one tap per
+// map but PCSS for the maps of the map's concentrated part (RasterOptions::softConcentrated).
+enum RasterShadeMode : uint32_t { kShadeHard = 0, kShadeSoft = 1, kShadeHardConcentratedSoft = 2 };
 
 // Descriptor bindings of setLayout (shade.frag, background.frag).
 enum RasterBinding : uint32_t {

@@ -24,6 +24,7 @@ struct ViewOptions {
     // Soft (PCSS) or hard shadows; unset: hard on CPU devices (lavapipe), where soft shadows cost
     // about 3x per frame (see README "Viewer"), soft elsewhere.
     std::optional<bool> soft;
+    bool softSun = true;  // --no-soft-sun: gpu::RasterOptions::softConcentrated
     bool splitSum = true;  // --specular: gpu::RasterOptions::splitSum
     int shadowResolution = 512;  // 0: automatic
     bool autoExposure = true;
