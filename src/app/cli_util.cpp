@@ -120,8 +120,8 @@ void addSpecularOption(CLI::App* cmd, std::string& specular) {
         ->capture_default_str();
 }
 
-void addNoSoftSunOption(CLI::App* cmd, bool& noSoftSun) {
-    cmd->add_flag("--no-soft-sun", noSoftSun,
+CLI::Option* addNoSoftSunOption(CLI::App* cmd, bool& noSoftSun) {
+    return cmd->add_flag("--no-soft-sun", noSoftSun,
                   "With hard shadows: one tap for the maps of the map's concentrated part (the sun) too, instead "
                   "of soft shadows (the fastest; the sun's penumbra becomes a step)");
 }

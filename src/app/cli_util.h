@@ -11,6 +11,7 @@
 
 namespace CLI {
 class App;
+class Option;
 class Validator;
 }
 
@@ -55,7 +56,7 @@ void addSpecularOption(CLI::App* cmd, std::string& specular);
 
 // --no-soft-sun of render, bench render and view: with hard shadows, the concentrated part's
 // maps get one tap too (gpu::RasterOptions::softConcentrated false).
-void addNoSoftSunOption(CLI::App* cmd, bool& noSoftSun);
+CLI::Option* addNoSoftSunOption(CLI::App* cmd, bool& noSoftSun);
 
 // CLI11 check: a finite number (CLI::Range lets NaN through, and inf where the range is open).
 const CLI::Validator& finiteNumber();

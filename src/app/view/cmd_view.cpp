@@ -28,7 +28,7 @@ struct ViewCliOptions {
     std::string method = "variance";
     std::string split = "greedy";
     std::string refit = app::kDefaultRefit;
-    bool hard = false, soft = false, noSoftSun = false;
+    bool hard = false, soft = false, softSun = false, noSoftSun = false;
     std::string specular = "split-sum";
     int shadowRes = 512;
     std::string exposure = "auto";
@@ -84,7 +84,7 @@ int runView(const ViewCliOptions& o, GlobalOptions& g) {
         checkLightCount(c, v.split);
     }
     if (o.hard || o.soft) v.soft = o.soft;
-    v.softSun = !o.noSoftSun;
+    if (o.softSun || o.noSoftSun) v.softSun = o.softSun;
     v.splitSum = o.specular == "split-sum";
     v.shadowResolution = o.shadowRes;
     v.autoExposure = !parseExposure(o.exposure, 12, v.exposureEv);
@@ -130,9 +130,12 @@ void addViewCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
         ->capture_default_str();
     app::addLightSetOptions(cmd, o.method, o.split, o.refit);
     auto* soft = cmd->add_flag("--soft", o.soft, "Soft shadows (PCSS; default except on CPU devices such as lavapipe)");
-    cmd->add_flag("--hard", o.hard, "Hard shadows: one 2x2 PCF tap per light, PCSS for the sun's (default on CPU devices)")
+    cmd->add_flag("--hard", o.hard, "Hard shadows: one 2x2 PCF tap per light (default on CPU devices; see --soft-sun)")
         ->excludes(soft);
-    addNoSoftSunOption(cmd, o.noSoftSun);
+    auto* softSun = cmd->add_flag("--soft-sun", o.softSun,
+                                  "With hard shadows: PCSS for the maps of the map's concentrated part (the sun; default "
+                                  "except on CPU devices)");
+    addNoSoftSunOption(cmd, o.noSoftSun)->excludes(softSun);
     app::addSpecularOption(cmd, o.specular);
     cmd->add_option("--shadow-res", o.shadowRes, "Shadow map resolution; 0: automatic (the renderer's)")
         ->check(CLI::Range(0, 16384))

@@ -24,7 +24,10 @@ struct ViewOptions {
     // Soft (PCSS) or hard shadows; unset: hard on CPU devices (lavapipe), where soft shadows cost
     // about 3x per frame (see README "Viewer"), soft elsewhere.
     std::optional<bool> soft;
-    bool softSun = true;  // --no-soft-sun: gpu::RasterOptions::softConcentrated
+    // --soft-sun / --no-soft-sun (gpu::RasterOptions::softConcentrated); unset: on GPUs only. On
+    // lavapipe the sun's PCSS (32 taps for each of up to 3 maps) costs 2-3x a 64-light hard
+    // frame, so the interactive resolution would drop to 1/6 for it.
+    std::optional<bool> softSun;
     bool splitSum = true;  // --specular: gpu::RasterOptions::splitSum
     int shadowResolution = 512;  // 0: automatic
     bool autoExposure = true;

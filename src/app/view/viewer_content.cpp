@@ -200,7 +200,7 @@ void Viewer::makeRenderer() {
     gpu::RasterOptions ro;
     ro.shadowResolution = ui_.shadowResolution;
     ro.softShadows = ui_.soft;
-    ro.softConcentrated = opt_.softSun;
+    ro.softConcentrated = opt_.softSun.value_or(ctx_->info.type != VK_PHYSICAL_DEVICE_TYPE_CPU);
     ro.splitSum = opt_.splitSum;
     ro.incrementalShadows = true;  // slider steps redraw only the changed slots' maps
     renderer_.reset();  // its shadow maps go first: the new one may need the memory
