@@ -16,13 +16,15 @@ layout(set = 0, binding = 3) uniform sampler2DArrayShadow shadowCompare; // LESS
 layout(set = 0, binding = 6) uniform sampler2D brdfLut;      // split_sum.h: (A, B) over (n.v, roughness)
 layout(set = 0, binding = 7) uniform sampler2D prefiltered;  // split_sum.h: L_lo, mip k at roughness k / (levels - 1)
 layout(push_constant) uniform MaterialBlock { RasterMaterial material; };
-// Two pipelines (raster_pipelines.cpp): PCSS soft shadows, or one bilinear 2x2 PCF tap per light.
-// The hard variant has no soft-shadow code at all: llvmpipe runs every lane of a branch anyway
-// (masked), so the PCSS loops cost a hard-shadow pixel three texture fetches per light instead
-// of one (measured: 30 % of the pass). Its compare fetch uses the implicit-LOD texture(), 25 %
-// cheaper on llvmpipe than textureGrad with explicit zero gradients (a LOD per pixel); the map
-// has one level and the sampler min = mag filter and maxLod = 0, so whatever the derivatives
-// after the loop's non-uniform `continue`, the LOD clamps to 0 and the result is the same.
+// Pipeline variants (raster_pipelines.cpp, RasterShadeMode x kOneLightPerMap): PCSS soft
+// shadows, or one bilinear 2x2 PCF tap per map, with or without PCSS for the concentrated
+// part's maps. The hard variants have no other soft-shadow code: llvmpipe runs every lane of a
+// branch anyway (masked), so the PCSS loops cost a hard-shadow pixel three texture fetches per
+// light instead of one (measured: 30 % of the pass). Their compare fetch uses the implicit-LOD
+// texture(), 25 % cheaper on llvmpipe than textureGrad with explicit zero gradients (a LOD per
+// pixel); the map has one level and the sampler min = mag filter and maxLod = 0, so whatever
+// the derivatives in the loop's non-uniform control flow, the LOD clamps to 0 and the result
+// is the same.
 layout(constant_id = 0) const bool kSoftShadows = true;
 // Every map holds one light (no shadow groups: at most RasterOptions::shadowGroups lights, or
 // incremental maps), light g being map g: the loop over a map's lights goes. llvmpipe runs a
