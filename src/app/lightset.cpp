@@ -12,9 +12,6 @@
 
 namespace envlight::app {
 
-namespace {
-}  // namespace
-
 struct LightGenerator::Gpu {
     gpu::GpuSatTables tables;
     std::unique_ptr<gpu::GpuCutEvaluator> evaluator;

@@ -95,7 +95,6 @@
     X(vkCmdCopyImageToBuffer)               \
     X(vkCmdBlitImage)                       \
     X(vkCmdCopyImage)                       \
-    X(vkCmdClearDepthStencilImage)          \
     X(vkCmdBeginRenderPass)                 \
     X(vkCmdEndRenderPass)                   \
     X(vkCmdBindVertexBuffers)               \

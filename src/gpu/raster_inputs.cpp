@@ -117,7 +117,10 @@ void RasterRenderer::Impl::chooseConcentratedMaps(const std::vector<float>& hi) 
 
 // RGB levels (level k half of level k - 1 in each axis) as one RGBA32F texture with mips.
 OwnedImage RasterRenderer::Impl::uploadTexture(const std::vector<const EnvMap*>& mips) {
+    size_t texels = 0;
+    for (const EnvMap* m : mips) texels += m->pixelCount();
     std::vector<float> rgba;
+    rgba.reserve(4 * texels);  // one allocation: an 8192x4096 level alone is 512 MiB
     std::vector<VkBufferImageCopy> regions;
     for (uint32_t k = 0; k < mips.size(); ++k) {
         const EnvMap& m = *mips[k];

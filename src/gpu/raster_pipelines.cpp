@@ -14,9 +14,9 @@ namespace {
 
 VkRenderPass makeShadowPass(Context& ctx) {
     RenderPassDesc d;
-    // The layers drawn were cleared before the passes, all at once (raster_shadows.cpp).
-    d.attachments = {attachmentDescription(kShadowDepthFormat, VK_SAMPLE_COUNT_1_BIT, VK_ATTACHMENT_LOAD_OP_LOAD,
-                                           VK_ATTACHMENT_STORE_OP_STORE, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
+    // Every layer drawn is cleared and redrawn: no initial layout to keep.
+    d.attachments = {attachmentDescription(kShadowDepthFormat, VK_SAMPLE_COUNT_1_BIT, VK_ATTACHMENT_LOAD_OP_CLEAR,
+                                           VK_ATTACHMENT_STORE_OP_STORE, VK_IMAGE_LAYOUT_UNDEFINED,
                                            VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL)};
     d.hasDepth = true;
     d.depth = {0, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL};

@@ -62,14 +62,14 @@ void RasterRenderer::Impl::prepareShadows() {
         OwnedImage old;
         if (opt.incrementalShadows && shadow && r == shadowRes) old = std::move(shadow);
         if (!old) layerClip.clear();
-        layersUndefined = true;  // recordShadowPass starts every layer from SHADER_READ_ONLY
+        layersUndefined = opt.incrementalShadows;  // a full redraw gives every layer its layout
         destroyShadowTargets();
         ImageDesc d;
         d.format = kShadowDepthFormat;
         d.width = d.height = uint32_t(r);
         d.layers = uint32_t(n);
-        d.usage = VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
-        if (opt.incrementalShadows) d.usage |= VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
+        d.usage = VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT;
+        if (opt.incrementalShadows) d.usage |= VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
         d.aspect = VK_IMAGE_ASPECT_DEPTH_BIT;
         d.arrayView = true;  // sampler2DArray even for one light
         shadow = OwnedImage(ctx, createImage(ctx, d));
@@ -190,7 +190,7 @@ void RasterRenderer::Impl::uploadLights() {
         if (!b->buffer || b->size < bytes) {
             vkDeviceWaitIdle(ctx.device);
             b.reset();
-            b = OwnedBuffer(ctx, createBuffer(ctx, bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+            b = OwnedBuffer(ctx, createBuffer(ctx, bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                                               MemoryUse::Device));
             descriptorsDirty = true;
         }
@@ -202,6 +202,8 @@ void RasterRenderer::Impl::uploadLights() {
 }
 
 void RasterRenderer::Impl::recordShadowPass(VkCommandBuffer cmd) {
+    VkClearValue clear{};
+    clear.depthStencil = {1.0f, 0};
     const VkViewport vp{0, 0, float(shadowRes), float(shadowRes), 0, 1};
     const VkRect2D scissor{{0, 0}, {uint32_t(shadowRes), uint32_t(shadowRes)}};
     const VkDeviceSize zero = 0;
@@ -209,50 +211,21 @@ void RasterRenderer::Impl::recordShadowPass(VkCommandBuffer cmd) {
         // Layers beyond the light count are sampled through the array view too: give them
         // a layout before any is drawn (their contents are never read).
         imageBarrier(cmd, shadow.get(), VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
-                     VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, 0, VK_PIPELINE_STAGE_TRANSFER_BIT, 0);
+                     VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, 0, VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT, 0);
         layersUndefined = false;
     }
+    mapsDrawn = 0;
     if (layerClip.size() < shadowClips.size()) layerClip.resize(shadowClips.size(), glm::mat4(0.0f));
-    std::vector<uint32_t> stale;
-    for (size_t i = 0; i < shadowClips.size(); ++i)
-        if (!opt.incrementalShadows || layerClip[i] != shadowClips[i]) stale.push_back(uint32_t(i));
-    mapsDrawn = int(stale.size());
-    if (stale.empty()) return;
-    // The stale layers are cleared in one transfer command, runs of consecutive layers as one
-    // range, instead of by each pass's load op: on llvmpipe a cleared render pass costs about
-    // 0.6 ms however little it draws (64 maps of 1024^2: 40 of the 130 ms of bench_scene's
-    // shadow pass), the one clear of every layer about a tenth of that.
-    std::vector<VkImageSubresourceRange> runs;
-    for (uint32_t i : stale) {
-        if (!runs.empty() && runs.back().baseArrayLayer + runs.back().layerCount == i) ++runs.back().layerCount;
-        else runs.push_back({VK_IMAGE_ASPECT_DEPTH_BIT, 0, 1, i, 1});
-    }
-    auto barrier = [&](VkImageLayout from, VkImageLayout to, VkPipelineStageFlags srcStage, VkAccessFlags srcAccess,
-                       VkPipelineStageFlags dstStage, VkAccessFlags dstAccess) {
-        std::vector<VkImageMemoryBarrier> b;
-        for (const VkImageSubresourceRange& r : runs)
-            b.push_back({VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER, nullptr, srcAccess, dstAccess, from, to,
-                         VK_QUEUE_FAMILY_IGNORED, VK_QUEUE_FAMILY_IGNORED, shadow->image, r});
-        vkCmdPipelineBarrier(cmd, srcStage, dstStage, 0, 0, nullptr, 0, nullptr, uint32_t(b.size()), b.data());
-    };
-    const VkPipelineStageFlags depthTests =
-        VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
-    // Earlier shading passes read the maps: they finish before the clear (write-after-read).
-    barrier(VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
-            VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT, 0, VK_PIPELINE_STAGE_TRANSFER_BIT,
-            VK_ACCESS_TRANSFER_WRITE_BIT);
-    const VkClearDepthStencilValue far{1.0f, 0};
-    vkCmdClearDepthStencilImage(cmd, shadow->image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &far, uint32_t(runs.size()),
-                                runs.data());
-    barrier(VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
-            VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, depthTests,
-            VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT);
-    for (uint32_t i : stale) {
+    for (size_t i = 0; i < shadowClips.size(); ++i) {
+        if (opt.incrementalShadows && layerClip[i] == shadowClips[i]) continue;  // still valid
         layerClip[i] = shadowClips[i];
+        ++mapsDrawn;
         VkRenderPassBeginInfo bi{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
         bi.renderPass = pipes.shadowPass;
         bi.framebuffer = shadowFramebuffers[i];
         bi.renderArea = scissor;
+        bi.clearValueCount = 1;
+        bi.pClearValues = &clear;
         vkCmdBeginRenderPass(cmd, &bi, VK_SUBPASS_CONTENTS_INLINE);
         vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipes.shadow);
         vkCmdSetViewport(cmd, 0, 1, &vp);

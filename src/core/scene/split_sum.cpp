@@ -9,20 +9,12 @@
 #include <glm/geometric.hpp>
 
 #include "core/frame.h"
+#include "core/reference/rng.h"
 #include "core/scene/brdf.h"
 
 namespace envlight {
 
 namespace {
-
-double radicalInverse2(uint32_t i) {
-    i = (i << 16) | (i >> 16);
-    i = ((i & 0x55555555u) << 1) | ((i & 0xAAAAAAAAu) >> 1);
-    i = ((i & 0x33333333u) << 2) | ((i & 0xCCCCCCCCu) >> 2);
-    i = ((i & 0x0F0F0F0Fu) << 4) | ((i & 0xF0F0F0F0u) >> 4);
-    i = ((i & 0x00FF00FFu) << 8) | ((i & 0xFF00FF00u) >> 8);
-    return double(i) * 2.3283064365386963e-10;
-}
 
 // GGX half-vector with density D(h) (n.h), in the frame (t, b, n): cos^2 theta_h =
 // (1 - u) / (1 + (alpha^2 - 1) u) inverts the CDF of that density.
