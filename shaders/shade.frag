@@ -20,9 +20,9 @@ layout(push_constant) uniform MaterialBlock { RasterMaterial material; };
 // shadows, or one bilinear 2x2 PCF tap per map, with or without PCSS for the concentrated
 // part's maps. The hard variants have no other soft-shadow code: llvmpipe runs every lane of a
 // branch anyway (masked), so the PCSS loops cost a hard-shadow pixel three texture fetches per
-// light instead of one (measured: 30 % of the pass). Their compare fetch uses the implicit-LOD
+// light instead of one (measured: 30 % of the pass). Every shadow fetch uses the implicit-LOD
 // texture(), 25 % cheaper on llvmpipe than textureGrad with explicit zero gradients (a LOD per
-// pixel); the map has one level and the sampler min = mag filter and maxLod = 0, so whatever
+// pixel); the map has one level and the samplers' min = mag filter and maxLod = 0, so whatever
 // the derivatives in the loop's non-uniform control flow, the LOD clamps to 0 and the result
 // is the same.
 layout(constant_id = 0) const bool kSoftShadows = true;
@@ -74,11 +74,15 @@ vec3 brdfCos(vec3 diffuse, vec3 f0, float f90, float alpha, vec3 n, vec3 v, vec3
 }
 
 // Shadow test with bilinear 2x2 PCF at texel offset o (receiver-plane depth: z follows the
-// receiver's plane across the kernel, so wide kernels on slopes do not self-shadow). Explicit
-// zero gradients: the calls sit in non-uniform control flow, and the map has one level.
+// receiver's plane across the kernel, so wide kernels on slopes do not self-shadow). Implicit
+// LOD although the calls sit in non-uniform control flow: the map has one level and the
+// samplers' min = mag filter, so any LOD gives the same texels (see the header), and on
+// llvmpipe texture() costs less than textureGrad / textureLod with a constant LOD. Measured,
+// viewer 1280x720 at 1/2 resolution, 64 lights --soft: shading 672 -> 600 ms for the blocker
+// search's texture(), -> 507 ms for the filter's.
 float pcfTap(vec2 uv, float layer, float z, vec2 slope, float bias, vec2 o) {
     const float texel = frame.shadow.w;
-    return textureGrad(shadowCompare, vec4(uv + o * texel, layer, z + dot(slope, o) - bias), vec2(0.0), vec2(0.0));
+    return texture(shadowCompare, vec4(uv + o * texel, layer, z + dot(slope, o) - bias));
 }
 
 // Rotates the unit-disk tap t by the rotation (c, s).
@@ -131,19 +135,22 @@ float visibility(uint i, vec3 p, vec3 ng, float nlg, vec2 cs, int nb, int np) {
     int blockers = 0;
     for (int k = 0; k < nb; ++k) {
         const vec2 o = rotated(frame.taps[k].xy, cs) * searchR;
-        const float d = textureLod(shadowDepth, vec3(uv + o * frame.shadow.w, layer), 0.0).r;
+        const float d = texture(shadowDepth, vec3(uv + o * frame.shadow.w, layer)).r;
         if (d < z + dot(slope, o) - bias) {
             blockerSum += d;
             ++blockers;
         }
     }
-    if (blockers == 0) return pcfTap(uv, layer, z, slope, bias, vec2(0.0));  // nothing in range: the centre decides
     // A distant source of angular radius a: penumbra radius = (receiver - blocker) tan(a).
-    const float penumbra = max(z - blockerSum / float(blockers), 0.0) * penumbraPerDepth;
-    const vec2 filterR = clamp(vec2(penumbra) / texel.xy, vec2(0.5), vec2(maxR));
+    // Nothing in range: the centre tap decides, as the filter loop's one iteration (a loop
+    // trip count is the only per-pixel choice that saves work on llvmpipe).
+    const bool found = blockers > 0;
+    const float penumbra = max(z - blockerSum / float(max(blockers, 1)), 0.0) * penumbraPerDepth;
+    const vec2 filterR = found ? clamp(vec2(penumbra) / texel.xy, vec2(0.5), vec2(maxR)) : vec2(0.0);
+    const int n = found ? np : 1;
     float vis = 0.0;
-    for (int k = 0; k < np; ++k) vis += pcfTap(uv, layer, z, slope, bias, rotated(frame.taps[k].zw, cs) * filterR);
-    return vis / float(np);
+    for (int k = 0; k < n; ++k) vis += pcfTap(uv, layer, z, slope, bias, rotated(frame.taps[k].zw, cs) * filterR);
+    return vis / float(n);
 }
 
 // Light i's terms at this pixel, added to irr (n.l rgb: the diffuse term over diffuse / pi) and
