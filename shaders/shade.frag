@@ -46,31 +46,31 @@ const float GOLDEN_ANGLE = 2.39996322972865332;
 const float kMinAlpha = 1e-3;
 const float kMinCos = 1e-4;
 
-// brdf.h brdfCos(): f(l, v) max(n.l, 0), n.v >= 0 by the caller's flip.
-// specular false (the renderer's furnace flag, or F90 = 0: a pure Lambert material) skips the
-// GGX lobe.
-vec3 brdfCos(vec3 diffuse, vec3 f0, float f90, float alpha, vec3 n, vec3 v, vec3 l, float nl, bool specular) {
-    vec3 f = diffuse * (1.0 / PI);
-    if (specular) {
-        const float nv = max(dot(n, v), kMinCos);
-        vec3 h = v + l;
-        const float hl = length(h);
-        if (hl > 0.0) {
-            h /= hl;
-            const float nh = max(dot(n, h), 0.0);
-            const float vh = clamp(dot(v, h), 0.0, 1.0);
-            const float w = 1.0 - vh, w2 = w * w;
-            const float fw = w2 * w2 * w;  // (1 - v.h)^5
-            const vec3 F = f0 + (vec3(f90) - f0) * fw;
-            const float a2 = alpha * alpha;
-            const float t = nh * nh * (a2 - 1.0) + 1.0;
-            const float D = a2 / (PI * t * t);
-            const float gv = nl * sqrt(nv * nv * (1.0 - a2) + a2);
-            const float gl = nv * sqrt(nl * nl * (1.0 - a2) + a2);
-            f += F * (D * (0.5 / (gv + gl)));
-        }
-    }
-    return f * nl;
+// A pixel's GGX lobe: brdf.h brdfCos()'s specular terms that do not depend on the light, once
+// per pixel instead of once per light. on false (the renderer's furnace flag, or F90 = 0: a pure
+// Lambert material): no lobe.
+struct Lobe {
+    vec3 f0;
+    float f90, a2, nv;
+    float rootV;  // sqrt(n.v^2 (1 - a2) + a2): the view's half of the height-correlated Smith term
+    bool on;
+};
+
+// brdf.h brdfCos()'s GGX term times n.l (> 0), n.v >= 0 by the caller's flip.
+vec3 ggxCos(Lobe m, vec3 n, vec3 v, vec3 l, float nl) {
+    const vec3 hv = v + l;
+    const float hh = dot(hv, hv);
+    const vec3 h = hv * inversesqrt(max(hh, 1e-30));
+    const float nh = max(dot(n, h), 0.0);
+    const float vh = clamp(dot(v, h), 0.0, 1.0);
+    const float w = 1.0 - vh, w2 = w * w;
+    const float fw = w2 * w2 * w;  // (1 - v.h)^5
+    const vec3 F = m.f0 + (vec3(m.f90) - m.f0) * fw;
+    const float t = nh * nh * (m.a2 - 1.0) + 1.0;
+    const float D = m.a2 / (PI * t * t);
+    const float gv = nl * m.rootV;
+    const float gl = m.nv * sqrt(nl * nl * (1.0 - m.a2) + m.a2);
+    return m.on && hh > 0.0 ? F * (D * (0.5 / (gv + gl)) * nl) : vec3(0.0);
 }
 
 // Shadow test with bilinear 2x2 PCF at texel offset o (receiver-plane depth: z follows the
@@ -157,14 +157,13 @@ float visibility(uint i, vec3 p, vec3 ng, float nlg, vec2 cs, int nb, int np) {
 // to hi and lo (its GGX term split by h = rgb.w, L_hi's share of the light: core/scene/
 // split_sum.h); nothing below the visible side's geometric horizon (where the light would pass
 // through the surface) or the shading normal's.
-void addLightTerms(uint i, vec3 f0, float f90, float alpha, vec3 ns, vec3 ng, vec3 v, bool specular, inout vec3 irr,
-                   inout vec3 hi, inout vec3 lo) {
+void addLightTerms(uint i, Lobe lobe, vec3 ns, vec3 ng, vec3 v, inout vec3 irr, inout vec3 hi, inout vec3 lo) {
     const vec3 l = lights[i].direction.xyz;
     const float nl = dot(ns, l);
     if (dot(ng, l) <= 0.0 || nl <= 0.0) return;
     const vec4 rgbh = lights[i].rgb;
     irr += nl * rgbh.rgb;
-    const vec3 s = brdfCos(vec3(0.0), f0, f90, alpha, ns, v, l, nl, specular) * rgbh.rgb;
+    const vec3 s = ggxCos(lobe, ns, v, l, nl) * rgbh.rgb;
     hi += s * rgbh.w;
     lo += s * (1.0 - rgbh.w);
 }
@@ -191,6 +190,13 @@ void main() {
     const uint flags = frame.counts.w;
     const bool specular = (flags & RASTER_FLAG_NO_SPECULAR) == 0u && f90 > 0.0;
     const bool shadows = (flags & RASTER_FLAG_NO_SHADOW) == 0u;
+    Lobe lobe;
+    lobe.f0 = f0;
+    lobe.f90 = f90;
+    lobe.a2 = alpha * alpha;
+    lobe.nv = max(dot(ns, v), kMinCos);
+    lobe.rootV = sqrt(lobe.nv * lobe.nv * (1.0 - lobe.a2) + lobe.a2);
+    lobe.on = specular;
 
     // Per-pixel rotation of the tap disks (interleaved gradient noise, deterministic), advanced
     // per light by the golden angle so that the lights' sampling patterns do not line up.
@@ -210,10 +216,10 @@ void main() {
         cs = rotated(cs, golden);
         vec3 irr = vec3(0.0), hi = vec3(0.0), lo = vec3(0.0);
         if (kOneLightPerMap) {
-            addLightTerms(g, f0, f90, alpha, ns, ng, v, specular, irr, hi, lo);
+            addLightTerms(g, lobe, ns, ng, v, irr, hi, lo);
         } else {
             const uint first = shadowMaps[g].range.x, end = first + shadowMaps[g].range.y;
-            for (uint i = first; i < end; ++i) addLightTerms(i, f0, f90, alpha, ns, ng, v, specular, irr, hi, lo);
+            for (uint i = first; i < end; ++i) addLightTerms(i, lobe, ns, ng, v, irr, hi, lo);
         }
         const float d = dot(irr, Y);
         diffAll += d;
@@ -243,7 +249,7 @@ void main() {
             const uint g = frame.concentrated[s + 1u];
             vec3 irr = vec3(0.0), hi = vec3(0.0), lo = vec3(0.0);
             const uint first = shadowMaps[g].range.x, end = first + shadowMaps[g].range.y;
-            for (uint i = first; i < end; ++i) addLightTerms(i, f0, f90, alpha, ns, ng, v, specular, irr, hi, lo);
+            for (uint i = first; i < end; ++i) addLightTerms(i, lobe, ns, ng, v, irr, hi, lo);
             const float d = dot(irr, Y);
             const float nlg = dot(ng, shadowMaps[g].direction.xyz);
             if (nlg > 0.0 && d > 0.0) {
