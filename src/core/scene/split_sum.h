@@ -71,8 +71,8 @@ PrefilteredMap prefilterEnvironment(const EnvMap& map, int baseWidth = 1024, int
 // bounds the solid angle of L_hi by 4 pi / kConcentratedRatio whatever the map, and a sun, a
 // lamp or a window (tens to thousands of times the mean) falls in it while sky gradients do not.
 // Not higher: what L_lo keeps of a source (a disk of luminance T) is a spike that the sampled
-// levels blur; at 64 their error on the 8k sky reaches 10 %, at 8 it stays within 3.2 %
-// (split_sum_test.cpp). On bench_scene the choice moves relRMSE only through the one pixel of
+// levels blur; at 64 their error on the 8k sky reaches 10 %, at 8 it is 3.0 %, asserted within
+// 3.5 % (split_sum_test.cpp). On bench_scene the choice moves relRMSE only through the one pixel of
 // the sun's glint on the chrome ball (README, bench render).
 constexpr double kConcentratedRatio = 8.0;
 double concentratedThreshold(const EnvMap& map);

@@ -91,17 +91,21 @@ TEST(SplitSum, prefilteredLevelsAgreeWithBruteForceIntegrationOfTheMap) {
     EXPECT_EQ(pm.levels[0].rgb, map.rgb);
     // Levels 2..5 (roughness 0.4..1) at a few texels: 256 Hammersley samples with filtered
     // lookups against the exact weighted sum over every pixel. The map varies on the scale of
-    // its 0.5-rad lobe, so the lookups' blur and the sampling error stay a few per cent
-    // (measured: under 2 %); 4 % is the bound.
+    // its 0.5-rad lobe, so the lookups' blur and the sampling error stay small: measured 0.49 %
+    // (printed); the bound, 1 %, fails on any change that doubles it.
+    double worst = 0;
     for (int k = 2; k < 6; ++k) {
         const EnvMap& lv = pm.levels[size_t(k)];
         for (const auto& [x, y] : {std::pair{1, 1}, std::pair{lv.width / 3, lv.height / 2}, std::pair{lv.width - 1, lv.height - 2}}) {
             const glm::dvec3 r = directionFromThetaPhi(pixelTheta(y, lv.height), pixelPhi(x, lv.width));
             const glm::dvec3 want = prefilteredRadianceBruteForce(map, r, double(k) / 5);
-            for (int c = 0; c < 3; ++c)
-                EXPECT_NEAR(lv.pixel(x, y)[c], want[c], 0.04 * want[c]) << "level " << k << " texel " << x << "," << y;
+            for (int c = 0; c < 3; ++c) {
+                EXPECT_NEAR(lv.pixel(x, y)[c], want[c], 0.01 * want[c]) << "level " << k << " texel " << x << "," << y;
+                worst = std::max(worst, std::abs(lv.pixel(x, y)[c] / want[c] - 1.0));
+            }
         }
     }
+    std::printf("smooth 128x64 map, prefiltered levels 2-5: worst relative error %.4f\n", worst);
     // A constant map stays constant at every level (the normalised weights sum to 1).
     EnvMap flat = map;
     std::fill(flat.rgb.begin(), flat.rgb.end(), 2.5f);
@@ -229,7 +233,8 @@ TEST(SplitSum, concentratedFractionsAreEachRegionsShareOfTheHighPartAndAddUpToIt
 // with the renderer's samples (32 at level 1, twice as many per level up), against brute force
 // over a 2048-wide L_lo (whose integral the test above ties to the full map) at the rough
 // levels, where 2048 columns resolve the lobe many times over. The clipped sun stays in L_lo as
-// a small disk of luminance T, the hardest case for the sampled levels: measured 3.0 %, bound 6 %.
+// a small disk of luminance T, the hardest case for the sampled levels: measured 3.0 %, bound
+// 3.5 % (split_sum.h's claim).
 TEST(SplitSum, prefilteredChainOfAnEightKMapAgreesWithBruteForce) {
     const EnvMap big = makeDefaultSky(8192, 4096);
     const double T = concentratedThreshold(big);
@@ -244,7 +249,7 @@ TEST(SplitSum, prefilteredChainOfAnEightKMapAgreesWithBruteForce) {
             const glm::dvec3 r = directionFromThetaPhi(pixelTheta(y, lv.height), pixelPhi(x, lv.width));
             const glm::dvec3 want = prefilteredRadianceBruteForce(ref, r, double(k) / 5);
             for (int c = 0; c < 3; ++c) {
-                EXPECT_NEAR(lv.pixel(x, y)[c], want[c], 0.06 * want[c]) << "level " << k << " texel " << x << "," << y;
+                EXPECT_NEAR(lv.pixel(x, y)[c], want[c], 0.035 * want[c]) << "level " << k << " texel " << x << "," << y;
                 worst = std::max(worst, std::abs(lv.pixel(x, y)[c] / want[c] - 1.0));
             }
         }
