@@ -6,6 +6,7 @@
 #include <random>
 
 #include "core/frame.h"
+#include "core/lights/light_test_util.h"
 #include "core/lights/sat.h"
 #include "core/sky.h"
 
@@ -145,6 +146,52 @@ TEST(SummedAreaTable, singleHotPixelHasZeroVarianceAndItsOwnCentroid) {
     EXPECT_NEAR(whole.phiMean, pixelPhi(5, 32), 1e-12);
     EXPECT_NEAR(whole.variance, 0.0, boxVarianceErrorBound(sat, Box{0, 0, 32, 16}));
     EXPECT_DOUBLE_EQ(whole.energy, 1000.0 * pixelSolidAngleExact(11, 32, 16));
+}
+
+// boxMoments' one-pass algebra (per angle P2 - P1^2 / E, from the tables) against a two-pass
+// sum over the box's pixels in long double, on random boxes of random maps with hot pixels
+// (a dynamic range of 10^4). The cut costs (cuts.cpp) are these moments of the two halves, so
+// this is what ties Cuts.chosenCutsEqualBruteForceOverAllCandidates to the pixels.
+// Bounds: the energy within the table's boxSumErrorBound e0; a mean m = P1 / E within
+// (e1 + |m| e0) / (E - e0) with |m| <= pi (the perturbation of a ratio, as in
+// boxVarianceErrorBound); the variance within boxVarianceErrorBound.
+TEST(SummedAreaTable, boxMomentsEqualTwoPassSumsOverTheBoxsPixels) {
+    std::mt19937 rng(11);
+    for (int trial = 0; trial < 40; ++trial) {
+        const int w = 2 + int(rng() % 30), h = 1 + int(rng() % 16);
+        EnvMap m = randomMap(w, h, rng(), 1.0f);
+        for (int k = 0; k < 3; ++k) {
+            float* p = m.pixel(int(rng() % uint32_t(w)), int(rng() % uint32_t(h)));
+            p[0] = p[1] = p[2] = 1e4f;
+        }
+        const SummedAreaTable sat = buildSatReference(m);
+        const WeightTables t = pixelWeightTables(w, h, sat.weighting());
+        const int x0 = int(rng() % uint32_t(w)), y0 = int(rng() % uint32_t(h));
+        const Box b{x0, y0, x0 + 1 + int(rng() % uint32_t(w - x0)), y0 + 1 + int(rng() % uint32_t(h - y0))};
+        long double E = 0, T = 0, P = 0;
+        double wt[SAT_CHANNEL_COUNT];
+        for (int v = b.y0; v < b.y1; ++v)
+            for (int u = b.x0; u < b.x1; ++u) {
+                pixelWeights(t, m.pixel(u, v), u, v, wt);
+                E += wt[SAT_L];
+                T += wt[SAT_L] * (long double)pixelTheta(v, h);
+                P += wt[SAT_L] * (long double)pixelPhi(u, w);
+            }
+        const long double tc = T / E, pc = P / E;
+        long double V = 0;
+        for (int v = b.y0; v < b.y1; ++v)
+            for (int u = b.x0; u < b.x1; ++u) {
+                pixelWeights(t, m.pixel(u, v), u, v, wt);
+                const long double dt = pixelTheta(v, h) - tc, dp = pixelPhi(u, w) - pc;
+                V += wt[SAT_L] * (dt * dt + dp * dp);
+            }
+        const BoxMoments mo = boxMoments(sat, b);
+        const double e0 = sat.boxSumErrorBound(SAT_L);
+        EXPECT_NEAR(mo.energy, double(E), e0) << testutil::boxString(b);
+        EXPECT_NEAR(mo.thetaMean, double(tc), (sat.boxSumErrorBound(SAT_LTHETA) + kPi * e0) / (double(E) - e0)) << testutil::boxString(b);
+        EXPECT_NEAR(mo.phiMean, double(pc), (sat.boxSumErrorBound(SAT_LPHI) + kPi * e0) / (double(E) - e0)) << testutil::boxString(b);
+        EXPECT_NEAR(mo.variance, double(V), boxVarianceErrorBound(sat, b)) << testutil::boxString(b);
+    }
 }
 
 TEST(SummedAreaTable, allBlackMapGivesZeroEverywhereAndNoNaN) {
