@@ -15,6 +15,9 @@ layout(set = 0, binding = 2) uniform sampler2DArray shadowDepth;         // raw 
 layout(set = 0, binding = 3) uniform sampler2DArrayShadow shadowCompare; // LESS_OR_EQUAL, bilinear
 layout(set = 0, binding = 6) uniform sampler2D brdfLut;      // split_sum.h: (A, B) over (n.v, roughness)
 layout(set = 0, binding = 7) uniform sampler2D prefiltered;  // split_sum.h: L_lo, mip k at roughness k / (levels - 1)
+// Per draw, the maps to loop over (RasterMaterial.maps): blocks of [lookups, lit, indices...];
+// the ground's draw has one block per tile (core/scene/ground_tiles.h).
+layout(set = 0, binding = 8, std430) readonly buffer MapLists { uint mapLists[]; };
 layout(push_constant) uniform MaterialBlock { RasterMaterial material; };
 // Pipeline variants (raster_pipelines.cpp, RasterShadeMode x kOneLightPerMap): PCSS soft
 // shadows, or one bilinear 2x2 PCF tap per map, with or without PCSS for the concentrated
@@ -42,9 +45,10 @@ layout(location = 1) in vec3 worldNormal;
 layout(location = 0) out vec4 outColor;
 
 const float PI = 3.14159265358979323846;
-const float GOLDEN_ANGLE = 2.39996322972865332;
 const float kMinAlpha = 1e-3;
 const float kMinCos = 1e-4;
+const float GOLDEN_ANGLE = 2.39996322972865332;
+const vec3 Y = vec3(0.2126, 0.7152, 0.0722);
 
 // A pixel's GGX lobe: brdf.h brdfCos()'s specular terms that do not depend on the light, once
 // per pixel instead of once per light. on false (the renderer's furnace flag, or F90 = 0: a pure
@@ -168,6 +172,45 @@ void addLightTerms(uint i, Lobe lobe, vec3 ns, vec3 ng, vec3 v, inout vec3 irr, 
     lo += s * (1.0 - rgbh.w);
 }
 
+// The sums over shadow maps (main). specLo is what the light set alone renders for L_lo,
+// specLoAll (luminance) the same without shadows, so specLo / specLoAll is the lights' estimate
+// of L_lo's visibility over the lobe.
+struct Sums {
+    vec3 color, specHi, specLo;
+    float specLoAll, diffAll, diffLit;
+};
+
+// Shadow map g: the terms of its lights (one, or a group sharing the map), then one visibility
+// for all of them. lookup false: the map is known to leave this pixel unshadowed (a lit ground
+// tile), so no lookup. cs rotates the pixel's tap disks for this map.
+void addMap(uint g, bool lookup, Lobe lobe, vec3 ns, vec3 ng, vec3 v, bool shadows, vec2 cs, inout Sums s) {
+    vec3 irr = vec3(0.0), hi = vec3(0.0), lo = vec3(0.0);
+    if (kOneLightPerMap) {
+        addLightTerms(g, lobe, ns, ng, v, irr, hi, lo);
+    } else {
+        const uint first = shadowMaps[g].range.x, end = first + shadowMaps[g].range.y;
+        for (uint i = first; i < end; ++i) addLightTerms(i, lobe, ns, ng, v, irr, hi, lo);
+    }
+    const float d = dot(irr, Y);
+    s.diffAll += d;
+    s.specLoAll += dot(lo, Y);
+    // The map's own direction sets the normal offset and the receiver slope (for one light,
+    // its direction, above the horizon here). A group whose mean direction is below this
+    // receiver's horizon while some of its lights are above cannot see the receiver's side
+    // in its map: those lights graze it (small n.l) and count as unshadowed. No lookup
+    // where every light is below the horizon (irr = 0).
+    const float nlg = dot(ng, shadowMaps[g].direction.xyz);
+    float vis = 1.0;
+    if (lookup && shadows && nlg > 0.0 && d > 0.0)
+        vis = kSoftShadows ? visibility(g, worldPos, ng, nlg, cs, int(frame.counts.y),
+                                        int(frame.counts.z))
+                           : hardVisibility(g, worldPos, ng, nlg);
+    s.color += irr * vis;
+    s.specHi += hi * vis;
+    s.specLo += lo * vis;
+    s.diffLit += d * vis;
+}
+
 void main() {
     const vec3 v = normalize(frame.eye.xyz - worldPos);
     // Two-sided (brdf.h): both normals flipped toward the viewer, so any winding renders.
@@ -198,47 +241,32 @@ void main() {
     lobe.rootV = sqrt(lobe.nv * lobe.nv * (1.0 - lobe.a2) + lobe.a2);
     lobe.on = specular;
 
-    // Per-pixel rotation of the tap disks (interleaved gradient noise, deterministic), advanced
-    // per light by the golden angle so that the lights' sampling patterns do not line up.
+    // Per-pixel rotation of the tap disks (interleaved gradient noise, deterministic).
     const float rot0 = 2.0 * PI * fract(52.9829189 * fract(dot(gl_FragCoord.xy, vec2(0.06711056, 0.00583715))));
-    vec2 cs = vec2(cos(rot0), sin(rot0));
-    const vec2 golden = vec2(cos(GOLDEN_ANGLE), sin(GOLDEN_ANGLE));
+    const vec2 cs0 = vec2(cos(rot0), sin(rot0));
 
-    // Per shadow map: the terms of its lights (one, or a group sharing the map), then one
-    // visibility for all of them. specLo is what the light set alone renders for L_lo; specLoAll
-    // (luminance) the same without shadows, so specLo / specLoAll is the lights' estimate of
-    // L_lo's visibility over the lobe.
-    vec3 color = vec3(0.0), specHi = vec3(0.0), specLo = vec3(0.0);
-    float specLoAll = 0.0, diffAll = 0.0, diffLit = 0.0;
-    const vec3 Y = vec3(0.2126, 0.7152, 0.0722);
-    const uint maps = frame.counts.x;
-    for (uint g = 0u; g < maps; ++g) {
+    // The draw's maps: those to look up, then those known not to shadow it (two loops: on
+    // llvmpipe a lookup skipped by a branch still runs, one skipped by a trip count does not).
+    uint block = material.maps.x;
+    if (material.maps.y != 0u)
+        block += (uint(gl_FragCoord.y) / RASTER_GROUND_TILE) * material.maps.z + uint(gl_FragCoord.x) / RASTER_GROUND_TILE;
+    const uint at = block * material.maps.w;
+    const uint lookups = mapLists[at], lit = mapLists[at + 1u];
+    Sums sums = Sums(vec3(0.0), vec3(0.0), vec3(0.0), 0.0, 0.0, 0.0);
+    // The tap disks turn by the golden angle from one looked-up map to the next, so that the
+    // maps' sampling patterns do not line up. A rotation carried along the loop: computing each
+    // map's own (from its index, or loaded per map) made the PCSS pass 2.2x slower on llvmpipe
+    // with the same image (measured; not understood).
+    const vec2 golden = vec2(cos(GOLDEN_ANGLE), sin(GOLDEN_ANGLE));
+    vec2 cs = cs0;
+    for (uint k = 0u; k < lookups; ++k) {
         cs = rotated(cs, golden);
-        vec3 irr = vec3(0.0), hi = vec3(0.0), lo = vec3(0.0);
-        if (kOneLightPerMap) {
-            addLightTerms(g, lobe, ns, ng, v, irr, hi, lo);
-        } else {
-            const uint first = shadowMaps[g].range.x, end = first + shadowMaps[g].range.y;
-            for (uint i = first; i < end; ++i) addLightTerms(i, lobe, ns, ng, v, irr, hi, lo);
-        }
-        const float d = dot(irr, Y);
-        diffAll += d;
-        specLoAll += dot(lo, Y);
-        // The map's own direction sets the normal offset and the receiver slope (for one light,
-        // its direction, above the horizon here). A group whose mean direction is below this
-        // receiver's horizon while some of its lights are above cannot see the receiver's side
-        // in its map: those lights graze it (small n.l) and count as unshadowed. No lookup
-        // where every light is below the horizon (irr = 0).
-        const float nlg = dot(ng, shadowMaps[g].direction.xyz);
-        float vis = 1.0;
-        if (shadows && nlg > 0.0 && d > 0.0)
-            vis = kSoftShadows ? visibility(g, worldPos, ng, nlg, cs, int(frame.counts.y), int(frame.counts.z))
-                               : hardVisibility(g, worldPos, ng, nlg);
-        color += irr * vis;
-        specHi += hi * vis;
-        specLo += lo * vis;
-        diffLit += d * vis;
+        addMap(mapLists[at + 2u + k], true, lobe, ns, ng, v, shadows, cs, sums);
     }
+    for (uint k = 0u; k < lit; ++k) addMap(mapLists[at + 2u + lookups + k], false, lobe, ns, ng, v, shadows, cs0, sums);
+    vec3 color = sums.color, specHi = sums.specHi, specLo = sums.specLo;
+    const float specLoAll = sums.specLoAll, diffAll = sums.diffAll;
+    float diffLit = sums.diffLit;
     // Hard pipeline: the maps of the concentrated part (frame.concentrated) get PCSS instead of
     // their hard tap. Why: the sun's penumbra is a pixel or two wide, and a hard tap renders it
     // as a step: most of the remaining error against the reference lies on those edge pixels. A
@@ -253,8 +281,9 @@ void main() {
             const float d = dot(irr, Y);
             const float nlg = dot(ng, shadowMaps[g].direction.xyz);
             if (nlg > 0.0 && d > 0.0) {
-                const float a = rot0 + float(g + 1u) * GOLDEN_ANGLE;  // map g's disk rotation, as above
-                const float dv = visibility(g, worldPos, ng, nlg, vec2(cos(a), sin(a)), int(frame.counts.y), int(frame.counts.z)) -
+                const float a = rot0 + float(g + 1u) * GOLDEN_ANGLE;  // map g's own disk rotation
+                const vec2 cs = vec2(cos(a), sin(a));
+                const float dv = visibility(g, worldPos, ng, nlg, cs, int(frame.counts.y), int(frame.counts.z)) -
                                  hardVisibility(g, worldPos, ng, nlg);
                 color += irr * dv;
                 specHi += hi * dv;

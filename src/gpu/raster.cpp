@@ -38,7 +38,7 @@ void RasterRenderer::Impl::init() {
         throw std::invalid_argument("multisample count must be 1, 2, 4 or 8");
     pipes = createRasterPipelines(ctx, samples);
     const VkDescriptorPoolSize sizes[] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1},
-                                          {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2},
+                                          {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 3},
                                           {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 5}};
     VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     pi.maxSets = 1;
@@ -110,7 +110,8 @@ void RasterRenderer::Impl::updateDescriptors() {
     VkDescriptorImageInfo tex{pipes.env, env->view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
     VkDescriptorImageInfo lut{pipes.lut, brdfLut->view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
     VkDescriptorImageInfo pre{pipes.prefiltered, prefiltered->view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-    VkWriteDescriptorSet w[8];
+    VkDescriptorBufferInfo lists{mapLists->buffer, 0, VK_WHOLE_SIZE};
+    VkWriteDescriptorSet w[9];
     auto write = [&](uint32_t binding, VkDescriptorType type, const VkDescriptorBufferInfo* buffer,
                      const VkDescriptorImageInfo* image) {
         w[binding] = VkWriteDescriptorSet{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
@@ -129,8 +130,41 @@ void RasterRenderer::Impl::updateDescriptors() {
     write(kBindBrdfLut, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, nullptr, &lut);
     write(kBindPrefiltered, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, nullptr, &pre);
     write(kBindShadows, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, &shadowInfo, nullptr);
-    vkUpdateDescriptorSets(ctx.device, 8, w, 0, nullptr);
+    write(kBindMapLists, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, &lists, nullptr);
+    vkUpdateDescriptorSets(ctx.device, 9, w, 0, nullptr);
     descriptorsDirty = false;
+}
+
+static_assert(kGroundTile == int(RASTER_GROUND_TILE), "shade.frag's ground tiles are classifyGroundTiles'");
+
+// Block 0: every map, for every draw but the ground; then, with a ground and
+// RasterOptions::groundTiles, one block per tile for the ground's draw.
+void RasterRenderer::Impl::uploadMapLists(bool hardShadows) {
+    const uint32_t maps = uint32_t(groups.size()), stride = maps + 2;
+    std::vector<uint32_t> data(stride);
+    data[0] = maps;
+    for (uint32_t g = 0; g < maps; ++g) data[2 + g] = g;
+    groundTiles = GroundTiles{};
+    const bool tiles = opt.groundTiles && groundDraw >= 0 && opt.shadows;
+    if (tiles) {
+        groundInput.camera = camera;
+        groundInput.hardShadows = hardShadows;
+        groundTiles = classifyGroundTiles(groundInput);
+        data.insert(data.end(), groundTiles.lists.begin(), groundTiles.lists.end());
+    }
+    for (size_t i = 0; i < draws.size(); ++i) {
+        const bool perTile = tiles && int(i) == groundDraw;
+        draws[i].material.maps = glm::uvec4(perTile ? 1u : 0u, perTile ? 1u : 0u, uint32_t(groundTiles.tilesX), stride);
+    }
+    const size_t bytes = data.size() * sizeof(uint32_t);
+    if (!mapLists->buffer || mapLists->size < bytes) {
+        vkDeviceWaitIdle(ctx.device);
+        mapLists.reset();
+        mapLists = OwnedBuffer(ctx, createBuffer(ctx, std::max<size_t>(bytes * 2, 4096), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+                                                 MemoryUse::Upload));
+        descriptorsDirty = true;
+    }
+    uploadToBuffer(ctx, mapLists.get(), data.data(), bytes);
 }
 
 // Hard shadows, and the concentrated part's maps get PCSS (kShadeHardConcentratedSoft).
@@ -298,11 +332,12 @@ RasterImage RasterRenderer::render() {
     if (rebuildNow) m.prepareShadows();
     if (m.lightsDirty || rebuildNow) m.uploadLights();
     m.prepareTargets();
-    m.updateDescriptors();
-
     const int n = int(m.groups.size());  // soft-shadow taps are spent per shadow map
     const TapCounts taps = m.opt.softShadows ? tapsFor(n, m.opt.tapBudget > 0 ? m.opt.tapBudget : kDefaultTapBudget)
                                              : TapCounts{};
+    m.uploadMapLists(!taps.soft);
+    m.updateDescriptors();
+
     const RasterFrame frame = m.frameConstants(taps);
     uploadToBuffer(m.ctx, m.frameUbo.get(), &frame, sizeof frame);
 
@@ -344,6 +379,9 @@ RasterImage RasterRenderer::render() {
     stats_.soft = taps.soft;
     stats_.concentratedSoftMaps = mode == kShadeHardConcentratedSoft ? int(m.concentratedMaps.size()) : 0;
     stats_.shadowBytes = size_t(m.shadow->allocSize);
+    stats_.groundLookups = m.groundTiles.lookups;
+    stats_.groundLit = m.groundTiles.lit;
+    stats_.groundSkipped = m.groundTiles.skipped;
     if (rebuildNow) ++shadowPasses_;
     m.shadowDirty = false;
 

@@ -55,6 +55,10 @@ struct RasterOptions {
     // directions share one map (and one visibility lookup per pixel); 0: kDefaultShadowGroups
     // (64). Not with incrementalShadows, which keeps one map per light.
     int shadowGroups = 0;
+    // Per 16x16 screen tile of the ground, skip the maps whose lights are below its horizon and
+    // the lookups of maps that cannot shadow it (core/scene/ground_tiles.h). The image is the
+    // same either way up to the order of the sums; false for the tests that compare.
+    bool groundTiles = true;
 };
 
 struct RasterImage {
@@ -73,6 +77,9 @@ struct RasterStats {
     bool soft = false;      // PCSS in use (soft requested and the tap budget allows it)
     int concentratedSoftMaps = 0;  // hard shadows: maps that still got PCSS (softConcentrated)
     size_t shadowBytes = 0;
+    // Ground tiles (RasterOptions::groundTiles): tile-map pairs looked up, lit without a lookup,
+    // skipped as below the horizon; all 0 when the scene has no ground or the option is off.
+    int64_t groundLookups = 0, groundLit = 0, groundSkipped = 0;
 };
 
 class RasterRenderer {

@@ -11,6 +11,7 @@
 
 #include <glm/mat4x4.hpp>
 
+#include "core/scene/ground_tiles.h"
 #include "core/scene/shadow_groups.h"
 #include "core/scene/shadow_setup.h"
 #include "core/scene/split_sum.h"
@@ -47,6 +48,9 @@ struct RasterRenderer::Impl {
     glm::dvec3 boundsMin{0.0}, boundsMax{0.0};
     ShadowBounds shadowBox;
     bool haveScene = false;
+    // The ground's draw (-1: none) and what classifyGroundTiles needs of the scene.
+    int groundDraw = -1;
+    GroundTilesInput groundInput;
 
     // Environment: the texture, and the full-resolution map for the penumbra sizes.
     OwnedImage env;
@@ -67,6 +71,10 @@ struct RasterRenderer::Impl {
     std::vector<glm::mat4> shadowClips;  // per shadow map, for the shadow pass
     std::vector<char> skipGround;        // per shadow map: groundCannotOcclude for every member
     OwnedBuffer lightBuffer, shadowBuffer;
+    // Per draw, the shadow maps its pixels loop over (RasterMaterial::maps): block 0 every map,
+    // then the ground's tiles (core/scene/ground_tiles.h). Rebuilt every render (the camera).
+    OwnedBuffer mapLists;
+    GroundTiles groundTiles;
     OwnedImage shadow;
     std::vector<VkImageView> layerViews;
     std::vector<VkFramebuffer> shadowFramebuffers;
@@ -124,6 +132,7 @@ struct RasterRenderer::Impl {
     // slider step redraws the maps of the lights that changed, not a regrouped set.
     void groupLights();
     void uploadLights();
+    void uploadMapLists(bool hardShadows);
     void prepareTargets();
     void updateDescriptors();
     RasterFrame frameConstants(const TapCounts& taps) const;

@@ -169,6 +169,8 @@ void RasterRenderer::Impl::uploadScene(const Scene& scene) {
     draws.clear();
     shadowBox = shadowBounds(scene);
     groundFirst = groundCount = 0;
+    groundDraw = -1;
+    groundInput = GroundTilesInput{};
     glm::dvec3 lo(INFINITY), hi(-INFINITY);
     for (size_t mi = 0; mi < scene.meshes.size(); ++mi) {
         const Mesh& m = scene.meshes[mi];
@@ -190,12 +192,35 @@ void RasterRenderer::Impl::uploadScene(const Scene& scene) {
         for (uint32_t k = 0; k < d.indexCount; ++k) idx.push_back(m.indices[k] + base);
         pos.insert(pos.end(), m.positions.begin(), m.positions.end());
         nrm.insert(nrm.end(), m.normals.begin(), m.normals.end());
+        Aabb box{glm::dvec3(INFINITY), glm::dvec3(-INFINITY)};
         for (const glm::vec3& p : m.positions) {
-            lo = glm::min(lo, glm::dvec3(p));
-            hi = glm::max(hi, glm::dvec3(p));
+            box.lo = glm::min(box.lo, glm::dvec3(p));
+            box.hi = glm::max(box.hi, glm::dvec3(p));
         }
-        if (int(mi) == shadowBox.ground) groundFirst = d.firstIndex, groundCount = d.indexCount;
-        if (d.indexCount) draws.push_back(d);
+        lo = glm::min(lo, box.lo);
+        hi = glm::max(hi, box.hi);
+        if (!d.indexCount) continue;
+        if (int(mi) == shadowBox.ground) {
+            groundFirst = d.firstIndex, groundCount = d.indexCount;
+            glm::dvec3 n, o;
+            if (isFlatMesh(m, &n, &o) && glm::dot(n, n) > 0) {
+                groundDraw = int(draws.size());
+                groundInput.normal = glm::normalize(n);
+                groundInput.offset = glm::dot(groundInput.normal, o);
+                // The shader drops a light where n_s . l <= 0 with the interpolated normal: the
+                // plane's horizon is that test only when every vertex normal is the plane's.
+                int up = 0, down = 0;
+                for (const glm::vec3& vn : m.normals) {
+                    const double c = glm::dot(glm::normalize(glm::dvec3(vn)), groundInput.normal);
+                    up += c > 1.0 - 1e-6;
+                    down += c < -(1.0 - 1e-6);
+                }
+                groundInput.exactNormals = size_t(up) == m.normals.size() || size_t(down) == m.normals.size();
+            }
+        } else {
+            groundInput.casters.push_back(box);
+        }
+        draws.push_back(d);
     }
     if (draws.empty()) throw InputError(scene.source + ": no triangles");
     auto upload = [&](OwnedBuffer& b, const void* data, size_t bytes, VkBufferUsageFlags usage) {

@@ -105,9 +105,10 @@ RasterPipelines createRasterPipelines(Context& ctx, VkSampleCountFlagBits sample
             {kBindShadows, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, frag, nullptr},
             {kBindBrdfLut, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, frag, nullptr},
             {kBindPrefiltered, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, frag, nullptr},
+            {kBindMapLists, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, frag, nullptr},
         };
         VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-        li.bindingCount = 8;
+        li.bindingCount = 9;
         li.pBindings = b;
         VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &li, nullptr, &p.setLayout));
 

@@ -51,6 +51,7 @@ enum RasterBinding : uint32_t {
     kBindShadows = 5,
     kBindBrdfLut = 6,
     kBindPrefiltered = 7,
+    kBindMapLists = 8,
 };
 
 // samples: 1 or a count the device supports for colour and depth attachments (else VulkanError).

@@ -151,6 +151,7 @@ void RasterRenderer::Impl::uploadLights() {
     std::vector<RasterShadow> gpu(groups.size());
     shadowClips.resize(groups.size());
     skipGround.assign(groups.size(), 1);
+    groundInput.maps.assign(groups.size(), GroundTileMap{});
     for (size_t i = 0; i < groups.size(); ++i) {
         const ShadowGroup& G = groups[i];
         gpu[i].range = glm::uvec4(uint32_t(gpuLights.size()), uint32_t(G.members.size()), 0, 0);
@@ -185,6 +186,11 @@ void RasterRenderer::Impl::uploadLights() {
         }
         // Receiver slope per texel: dot(n, axisU) tu / (n.l range), and axisU = row0 * (extentU / 2).
         g.texel = glm::vec4(float(tu), float(tv), float(0.5 * fit.extentU * tu / range), float(0.5 * fit.extentV * tv / range));
+        GroundTileMap& gm = groundInput.maps[i];
+        gm.direction = glm::normalize(G.direction);
+        for (int k : G.members) gm.lights.push_back(glm::normalize(lights[size_t(k)].direction));
+        gm.texel = std::max(tu, tv);
+        gm.groundDrawn = !skipGround[i];
     }
     auto upload = [&](OwnedBuffer& b, const void* data, size_t bytes) {
         if (!b->buffer || b->size < bytes) {

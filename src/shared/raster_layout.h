@@ -12,6 +12,9 @@
 // lights (raster.cpp: tap budget).
 #define RASTER_MAX_TAPS 32
 
+// Pixels per side of the ground's screen tiles (core/scene/ground_tiles.h: kGroundTile).
+#define RASTER_GROUND_TILE 16u
+
 #ifdef __cplusplus
 #include <glm/mat4x4.hpp>
 #include <glm/vec4.hpp>
@@ -65,17 +68,21 @@ struct RasterShadow {
     uvec4 range;     // x: first light, y: number of lights (consecutive in the light array)
 };
 
-// Push constants of the shading pass: the material of the current draw.
+// Push constants of the shading pass: the material of the current draw, and where its list of
+// shadow maps starts in the map-list buffer (shade.frag's MapLists; core/scene/ground_tiles.h):
+// a block of x: lookup maps, y: lit maps, then their indices.
 struct RasterMaterial {
     vec4 baseColorRoughness;  // rgb: baseColor, a: perceptual roughness
     vec4 metallic;            // x: metallic, y: specular weight (Material::specular; 0 + metallic 0: Lambert)
+    uvec4 maps;               // x: first block; y: 1 = one block per 16x16 tile (the ground), row-major
+                              // with z tiles per row; w: entries per block
 };
 
 #ifdef __cplusplus
 static_assert(sizeof(RasterFrame) == 208 + 16 * RASTER_MAX_TAPS, "RasterFrame layout");
 static_assert(sizeof(RasterLight) == 32, "RasterLight layout");
 static_assert(sizeof(RasterShadow) == 112, "RasterShadow layout");
-static_assert(sizeof(RasterMaterial) == 32, "RasterMaterial layout");
+static_assert(sizeof(RasterMaterial) == 48, "RasterMaterial layout");
 }  // namespace envlight::gpu
 #endif
 #endif

@@ -78,11 +78,6 @@ struct ReferenceImage {
     int64_t shadowRays = 0;
 };
 
-// Camera ray through image point (px, py) in pixels (pixel (x, y)'s centre is (x + 0.5, y + 0.5),
-// row 0 at the top): glm::lookAt(eye, target, up) + a vertical fov of fovYDegrees, aspect
-// width / height (the raster's view and projection, Vulkan's y-down framebuffer).
-glm::dvec3 cameraRayDirection(const Camera& camera, double px, double py);
-
 class ReferenceRenderer {
 public:
     // Both must outlive the renderer. Throws std::runtime_error if Embree fails.

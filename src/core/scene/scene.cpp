@@ -368,4 +368,15 @@ void validateCamera(const Camera& camera, const Scene& scene) {
     }
 }
 
+glm::dvec3 cameraRayDirection(const Camera& c, double px, double py) {
+    const glm::dvec3 f = glm::normalize(c.target - c.eye);
+    const glm::dvec3 r = glm::normalize(glm::cross(f, c.up));
+    const glm::dvec3 u = glm::cross(r, f);
+    const double t = std::tan(0.5 * c.fovYDegrees * kPi / 180.0);
+    const double aspect = double(c.width) / double(c.height);
+    const double sx = (2.0 * px / c.width - 1.0) * t * aspect;
+    const double sy = (1.0 - 2.0 * py / c.height) * t;
+    return glm::normalize(f + sx * r + sy * u);
+}
+
 }  // namespace envlight

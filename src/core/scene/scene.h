@@ -57,6 +57,11 @@ struct Camera {
     int width = 960, height = 540;
 };
 
+// Camera ray through image point (px, py) in pixels (pixel (x, y)'s centre is (x + 0.5, y + 0.5),
+// row 0 at the top): glm::lookAt(eye, target, up) + a vertical fov of fovYDegrees, aspect
+// width / height (the raster's view and projection, Vulkan's y-down framebuffer).
+glm::dvec3 cameraRayDirection(const Camera& camera, double px, double py);
+
 // The embedded scene: a 400 x 400 ground plane (y = 0) and five objects standing on it, close
 // enough that they shadow the ground and each other:
 //   sphere (glossy red dielectric, roughness 0.2), torus standing on its rim (rough gold metal,
