@@ -1,0 +1,121 @@
+// Ground tiles (RasterOptions::groundTiles, core/scene/ground_tiles.h) change what the shading
+// pass computes, not what it renders: with hard shadows the same image with and without them,
+// up to the order of the sums, from above and from below the ground; with PCSS the same but for
+// the taps' noise pattern on the ground (shade.frag turns each map's tap disk by its position
+// among the maps looked up, and the tiles skip some). And they do cull.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "core/image/image_compare.h"
+#include "core/sky.h"
+#include "gpu/raster.h"
+#include "gpu/raster_test_util.h"
+#include "gpu/test_context.h"
+
+namespace envlight::gpu {
+namespace {
+
+using namespace rastertest;
+using GroundTilesRender = GpuTest;
+
+struct Mode {
+    const char* name;
+    bool soft, softSun;
+};
+
+// Summing 64 terms in another order moves a float result by a few ulps per term: 1e-5 of the
+// image's own scale is a thousand times that, and a tenth of what a wrongly skipped light
+// would change (each holds at least 1 % of the irradiance in these sets).
+void expectSameImage(const RasterImage& a, const RasterImage& b, const char* what) {
+    const ImageMetrics m = compareImages(a.rgb, b.rgb);
+    float scale = 0, worst = 0;
+    for (size_t i = 0; i < a.rgb.rgb.size(); ++i) {
+        scale = std::max(scale, std::abs(a.rgb.rgb[i]));
+        worst = std::max(worst, std::abs(a.rgb.rgb[i] - b.rgb.rgb[i]));
+    }
+    std::printf("%s: relRMSE %.2e, worst %.2e of the brightest value\n", what, m.relRmse, worst / scale);
+    EXPECT_LT(m.relRmse, 1e-5) << what;
+    EXPECT_LT(worst, 1e-4f * scale) << what;
+    EXPECT_EQ(a.alpha, b.alpha) << what;
+}
+
+TEST_F(GroundTilesRender, defaultSceneRendersTheSameWithGroundTilesInEveryShadowMode) {
+    const EnvMap sky = makeDefaultSky(256, 128);
+    const Scene scene = makeDefaultScene();
+    const std::vector<Light> lights = lightsOf(sky, 64);
+    for (const Mode mode : {Mode{"hard", false, false}, Mode{"hard, soft sun", false, true}, Mode{"soft", true, false}}) {
+        auto render = [&](bool tiles, RasterStats* stats) {
+            RasterOptions ro;
+            ro.shadowResolution = 512;
+            ro.softShadows = mode.soft;
+            ro.softConcentrated = mode.softSun;
+            ro.groundTiles = tiles;
+            RasterRenderer r(ctx(), ro);
+            r.setScene(scene);
+            r.setEnvironment(sky);
+            r.setLights(lights);
+            r.setCamera(defaultCamera(scene, 240, 136));
+            RasterImage img = r.render();
+            if (stats) *stats = r.stats();
+            return img;
+        };
+        RasterStats s;
+        const RasterImage with = render(true, &s), without = render(false, nullptr);
+        if (mode.soft) {
+            // Another noise pattern of the same 12 filter taps: measured relRMSE 3.5e-3, bias
+            // 0 to within the noise.
+            const ImageMetrics m = compareImages(without.rgb, with.rgb);
+            std::printf("%s: relRMSE %.2e, bias %.2e\n", mode.name, m.relRmse, m.bias);
+            EXPECT_LT(m.relRmse, 1e-2);
+            EXPECT_LT(std::abs(m.bias), 1e-3);
+            EXPECT_EQ(with.alpha, without.alpha);
+        } else {
+            expectSameImage(with, without, mode.name);
+        }
+        std::printf("  ground tile-map pairs: %lld looked up, %lld lit, %lld skipped; %d maps with PCSS\n", (long long)s.groundLookups,
+                    (long long)s.groundLit, (long long)s.groundSkipped, s.soft ? s.shadowMaps : s.concentratedSoftMaps);
+        EXPECT_GT(s.groundSkipped, 0) << mode.name;  // the sky map has lights below the horizon
+        if (mode.softSun) {
+            EXPECT_GT(s.concentratedSoftMaps, 0);  // the sun's PCSS loop ran beside the lists
+        }
+        if (mode.soft) {
+            EXPECT_EQ(s.groundLit, 0) << mode.name;
+        } else {
+            EXPECT_GT(s.groundLit, s.groundLookups / 2) << mode.name;  // measured: 3187 lit, 3563 looked up
+        }
+    }
+}
+
+// From below the plane the lights above are the ones skipped, and an object through the ground
+// shadows both sides.
+TEST_F(GroundTilesRender, aViewFromBelowTheGroundRendersTheSame) {
+    const EnvMap sky = makeDefaultSky(128, 64);
+    const Scene scene = sceneOf({square({0, 0, 0}, {0, 1, 0}, 6.0f), box({-0.5f, -1.0f, -0.5f}, {0.5f, 1.0f, 0.5f}, 1)});
+    const std::vector<Light> lights = lightsOf(sky, 32);
+    const Camera cam = lookAt({1.5, -3, 4}, {0, 0, 0}, 160, 96, 50);
+    auto render = [&](bool tiles, RasterStats* stats) {
+        RasterOptions ro;
+        ro.shadowResolution = 512;
+        ro.softShadows = false;
+        ro.groundTiles = tiles;
+        RasterRenderer r(ctx(), ro);
+        r.setScene(scene);
+        r.setEnvironment(sky);
+        r.setLights(lights);
+        r.setCamera(cam);
+        RasterImage img = r.render();
+        if (stats) *stats = r.stats();
+        return img;
+    };
+    RasterStats s;
+    const RasterImage with = render(true, &s), without = render(false, nullptr);
+    expectSameImage(with, without, "from below");
+    EXPECT_GT(s.groundSkipped, 0);
+}
+
+}  // namespace
+}  // namespace envlight::gpu
