@@ -140,7 +140,10 @@ float visibility(uint i, vec3 p, vec3 ng, float nlg, vec2 cs, int nb, int np) {
     for (int k = 0; k < nb; ++k) {
         const vec2 o = rotated(frame.taps[k].xy, cs) * searchR;
         const float d = texture(shadowDepth, vec3(uv + o * frame.shadow.w, layer)).r;
-        if (d < z + dot(slope, o) - bias) {
+        // The cleared depth (and the border's) is never a blocker: nothing lies beyond the far
+        // plane to be shadowed by it, while the receiver plane extrapolated that far might
+        // pass it (core/scene/ground_tiles.h relies on this).
+        if (d < 1.0 && d < z + dot(slope, o) - bias) {
             blockerSum += d;
             ++blockers;
         }

@@ -139,7 +139,7 @@ static_assert(kGroundTile == int(RASTER_GROUND_TILE), "shade.frag's ground tiles
 
 // Block 0: every map, for every draw but the ground; then, with a ground and
 // RasterOptions::groundTiles, one block per tile for the ground's draw.
-void RasterRenderer::Impl::uploadMapLists(bool hardShadows) {
+void RasterRenderer::Impl::uploadMapLists(double reachTexels) {
     const uint32_t maps = uint32_t(groups.size()), stride = maps + 2;
     std::vector<uint32_t> data(stride);
     data[0] = maps;
@@ -148,7 +148,7 @@ void RasterRenderer::Impl::uploadMapLists(bool hardShadows) {
     const bool tiles = opt.groundTiles && groundDraw >= 0 && opt.shadows;
     if (tiles) {
         groundInput.camera = camera;
-        groundInput.hardShadows = hardShadows;
+        groundInput.reachTexels = reachTexels;
         groundTiles = classifyGroundTiles(groundInput);
         data.insert(data.end(), groundTiles.lists.begin(), groundTiles.lists.end());
     }
@@ -335,7 +335,8 @@ RasterImage RasterRenderer::render() {
     const int n = int(m.groups.size());  // soft-shadow taps are spent per shadow map
     const TapCounts taps = m.opt.softShadows ? tapsFor(n, m.opt.tapBudget > 0 ? m.opt.tapBudget : kDefaultTapBudget)
                                              : TapCounts{};
-    m.uploadMapLists(!taps.soft);
+    // PCSS reads up to the largest search radius around a lookup (frameConstants: shadow.y).
+    m.uploadMapLists(taps.soft ? std::max(4.0, m.shadowRes / 8.0) : 0.0);
     m.updateDescriptors();
 
     const RasterFrame frame = m.frameConstants(taps);

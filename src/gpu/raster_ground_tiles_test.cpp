@@ -82,11 +82,8 @@ TEST_F(GroundTilesRender, defaultSceneRendersTheSameWithGroundTilesInEveryShadow
         if (mode.softSun) {
             EXPECT_GT(s.concentratedSoftMaps, 0);  // the sun's PCSS loop ran beside the lists
         }
-        if (mode.soft) {
-            EXPECT_EQ(s.groundLit, 0) << mode.name;
-        } else {
-            EXPECT_GT(s.groundLit, s.groundLookups / 2) << mode.name;  // measured: 3187 lit, 3563 looked up
-        }
+        // Measured: 3187 lit, 3563 looked up with one tap; PCSS reaches 64 texels further.
+        EXPECT_GT(s.groundLit, mode.soft ? 0 : s.groundLookups / 2) << mode.name;
     }
 }
 

@@ -132,7 +132,7 @@ struct RasterRenderer::Impl {
     // slider step redraws the maps of the lights that changed, not a regrouped set.
     void groupLights();
     void uploadLights();
-    void uploadMapLists(bool hardShadows);
+    void uploadMapLists(double reachTexels);
     void prepareTargets();
     void updateDescriptors();
     RasterFrame frameConstants(const TapCounts& taps) const;

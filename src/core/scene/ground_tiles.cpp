@@ -119,9 +119,9 @@ GroundTiles classifyGroundTiles(const GroundTilesInput& in) {
         const GroundTileMap& m = in.maps[g];
         const glm::dvec3 d = glm::normalize(m.direction);
         const double nd = glm::dot(n, d);
-        if (!in.hardShadows || m.groundDrawn || std::abs(nd) < 1e-3 || !(m.texel > 0)) continue;
+        if (m.groundDrawn || std::abs(nd) < 1e-3 || !(m.texel > 0) || !(in.reachTexels >= 0)) continue;
         canBeLit[g] = 1;
-        const double r = 4.0 * m.texel;
+        const double r = (4.0 + in.reachTexels) * m.texel;
         for (const Aabb& c : casters) {
             Polygon corners;
             for (int k = 0; k < 8; ++k) {

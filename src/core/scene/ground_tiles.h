@@ -21,7 +21,8 @@
 // point of the plane whose lookup could read the occluder. The tile's patch of ground (the
 // plane seen through the tile's extreme pixel centres) is lit when it misses all those hulls.
 // The margin used is 4 texels (above r), for the rounding of the shader's single-precision
-// positions.
+// positions, plus a PCSS search's reach (GroundTilesInput::reachTexels): where no texel within
+// it holds an occluder the search finds no blocker and the centre tap, 1, decides.
 #pragma once
 
 #include <cstdint>
@@ -50,7 +51,10 @@ struct GroundTilesInput {
     bool exactNormals = false;   // its vertex normals are all the plane's normal (the shader's n.l)
     std::vector<Aabb> casters;   // the bounds of every other mesh
     std::vector<GroundTileMap> maps;
-    bool hardShadows = true;     // one PCF tap per map; with PCSS no map is classified lit
+    // How far beyond its bilinear footprint a lookup reads, in texels: 0 for one PCF tap; for
+    // PCSS the largest blocker-search radius (its filter runs only where the search found a
+    // blocker, and a texel of the cleared depth 1 is never one: shade.frag).
+    double reachTexels = 0;
 };
 
 struct GroundTiles {
