@@ -145,7 +145,16 @@ void RasterRenderer::Impl::uploadMapLists(double reachTexels) {
     data[0] = maps;
     for (uint32_t g = 0; g < maps; ++g) data[2 + g] = g;
     groundTiles = GroundTiles{};
-    const bool tiles = opt.groundTiles && groundDraw >= 0 && opt.shadows;
+    // Bounded: the lists take tiles x (maps + 2) entries and the host tests tiles x maps x
+    // casters boxes, so a huge image with many maps (16384^2 and 1024 maps: 4 GiB of lists)
+    // renders without the tiles instead (about 10 ns of host time per test here: at most 0.5 s).
+    const uint64_t tileCount = uint64_t((camera.width + kGroundTile - 1) / kGroundTile) *
+                               uint64_t((camera.height + kGroundTile - 1) / kGroundTile);
+    const uint64_t listBytes = (tileCount + 1) * stride * sizeof(uint32_t);
+    const uint64_t tests = tileCount * maps * std::min<uint64_t>(groundInput.casters.size(), kMaxGroundCasters);
+    const bool tiles = opt.groundTiles && groundDraw >= 0 && opt.shadows &&
+                       listBytes <= std::min<uint64_t>(64u << 20, ctx.props.limits.maxStorageBufferRange / 2) &&
+                       tests <= 50'000'000;
     if (tiles) {
         groundInput.camera = camera;
         groundInput.reachTexels = reachTexels;
@@ -160,8 +169,9 @@ void RasterRenderer::Impl::uploadMapLists(double reachTexels) {
     if (!mapLists->buffer || mapLists->size < bytes) {
         vkDeviceWaitIdle(ctx.device);
         mapLists.reset();
-        mapLists = OwnedBuffer(ctx, createBuffer(ctx, std::max<size_t>(bytes * 2, 4096), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
-                                                 MemoryUse::Upload));
+        // Room to grow (a larger window), within what one storage descriptor may span.
+        const size_t room = std::min<size_t>(std::max<size_t>(bytes * 2, 4096), std::max<size_t>(bytes, ctx.props.limits.maxStorageBufferRange));
+        mapLists = OwnedBuffer(ctx, createBuffer(ctx, room, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::Upload));
         descriptorsDirty = true;
     }
     uploadToBuffer(ctx, mapLists.get(), data.data(), bytes);
