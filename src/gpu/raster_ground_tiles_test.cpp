@@ -9,6 +9,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <random>
+#include <string>
 
 #include "core/image/image_compare.h"
 #include "core/sky.h"
@@ -112,6 +114,43 @@ TEST_F(GroundTilesRender, aViewFromBelowTheGroundRendersTheSame) {
     const RasterImage with = render(true, &s), without = render(false, nullptr);
     expectSameImage(with, without, "from below");
     EXPECT_GT(s.groundSkipped, 0);
+}
+
+// Random boxes on a ground, random cameras, hard shadows: what the tiles decide must never show.
+TEST_F(GroundTilesRender, randomScenesRenderTheSameWithGroundTiles) {
+    const EnvMap sky = makeDefaultSky(128, 64);
+    const std::vector<Light> lights = lightsOf(sky, 24);
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    int64_t lit = 0;
+    for (int trial = 0; trial < 4; ++trial) {
+        std::vector<Mesh> meshes = {square({0, 0, 0}, {0, 1, 0}, 8.0f)};
+        for (int k = 0; k < 3 + trial; ++k) {
+            const glm::vec3 lo(4 * u(rng) - 2, 0.6f * u(rng), 4 * u(rng) - 2);
+            meshes.push_back(box(lo, lo + glm::vec3(0.2f + 0.6f * u(rng), 0.2f + u(rng), 0.2f + 0.6f * u(rng)), 1));
+        }
+        const Scene scene = sceneOf(meshes);
+        const Camera cam = lookAt({6 * u(rng) - 3, 1.5 + 3 * u(rng), 4 + 2 * u(rng)}, {u(rng) - 0.5, 0, u(rng) - 0.5}, 128, 80, 45);
+        auto render = [&](bool tiles, RasterStats* stats) {
+            RasterOptions ro;
+            ro.shadowResolution = 512;
+            ro.softShadows = false;
+            ro.groundTiles = tiles;
+            RasterRenderer r(ctx(), ro);
+            r.setScene(scene);
+            r.setEnvironment(sky);
+            r.setLights(lights);
+            r.setCamera(cam);
+            RasterImage img = r.render();
+            if (stats) *stats = r.stats();
+            return img;
+        };
+        RasterStats s;
+        const RasterImage with = render(true, &s), without = render(false, nullptr);
+        expectSameImage(with, without, ("random scene " + std::to_string(trial)).c_str());
+        lit += s.groundLit;
+    }
+    EXPECT_GT(lit, 0);
 }
 
 }  // namespace
