@@ -67,12 +67,6 @@ bool parseExposure(const std::string& s, double limit, double& ev) {
     return true;
 }
 
-std::string lowerExtension(const std::string& path) {
-    std::string ext = std::filesystem::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-    return ext;
-}
-
 void checkImageExtension(const std::string& path) {
     const std::string ext = lowerExtension(path);
     if (ext != ".exr" && ext != ".png")

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/envmap.h"
+#include "core/io/file_read.h"  // lowerExtension
 #include "core/lights/cuts.h"
 #include "core/scene/scene.h"
 
@@ -39,8 +40,6 @@ void checkLightCount(int count, Split split);
 // std::invalid_argument naming --exposure.
 bool parseExposure(const std::string& s, double limit, double& ev);
 
-// ".exr" / ".png" / ... of a path, lower case.
-std::string lowerExtension(const std::string& path);
 // -o of render and reference: .exr or .png, else std::invalid_argument (usage).
 void checkImageExtension(const std::string& path);
 // .exr: linear float RGBA (A = `alpha`, the geometry mask); .png: exposure (auto: the log-average

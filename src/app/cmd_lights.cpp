@@ -51,8 +51,7 @@ std::vector<std::string> exportFormatNames() {
 }
 
 bool isMapName(const fs::path& p) {
-    std::string ext = p.extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    const std::string ext = lowerExtension(p.string());
     return ext == ".exr" || ext == ".hdr" || ext == ".pic";
 }
 

@@ -13,16 +13,11 @@
 #include "app/view/viewer_impl.h"
 #include "core/image/filmic.h"
 #include "core/image/preview.h"
+#include "core/io/file_read.h"
 
 namespace envlight::view {
 
 namespace {
-
-std::string lowerExtension(const std::string& path) {
-    std::string ext = std::filesystem::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-    return ext;
-}
 
 // One line, naming the input, for the panel and stderr.
 std::string failure(const std::string& what, const std::exception& e) {

@@ -4,9 +4,12 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <limits>
 
 #include "core/io/envmap_io.h"
@@ -87,6 +90,12 @@ std::vector<uint8_t> readRegularFile(const std::string& path, uint64_t maxBytes,
     if (got > size) fail(name, "the file grew while it was read");
     bytes.resize(got);
     return bytes;
+}
+
+std::string lowerExtension(const std::string& path) {
+    std::string ext = std::filesystem::path(path).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    return ext;
 }
 
 }  // namespace envlight

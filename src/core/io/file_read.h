@@ -15,6 +15,10 @@ namespace envlight {
 // send escape codes to a terminal.
 std::string printable(const std::string& s);
 
+// ".exr" / ".obj" / ... of a path, lower case ("" without one): how every loader and writer
+// picks a format.
+std::string lowerExtension(const std::string& path);
+
 // The whole of `path`: 1 to maxBytes bytes of a regular file (symlinks followed). Opened without
 // blocking and checked again after opening (a file swapped for a FIFO meanwhile is refused).
 // Throws InputError "<printable name>: <cause>": no such file, is a directory, not a regular

@@ -9,6 +9,7 @@
 #include <new>
 
 #include "core/io/envmap_io.h"
+#include "core/io/file_read.h"
 #include "core/scene/scene.h"
 #include "core/scene/scene_io_detail.h"
 
@@ -41,14 +42,6 @@ void SceneBudget::takeMesh(uint64_t vertices, uint64_t triangles) {
 void SceneBudget::takeNodeVisit() { charge(scene_, nodeVisits_, 1, o_.maxNodeVisits, "glTF node visits"); }
 
 }  // namespace detail
-
-namespace {
-std::string lowerExtension(const std::string& path) {
-    std::string ext = std::filesystem::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-    return ext;
-}
-}  // namespace
 
 Scene loadScene(const std::string& path, const SceneLoadOptions& options) {
     using detail::sceneFail;
