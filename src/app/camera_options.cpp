@@ -30,9 +30,7 @@ void addSceneCameraOptions(CLI::App* cmd, CameraArgs& a) {
 }
 
 void parseSize(const std::string& s, int& w, int& h) {
-    char x = 0, extra = 0;
-    if (std::sscanf(s.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || x != 'x' || w < 1 || h < 1 || w > 16384 ||
-        h > 16384)
+    if (!scanSize(s, w, h) || w > 16384 || h > 16384)
         throw std::invalid_argument("--size: '" + s + "' is not WxH with 1 <= W, H <= 16384");
 }
 

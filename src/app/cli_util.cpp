@@ -67,6 +67,11 @@ bool parseExposure(const std::string& s, double limit, double& ev) {
     return true;
 }
 
+bool scanSize(const std::string& s, int& w, int& h) {
+    char x = 0, extra = 0;
+    return std::sscanf(s.c_str(), "%d%c%d%c", &w, &x, &h, &extra) == 3 && x == 'x' && w > 0 && h > 0;
+}
+
 void checkImageExtension(const std::string& path) {
     const std::string ext = lowerExtension(path);
     if (ext != ".exr" && ext != ".png")

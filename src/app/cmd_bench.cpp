@@ -42,8 +42,7 @@ struct SatBenchOptions {
 
 std::pair<int, int> parseSize(const std::string& s) {
     int W = 0, H = 0;
-    char x = 0, tail = 0;
-    if (std::sscanf(s.c_str(), "%d%c%d%c", &W, &x, &H, &tail) != 3 || x != 'x' || W <= 0 || H <= 0)
+    if (!scanSize(s, W, H))
         throw std::invalid_argument("--sizes: '" + s + "' is not WxH");
     return {W, H};
 }

@@ -1,5 +1,7 @@
 #include "app/common.h"
 
+#include "app/cli_util.h"  // scanSize
+
 #include <cstdio>
 #include <iostream>
 
@@ -56,10 +58,7 @@ LoadedMap loadMapArg(const std::string& arg, const GlobalOptions& g) {
         int w = 2048, h = 1024;
         const std::string rest = arg.substr(prefix.size());
         if (!rest.empty()) {
-            char x = 0;
-            char extra = 0;
-            if (rest[0] != ':' || std::sscanf(rest.c_str() + 1, "%d%c%d%c", &w, &x, &h, &extra) != 3 || x != 'x' ||
-                w <= 0 || h <= 0 || int64_t(w) * h > (int64_t(1) << 28))
+            if (rest[0] != ':' || !scanSize(rest.substr(1), w, h) || int64_t(w) * h > (int64_t(1) << 28))
                 throw InputError(arg + ": expected builtin:sky or builtin:sky:WxH with 1 <= W*H <= 2^28");
         }
         LoadedMap lm;
