@@ -24,6 +24,26 @@ namespace {
 using namespace rastertest;
 using GroundTilesRender = GpuTest;
 
+RasterImage renderOnce(Context& ctx, RasterOptions ro, bool tiles, const Scene& scene, const EnvMap& sky,
+                       const std::vector<Light>& lights, const Camera& cam, RasterStats* stats = nullptr) {
+    ro.groundTiles = tiles;
+    RasterRenderer r(ctx, ro);
+    r.setScene(scene);
+    r.setEnvironment(sky);
+    r.setLights(lights);
+    r.setCamera(cam);
+    RasterImage img = r.render();
+    if (stats) *stats = r.stats();
+    return img;
+}
+
+RasterOptions hard512() {
+    RasterOptions ro;
+    ro.shadowResolution = 512;
+    ro.softShadows = false;
+    return ro;
+}
+
 struct Mode {
     const char* name;
     bool soft, softSun;
@@ -50,23 +70,13 @@ TEST_F(GroundTilesRender, defaultSceneRendersTheSameWithGroundTilesInEveryShadow
     const Scene scene = makeDefaultScene();
     const std::vector<Light> lights = lightsOf(sky, 64);
     for (const Mode mode : {Mode{"hard", false, false}, Mode{"hard, soft sun", false, true}, Mode{"soft", true, false}}) {
-        auto render = [&](bool tiles, RasterStats* stats) {
-            RasterOptions ro;
-            ro.shadowResolution = 512;
-            ro.softShadows = mode.soft;
-            ro.softConcentrated = mode.softSun;
-            ro.groundTiles = tiles;
-            RasterRenderer r(ctx(), ro);
-            r.setScene(scene);
-            r.setEnvironment(sky);
-            r.setLights(lights);
-            r.setCamera(defaultCamera(scene, 240, 136));
-            RasterImage img = r.render();
-            if (stats) *stats = r.stats();
-            return img;
-        };
+        RasterOptions ro = hard512();
+        ro.softShadows = mode.soft;
+        ro.softConcentrated = mode.softSun;
+        const Camera cam = defaultCamera(scene, 240, 136);
         RasterStats s;
-        const RasterImage with = render(true, &s), without = render(false, nullptr);
+        const RasterImage with = renderOnce(ctx(), ro, true, scene, sky, lights, cam, &s);
+        const RasterImage without = renderOnce(ctx(), ro, false, scene, sky, lights, cam);
         if (mode.soft) {
             // Another noise pattern of the same 12 filter taps: measured relRMSE 3.5e-3, bias
             // 0 to within the noise.
@@ -96,23 +106,9 @@ TEST_F(GroundTilesRender, aViewFromBelowTheGroundRendersTheSame) {
     const Scene scene = sceneOf({square({0, 0, 0}, {0, 1, 0}, 6.0f), box({-0.5f, -1.0f, -0.5f}, {0.5f, 1.0f, 0.5f}, 1)});
     const std::vector<Light> lights = lightsOf(sky, 32);
     const Camera cam = lookAt({1.5, -3, 4}, {0, 0, 0}, 160, 96, 50);
-    auto render = [&](bool tiles, RasterStats* stats) {
-        RasterOptions ro;
-        ro.shadowResolution = 512;
-        ro.softShadows = false;
-        ro.groundTiles = tiles;
-        RasterRenderer r(ctx(), ro);
-        r.setScene(scene);
-        r.setEnvironment(sky);
-        r.setLights(lights);
-        r.setCamera(cam);
-        RasterImage img = r.render();
-        if (stats) *stats = r.stats();
-        return img;
-    };
     RasterStats s;
-    const RasterImage with = render(true, &s), without = render(false, nullptr);
-    expectSameImage(with, without, "from below");
+    const RasterImage with = renderOnce(ctx(), hard512(), true, scene, sky, lights, cam, &s);
+    expectSameImage(with, renderOnce(ctx(), hard512(), false, scene, sky, lights, cam), "from below");
     EXPECT_GT(s.groundSkipped, 0);
 }
 
@@ -131,23 +127,10 @@ TEST_F(GroundTilesRender, randomScenesRenderTheSameWithGroundTiles) {
         }
         const Scene scene = sceneOf(meshes);
         const Camera cam = lookAt({6 * u(rng) - 3, 1.5 + 3 * u(rng), 4 + 2 * u(rng)}, {u(rng) - 0.5, 0, u(rng) - 0.5}, 128, 80, 45);
-        auto render = [&](bool tiles, RasterStats* stats) {
-            RasterOptions ro;
-            ro.shadowResolution = 512;
-            ro.softShadows = false;
-            ro.groundTiles = tiles;
-            RasterRenderer r(ctx(), ro);
-            r.setScene(scene);
-            r.setEnvironment(sky);
-            r.setLights(lights);
-            r.setCamera(cam);
-            RasterImage img = r.render();
-            if (stats) *stats = r.stats();
-            return img;
-        };
         RasterStats s;
-        const RasterImage with = render(true, &s), without = render(false, nullptr);
-        expectSameImage(with, without, ("random scene " + std::to_string(trial)).c_str());
+        const RasterImage with = renderOnce(ctx(), hard512(), true, scene, sky, lights, cam, &s);
+        expectSameImage(with, renderOnce(ctx(), hard512(), false, scene, sky, lights, cam),
+                        ("random scene " + std::to_string(trial)).c_str());
         lit += s.groundLit;
     }
     EXPECT_GT(lit, 0);
