@@ -2,7 +2,10 @@
 #extension GL_GOOGLE_include_directive : require
 #include "raster_layout.h"
 // Shading pass: Lambert + GGX (core/scene/brdf.h, term by term) summed over every light, each
-// attenuated by its shadow map. Linear HDR out; alpha 1 marks geometry.
+// attenuated by its shadow map, the maps taken from the draw's lists (MapLists): all of them,
+// or on the ground per screen tile those that can shadow it, then those that cannot (no lookup),
+// without those below its horizon (core/scene/ground_tiles.h). Linear HDR out; alpha 1 marks
+// geometry.
 //
 // Loop budget: llvmpipe stops a loop after 65535 iterations (Mesa 22.3 counts per loop; older
 // versions may count per invocation), so the host picks the tap counts (frame.counts.y, .z)
