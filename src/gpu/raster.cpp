@@ -147,14 +147,14 @@ void RasterRenderer::Impl::uploadMapLists(double reachTexels) {
     groundTiles = GroundTiles{};
     // Bounded: the lists take tiles x (maps + 2) entries and the host tests tiles x maps x
     // casters boxes, so a huge image with many maps (16384^2 and 1024 maps: 4 GiB of lists)
-    // renders without the tiles instead (about 10 ns of host time per test here: at most 0.5 s).
+    // renders without the tiles instead (10-100 ns of host time per box test here).
     const uint64_t tileCount = uint64_t((camera.width + kGroundTile - 1) / kGroundTile) *
                                uint64_t((camera.height + kGroundTile - 1) / kGroundTile);
     const uint64_t listBytes = (tileCount + 1) * stride * sizeof(uint32_t);
     const uint64_t tests = tileCount * maps * std::min<uint64_t>(groundInput.casters.size(), kMaxGroundCasters);
     const bool tiles = opt.groundTiles && groundDraw >= 0 && opt.shadows &&
                        listBytes <= std::min<uint64_t>(64u << 20, ctx.props.limits.maxStorageBufferRange / 2) &&
-                       tests <= 50'000'000;
+                       tests <= 20'000'000;
     if (tiles) {
         groundInput.camera = camera;
         groundInput.reachTexels = reachTexels;

@@ -113,27 +113,47 @@ TEST_F(GroundTilesRender, aViewFromBelowTheGroundRendersTheSame) {
 }
 
 // Random boxes on a ground, random cameras, hard shadows: what the tiles decide must never show.
+// The trials also cover shadow groups (more lights than maps: a map's direction is not its
+// lights'), 4x MSAA, a tilted ground away from the origin, and vertex normals tilted off the
+// plane (the horizon test then keeps the lights just below it).
 TEST_F(GroundTilesRender, randomScenesRenderTheSameWithGroundTiles) {
     const EnvMap sky = makeDefaultSky(128, 64);
-    const std::vector<Light> lights = lightsOf(sky, 24);
     std::mt19937 rng(3);
     std::uniform_real_distribution<float> u(0.0f, 1.0f);
-    int64_t lit = 0;
-    for (int trial = 0; trial < 4; ++trial) {
-        std::vector<Mesh> meshes = {square({0, 0, 0}, {0, 1, 0}, 8.0f)};
-        for (int k = 0; k < 3 + trial; ++k) {
-            const glm::vec3 lo(4 * u(rng) - 2, 0.6f * u(rng), 4 * u(rng) - 2);
+    int64_t lit = 0, skipped = 0;
+    const char* names[] = {"24 lights", "100 lights in 64 maps", "4x MSAA", "tilted ground", "tilted vertex normals"};
+    for (int trial = 0; trial < 5; ++trial) {
+        const glm::vec3 n = trial == 3 ? glm::normalize(glm::vec3(0.25f, 1.0f, -0.15f)) : glm::vec3(0, 1, 0);
+        const glm::vec3 origin = trial == 3 ? glm::vec3(30.0f, 4.0f, -20.0f) : glm::vec3(0.0f);
+        Mesh ground = square(origin, n, 8.0f);
+        if (trial == 4)
+            for (size_t i = 0; i < ground.normals.size(); ++i)
+                ground.normals[i] = glm::normalize(n + glm::vec3(0.03f * (i % 2 ? 1.0f : -1.0f), 0.0f, 0.02f));
+        std::vector<Mesh> meshes = {ground};
+        for (int k = 0; k < 3 + trial % 3; ++k) {
+            // Boxes above the plane (height along its normal), so it stays the ground.
+            const glm::vec3 lo = origin + glm::vec3(4 * u(rng) - 2, 0.0f, 4 * u(rng) - 2) + n * (0.6f + 0.6f * u(rng));
             meshes.push_back(box(lo, lo + glm::vec3(0.2f + 0.6f * u(rng), 0.2f + u(rng), 0.2f + 0.6f * u(rng)), 1));
         }
         const Scene scene = sceneOf(meshes);
-        const Camera cam = lookAt({6 * u(rng) - 3, 1.5 + 3 * u(rng), 4 + 2 * u(rng)}, {u(rng) - 0.5, 0, u(rng) - 0.5}, 128, 80, 45);
+        const glm::dvec3 o(origin);
+        const Camera cam = lookAt(o + glm::dvec3(6 * u(rng) - 3, 2.5 + 3 * u(rng), 4 + 2 * u(rng)),
+                                  o + glm::dvec3(u(rng) - 0.5, 0, u(rng) - 0.5), 128, 80, 45);
+        const std::vector<Light> lights = lightsOf(sky, trial == 1 ? 100 : 24);
+        RasterOptions ro = hard512();
+        if (trial == 2) ro.samples = 4;
         RasterStats s;
-        const RasterImage with = renderOnce(ctx(), hard512(), true, scene, sky, lights, cam, &s);
-        expectSameImage(with, renderOnce(ctx(), hard512(), false, scene, sky, lights, cam),
-                        ("random scene " + std::to_string(trial)).c_str());
+        const RasterImage with = renderOnce(ctx(), ro, true, scene, sky, lights, cam, &s);
+        expectSameImage(with, renderOnce(ctx(), ro, false, scene, sky, lights, cam), names[trial]);
+        std::printf("  %lld lit, %lld skipped, %d maps\n", (long long)s.groundLit, (long long)s.groundSkipped, s.shadowMaps);
         lit += s.groundLit;
+        skipped += s.groundSkipped;
+        if (trial == 1) {
+            EXPECT_EQ(s.shadowMaps, 64);
+        }
     }
     EXPECT_GT(lit, 0);
+    EXPECT_GT(skipped, 0);
 }
 
 }  // namespace

@@ -207,15 +207,22 @@ void RasterRenderer::Impl::uploadScene(const Scene& scene) {
                 groundDraw = int(draws.size());
                 groundInput.normal = glm::normalize(n);
                 groundInput.offset = glm::dot(groundInput.normal, o);
+                for (const glm::vec3& p : m.positions)
+                    groundInput.planeDeviation = std::max(groundInput.planeDeviation,
+                                                          std::abs(glm::dot(glm::dvec3(p), groundInput.normal) - groundInput.offset));
                 // The shader drops a light where n_s . l <= 0 with the interpolated normal: the
-                // plane's horizon is that test only when every vertex normal is the plane's.
-                int up = 0, down = 0;
+                // plane's horizon decides when every vertex normal lies on one side of it, and
+                // a light counts as below only by more than the normals' largest tilt.
+                double minUp = 1, minDown = 1;
                 for (const glm::vec3& vn : m.normals) {
-                    const double c = glm::dot(glm::normalize(glm::dvec3(vn)), groundInput.normal);
-                    up += c > 1.0 - 1e-6;
-                    down += c < -(1.0 - 1e-6);
+                    const glm::dvec3 u = glm::dvec3(vn);
+                    const double c = glm::dot(u, u) > 0 ? glm::dot(glm::normalize(u), groundInput.normal) : 0.0;
+                    minUp = std::min(minUp, c);
+                    minDown = std::min(minDown, -c);
                 }
-                groundInput.exactNormals = size_t(up) == m.normals.size() || size_t(down) == m.normals.size();
+                const double best = std::max(minUp, minDown);  // the cosine of the largest tilt
+                groundInput.exactNormals = best > 0.5;
+                groundInput.normalTilt = std::acos(std::clamp(best, -1.0, 1.0));
             }
         } else {
             groundInput.casters.push_back(box);

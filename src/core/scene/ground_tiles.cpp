@@ -98,15 +98,19 @@ GroundTiles classifyGroundTiles(const GroundTilesInput& in) {
     for (const Aabb& c : in.casters) scale = std::max({scale, glm::length(c.lo), glm::length(c.hi)});
     scale = std::max(scale, 1e-30);
     const double gap = 1e-9 * scale;
+    const double kFloatStep = 1.0 / 8388608.0;  // 2^-23
 
     // The side of the plane the camera sees: the shader flips both normals toward the viewer.
     const double side = glm::dot(n, cam.eye) - in.offset;
-    const bool horizon = in.exactNormals && std::abs(side) > 1e-9 * scale;
+    // Far enough from the plane that the shader's single-precision view vector cannot fall on
+    // the other side (which would flip its normals).
+    const bool horizon = in.exactNormals && std::abs(side) > 1e-5 * scale;
     const glm::dvec3 facing = side > 0 ? n : -n;
+    const double belowBy = std::sin(std::min(in.normalTilt, 1.5)) + 1e-5;
     std::vector<char> below(nMaps, 0);
     for (size_t g = 0; g < nMaps; ++g) {
-        bool all = horizon && !in.maps[g].lights.empty();
-        for (const glm::dvec3& l : in.maps[g].lights) all = all && glm::dot(facing, l) < -1e-5;
+        bool all = horizon && in.normalTilt < 1.0 && !in.maps[g].lights.empty();
+        for (const glm::dvec3& l : in.maps[g].lights) all = all && glm::dot(facing, l) < -belowBy;
         below[g] = all;
     }
 
@@ -115,12 +119,14 @@ GroundTiles classifyGroundTiles(const GroundTilesInput& in) {
     const std::vector<Aabb> casters = mergedCasters(in.casters, kMaxGroundCasters);
     std::vector<std::vector<Hull>> hulls(nMaps);
     std::vector<char> canBeLit(nMaps, 0);
+    std::vector<double> stretch(nMaps, 0);  // 1 + 1 / |n.d|: a point off the plane, projected onto it
     for (size_t g = 0; g < nMaps; ++g) {
         const GroundTileMap& m = in.maps[g];
         const glm::dvec3 d = glm::normalize(m.direction);
         const double nd = glm::dot(n, d);
         if (m.groundDrawn || std::abs(nd) < 1e-3 || !(m.texel > 0) || !(in.reachTexels >= 0)) continue;
         canBeLit[g] = 1;
+        stretch[g] = 1.0 + 1.0 / std::abs(nd);
         const double r = (4.0 + in.reachTexels) * m.texel;
         for (const Aabb& c : casters) {
             Polygon corners;
@@ -140,6 +146,7 @@ GroundTiles classifyGroundTiles(const GroundTilesInput& in) {
             const double y0 = ty * kGroundTile + 0.5, y1 = std::min((ty + 1) * kGroundTile, cam.height) - 0.5;
             Polygon patch;
             glm::dvec2 plo(INFINITY), phi(-INFINITY);
+            double reach = glm::length(cam.eye), rayCos = 1;  // the largest |p|, the most grazing ray
             for (const auto& [px, py] : {std::pair{x0, y0}, std::pair{x1, y0}, std::pair{x1, y1}, std::pair{x0, y1}}) {
                 const glm::dvec3 dir = cameraRayDirection(cam, px, py);
                 const double nd = glm::dot(n, dir);
@@ -149,9 +156,15 @@ GroundTiles classifyGroundTiles(const GroundTilesInput& in) {
                     break;
                 }
                 patch.push_back(inPlane(cam.eye + t * dir));
+                reach = std::max(reach, glm::length(cam.eye + t * dir));
+                rayCos = std::min(rayCos, std::abs(nd));
                 plo = glm::min(plo, patch.back());
                 phi = glm::max(phi, patch.back());
             }
+            // What the shader's positions may be off by, in the plane: float rounding of the
+            // largest coordinate, and the ground's deviation from its plane along the ray.
+            const double offPlane = in.planeDeviation / std::max(rayCos, 1e-9);
+            const double floatGap = 32.0 * kFloatStep * std::max(reach, scale);
             uint32_t* list = &out.lists[(size_t(ty) * size_t(out.tilesX) + size_t(tx)) * out.stride];
             std::vector<uint32_t> lookup, lit;
             for (size_t g = 0; g < nMaps; ++g) {
@@ -160,10 +173,12 @@ GroundTiles classifyGroundTiles(const GroundTilesInput& in) {
                     continue;
                 }
                 bool isLit = canBeLit[g] && patch.size() == 4;
+                const double tileGap = gap + floatGap + offPlane * stretch[g];
                 for (size_t c = 0; isLit && c < hulls[g].size(); ++c) {
                     const Hull& h = hulls[g][c];
-                    const bool boxesApart = phi.x + gap < h.lo.x || h.hi.x + gap < plo.x || phi.y + gap < h.lo.y || h.hi.y + gap < plo.y;
-                    isLit = boxesApart || separated(patch, h.points, gap);
+                    const bool boxesApart = phi.x + tileGap < h.lo.x || h.hi.x + tileGap < plo.x ||
+                                            phi.y + tileGap < h.lo.y || h.hi.y + tileGap < plo.y;
+                    isLit = boxesApart || separated(patch, h.points, tileGap);
                 }
                 (isLit ? lit : lookup).push_back(uint32_t(g));
             }

@@ -20,9 +20,11 @@
 // direction onto the ground plane (the hull of its 8 corners' projections) then contains every
 // point of the plane whose lookup could read the occluder. The tile's patch of ground (the
 // plane seen through the tile's extreme pixel centres) is lit when it misses all those hulls.
-// The margin used is 4 texels (above r), for the rounding of the shader's single-precision
-// positions, plus a PCSS search's reach (GroundTilesInput::reachTexels): where no texel within
-// it holds an occluder the search finds no blocker and the centre tap, 1, decides.
+// The margin used is 4 texels (above r) plus a PCSS search's reach (GroundTilesInput::reachTexels:
+// where no texel within it holds an occluder the search finds no blocker and the centre tap, 1,
+// decides), and the separation must exceed a gap for what the shader's positions may be off by:
+// 32 single-precision steps of the largest coordinate involved, and the ground's own deviation
+// from its plane (seen along a camera ray, then projected along the map's direction).
 #pragma once
 
 #include <cstdint>
@@ -48,7 +50,12 @@ struct GroundTilesInput {
     Camera camera;
     glm::dvec3 normal{0, 1, 0};  // the ground's plane: dot(normal, x) = offset, unit normal
     double offset = 0;
-    bool exactNormals = false;   // its vertex normals are all the plane's normal (the shader's n.l)
+    double planeDeviation = 0;   // the farthest of its vertices from that plane
+    // Its vertex normals all point to one side of the plane, at most normalTilt (radians) from
+    // its normal: then the shader's n_s . l <= 0 drops every light more than normalTilt below
+    // the horizon. false: no light is skipped.
+    bool exactNormals = false;
+    double normalTilt = 0;
     std::vector<Aabb> casters;   // the bounds of every other mesh
     std::vector<GroundTileMap> maps;
     // How far beyond its bilinear footprint a lookup reads, in texels: 0 for one PCF tap; for

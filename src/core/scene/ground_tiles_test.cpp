@@ -173,6 +173,30 @@ TEST(GroundTiles, nothingIsSkippedWithoutExactNormalsAndAWiderReachLightsFewerTi
     EXPECT_EQ(pcss.skipped, hard.skipped);
 }
 
+// Vertex normals up to a tilt t off the plane: a light counts as below the horizon only when it
+// is more than t below (the interpolated normal may lean toward it by t).
+TEST(GroundTiles, aLightIsSkippedOnlyWhenFurtherBelowTheHorizonThanTheNormalsTilt) {
+    std::mt19937 rng(21);
+    Case c = randomCase(rng, 1);
+    c.in.maps.resize(2);
+    for (size_t g = 0; g < 2; ++g) {
+        const double below = g == 0 ? 0.05 : 0.2;  // radians under the horizon
+        c.in.maps[g].direction = glm::dvec3(std::cos(below), -std::sin(below), 0.0);
+        c.in.maps[g].lights = {c.in.maps[g].direction};
+    }
+    c.in.normalTilt = 0.1;
+    const GroundTiles t = classifyGroundTiles(c.in);
+    const int64_t tiles = int64_t(t.tilesX) * t.tilesY;
+    EXPECT_EQ(t.skipped, tiles);  // the 0.2-rad map, on every tile
+    for (int64_t tile = 0; tile < tiles; ++tile) {
+        const uint32_t* list = &t.lists[size_t(tile) * t.stride];
+        ASSERT_EQ(list[0] + list[1], 1u);
+        EXPECT_EQ(list[2], 0u);
+    }
+    c.in.normalTilt = 0.0;
+    EXPECT_EQ(classifyGroundTiles(c.in).skipped, 2 * tiles);
+}
+
 TEST(GroundTiles, aCameraBelowTheGroundSkipsTheLightsAbove) {
     std::mt19937 rng(17);
     Case c = randomCase(rng, 2);
