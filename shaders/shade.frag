@@ -188,8 +188,9 @@ struct Sums {
 
 // Shadow map g: the terms of its lights (one, or a group sharing the map), then one visibility
 // for all of them. lookup false: the map is known to leave this pixel unshadowed (a lit ground
-// tile), so no lookup. cs rotates the pixel's tap disks for this map.
-void addMap(uint g, bool lookup, Lobe lobe, vec3 ns, vec3 ng, vec3 v, bool shadows, vec2 cs, inout Sums s) {
+// tile), so no lookup. soft: PCSS even in a hard pipeline (the concentrated part's maps). cs
+// rotates the pixel's tap disks for this map.
+void addMap(uint g, bool lookup, bool soft, Lobe lobe, vec3 ns, vec3 ng, vec3 v, bool shadows, vec2 cs, inout Sums s) {
     vec3 irr = vec3(0.0), hi = vec3(0.0), lo = vec3(0.0);
     if (kOneLightPerMap) {
         addLightTerms(g, lobe, ns, ng, v, irr, hi, lo);
@@ -208,7 +209,7 @@ void addMap(uint g, bool lookup, Lobe lobe, vec3 ns, vec3 ng, vec3 v, bool shado
     const float nlg = dot(ng, shadowMaps[g].direction.xyz);
     float vis = 1.0;
     if (lookup && shadows && nlg > 0.0 && d > 0.0)
-        vis = kSoftShadows ? visibility(g, worldPos, ng, nlg, cs, int(frame.counts.y),
+        vis = kSoftShadows || soft ? visibility(g, worldPos, ng, nlg, cs, int(frame.counts.y),
                                         int(frame.counts.z))
                            : hardVisibility(g, worldPos, ng, nlg);
     s.color += irr * vis;
@@ -267,37 +268,24 @@ void main() {
     vec2 cs = cs0;
     for (uint k = 0u; k < lookups; ++k) {
         cs = rotated(cs, golden);
-        addMap(mapLists[at + 2u + k], true, lobe, ns, ng, v, shadows, cs, sums);
+        addMap(mapLists[at + 2u + k], true, false, lobe, ns, ng, v, shadows, cs, sums);
     }
-    for (uint k = 0u; k < lit; ++k) addMap(mapLists[at + 2u + lookups + k], false, lobe, ns, ng, v, shadows, cs0, sums);
-    vec3 color = sums.color, specHi = sums.specHi, specLo = sums.specLo;
-    const float specLoAll = sums.specLoAll, diffAll = sums.diffAll;
-    float diffLit = sums.diffLit;
-    // Hard pipeline: the maps of the concentrated part (frame.concentrated) get PCSS instead of
-    // their hard tap. Why: the sun's penumbra is a pixel or two wide, and a hard tap renders it
-    // as a step: most of the remaining error against the reference lies on those edge pixels. A
-    // loop over those maps only (a real loop on llvmpipe: no cost where there are none), which
-    // replaces their hard visibility by the soft one in every sum.
-    if (!kSoftShadows && kConcentratedSoft && shadows) {
+    for (uint k = 0u; k < lit; ++k) addMap(mapLists[at + 2u + lookups + k], false, false, lobe, ns, ng, v, shadows, cs0, sums);
+    // Hard pipeline: the maps of the concentrated part (frame.concentrated; the host leaves them
+    // out of the lists above) get PCSS instead of a hard tap. Why: the sun's penumbra is a pixel
+    // or two wide, and a hard tap renders it as a step: most of the remaining error against the
+    // reference lies on those edge pixels. A loop over those maps only (a real loop on llvmpipe:
+    // no cost where there are none).
+    if (!kSoftShadows && kConcentratedSoft) {
         for (uint s = 0u; s < frame.concentrated.x; ++s) {
             const uint g = frame.concentrated[s + 1u];
-            vec3 irr = vec3(0.0), hi = vec3(0.0), lo = vec3(0.0);
-            const uint first = shadowMaps[g].range.x, end = first + shadowMaps[g].range.y;
-            for (uint i = first; i < end; ++i) addLightTerms(i, lobe, ns, ng, v, irr, hi, lo);
-            const float d = dot(irr, Y);
-            const float nlg = dot(ng, shadowMaps[g].direction.xyz);
-            if (nlg > 0.0 && d > 0.0) {
-                const float a = rot0 + float(g + 1u) * GOLDEN_ANGLE;  // map g's own disk rotation
-                const vec2 cs = vec2(cos(a), sin(a));
-                const float dv = visibility(g, worldPos, ng, nlg, cs, int(frame.counts.y), int(frame.counts.z)) -
-                                 hardVisibility(g, worldPos, ng, nlg);
-                color += irr * dv;
-                specHi += hi * dv;
-                specLo += lo * dv;
-                diffLit += d * dv;
-            }
+            const float a = rot0 + float(g + 1u) * GOLDEN_ANGLE;  // map g's own disk rotation
+            addMap(g, true, true, lobe, ns, ng, v, shadows, vec2(cos(a), sin(a)), sums);
         }
     }
+    vec3 color = sums.color, specHi = sums.specHi, specLo = sums.specLo;
+    const float specLoAll = sums.specLoAll, diffAll = sums.diffAll;
+    const float diffLit = sums.diffLit;
     color *= diffuse * (1.0 / PI);
     // Split-sum specular of L_lo, weight t: 1 for lobes much narrower than the lights' spacing
     // (frame.splitSum.z = sqrt(4 pi / N) rad, the side of a light's region), where N lights show

@@ -8,6 +8,7 @@
 // u = W/4 (phi = pi/2) along +X and u = 3W/4 along -X; the top row is +Y. README.md has the table.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
@@ -32,6 +33,14 @@ inline void thetaPhiFromDirection(const glm::dvec3& d, double& theta, double& ph
     phi = std::atan2(d.x, -d.z);
     if (phi < 0) phi += kTwoPi;
     if (phi >= kTwoPi) phi = 0;  // -tiny + 2 pi rounds to 2 pi
+}
+
+// The pixel (u, v) of a width x height lat-long map that holds direction d (nearest, clamped).
+inline void pixelOfDirection(const glm::dvec3& d, int width, int height, int& u, int& v) {
+    double theta, phi;
+    thetaPhiFromDirection(d, theta, phi);
+    u = std::clamp(int(std::floor(phi / kTwoPi * width)), 0, width - 1);
+    v = std::clamp(int(std::floor(theta / kPi * height)), 0, height - 1);
 }
 
 // Exact solid angle of one pixel of row v: the band between theta_top = pi*v/H and

@@ -51,8 +51,9 @@ void RasterRenderer::Impl::init() {
     ai.pSetLayouts = &pipes.setLayout;
     VK_CHECK(vkAllocateDescriptorSets(ctx.device, &ai, &set));
     frameUbo = OwnedBuffer(ctx, createBuffer(ctx, sizeof(RasterFrame), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryUse::Upload));
-    // A black 1x1 background until setEnvironment().
-    uploadBrdfLut();
+    // A black 1x1 background until setEnvironment(), and a 1x1 BRDF table until split-sum
+    // needs the real one (prepareSplitSum).
+    brdfLut = uploadTexture({&black1x1()});
     uploadEnvironment(black1x1());
 }
 
@@ -138,12 +139,15 @@ void RasterRenderer::Impl::updateDescriptors() {
 static_assert(kGroundTile == int(RASTER_GROUND_TILE), "shade.frag's ground tiles are classifyGroundTiles'");
 
 // Block 0: every map, for every draw but the ground; then, with a ground and
-// RasterOptions::groundTiles, one block per tile for the ground's draw.
-void RasterRenderer::Impl::uploadMapLists(double reachTexels) {
+// RasterOptions::groundTiles, one block per tile for the ground's draw. Without the maps in
+// `apart` (the concentrated part's, which shade.frag's own loop gives PCSS).
+void RasterRenderer::Impl::uploadMapLists(double reachTexels, const std::vector<uint32_t>& apart) {
     const uint32_t maps = uint32_t(groups.size()), stride = maps + 2;
+    std::vector<char> listed(maps, 1);
+    for (uint32_t g : apart) listed[g] = 0;
     std::vector<uint32_t> data(stride);
-    data[0] = maps;
-    for (uint32_t g = 0; g < maps; ++g) data[2 + g] = g;
+    for (uint32_t g = 0; g < maps; ++g)
+        if (listed[g]) data[2 + data[0]++] = g;
     groundTiles = GroundTiles{};
     // Bounded: the lists take tiles x (maps + 2) entries and the host tests tiles x maps x
     // casters boxes, so a huge image with many maps (16384^2 and 1024 maps: 4 GiB of lists)
@@ -159,6 +163,15 @@ void RasterRenderer::Impl::uploadMapLists(double reachTexels) {
         groundInput.camera = camera;
         groundInput.reachTexels = reachTexels;
         groundTiles = classifyGroundTiles(groundInput);
+        if (!apart.empty())
+            for (size_t at = 0; at < groundTiles.lists.size(); at += stride) {
+                uint32_t* b = &groundTiles.lists[at];
+                uint32_t kept[2] = {0, 0}, n = 0;
+                for (uint32_t part = 0, k = 0; part < 2; ++part)
+                    for (uint32_t end = k + b[part]; k < end; ++k)
+                        if (listed[b[2 + k]]) b[2 + n++] = b[2 + k], ++kept[part];
+                b[0] = kept[0], b[1] = kept[1];
+            }
         data.insert(data.end(), groundTiles.lists.begin(), groundTiles.lists.end());
     }
     for (size_t i = 0; i < draws.size(); ++i) {
@@ -346,7 +359,8 @@ RasterImage RasterRenderer::render() {
     const TapCounts taps = m.opt.softShadows ? tapsFor(n, m.opt.tapBudget > 0 ? m.opt.tapBudget : kDefaultTapBudget)
                                              : TapCounts{};
     // PCSS reads up to the largest search radius around a lookup (frameConstants: shadow.y).
-    m.uploadMapLists(taps.soft ? std::max(4.0, m.shadowRes / 8.0) : 0.0);
+    m.uploadMapLists(taps.soft ? std::max(4.0, m.shadowRes / 8.0) : 0.0,
+                     m.concentratedSoftOn(taps) ? m.concentratedMaps : std::vector<uint32_t>{});
     m.updateDescriptors();
 
     const RasterFrame frame = m.frameConstants(taps);

@@ -132,7 +132,7 @@ struct RasterRenderer::Impl {
     // slider step redraws the maps of the lights that changed, not a regrouped set.
     void groupLights();
     void uploadLights();
-    void uploadMapLists(double reachTexels);
+    void uploadMapLists(double reachTexels, const std::vector<uint32_t>& apart);
     void prepareTargets();
     void updateDescriptors();
     RasterFrame frameConstants(const TapCounts& taps) const;

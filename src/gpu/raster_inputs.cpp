@@ -21,16 +21,7 @@ void RasterRenderer::Impl::uploadEnvironment(const EnvMap& map) {
     while ((uint32_t(m.width) > maxDim || uint32_t(m.height) > maxDim ||
             double(m.width) * m.height * 16 > double(budget) / 4) &&
            m.width > 1 && m.height > 1) {
-        EnvMap h;
-        h.width = m.width / 2;
-        h.height = m.height / 2;
-        h.rgb.assign(size_t(h.width) * size_t(h.height) * 3, 0.0f);
-        for (int y = 0; y < h.height; ++y)
-            for (int x = 0; x < h.width; ++x)
-                for (int c = 0; c < 3; ++c)
-                    h.pixel(x, y)[c] = 0.25f * (m.pixel(2 * x, 2 * y)[c] + m.pixel(2 * x + 1, 2 * y)[c] +
-                                                m.pixel(2 * x, 2 * y + 1)[c] + m.pixel(2 * x + 1, 2 * y + 1)[c]);
-        m = std::move(h);
+        m = halveMap(m);
         ++halvings;
     }
     if (halvings)
@@ -42,8 +33,10 @@ void RasterRenderer::Impl::uploadEnvironment(const EnvMap& map) {
     // Split-sum: computed now if on, else when setSplitSum(true) asks (1/2 s for the chain).
     splitSumStale = true;
     prefilteredLevels = 0;
-    if (!prefiltered) prefiltered = uploadTexture({&black1x1()});  // the descriptor needs an image
-    if (opt.splitSum) prepareSplitSum(map);
+    if (opt.splitSum)
+        prepareSplitSum(map);  // sets prefiltered
+    else if (!prefiltered)
+        prefiltered = uploadTexture({&black1x1()});  // the descriptor needs an image
     descriptorsDirty = true;
 }
 
@@ -68,6 +61,7 @@ void RasterRenderer::Impl::prepareSplitSum(const EnvMap& map) {
         for (const EnvMap& lv : pm.levels) mips.push_back(&lv);
         prefiltered = uploadTexture(mips);
         prefilteredLevels = levels;
+        if (brdfLut->desc.width <= 1) uploadBrdfLut();  // once per renderer, on first use
     } else {
         prefiltered = uploadTexture({&black1x1()});
         if (map.width > 1)
@@ -153,7 +147,7 @@ OwnedImage RasterRenderer::Impl::uploadTexture(const std::vector<const EnvMap*>&
     return img;
 }
 
-// The split-sum BRDF table (A, B in red, green), once per renderer.
+// The split-sum BRDF table (A, B in red, green), once per renderer that uses split-sum.
 void RasterRenderer::Impl::uploadBrdfLut() {
     const BrdfLut lut = computeBrdfLut(32, 512);
     EnvMap m;

@@ -67,12 +67,7 @@ EnvSample EnvSampler::sample(double u1, double u2) const {
     return s;
 }
 
-void EnvSampler::pixelOf(const glm::dvec3& d, int& u, int& v) const {
-    double theta, phi;
-    thetaPhiFromDirection(d, theta, phi);
-    u = std::clamp(int(std::floor(phi / kTwoPi * width_)), 0, width_ - 1);
-    v = std::clamp(int(std::floor(theta / kPi * height_)), 0, height_ - 1);
-}
+void EnvSampler::pixelOf(const glm::dvec3& d, int& u, int& v) const { pixelOfDirection(d, width_, height_, u, v); }
 
 double EnvSampler::pdf(const glm::dvec3& d) const {
     if (!(total_ > 0)) return 0.0;

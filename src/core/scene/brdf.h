@@ -161,6 +161,16 @@ inline double brdfPdf(const ShadingParams& p, const glm::dvec3& n, const glm::dv
     return pdf;
 }
 
+// A GGX half-vector in the frame (t, b, n) from two uniforms in [0, 1): D(h) (n.h) has CDF
+// u = tan^2 theta_h / (alpha^2 + tan^2 theta_h), inverted.
+inline glm::dvec3 ggxHalfVector(double alpha, double u1, double u2, const glm::dvec3& t, const glm::dvec3& b,
+                                const glm::dvec3& n) {
+    const double a2 = alpha * alpha, phi = kTwoPi * u2;
+    const double cosH = 1.0 / std::sqrt(1.0 + a2 * u1 / (1.0 - u1));
+    const double sinH = std::sqrt(std::max(0.0, 1.0 - cosH * cosH));
+    return sinH * std::cos(phi) * t + sinH * std::sin(phi) * b + cosH * n;
+}
+
 // A direction l from three uniforms in [0, 1): u0 picks the lobe, (u1, u2) the direction.
 // Directions below the horizon of n (possible for the GGX lobe) are returned as they are;
 // brdfCos is 0 there.
@@ -175,11 +185,7 @@ inline glm::dvec3 brdfSample(const ShadingParams& p, const glm::dvec3& n, const 
         const double r = std::sqrt(u1);
         return r * std::cos(phi) * t + r * std::sin(phi) * b + std::sqrt(std::max(0.0, 1.0 - u1)) * n;
     }
-    // GGX: D(h) (n.h) has CDF in tan^2 theta_h = alpha^2 u / (1 - u).
-    const double a2 = p.alpha * p.alpha;
-    const double cosH = 1.0 / std::sqrt(1.0 + a2 * u1 / (1.0 - u1));
-    const double sinH = std::sqrt(std::max(0.0, 1.0 - cosH * cosH));
-    const glm::dvec3 h = sinH * std::cos(phi) * t + sinH * std::sin(phi) * b + cosH * n;
+    const glm::dvec3 h = ggxHalfVector(p.alpha, u1, u2, t, b, n);
     return 2.0 * glm::dot(v, h) * h - v;
 }
 

@@ -16,17 +16,27 @@ namespace envlight {
 
 namespace {
 
-// GGX half-vector with density D(h) (n.h), in the frame (t, b, n): cos^2 theta_h =
-// (1 - u) / (1 + (alpha^2 - 1) u) inverts the CDF of that density.
-glm::dvec3 sampleHalfVector(double u1, double u2, double alpha, const glm::dvec3& t, const glm::dvec3& b,
-                            const glm::dvec3& n) {
-    const double a2 = alpha * alpha;
-    const double c2 = (1.0 - u1) / (1.0 + (a2 - 1.0) * u1);
-    const double c = std::sqrt(c2), s = std::sqrt(std::max(0.0, 1.0 - c2)), phi = kTwoPi * u2;
-    return glm::normalize(t * (s * std::cos(phi)) + b * (s * std::sin(phi)) + n * c);
+const float* lookup(const EnvMap& m, const glm::dvec3& d) {
+    int x, y;
+    pixelOfDirection(d, m.width, m.height, x, y);
+    return m.pixel(x, y);
 }
 
-EnvMap halve(const EnvMap& m) {
+template <class F>
+void parallelRows(int rows, F&& row) {
+    const int threads = std::clamp(int(std::thread::hardware_concurrency()), 1, std::max(rows, 1));
+    std::vector<std::thread> pool;
+    for (int t = 1; t < threads; ++t)
+        pool.emplace_back([&, t] {
+            for (int y = t; y < rows; y += threads) row(y);
+        });
+    for (int y = 0; y < rows; y += threads) row(y);
+    for (std::thread& th : pool) th.join();
+}
+
+}  // namespace
+
+EnvMap halveMap(const EnvMap& m) {
     EnvMap h;
     h.width = std::max(1, m.width / 2);
     h.height = std::max(1, m.height / 2);
@@ -48,28 +58,6 @@ EnvMap halve(const EnvMap& m) {
     return h;
 }
 
-const float* lookup(const EnvMap& m, const glm::dvec3& d) {
-    double theta, phi;
-    thetaPhiFromDirection(d, theta, phi);
-    const int x = std::clamp(int(phi / kTwoPi * m.width), 0, m.width - 1);
-    const int y = std::clamp(int(theta / kPi * m.height), 0, m.height - 1);
-    return m.pixel(x, y);
-}
-
-template <class F>
-void parallelRows(int rows, F&& row) {
-    const int threads = std::clamp(int(std::thread::hardware_concurrency()), 1, std::max(rows, 1));
-    std::vector<std::thread> pool;
-    for (int t = 1; t < threads; ++t)
-        pool.emplace_back([&, t] {
-            for (int y = t; y < rows; y += threads) row(y);
-        });
-    for (int y = 0; y < rows; y += threads) row(y);
-    for (std::thread& th : pool) th.join();
-}
-
-}  // namespace
-
 BrdfLut computeBrdfLut(int size, int samples) {
     if (size < 2 || samples < 16) throw std::invalid_argument("BRDF LUT: size >= 2 and samples >= 16");
     BrdfLut lut;
@@ -86,7 +74,7 @@ BrdfLut computeBrdfLut(int size, int samples) {
             // D Vis (n.l) x {1 - w, w} over that density is Vis (n.l) 4 (v.h) / (n.h) x {1 - w, w}.
             double sa = 0, sb = 0, qa = 0, qb = 0;
             for (int s = 0; s < samples; ++s) {
-                const glm::dvec3 h = sampleHalfVector((s + 0.5) / samples, radicalInverse2(uint32_t(s)), alpha, t, b, n);
+                const glm::dvec3 h = ggxHalfVector(alpha, (s + 0.5) / samples, radicalInverse2(uint32_t(s)), t, b, n);
                 const double vh = glm::dot(v, h);
                 const glm::dvec3 l = 2.0 * vh * h - v;
                 double a = 0, bb = 0;
@@ -115,7 +103,7 @@ PrefilteredMap prefilterEnvironment(const EnvMap& map, int baseWidth, int levels
     if (levels < 2 || samples < 1 || baseWidth < 16) throw std::invalid_argument("prefilterEnvironment: bad arguments");
     // Box-filtered source chain from the (resampled) base: chain[m] has width base.width >> m.
     std::vector<EnvMap> chain{map.width > baseWidth ? smoothPart(map, INFINITY, baseWidth) : map};
-    while (chain.back().width > 8 && chain.back().height > 4) chain.push_back(halve(chain.back()));
+    while (chain.back().width > 8 && chain.back().height > 4) chain.push_back(halveMap(chain.back()));
     const size_t base = 0;
     const double omegaP = (kTwoPi / chain[0].width) * (kPi / chain[0].height);
     PrefilteredMap out;
@@ -138,7 +126,7 @@ PrefilteredMap prefilterEnvironment(const EnvMap& map, int baseWidth, int levels
         };
         std::vector<Sample> table;
         for (int s = 0; s < S; ++s) {
-            const glm::dvec3 h = sampleHalfVector((s + 0.5) / S, radicalInverse2(uint32_t(s)), alpha, {1, 0, 0}, {0, 1, 0},
+            const glm::dvec3 h = ggxHalfVector(alpha, (s + 0.5) / S, radicalInverse2(uint32_t(s)), {1, 0, 0}, {0, 1, 0},
                                                   {0, 0, 1});
             const glm::dvec3 l = 2.0 * h.z * h - glm::dvec3(0, 0, 1);
             if (l.z <= 0.0) continue;

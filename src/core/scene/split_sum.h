@@ -51,6 +51,11 @@ struct BrdfLut {
 };
 BrdfLut computeBrdfLut(int size = 32, int samples = 1024);
 
+// The map at half the width and height (rounded down, at least 1): each pixel the mean of the
+// 2x2 it covers, the last row or column repeated for odd sizes. The prefiltered chain's levels
+// and the renderer's fit of a map into the device's texture limits.
+EnvMap halveMap(const EnvMap& m);
+
 // Level k of `levels`: perceptual roughness k / (levels - 1), width max(8, baseWidth >> k),
 // height width / 2. Level 0 is the map box-filtered to baseWidth (a mirror); the others are
 // GGX-prefiltered with samples x 2^(k-1) half-vector samples per texel (Hammersley; the same

@@ -81,6 +81,32 @@ EnvMap smoothMap(int w, int h) {
     return m;
 }
 
+// Levels [first, levels) of pm at the given texels (as fractions of the level's size, plus an
+// offset) against prefilteredRadianceBruteForce of ref, each channel within bound (relative);
+// returns the worst relative error.
+struct Texel {
+    double fx, fy;
+    int dx, dy;
+};
+double expectLevelsMatchBruteForce(const PrefilteredMap& pm, const EnvMap& ref, int first, const std::vector<Texel>& texels,
+                                   double bound) {
+    double worst = 0;
+    const int levels = int(pm.levels.size());
+    for (int k = first; k < levels; ++k) {
+        const EnvMap& lv = pm.levels[size_t(k)];
+        for (const Texel& t : texels) {
+            const int x = int(t.fx * lv.width) + t.dx, y = int(t.fy * lv.height) + t.dy;
+            const glm::dvec3 r = directionFromThetaPhi(pixelTheta(y, lv.height), pixelPhi(x, lv.width));
+            const glm::dvec3 want = prefilteredRadianceBruteForce(ref, r, double(k) / (levels - 1));
+            for (int c = 0; c < 3; ++c) {
+                EXPECT_NEAR(lv.pixel(x, y)[c], want[c], bound * want[c]) << "level " << k << " texel " << x << "," << y;
+                worst = std::max(worst, std::abs(lv.pixel(x, y)[c] / want[c] - 1.0));
+            }
+        }
+    }
+    return worst;
+}
+
 TEST(SplitSum, prefilteredLevelsAgreeWithBruteForceIntegrationOfTheMap) {
     const EnvMap map = smoothMap(128, 64);
     const PrefilteredMap pm = prefilterEnvironment(map, 128, 6, 256);
@@ -93,18 +119,7 @@ TEST(SplitSum, prefilteredLevelsAgreeWithBruteForceIntegrationOfTheMap) {
     // lookups against the exact weighted sum over every pixel. The map varies on the scale of
     // its 0.5-rad lobe, so the lookups' blur and the sampling error stay small: measured 0.49 %
     // (printed); the bound, 1 %, fails on any change that doubles it.
-    double worst = 0;
-    for (int k = 2; k < 6; ++k) {
-        const EnvMap& lv = pm.levels[size_t(k)];
-        for (const auto& [x, y] : {std::pair{1, 1}, std::pair{lv.width / 3, lv.height / 2}, std::pair{lv.width - 1, lv.height - 2}}) {
-            const glm::dvec3 r = directionFromThetaPhi(pixelTheta(y, lv.height), pixelPhi(x, lv.width));
-            const glm::dvec3 want = prefilteredRadianceBruteForce(map, r, double(k) / 5);
-            for (int c = 0; c < 3; ++c) {
-                EXPECT_NEAR(lv.pixel(x, y)[c], want[c], 0.01 * want[c]) << "level " << k << " texel " << x << "," << y;
-                worst = std::max(worst, std::abs(lv.pixel(x, y)[c] / want[c] - 1.0));
-            }
-        }
-    }
+    const double worst = expectLevelsMatchBruteForce(pm, map, 2, {{0, 0, 1, 1}, {1.0 / 3, 0.5, 0, 0}, {1, 1, -1, -2}}, 0.01);
     std::printf("smooth 128x64 map, prefiltered levels 2-5: worst relative error %.4f\n", worst);
     // A constant map stays constant at every level (the normalised weights sum to 1).
     EnvMap flat = map;
@@ -242,18 +257,7 @@ TEST(SplitSum, prefilteredChainOfAnEightKMapAgreesWithBruteForce) {
     ASSERT_EQ(pm.levels.size(), 6u);
     EXPECT_EQ(pm.levels[0].width, 1024);
     const EnvMap ref = smoothPart(big, T, 2048);
-    double worst = 0;
-    for (int k = 3; k < 6; ++k) {
-        const EnvMap& lv = pm.levels[size_t(k)];
-        for (const auto& [x, y] : {std::pair{lv.width / 4, lv.height / 3}, std::pair{lv.width / 2 + 3, lv.height / 2 - 2}}) {
-            const glm::dvec3 r = directionFromThetaPhi(pixelTheta(y, lv.height), pixelPhi(x, lv.width));
-            const glm::dvec3 want = prefilteredRadianceBruteForce(ref, r, double(k) / 5);
-            for (int c = 0; c < 3; ++c) {
-                EXPECT_NEAR(lv.pixel(x, y)[c], want[c], 0.035 * want[c]) << "level " << k << " texel " << x << "," << y;
-                worst = std::max(worst, std::abs(lv.pixel(x, y)[c] / want[c] - 1.0));
-            }
-        }
-    }
+    const double worst = expectLevelsMatchBruteForce(pm, ref, 3, {{0.25, 1.0 / 3, 0, 0}, {0.5, 0.5, 3, -2}}, 0.035);
     std::printf("8192x4096 map, prefiltered levels 3-5: worst relative error %.3f\n", worst);
 }
 
