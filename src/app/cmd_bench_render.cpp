@@ -90,6 +90,8 @@ struct Row {
     double lightsMs = 0;  // cuts + lights (the SAT is per map, reported once)
     double shadowMs = 0, shadingMs = 0, renderMs = 0;
     ImageMetrics err, errTrim;  // all geometry pixels; without the reference's brightest 0.1 %
+    int64_t uncovered = 0;      // raster rows: the reference's geometry pixels the raster leaves
+                                // uncovered (coverage ties), out of err and errTrim
     int shadowRes = 0;
     Match match, matchTrim;     // raster rows only
     double speedup() const { return match.mcMs / renderMs; }
@@ -196,8 +198,10 @@ public:
                         row[j].shadowRes = r.stats().shadowResolution;
                     }
                 for (size_t j = 0; j < modes.size(); ++j) {
-                    row[j].err = compareImages(ref_.rgb, img[j].rgb, mask_);
-                    row[j].errTrim = compareImages(ref_.rgb, img[j].rgb, maskTrim_);
+                    // Over the pixels both renders cover (image_compare.h withTestCoverage: a
+                    // coverage tie compares floor with background, not the lighting).
+                    row[j].err = compareImages(ref_.rgb, img[j].rgb, withTestCoverage(mask_, img[j].alpha, &row[j].uncovered));
+                    row[j].errTrim = compareImages(ref_.rgb, img[j].rgb, withTestCoverage(maskTrim_, img[j].alpha));
                     std::fprintf(stderr, "bench render: %s: %s %d lights (%s specular): %.1f ms, relRMSE %.4f (%.4f trimmed)\n",
                                  label_.c_str(), row[j].method.c_str(), row[j].n, modes[j].c_str(), row[j].renderMs,
                                  row[j].err.relRmse, row[j].errTrim.relRmse);
@@ -374,17 +378,17 @@ int runBenchRender(const BenchRenderOptions& o, GlobalOptions& g) {
     // CSV: one row per render; the Monte Carlo match columns are empty on Monte Carlo rows.
     std::ostringstream csv;
     csv << "scene,method,specular,n,lights_ms,shadow_pass_ms,shading_pass_ms,render_ms,relrmse,relrmse_trimmed,relmse,psnr,"
-           "bias,shadow_res,mc_spp,mc_ms,speedup,mc_spp_trimmed,mc_ms_trimmed,speedup_trimmed\n";
+           "bias,shadow_res,mc_spp,mc_ms,speedup,mc_spp_trimmed,mc_ms_trimmed,speedup_trimmed,uncovered_px\n";
     for (const auto& s : scenes)
         for (const Row& r : s->rows) {
             csv << r.scene << "," << r.method << "," << r.specular << "," << r.n << "," << r.lightsMs << "," << r.shadowMs << ","
                 << r.shadingMs << "," << r.renderMs << "," << r.err.relRmse << "," << r.errTrim.relRmse << ","
                 << r.err.relMse << "," << r.err.psnr << "," << r.err.bias << "," << r.shadowRes;
             if (r.method == "Monte Carlo")
-                csv << ",,,,,,\n";
+                csv << ",,,,,,,\n";
             else
                 csv << "," << r.match.spp << "," << r.match.mcMs << "," << r.speedup() << "," << r.matchTrim.spp << ","
-                    << r.matchTrim.mcMs << "," << r.speedupTrim() << "\n";
+                    << r.matchTrim.mcMs << "," << r.speedupTrim() << "," << r.uncovered << "\n";
         }
     writeOutputFile(csvPath(o), csv.str());
 
@@ -402,7 +406,9 @@ int runBenchRender(const BenchRenderOptions& o, GlobalOptions& g) {
        << estimatorName(o.estimator == "light" ? Estimator::Light : Estimator::Mis)
        << ", stratified). Error: relRMSE = sqrt(sum (t-r)^2 / sum r^2) over the geometry pixels against a "
        << o.refSpp << "-spp Monte Carlo reference (`envlight compare --mask geometry`); trimmed: the same without "
-          "the reference's brightest 0.1 % of those pixels (so that one glint cannot decide). Speedup: Monte "
+          "the reference's brightest 0.1 % of those pixels (so that one glint cannot decide). Raster rows "
+          "leave out the reference's geometry pixels the raster does not cover (uncovered px: coverage ties, pixel "
+          "centres within the rasterizer's sub-pixel snapping of an edge, where floor meets background). Speedup: Monte "
           "Carlo's time to reach the row's error (spp interpolated between the 1, 2, 4, ... spp renders, "
           "log-log) over the raster's time; > marks a Monte Carlo that stayed above the error up to "
           "--ref-spp. Light generation: SAT "
@@ -415,14 +421,14 @@ int runBenchRender(const BenchRenderOptions& o, GlobalOptions& g) {
         md << "Reference: " << fmt("%.1f", s->refMs() / 1e3) << " s, its own estimated relRMSE "
            << fmt("%.2g", s->refNoise()) << ".\n\n";
         md << "| method | specular | N | raster ms (shadow + shading) | relRMSE | MC spp | speedup | relRMSE trimmed | "
-              "MC spp | speedup trimmed |\n|---|---|---|---|---|---|---|---|---|---|\n";
+              "MC spp | speedup trimmed | uncovered px |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
         for (const Row& r : s->rows) {
             if (r.method == "Monte Carlo") continue;
             md << "| " << r.method << " | " << r.specular << " | " << r.n << " | " << fmt("%.1f", r.renderMs) << " (" << fmt("%.1f", r.shadowMs)
                << " + " << fmt("%.1f", r.shadingMs) << ") | " << fmt("%.4f", r.err.relRmse) << " | "
                << (o.noSearch ? "-" : fmt("%.0f", r.match.spp)) << " | **" << speedup(r.match, r.speedup()) << "** | "
                << fmt("%.4f", r.errTrim.relRmse) << " | " << (o.noSearch ? "-" : fmt("%.0f", r.matchTrim.spp)) << " | **"
-               << speedup(r.matchTrim, r.speedupTrim()) << "** |\n";
+               << speedup(r.matchTrim, r.speedupTrim()) << "** | " << r.uncovered << " |\n";
         }
         md << "\n| Monte Carlo spp | ms | relRMSE | relRMSE trimmed | relMSE |\n|---|---|---|---|---|\n";
         for (const Row& r : s->rows)

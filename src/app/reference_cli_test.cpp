@@ -135,13 +135,15 @@ TEST(BenchRenderCli, writesTablesCsvAndContactSheetForATinyRun) {
     int rows = 0, rasterRowsWithSpeedups = 0, splitSumRows = 0, lightsRows = 0;
     for (std::string line; std::getline(csv, line);) {
         ++rows;
-        // Raster rows carry the specular they used and a positive speedup for both metrics in
-        // the last columns.
+        // Raster rows carry the specular they used, a positive speedup for both metrics and the
+        // count of uncovered pixels in the last columns.
         if (line.find("Monte Carlo") != std::string::npos) continue;
         std::vector<std::string> cells;
         std::stringstream ss(line);
         for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
-        ASSERT_EQ(cells.size(), 20u) << line;
+        ASSERT_EQ(cells.size(), 21u) << line;
+        EXPECT_GE(std::stoll(cells[20]), 0) << line;
+        EXPECT_LT(std::stoll(cells[20]), 32 * 18 / 100) << line;  // ties: a handful at most
         splitSumRows += cells[2] == "split-sum";
         lightsRows += cells[2] == "lights";
         if (std::stod(cells[16]) > 0 && std::stod(cells[19]) > 0) ++rasterRowsWithSpeedups;

@@ -73,6 +73,19 @@ std::vector<uint8_t> withoutBrightestPixels(const EnvMap& ref, const std::vector
     return out;
 }
 
+std::vector<uint8_t> withTestCoverage(const std::vector<uint8_t>& mask, const std::vector<float>& testAlpha,
+                                      int64_t* uncovered) {
+    if (mask.size() != testAlpha.size()) throw std::logic_error("mask size differs from the alpha channel's");
+    std::vector<uint8_t> out(mask.size());
+    int64_t off = 0;
+    for (size_t p = 0; p < mask.size(); ++p) {
+        out[p] = mask[p] && testAlpha[p] > 0.5f;
+        off += mask[p] && !out[p];
+    }
+    if (uncovered) *uncovered = off;
+    return out;
+}
+
 RgbaImage readExrRgba(const std::string& path, const LoadOptions& options) {
     RgbaImage img;
     LoadedMap lm = loadEnvMap(path, options);  // vets the file; throws InputError

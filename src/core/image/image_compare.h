@@ -51,6 +51,15 @@ ImageMetrics compareImages(const EnvMap& reference, const EnvMap& test, const st
 // Throws std::logic_error for a fraction outside [0, 1) or a mask of the wrong size.
 std::vector<uint8_t> withoutBrightestPixels(const EnvMap& reference, const std::vector<uint8_t>& mask, double fraction);
 
+// The pixels of `mask` (the reference's geometry) that the test image covers too (testAlpha >
+// 0.5), and in *uncovered the number it does not. Why: a raster and a ray-traced reference
+// disagree on coverage where a pixel centre lies within the rasterizer's sub-pixel snapping of
+// an edge (1/256 pixel on llvmpipe); such a pixel compares floor with background, a coverage
+// tie, not a shading error, and one of them can hold half of a scene's squared error. Pixels
+// the test covers outside `mask` are out already. Throws std::logic_error on a size mismatch.
+std::vector<uint8_t> withTestCoverage(const std::vector<uint8_t>& mask, const std::vector<float>& testAlpha,
+                                      int64_t* uncovered = nullptr);
+
 struct RgbaImage {
     EnvMap rgb;
     std::vector<float> alpha;  // empty when the file has no "A" channel

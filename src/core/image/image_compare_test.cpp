@@ -121,5 +121,25 @@ TEST(ImageCompare, brightestPixelsLeftOutAreTheCeilOfTheFractionWithinTheMask) {
     EXPECT_THROW(withoutBrightestPixels(r, {1, 0}, 0.001), std::logic_error);
 }
 
+TEST(ImageCompare, pixelsTheTestLeavesUncoveredAreCountedAndLeftOutOfTheComparison) {
+    EnvMap r = testutil::constantMap(20, 10, 1.0f);
+    std::vector<uint8_t> mask(r.pixelCount(), 1);
+    mask[5] = 0;  // background in the reference
+    std::vector<float> alpha(r.pixelCount(), 1.0f);
+    alpha[17] = 0.0f;  // a coverage tie: the reference's floor, the test's background
+    alpha[5] = 0.0f;   // background in both: not counted
+    EnvMap t = r;
+    t.pixel(17, 0)[0] = t.pixel(17, 0)[1] = t.pixel(17, 0)[2] = 0.0f;
+    int64_t off = -1;
+    const std::vector<uint8_t> both = withTestCoverage(mask, alpha, &off);
+    EXPECT_EQ(off, 1);
+    EXPECT_EQ(both[17], 0);
+    EXPECT_EQ(both[5], 0);
+    EXPECT_EQ(std::count(both.begin(), both.end(), 1), int64_t(r.pixelCount()) - 2);
+    EXPECT_GT(compareImages(r, t, mask).relRmse, 0.05);  // one pixel of 199 decides
+    EXPECT_EQ(compareImages(r, t, both).relRmse, 0.0);
+    EXPECT_THROW(withTestCoverage(mask, {1.0f}), std::logic_error);
+}
+
 }  // namespace
 }  // namespace envlight
