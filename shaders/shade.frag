@@ -163,18 +163,42 @@ float visibility(uint i, vec3 p, vec3 ng, float nlg, vec2 cs, int nb, int np) {
     return vis / float(n);
 }
 
+// L_hi of light i as a disc (RasterLight.hiDisc): the mean of the GGX term over the disc rule's
+// `taps` points (frame.disc, two per entry), times n.l, per unit of irradiance.
+// Why: a lobe about as narrow as the sun (chrome, roughness 0.15: alpha 0.0225 against the
+// builtin sky's 0.02 rad sun) is not the lobe at the sun's centre: bench_scene's glint pixel
+// came out 3.3 % bright with the sun as one point, and that pixel is 99.7 % of the 16-light
+// squared error. Widening alpha by the disc instead matches the peak only (off the peak it made
+// that pixel 5.7 % dark). Points below either horizon add nothing.
+vec3 discGgx(uint i, Lobe lobe, vec3 ns, vec3 ng, vec3 v, int taps) {
+    const vec4 d = lights[i].hiDisc;
+    const vec3 c = d.xyz;
+    const vec3 e1 = normalize(cross(c, abs(c.y) < 0.9 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0)));
+    const vec3 e2 = cross(c, e1);
+    vec3 sum = vec3(0.0);
+    for (int k = 0; k < taps / 2; ++k)
+        for (int j = 0; j < 2; ++j) {
+            const vec2 q = j == 0 ? frame.disc[k].xy : frame.disc[k].zw;
+            const vec3 lk = normalize(c + d.w * (q.x * e1 + q.y * e2));
+            const float nlk = dot(ns, lk);
+            if (nlk > 0.0 && dot(ng, lk) > 0.0) sum += ggxCos(lobe, ns, v, lk, nlk);
+        }
+    return sum / float(max(taps, 1));
+}
+
 // Light i's terms at this pixel, added to irr (n.l rgb: the diffuse term over diffuse / pi) and
 // to hi and lo (its GGX term split by h = rgb.w, L_hi's share of the light: core/scene/
 // split_sum.h); nothing below the visible side's geometric horizon (where the light would pass
-// through the surface) or the shading normal's.
-void addLightTerms(uint i, Lobe lobe, vec3 ns, vec3 ng, vec3 v, inout vec3 irr, inout vec3 hi, inout vec3 lo) {
+// through the surface) or the shading normal's. discTaps > 0: L_hi's GGX term over its disc
+// (discGgx; a trip count per draw, material.metallic.z, so that only narrow lobes pay).
+void addLightTerms(uint i, Lobe lobe, vec3 ns, vec3 ng, vec3 v, int discTaps, inout vec3 irr, inout vec3 hi, inout vec3 lo) {
     const vec3 l = lights[i].direction.xyz;
     const float nl = dot(ns, l);
     if (dot(ng, l) <= 0.0 || nl <= 0.0) return;
     const vec4 rgbh = lights[i].rgb;
     irr += nl * rgbh.rgb;
     const vec3 s = ggxCos(lobe, ns, v, l, nl) * rgbh.rgb;
-    hi += s * rgbh.w;
+    hi += (discTaps > 0 ? discGgx(i, lobe, ns, ng, v, discTaps) * rgbh.rgb : s) * rgbh.w;
     lo += s * (1.0 - rgbh.w);
 }
 
@@ -188,15 +212,16 @@ struct Sums {
 
 // Shadow map g: the terms of its lights (one, or a group sharing the map), then one visibility
 // for all of them. lookup false: the map is known to leave this pixel unshadowed (a lit ground
-// tile), so no lookup. soft: PCSS even in a hard pipeline (the concentrated part's maps). cs
-// rotates the pixel's tap disks for this map.
+// tile), so no lookup. soft: PCSS even in a hard pipeline (the concentrated part's maps), and
+// their L_hi over its disc (discTaps, addLightTerms). cs rotates the pixel's tap disks for this map.
 void addMap(uint g, bool lookup, bool soft, Lobe lobe, vec3 ns, vec3 ng, vec3 v, bool shadows, vec2 cs, inout Sums s) {
     vec3 irr = vec3(0.0), hi = vec3(0.0), lo = vec3(0.0);
+    const int discTaps = soft ? int(material.metallic.z) : 0;
     if (kOneLightPerMap) {
-        addLightTerms(g, lobe, ns, ng, v, irr, hi, lo);
+        addLightTerms(g, lobe, ns, ng, v, discTaps, irr, hi, lo);
     } else {
         const uint first = shadowMaps[g].range.x, end = first + shadowMaps[g].range.y;
-        for (uint i = first; i < end; ++i) addLightTerms(i, lobe, ns, ng, v, irr, hi, lo);
+        for (uint i = first; i < end; ++i) addLightTerms(i, lobe, ns, ng, v, discTaps, irr, hi, lo);
     }
     const float d = dot(irr, Y);
     s.diffAll += d;
@@ -277,8 +302,8 @@ void main() {
     // reference lies on those edge pixels. A loop over those maps only (a real loop on llvmpipe:
     // no cost where there are none).
     if (!kSoftShadows && kConcentratedSoft) {
-        for (uint s = 0u; s < frame.concentrated.x; ++s) {
-            const uint g = frame.concentrated[s + 1u];
+        for (uint s = 0u; s < frame.concentrated[0].x; ++s) {
+            const uint g = frame.concentrated[(s + 1u) / 4u][(s + 1u) % 4u];
             const float a = rot0 + float(g + 1u) * GOLDEN_ANGLE;  // map g's own disk rotation
             addMap(g, true, true, lobe, ns, ng, v, shadows, vec2(cos(a), sin(a)), sums);
         }

@@ -10,6 +10,7 @@
 #include <glm/geometric.hpp>
 
 #include "core/frame.h"
+#include "core/scene/brdf.h"
 #include "gpu/raster_impl.h"
 #include "gpu/shaders.h"
 #include "gpu/vk_check.h"
@@ -190,6 +191,17 @@ void RasterRenderer::Impl::uploadMapLists(double reachTexels, const std::vector<
     uploadToBuffer(ctx, mapLists.get(), data.data(), bytes);
 }
 
+// L_hi as a disc (shade.frag discGgx, RASTER_DISC_POINTS points) for the draws
+// whose GGX lobe is narrow next to the largest disc: alpha < 4 a. Broader lobes keep the point,
+// whose error against the disc falls as (a / alpha)^2.
+void RasterRenderer::Impl::setDiscTaps(bool concentratedLoop) {
+    for (Draw& d : draws) {
+        const float rough = d.material.baseColorRoughness.w, alpha = std::max(rough * rough, float(kMinAlpha));
+        const bool narrow = concentratedLoop && splitSumOn() && hiDiscMax > 0.25f * alpha;
+        d.material.metallic.z = narrow ? float(RASTER_DISC_POINTS) : 0.0f;
+    }
+}
+
 // Hard shadows, and the concentrated part's maps get PCSS (kShadeHardConcentratedSoft).
 bool RasterRenderer::Impl::concentratedSoftOn(const TapCounts& taps) const {
     return !taps.soft && opt.shadows && opt.softConcentrated && !concentratedMaps.empty();
@@ -238,8 +250,8 @@ RasterFrame RasterRenderer::Impl::frameConstants(const TapCounts& taps) const {
     if (concentratedSoftOn(taps)) {
         tc.blocker = kConcentratedBlockerTaps;
         tc.filter = kConcentratedFilterTaps;
-        fr.concentrated.x = uint32_t(concentratedMaps.size());
-        for (size_t i = 0; i < concentratedMaps.size(); ++i) fr.concentrated[int(i) + 1] = concentratedMaps[i];
+        fr.concentrated[0].x = uint32_t(concentratedMaps.size());
+        for (size_t i = 0; i < concentratedMaps.size(); ++i) fr.concentrated[(i + 1) / 4][int(i + 1) % 4] = concentratedMaps[i];
     }
     fr.counts = glm::uvec4(uint32_t(groups.size()), uint32_t(tc.blocker), uint32_t(tc.filter), flags);
     // Blocker search / penumbra radius capped at 1/8 of the map (beyond, the taps are too
@@ -254,6 +266,13 @@ RasterFrame RasterRenderer::Impl::frameConstants(const TapCounts& taps) const {
         const glm::vec2 blocker = k < tc.blocker ? vogel(k, tc.blocker) : glm::vec2(0.0f);
         const glm::vec2 filter = k < tc.filter ? vogel(k, tc.filter) : glm::vec2(0.0f);
         fr.taps[k] = glm::vec4(blocker, filter);
+    }
+    for (int k = 0; k < RASTER_DISC_POINTS; ++k) {
+        const int ring = k / 8, step = k % 8;
+        const double radius = std::sqrt((ring + 0.5) / 3.0), angle = 2.0 * kPi * (step + 0.5 * (ring % 2)) / 8.0;
+        const glm::vec2 p(float(radius * std::cos(angle)), float(radius * std::sin(angle)));
+        if (k % 2 == 0) fr.disc[k / 2] = glm::vec4(p, 0.0f, 0.0f);
+        else fr.disc[k / 2].z = p.x, fr.disc[k / 2].w = p.y;
     }
     return fr;
 }
@@ -377,6 +396,7 @@ RasterImage RasterRenderer::render() {
     const uint32_t mode = taps.soft && m.opt.shadows ? kShadeSoft
                           : m.concentratedSoftOn(taps)  ? kShadeHardConcentratedSoft
                                                         : kShadeHard;
+    m.setDiscTaps(mode == kShadeHardConcentratedSoft);
     m.recordShadingPass(cmd, mode);
     m.timer.stamp(cmd, kTsShade1, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT);
     const Image& result = m.opt.samples > 1 ? m.resolve.get() : m.color.get();

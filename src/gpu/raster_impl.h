@@ -120,7 +120,11 @@ struct RasterRenderer::Impl {
     void chooseConcentratedMaps(const std::vector<float>& hi);
     std::vector<uint32_t> concentratedMaps;
     std::vector<float> hiRadius;  // per light, its L_hi's angular radius (concentratedShares)
-    static constexpr int kMaxConcentratedMaps = 3, kConcentratedBlockerTaps = 8, kConcentratedFilterTaps = 24;
+    std::vector<glm::vec4> hiLobes;  // per light, its L_hi's centroid and spread (concentratedShares)
+    float hiDiscMax = 0;             // the largest L_hi disc radius among the lights (uploadLights)
+    void setDiscTaps(bool concentratedLoop);
+    static constexpr int kMaxConcentratedMaps = int(RASTER_MAX_CONCENTRATED), kConcentratedBlockerTaps = 8,
+                         kConcentratedFilterTaps = 24;
     bool splitSumOn() const { return opt.splitSum && prefilteredLevels > 0 && lightsConsistent; }
     void uploadScene(const Scene& scene);
     // Resolution wanted, then lowered (by halving) until the array fits half of the memory left.

@@ -82,8 +82,9 @@ const EnvMap& RasterRenderer::Impl::black1x1() {
 std::vector<float> RasterRenderer::Impl::concentratedShares() {
     lightsConsistent = true;
     hiRadius.assign(lights.size(), 0.0f);
+    hiLobes.assign(lights.size(), glm::vec4(0.0f));
     if (!opt.splitSum || prefilteredLevels == 0 || envMap.width <= 0) return std::vector<float>(lights.size(), 1.0f);
-    std::vector<float> h = hiPixels.fractions(envMap, lights, lightsConsistent, &hiRadius);
+    std::vector<float> h = hiPixels.fractions(envMap, lights, lightsConsistent, &hiRadius, &hiLobes);
     if (!lightsConsistent) {
         notes.push_back("split-sum specular: the lights' regions do not lie in the map; the lights give the specular");
         std::fill(h.begin(), h.end(), 1.0f);

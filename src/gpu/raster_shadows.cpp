@@ -146,6 +146,7 @@ void RasterRenderer::Impl::groupLights() {
 
 void RasterRenderer::Impl::uploadLights() {
     std::vector<RasterLight> gpuLights;
+    hiDiscMax = 0.0f;
     const std::vector<float> hi = concentratedShares();
     chooseConcentratedMaps(hi);
     std::vector<RasterShadow> gpu(groups.size());
@@ -158,8 +159,14 @@ void RasterRenderer::Impl::uploadLights() {
         for (int k : G.members) {
             const Light& L = lights[size_t(k)];
             if (!groundCannotOcclude(shadowBox, glm::normalize(L.direction))) skipGround[i] = 0;
-            gpuLights.push_back({glm::vec4(glm::vec3(glm::normalize(L.direction)), 0.0f),
-                                 glm::vec4(float(L.rgb[0]), float(L.rgb[1]), float(L.rgb[2]), hi[size_t(k)])});
+            const glm::vec3 dir(glm::normalize(L.direction));
+            // L_hi's disc: its centroid, and the radius of the uniform disc of the same spread
+            // (E[angle^2] = a^2 / 2); a light without L_hi keeps a point at its direction.
+            const glm::vec4 lobe = hi[size_t(k)] > 0.0f && size_t(k) < hiLobes.size() ? hiLobes[size_t(k)] : glm::vec4(0.0f);
+            const float disc = lobe.w > 0.0f ? std::sqrt(2.0f * lobe.w) : 0.0f;
+            hiDiscMax = std::max(hiDiscMax, disc);
+            gpuLights.push_back({glm::vec4(dir, 0.0f), glm::vec4(float(L.rgb[0]), float(L.rgb[1]), float(L.rgb[2]), hi[size_t(k)]),
+                                 disc > 0.0f ? glm::vec4(glm::vec3(lobe), disc) : glm::vec4(dir, 0.0f)});
         }
         const double a = std::min(G.angularRadius, kMaxPenumbraAngle);
         // Padded for the penumbra even with hard shadows, so --soft/--hard toggles the

@@ -196,5 +196,97 @@ TEST_F(SplitSumRender, hardShadowsSoftenTheConcentratedLightsShadowEdge) {
     EXPECT_GT(soft, 2 * hard + 10);
 }
 
+// A lobe about as narrow as the sun: the glint is the GGX term integrated over the sun's disc,
+// not the term at its centre (shade.frag discGgx). A black map but for a disc sun of radius
+// 0.04 rad (all of it L_hi), a mirror-like metal plane (F0 = F90 = 1, no diffuse, alpha 0.04:
+// the hardest case the rule meets, a lobe as wide as the disc) seen around the sun's
+// reflection, no occluders. Three images per pixel, from the C++ terms (brdf.h brdfCos):
+//  - exact: sum over the sun's pixels of the GGX term x L dOmega;
+//  - rule: the renderer's disc rule (24 points: 3 equal-area rings x 8 angles) over each
+//    light's L_hi disc (ConcentratedPixels::fractions: centroid, radius sqrt(2 E[angle^2]));
+//  - point: each light's GGX term at its direction times its irradiance (no disc).
+// The raster must match the rule to float precision (0.5 %) everywhere the glint holds 5 % of
+// its peak; the rule must be within 3 % of exact (measured 2.4 %: the second moment's disc is
+// not quite the sun's pixels), the point more than 20 % off (measured 37 %). With the sun split
+// over two lights each half becomes a disc of its own spread (rule 8 % off, point 14 %): the
+// raster still matches the rule.
+TEST_F(SplitSumRender, narrowLobeReflectsTheSunsDiscNotItsCentre) {
+    EnvMap map = constantMap(512, 256, 0.0f);
+    const glm::dvec3 sun = glm::normalize(glm::dvec3(0.5, 0.6, 0.3));
+    const double radius = 0.04;
+    std::vector<std::pair<glm::dvec3, double>> sunPixels;  // direction, L dOmega
+    for (int y = 0; y < map.height; ++y)
+        for (int x = 0; x < map.width; ++x) {
+            const glm::dvec3 d = directionFromThetaPhi(pixelTheta(y, map.height), pixelPhi(x, map.width));
+            if (std::acos(std::min(1.0, glm::dot(d, sun))) >= radius) continue;
+            for (int c = 0; c < 3; ++c) map.pixel(x, y)[c] = 1000.0f;
+            sunPixels.emplace_back(d, 1000.0 * pixelSolidAngleExact(y, map.width, map.height));
+        }
+    const Material metal{glm::vec3(1.0f), 0.2f, 1.0f};  // alpha = 0.2^2 = the sun's radius
+    const ShadingParams sp = shadingParams(metal);
+    ShadingTerms specOnly;
+    specOnly.diffuse = false;
+    const Scene scene = sceneOf({square({0, 0, 0}, {0, 1, 0}, 4.0f)}, metal);
+    const glm::dvec3 mirror(-sun.x, sun.y, -sun.z);  // the sun's reflection at the origin
+    const Camera cam = lookAt(5.0 * mirror, {0, 0, 0}, 64, 64, 20);
+    const glm::dvec3 n(0, 1, 0);
+    for (int count : {1, 2}) {
+        const std::vector<Light> lights = lightsOf(map, count);
+        bool consistent = true;
+        std::vector<float> radii;
+        std::vector<glm::vec4> lobes;
+        const std::vector<float> h =
+            ConcentratedPixels(map, concentratedThreshold(map)).fractions(map, lights, consistent, &radii, &lobes);
+        ASSERT_TRUE(consistent);
+        auto ruleAt = [&](const glm::dvec3& v, size_t i) {
+            const glm::dvec3 c = glm::normalize(glm::dvec3(lobes[i]));
+            const double a = std::sqrt(2.0 * lobes[i].w);
+            const glm::dvec3 e1 = glm::normalize(glm::cross(c, std::abs(c.y) < 0.9 ? glm::dvec3(0, 1, 0) : glm::dvec3(1, 0, 0)));
+            const glm::dvec3 e2 = glm::cross(c, e1);
+            double sum = 0;
+            for (int k = 0; k < 24; ++k) {
+                const double r = std::sqrt((k / 8 + 0.5) / 3.0), t = 2.0 * kPi * (k % 8 + 0.5 * (k / 8 % 2)) / 8.0;
+                sum += brdfCos(sp, n, v, glm::normalize(c + a * r * (std::cos(t) * e1 + std::sin(t) * e2)), specOnly).y;
+            }
+            return sum / 24.0;
+        };
+        const RasterImage img = renderHard(ctx(), true, scene, map, lights, cam);
+        std::vector<glm::dvec3> images;  // per pixel: exact, rule, point
+        double peak = 0;
+        for (int y = 0; y < cam.height; ++y)
+            for (int x = 0; x < cam.width; ++x) {
+                const glm::dvec3 v = -glm::normalize(cameraRayDirection(cam, x + 0.5, y + 0.5));
+                glm::dvec3 e(0.0);
+                for (const auto& [l, w] : sunPixels) e.x += brdfCos(sp, n, v, l, specOnly).y * w;
+                for (size_t i = 0; i < lights.size(); ++i) {
+                    const double pointTerm = brdfCos(sp, n, v, glm::normalize(lights[i].direction), specOnly).y;
+                    e.y += (h[i] * ruleAt(v, i) + (1.0 - h[i]) * pointTerm) * lights[i].rgb[1];
+                    e.z += pointTerm * lights[i].rgb[1];
+                }
+                images.push_back(e);
+                peak = std::max(peak, e.x);
+            }
+        double raster = 0, rule = 0, point = 0;
+        int counted = 0;
+        for (int y = 0; y < cam.height; ++y)
+            for (int x = 0; x < cam.width; ++x) {
+                const glm::dvec3 e = images[size_t(y) * cam.width + x];
+                if (e.x < 0.05 * peak) continue;
+                ++counted;
+                raster = std::max(raster, std::abs(img.rgb.pixel(x, y)[1] / e.y - 1.0));
+                rule = std::max(rule, std::abs(e.y / e.x - 1.0));
+                point = std::max(point, std::abs(e.z / e.x - 1.0));
+            }
+        std::printf("sun in %d light(s), glint over %d pixels: worst relative error raster vs rule %.4f, rule vs exact "
+                    "%.4f, point vs exact %.4f\n", count, counted, raster, rule, point);
+        ASSERT_GT(counted, 50);
+        EXPECT_LT(raster, 0.005);
+        if (count == 1) {
+            EXPECT_LT(rule, 0.03);
+            EXPECT_GT(point, 0.2);
+        }
+    }
+}
+
 }  // namespace
 }  // namespace envlight::gpu

@@ -12,6 +12,13 @@
 // lights (raster.cpp: tap budget).
 #define RASTER_MAX_TAPS 32
 
+// Most shadow maps that get the concentrated part's PCSS and L_hi discs in the hard pipeline
+// (RasterFrame.concentrated): at 256 lights in 64 shadow groups the builtin sky's sun spans 4.
+#define RASTER_MAX_CONCENTRATED 7u
+
+// Points of the disc rule for L_hi (shade.frag discGgx): 3 rings of equal area x 8 angles.
+#define RASTER_DISC_POINTS 24
+
 // Pixels per side of the ground's screen tiles (core/scene/ground_tiles.h: kGroundTile).
 #define RASTER_GROUND_TILE 16u
 
@@ -36,21 +43,30 @@ struct RasterFrame {
     vec4 splitSum;   // split-sum specular (shade.frag): x: prefiltered levels - 1 (LOD = roughness x),
                      // 0 = off; z: the lights' spacing sqrt(4 pi / N) rad; weight
                      // t = clamp(w - y alpha / z)
-    uvec4 concentrated;  // hard pipeline: x maps (at most 3) whose lights carry the map's
-                         // concentrated part, softened with counts.y + counts.z PCSS taps;
-                         // y, z, w: their indices (core/scene/split_sum.h, shade.frag)
+    uvec4 concentrated[2];  // hard pipeline: [0].x maps (at most RASTER_MAX_CONCENTRATED) whose
+                            // lights carry the map's concentrated part, softened with counts.y +
+                            // counts.z PCSS taps; then their indices, at flat positions 1, 2, ...
+                            // ([k / 4][k % 4]; core/scene/split_sum.h, shade.frag)
     vec4 shadow;     // x: shadow map resolution, y: max blocker-search / filter radius (texels),
                      // z: slope bias (x the receiver's depth slope per texel), w: 1 / resolution
     // Unit-disk tap positions (Vogel / sunflower: even for any count): xy the k-th of the
     // blocker search's counts.y points, zw the k-th of the filter's counts.z points. Computed
     // once on the host so the shader spends no sqrt/sin/cos per tap.
     vec4 taps[RASTER_MAX_TAPS];
+    // The disc rule (shade.frag discGgx): points 2k (xy) and 2k + 1 (zw) of the unit disc, each
+    // of weight 1 / RASTER_DISC_POINTS: radius sqrt((j + 1/2) / 3) on ring j, 8 angles offset
+    // by half a step on odd rings. Symmetric, so the rule's odd moments vanish (an 8-point Vogel
+    // disc was 6 % off on a GGX lobe as wide as the disc, this rule 0.14 %).
+    vec4 disc[RASTER_DISC_POINTS / 2];
 };
 
 // One directional light (std430): its BRDF term. Lights are stored group by group (RasterShadow.range).
 struct RasterLight {
     vec4 direction;  // xyz: unit, toward the light
     vec4 rgb;        // xyz: irradiance at normal incidence; w: h, L_hi's share of it (core/scene/split_sum.h)
+    vec4 hiDisc;     // L_hi as a disc for narrow GGX lobes (shade.frag addLightTerms): xyz the unit
+                     // centroid of the light's L_hi, w the radius (rad) of the uniform disc of the
+                     // same spread, sqrt(2 E[angle^2]); w = 0: no L_hi
 };
 
 // One shadow map (layer = index) and the lights that take their visibility from it: one light,
@@ -73,14 +89,15 @@ struct RasterShadow {
 // a block of x: lookup maps, y: lit maps, then their indices.
 struct RasterMaterial {
     vec4 baseColorRoughness;  // rgb: baseColor, a: perceptual roughness
-    vec4 metallic;            // x: metallic, y: specular weight (Material::specular; 0 + metallic 0: Lambert)
+    vec4 metallic;            // x: metallic, y: specular weight (Material::specular; 0 + metallic 0: Lambert),
+                              // z: disc taps for L_hi (shade.frag addLightTerms; 0: a point)
     uvec4 maps;               // x: first block; y: 1 = one block per 16x16 tile (the ground), row-major
                               // with z tiles per row; w: entries per block
 };
 
 #ifdef __cplusplus
-static_assert(sizeof(RasterFrame) == 208 + 16 * RASTER_MAX_TAPS, "RasterFrame layout");
-static_assert(sizeof(RasterLight) == 32, "RasterLight layout");
+static_assert(sizeof(RasterFrame) == 224 + 16 * RASTER_MAX_TAPS + 8 * RASTER_DISC_POINTS, "RasterFrame layout");
+static_assert(sizeof(RasterLight) == 48, "RasterLight layout");
 static_assert(sizeof(RasterShadow) == 112, "RasterShadow layout");
 static_assert(sizeof(RasterMaterial) == 48, "RasterMaterial layout");
 }  // namespace envlight::gpu

@@ -220,13 +220,15 @@ ConcentratedPixels::ConcentratedPixels(const EnvMap& map, double threshold) {
 }
 
 std::vector<float> ConcentratedPixels::fractions(const EnvMap& map, const std::vector<Light>& lights,
-                                                 bool& consistent, std::vector<float>* radius) const {
+                                                 bool& consistent, std::vector<float>* radius,
+                                                 std::vector<glm::vec4>* lobes) const {
     consistent = true;
     const std::vector<std::vector<int>>& cols = cols_;
     const std::vector<std::vector<double>>& hiY = hiY_;
     if (cols.size() != size_t(std::max(map.height, 0))) throw std::invalid_argument("ConcentratedPixels: another map");
     std::vector<float> out(lights.size(), 0.0f);
     if (radius) radius->assign(lights.size(), 0.0f);
+    if (lobes) lobes->assign(lights.size(), glm::vec4(0.0f));
     for (size_t i = 0; i < lights.size(); ++i) {
         const Box& b = lights[i].region;
         if (b.empty() || b.x0 < 0 || b.y0 < 0 || b.x1 > map.width || b.y1 > map.height) {
@@ -236,6 +238,7 @@ std::vector<float> ConcentratedPixels::fractions(const EnvMap& map, const std::v
         }
         const glm::dvec3 dir = glm::normalize(lights[i].direction);
         double hi = 0, hiA2 = 0;
+        glm::dvec3 hiD(0.0);
         for (int y = b.y0; y < b.y1; ++y) {
             const std::vector<int>& c = cols[size_t(y)];
             if (c.empty()) continue;
@@ -244,10 +247,11 @@ std::vector<float> ConcentratedPixels::fractions(const EnvMap& map, const std::v
             for (size_t k = size_t(std::lower_bound(c.begin(), c.end(), b.x0) - c.begin()); k < e; ++k) {
                 const double w = hiY[size_t(y)][k] * dOmega;
                 hi += w;
-                if (radius) {
+                if (radius || lobes) {
                     const glm::dvec3 d = directionFromThetaPhi(theta, pixelPhi(c[k], map.width));
                     const double a = std::acos(std::clamp(glm::dot(d, dir), -1.0, 1.0));
                     hiA2 += w * a * a;
+                    hiD += w * d;
                 }
             }
         }
@@ -263,6 +267,13 @@ std::vector<float> ConcentratedPixels::fractions(const EnvMap& map, const std::v
         }
         out[i] = float(std::clamp(hi / all, 0.0, 1.0));
         if (radius) (*radius)[i] = float(std::sqrt(2.0 * hiA2 / hi));
+        if (lobes && glm::length(hiD) > 0) {
+            // About the centroid c instead of the light's direction: E[a_c^2] = E[a^2] - angle(dir, c)^2
+            // (the parallel-axis rule, to second order in the angles).
+            const glm::dvec3 c = glm::normalize(hiD);
+            const double off = std::acos(std::clamp(glm::dot(c, dir), -1.0, 1.0));
+            (*lobes)[i] = glm::vec4(glm::vec3(c), float(std::max(hiA2 / hi - off * off, 0.0)));
+        }
     }
     return out;
 }

@@ -35,6 +35,7 @@
 #include <vector>
 
 #include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
 
 #include "core/envmap.h"
 #include "core/lights/lights.h"
@@ -104,8 +105,11 @@ public:
     // from its direction (a uniform disk of radius a: a; 0 without L_hi): the penumbra of the
     // concentrated part alone, which a region's whole energy (energyAngularRadii) overstates
     // when the region also holds much dim sky.
+    // lobes (optional): per light, xyz the unit Y(L_hi)-weighted centroid of its L_hi pixels and
+    // w the weighted mean squared angle of those pixels from that centroid (0, 0, 0, 0 without
+    // L_hi): where the light's L_hi lies and how far it spreads, for its GGX lobe (shade.frag).
     std::vector<float> fractions(const EnvMap& map, const std::vector<Light>& lights, bool& consistent,
-                                 std::vector<float>* radius = nullptr) const;
+                                 std::vector<float>* radius = nullptr, std::vector<glm::vec4>* lobes = nullptr) const;
 
 private:
     std::vector<std::vector<int>> cols_;
