@@ -163,23 +163,22 @@ float visibility(uint i, vec3 p, vec3 ng, float nlg, vec2 cs, int nb, int np) {
     return vis / float(n);
 }
 
-// L_hi of light i as a disc (RasterLight.hiDisc): the mean of the GGX term over the disc rule's
-// `taps` points (frame.disc, two per entry), times n.l, per unit of irradiance.
+// L_hi of light i as a uniform ellipse (RasterLight.hiCentre, hiAxisU, hiAxisV: the L_hi
+// pixels' mean and covariance): the mean of the GGX term over the disc rule's `taps` points
+// (frame.disc, two per entry) mapped onto the ellipse, times n.l, per unit of irradiance.
 // Why: a lobe about as narrow as the sun (chrome, roughness 0.15: alpha 0.0225 against the
 // builtin sky's 0.02 rad sun) is not the lobe at the sun's centre: bench_scene's glint pixel
 // came out 3.3 % bright with the sun as one point, and that pixel is 99.7 % of the 16-light
 // squared error. Widening alpha by the disc instead matches the peak only (off the peak it made
-// that pixel 5.7 % dark). Points below either horizon add nothing.
+// that pixel 5.7 % dark). An ellipse, not a disc: where the cuts split the sun, each light holds
+// a piece of it, elongated. Points below either horizon add nothing.
 vec3 discGgx(uint i, Lobe lobe, vec3 ns, vec3 ng, vec3 v, int taps) {
-    const vec4 d = lights[i].hiDisc;
-    const vec3 c = d.xyz;
-    const vec3 e1 = normalize(cross(c, abs(c.y) < 0.9 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0)));
-    const vec3 e2 = cross(c, e1);
+    const vec3 c = lights[i].hiCentre.xyz, u = lights[i].hiAxisU.xyz, w = lights[i].hiAxisV.xyz;
     vec3 sum = vec3(0.0);
     for (int k = 0; k < taps / 2; ++k)
         for (int j = 0; j < 2; ++j) {
             const vec2 q = j == 0 ? frame.disc[k].xy : frame.disc[k].zw;
-            const vec3 lk = normalize(c + d.w * (q.x * e1 + q.y * e2));
+            const vec3 lk = normalize(c + q.x * u + q.y * w);
             const float nlk = dot(ns, lk);
             if (nlk > 0.0 && dot(ng, lk) > 0.0) sum += ggxCos(lobe, ns, v, lk, nlk);
         }

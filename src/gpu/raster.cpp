@@ -191,9 +191,9 @@ void RasterRenderer::Impl::uploadMapLists(double reachTexels, const std::vector<
     uploadToBuffer(ctx, mapLists.get(), data.data(), bytes);
 }
 
-// L_hi as a disc (shade.frag discGgx, RASTER_DISC_POINTS points) for the draws
-// whose GGX lobe is narrow next to the largest disc: alpha < 4 a. Broader lobes keep the point,
-// whose error against the disc falls as (a / alpha)^2.
+// L_hi as an ellipse (shade.frag discGgx, RASTER_DISC_POINTS points) for the draws whose GGX
+// lobe is narrow next to the largest semi-axis a: alpha < 4 a. Broader lobes keep the point,
+// whose error against the ellipse falls as (a / alpha)^2.
 void RasterRenderer::Impl::setDiscTaps(bool concentratedLoop) {
     for (Draw& d : draws) {
         const float rough = d.material.baseColorRoughness.w, alpha = std::max(rough * rough, float(kMinAlpha));

@@ -120,8 +120,8 @@ struct RasterRenderer::Impl {
     void chooseConcentratedMaps(const std::vector<float>& hi);
     std::vector<uint32_t> concentratedMaps;
     std::vector<float> hiRadius;  // per light, its L_hi's angular radius (concentratedShares)
-    std::vector<glm::vec4> hiLobes;  // per light, its L_hi's centroid and spread (concentratedShares)
-    float hiDiscMax = 0;             // the largest L_hi disc radius among the lights (uploadLights)
+    std::vector<HiLobe> hiLobes;  // per light, its L_hi as an ellipse (concentratedShares)
+    float hiDiscMax = 0;          // the largest L_hi semi-axis among the lights (uploadLights)
     void setDiscTaps(bool concentratedLoop);
     static constexpr int kMaxConcentratedMaps = int(RASTER_MAX_CONCENTRATED), kConcentratedBlockerTaps = 8,
                          kConcentratedFilterTaps = 24;

@@ -82,7 +82,7 @@ const EnvMap& RasterRenderer::Impl::black1x1() {
 std::vector<float> RasterRenderer::Impl::concentratedShares() {
     lightsConsistent = true;
     hiRadius.assign(lights.size(), 0.0f);
-    hiLobes.assign(lights.size(), glm::vec4(0.0f));
+    hiLobes.assign(lights.size(), HiLobe{});
     if (!opt.splitSum || prefilteredLevels == 0 || envMap.width <= 0) return std::vector<float>(lights.size(), 1.0f);
     std::vector<float> h = hiPixels.fractions(envMap, lights, lightsConsistent, &hiRadius, &hiLobes);
     if (!lightsConsistent) {

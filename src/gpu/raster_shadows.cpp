@@ -160,13 +160,13 @@ void RasterRenderer::Impl::uploadLights() {
             const Light& L = lights[size_t(k)];
             if (!groundCannotOcclude(shadowBox, glm::normalize(L.direction))) skipGround[i] = 0;
             const glm::vec3 dir(glm::normalize(L.direction));
-            // L_hi's disc: its centroid, and the radius of the uniform disc of the same spread
-            // (E[angle^2] = a^2 / 2); a light without L_hi keeps a point at its direction.
-            const glm::vec4 lobe = hi[size_t(k)] > 0.0f && size_t(k) < hiLobes.size() ? hiLobes[size_t(k)] : glm::vec4(0.0f);
-            const float disc = lobe.w > 0.0f ? std::sqrt(2.0f * lobe.w) : 0.0f;
-            hiDiscMax = std::max(hiDiscMax, disc);
+            // L_hi's ellipse; a light without L_hi keeps a point at its direction.
+            const HiLobe lobe = hi[size_t(k)] > 0.0f && size_t(k) < hiLobes.size() ? hiLobes[size_t(k)] : HiLobe{};
+            const bool ellipse = glm::length(lobe.axisU) > 0.0f;
+            hiDiscMax = std::max(hiDiscMax, glm::length(lobe.axisU));
             gpuLights.push_back({glm::vec4(dir, 0.0f), glm::vec4(float(L.rgb[0]), float(L.rgb[1]), float(L.rgb[2]), hi[size_t(k)]),
-                                 disc > 0.0f ? glm::vec4(glm::vec3(lobe), disc) : glm::vec4(dir, 0.0f)});
+                                 glm::vec4(ellipse ? lobe.centre : dir, 0.0f), glm::vec4(lobe.axisU, 0.0f),
+                                 glm::vec4(lobe.axisV, 0.0f)});
         }
         const double a = std::min(G.angularRadius, kMaxPenumbraAngle);
         // Padded for the penumbra even with hard shadows, so --soft/--hard toggles the

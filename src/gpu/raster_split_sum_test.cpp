@@ -234,19 +234,16 @@ TEST_F(SplitSumRender, narrowLobeReflectsTheSunsDiscNotItsCentre) {
         const std::vector<Light> lights = lightsOf(map, count);
         bool consistent = true;
         std::vector<float> radii;
-        std::vector<glm::vec4> lobes;
+        std::vector<HiLobe> lobes;
         const std::vector<float> h =
             ConcentratedPixels(map, concentratedThreshold(map)).fractions(map, lights, consistent, &radii, &lobes);
         ASSERT_TRUE(consistent);
         auto ruleAt = [&](const glm::dvec3& v, size_t i) {
-            const glm::dvec3 c = glm::normalize(glm::dvec3(lobes[i]));
-            const double a = std::sqrt(2.0 * lobes[i].w);
-            const glm::dvec3 e1 = glm::normalize(glm::cross(c, std::abs(c.y) < 0.9 ? glm::dvec3(0, 1, 0) : glm::dvec3(1, 0, 0)));
-            const glm::dvec3 e2 = glm::cross(c, e1);
+            const glm::dvec3 c(lobes[i].centre), u(lobes[i].axisU), w(lobes[i].axisV);
             double sum = 0;
             for (int k = 0; k < 24; ++k) {
                 const double r = std::sqrt((k / 8 + 0.5) / 3.0), t = 2.0 * kPi * (k % 8 + 0.5 * (k / 8 % 2)) / 8.0;
-                sum += brdfCos(sp, n, v, glm::normalize(c + a * r * (std::cos(t) * e1 + std::sin(t) * e2)), specOnly).y;
+                sum += brdfCos(sp, n, v, glm::normalize(c + r * (std::cos(t) * u + std::sin(t) * w)), specOnly).y;
             }
             return sum / 24.0;
         };

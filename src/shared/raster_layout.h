@@ -64,9 +64,9 @@ struct RasterFrame {
 struct RasterLight {
     vec4 direction;  // xyz: unit, toward the light
     vec4 rgb;        // xyz: irradiance at normal incidence; w: h, L_hi's share of it (core/scene/split_sum.h)
-    vec4 hiDisc;     // L_hi as a disc for narrow GGX lobes (shade.frag addLightTerms): xyz the unit
-                     // centroid of the light's L_hi, w the radius (rad) of the uniform disc of the
-                     // same spread, sqrt(2 E[angle^2]); w = 0: no L_hi
+    // L_hi as a uniform ellipse for narrow GGX lobes (shade.frag discGgx; core/scene/split_sum.h
+    // HiLobe): xyz of each, the unit centroid and the two semi-axes (rad); axes 0: no L_hi
+    vec4 hiCentre, hiAxisU, hiAxisV;
 };
 
 // One shadow map (layer = index) and the lights that take their visibility from it: one light,
@@ -97,7 +97,7 @@ struct RasterMaterial {
 
 #ifdef __cplusplus
 static_assert(sizeof(RasterFrame) == 224 + 16 * RASTER_MAX_TAPS + 8 * RASTER_DISC_POINTS, "RasterFrame layout");
-static_assert(sizeof(RasterLight) == 48, "RasterLight layout");
+static_assert(sizeof(RasterLight) == 80, "RasterLight layout");
 static_assert(sizeof(RasterShadow) == 112, "RasterShadow layout");
 static_assert(sizeof(RasterMaterial) == 48, "RasterMaterial layout");
 }  // namespace envlight::gpu

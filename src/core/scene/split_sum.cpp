@@ -221,14 +221,14 @@ ConcentratedPixels::ConcentratedPixels(const EnvMap& map, double threshold) {
 
 std::vector<float> ConcentratedPixels::fractions(const EnvMap& map, const std::vector<Light>& lights,
                                                  bool& consistent, std::vector<float>* radius,
-                                                 std::vector<glm::vec4>* lobes) const {
+                                                 std::vector<HiLobe>* lobes) const {
     consistent = true;
     const std::vector<std::vector<int>>& cols = cols_;
     const std::vector<std::vector<double>>& hiY = hiY_;
     if (cols.size() != size_t(std::max(map.height, 0))) throw std::invalid_argument("ConcentratedPixels: another map");
     std::vector<float> out(lights.size(), 0.0f);
     if (radius) radius->assign(lights.size(), 0.0f);
-    if (lobes) lobes->assign(lights.size(), glm::vec4(0.0f));
+    if (lobes) lobes->assign(lights.size(), HiLobe{});
     for (size_t i = 0; i < lights.size(); ++i) {
         const Box& b = lights[i].region;
         if (b.empty() || b.x0 < 0 || b.y0 < 0 || b.x1 > map.width || b.y1 > map.height) {
@@ -238,7 +238,10 @@ std::vector<float> ConcentratedPixels::fractions(const EnvMap& map, const std::v
         }
         const glm::dvec3 dir = glm::normalize(lights[i].direction);
         double hi = 0, hiA2 = 0;
-        glm::dvec3 hiD(0.0);
+        // Moments of L_hi in the gnomonic plane at dir (basis t1, t2): sum w p and sum w p p^T.
+        glm::dvec3 t1, t2;
+        orthonormalBasis(dir, t1, t2);
+        double m1[2] = {0, 0}, m2[3] = {0, 0, 0}, hiPlane = 0;
         for (int y = b.y0; y < b.y1; ++y) {
             const std::vector<int>& c = cols[size_t(y)];
             if (c.empty()) continue;
@@ -251,7 +254,13 @@ std::vector<float> ConcentratedPixels::fractions(const EnvMap& map, const std::v
                     const glm::dvec3 d = directionFromThetaPhi(theta, pixelPhi(c[k], map.width));
                     const double a = std::acos(std::clamp(glm::dot(d, dir), -1.0, 1.0));
                     hiA2 += w * a * a;
-                    hiD += w * d;
+                    const double cz = glm::dot(d, dir);
+                    if (cz > 0.1) {  // within 84 degrees: the plane holds the pixel
+                        const double px = glm::dot(d, t1) / cz, py = glm::dot(d, t2) / cz;
+                        hiPlane += w;
+                        m1[0] += w * px, m1[1] += w * py;
+                        m2[0] += w * px * px, m2[1] += w * px * py, m2[2] += w * py * py;
+                    }
                 }
             }
         }
@@ -267,12 +276,25 @@ std::vector<float> ConcentratedPixels::fractions(const EnvMap& map, const std::v
         }
         out[i] = float(std::clamp(hi / all, 0.0, 1.0));
         if (radius) (*radius)[i] = float(std::sqrt(2.0 * hiA2 / hi));
-        if (lobes && glm::length(hiD) > 0) {
-            // About the centroid c instead of the light's direction: E[a_c^2] = E[a^2] - angle(dir, c)^2
-            // (the parallel-axis rule, to second order in the angles).
-            const glm::dvec3 c = glm::normalize(hiD);
-            const double off = std::acos(std::clamp(glm::dot(c, dir), -1.0, 1.0));
-            (*lobes)[i] = glm::vec4(glm::vec3(c), float(std::max(hiA2 / hi - off * off, 0.0)));
+        if (lobes && hiPlane > 0) {
+            const double mx = m1[0] / hiPlane, my = m1[1] / hiPlane;
+            const double cxx = std::max(m2[0] / hiPlane - mx * mx, 0.0), cyy = std::max(m2[2] / hiPlane - my * my, 0.0),
+                         cxy = m2[1] / hiPlane - mx * my;
+            // Principal axes of the 2x2 covariance: eigenvalues l1 >= l2, eigenvector (ux, uy) of l1.
+            const double half = 0.5 * (cxx + cyy), root = std::sqrt(std::max(0.25 * (cxx - cyy) * (cxx - cyy) + cxy * cxy, 0.0));
+            const double l1 = half + root, l2 = std::max(half - root, 0.0);
+            double ux = 1, uy = 0;
+            if (root > 1e-12 * std::max(half, 1e-300)) {
+                ux = cxy, uy = l1 - cxx;
+                if (std::abs(ux) + std::abs(uy) < 1e-300) ux = 1, uy = 0;  // cxx is the larger axis
+                const double n = std::hypot(ux, uy);
+                ux /= n, uy /= n;
+            }
+            const glm::dvec3 u = ux * t1 + uy * t2, v = -uy * t1 + ux * t2;
+            HiLobe& L = (*lobes)[i];
+            L.centre = glm::vec3(glm::normalize(dir + mx * t1 + my * t2));
+            L.axisU = glm::vec3(2.0 * std::sqrt(l1) * u);
+            L.axisV = glm::vec3(2.0 * std::sqrt(l2) * v);
         }
     }
     return out;

@@ -88,6 +88,14 @@ double concentratedThreshold(const EnvMap& map);
 // memory of the output only, so 8192 x 4096 maps cost no full-size copy.
 EnvMap smoothPart(const EnvMap& map, double threshold, int maxWidth);
 
+// A light's L_hi as a uniform ellipse on the sphere: `centre` its unit centroid, axisU and axisV
+// its semi-axes (tangent to the sphere at the light's direction, in radians): the ellipse with
+// the L_hi pixels' mean and covariance (in the gnomonic plane at the light's direction; a uniform
+// ellipse of semi-axis A has variance A^2 / 4 along it). A disc of radius a: two axes of length a.
+struct HiLobe {
+    glm::vec3 centre{0.0f}, axisU{0.0f}, axisV{0.0f};
+};
+
 // h_i of every light (above), from the map the lights were cut from (their regions' pixels).
 // Lights whose region does not lie within the map get 1 and make `consistent` false (the caller
 // then falls back to the pure light-set specular). Cost: one pass over the map, then per light
@@ -105,11 +113,10 @@ public:
     // from its direction (a uniform disk of radius a: a; 0 without L_hi): the penumbra of the
     // concentrated part alone, which a region's whole energy (energyAngularRadii) overstates
     // when the region also holds much dim sky.
-    // lobes (optional): per light, xyz the unit Y(L_hi)-weighted centroid of its L_hi pixels and
-    // w the weighted mean squared angle of those pixels from that centroid (0, 0, 0, 0 without
-    // L_hi): where the light's L_hi lies and how far it spreads, for its GGX lobe (shade.frag).
+    // lobes (optional): per light, its L_hi as the uniform ellipse of the same Y(L_hi)-weighted
+    // mean and covariance (HiLobe; all zero without L_hi), for its GGX lobe (shade.frag discGgx).
     std::vector<float> fractions(const EnvMap& map, const std::vector<Light>& lights, bool& consistent,
-                                 std::vector<float>* radius = nullptr, std::vector<glm::vec4>* lobes = nullptr) const;
+                                 std::vector<float>* radius = nullptr, std::vector<HiLobe>* lobes = nullptr) const;
 
 private:
     std::vector<std::vector<int>> cols_;
