@@ -37,11 +37,12 @@ layout(constant_id = 0) const bool kSoftShadows = true;
 // nested loop with a mask stack per outer iteration; without it a 64-light hard-shadow pass
 // at 480x270 shades about 20 % faster (bench render's shading ms, 152 -> 124).
 layout(constant_id = 1) const bool kOneLightPerMap = false;
-// Hard pipeline with the concentrated part's maps soft (the loop after the main one). A variant
-// of its own because llvmpipe runs a loop's body once, masked, even for a trip count of 0: with
-// the loop in every hard pipeline, a hard render without such maps paid one PCSS lookup (32
-// taps) per pixel, which more than doubled the viewer's 64-light shading pass.
-layout(constant_id = 2) const bool kConcentratedSoft = false;
+// The concentrated part's maps in a loop of their own (after the main one): PCSS (also in a hard
+// pipeline) and their lights' L_hi ellipses. A variant of its own because llvmpipe runs a
+// loop's body once, masked, even for a trip count of 0: with the loop in every hard pipeline, a
+// hard render without such maps paid one PCSS lookup (32 taps) per pixel, which more than
+// doubled the viewer's 64-light shading pass.
+layout(constant_id = 2) const bool kConcentratedLoop = false;
 
 layout(location = 0) in vec3 worldPos;
 layout(location = 1) in vec3 worldNormal;
@@ -295,12 +296,12 @@ void main() {
         addMap(mapLists[at + 2u + k], true, false, lobe, ns, ng, v, shadows, cs, sums);
     }
     for (uint k = 0u; k < lit; ++k) addMap(mapLists[at + 2u + lookups + k], false, false, lobe, ns, ng, v, shadows, cs0, sums);
-    // Hard pipeline: the maps of the concentrated part (frame.concentrated; the host leaves them
-    // out of the lists above) get PCSS instead of a hard tap. Why: the sun's penumbra is a pixel
-    // or two wide, and a hard tap renders it as a step: most of the remaining error against the
-    // reference lies on those edge pixels. A loop over those maps only (a real loop on llvmpipe:
-    // no cost where there are none).
-    if (!kSoftShadows && kConcentratedSoft) {
+    // The maps of the concentrated part (frame.concentrated; the host leaves them out of the
+    // lists above), with PCSS even in a hard pipeline: the sun's penumbra is a pixel or two wide,
+    // and a hard tap renders it as a step, where most of the remaining error against the
+    // reference lay. Their lights' L_hi goes over its ellipse for narrow lobes (addMap's soft).
+    // A loop over those maps only (a real loop on llvmpipe: no cost where there are none).
+    if (kConcentratedLoop) {
         for (uint s = 0u; s < frame.concentrated[0].x; ++s) {
             const uint g = frame.concentrated[(s + 1u) / 4u][(s + 1u) % 4u];
             const float a = rot0 + float(g + 1u) * GOLDEN_ANGLE;  // map g's own disk rotation

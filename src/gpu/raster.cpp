@@ -202,9 +202,8 @@ void RasterRenderer::Impl::setDiscTaps(bool concentratedLoop) {
     }
 }
 
-// Hard shadows, and the concentrated part's maps get PCSS (kShadeHardConcentratedSoft).
-bool RasterRenderer::Impl::concentratedSoftOn(const TapCounts& taps) const {
-    return !taps.soft && opt.shadows && opt.softConcentrated && !concentratedMaps.empty();
+bool RasterRenderer::Impl::concentratedLoopOn(const TapCounts& taps) const {
+    return opt.shadows && !concentratedMaps.empty() && (taps.soft || opt.softConcentrated);
 }
 
 RasterFrame RasterRenderer::Impl::frameConstants(const TapCounts& taps) const {
@@ -244,12 +243,15 @@ RasterFrame RasterRenderer::Impl::frameConstants(const TapCounts& taps) const {
     // lobe as wide as the spacing on.
     fr.splitSum = glm::vec4(splitSumOn() ? float(prefilteredLevels - 1) : 0.0f, 4.0f,
                             float(std::sqrt(4.0 * kPi / double(std::max<size_t>(lights.size(), 1)))), 2.0f);
-    // Hard pipeline: PCSS for the maps of the concentrated part (the sun's edge is a penumbra a
-    // pixel or two wide that one hard tap renders as a step), with taps of their own.
+    // The concentrated part's maps, in a loop of their own. Hard pipeline: PCSS for them (the
+    // sun's edge is a penumbra a pixel or two wide that one hard tap renders as a step), with
+    // taps of their own; the soft pipeline keeps its taps.
     TapCounts tc = taps;
-    if (concentratedSoftOn(taps)) {
-        tc.blocker = kConcentratedBlockerTaps;
-        tc.filter = kConcentratedFilterTaps;
+    if (concentratedLoopOn(taps)) {
+        if (!taps.soft) {
+            tc.blocker = kConcentratedBlockerTaps;
+            tc.filter = kConcentratedFilterTaps;
+        }
         fr.concentrated[0].x = uint32_t(concentratedMaps.size());
         for (size_t i = 0; i < concentratedMaps.size(); ++i) fr.concentrated[(i + 1) / 4][int(i + 1) % 4] = concentratedMaps[i];
     }
@@ -379,7 +381,7 @@ RasterImage RasterRenderer::render() {
                                              : TapCounts{};
     // PCSS reads up to the largest search radius around a lookup (frameConstants: shadow.y).
     m.uploadMapLists(taps.soft ? std::max(4.0, m.shadowRes / 8.0) : 0.0,
-                     m.concentratedSoftOn(taps) ? m.concentratedMaps : std::vector<uint32_t>{});
+                     m.concentratedLoopOn(taps) ? m.concentratedMaps : std::vector<uint32_t>{});
     m.updateDescriptors();
 
     const RasterFrame frame = m.frameConstants(taps);
@@ -393,10 +395,11 @@ RasterImage RasterRenderer::render() {
         m.timer.stamp(cmd, kTsShadow1, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT);
     }
     m.timer.stamp(cmd, kTsShade0, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT);
-    const uint32_t mode = taps.soft && m.opt.shadows ? kShadeSoft
-                          : m.concentratedSoftOn(taps)  ? kShadeHardConcentratedSoft
-                                                        : kShadeHard;
-    m.setDiscTaps(mode == kShadeHardConcentratedSoft);
+    const bool loop = m.concentratedLoopOn(taps);
+    const uint32_t mode = taps.soft && m.opt.shadows ? (loop ? kShadeSoftConcentrated : kShadeSoft)
+                          : loop                     ? kShadeHardConcentratedSoft
+                                                     : kShadeHard;
+    m.setDiscTaps(loop);
     m.recordShadingPass(cmd, mode);
     m.timer.stamp(cmd, kTsShade1, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT);
     const Image& result = m.opt.samples > 1 ? m.resolve.get() : m.color.get();

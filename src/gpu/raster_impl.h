@@ -142,7 +142,9 @@ struct RasterRenderer::Impl {
     RasterFrame frameConstants(const TapCounts& taps) const;
     void recordShadowPass(VkCommandBuffer cmd);
     void recordShadingPass(VkCommandBuffer cmd, uint32_t mode);  // a RasterShadeMode
-    bool concentratedSoftOn(const TapCounts& taps) const;
+    // The concentrated part's maps in shade.frag's loop of their own (PCSS, L_hi ellipses): with
+    // soft shadows, or hard ones with RasterOptions::softConcentrated.
+    bool concentratedLoopOn(const TapCounts& taps) const;
 };
 
 }  // namespace envlight::gpu

@@ -151,10 +151,12 @@ RasterPipelines createRasterPipelines(Context& ctx, VkSampleCountFlagBits sample
         geometry.depthWrite = false;
         geometry.depthCompare = VK_COMPARE_OP_EQUAL;
         geometry.colorWrite = true;
-        for (uint32_t mode : {kShadeHard, kShadeSoft, kShadeHardConcentratedSoft})
+        for (uint32_t mode : {kShadeHard, kShadeSoft, kShadeHardConcentratedSoft, kShadeSoftConcentrated})
             for (uint32_t single : {0u, 1u}) {
-                // shade.frag's kSoftShadows, kOneLightPerMap, kConcentratedSoft
-                geometry.fragmentConstants = {mode == kShadeSoft, single, mode == kShadeHardConcentratedSoft};
+                // shade.frag's kSoftShadows, kOneLightPerMap, kConcentratedLoop
+                const bool soft = mode == kShadeSoft || mode == kShadeSoftConcentrated;
+                const bool loop = mode == kShadeHardConcentratedSoft || mode == kShadeSoftConcentrated;
+                geometry.fragmentConstants = {soft, single, loop};
                 p.shade[mode][single] = createGraphicsPipeline(ctx, geometry);
             }
         GraphicsPipelineDesc background;

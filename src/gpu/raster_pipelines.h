@@ -28,7 +28,7 @@ struct RasterPipelines {
     VkPipelineLayout shadowLayout = VK_NULL_HANDLE, shadeLayout = VK_NULL_HANDLE;
     VkPipeline shadow = VK_NULL_HANDLE, prepass = VK_NULL_HANDLE, background = VK_NULL_HANDLE;
     // [mode][single]: RasterShadeMode; shadow groups / one light per map.
-    VkPipeline shade[3][2] = {};
+    VkPipeline shade[4][2] = {};
     VkSampler depthRaw = VK_NULL_HANDLE;      // nearest, for the blocker search
     VkSampler depthCompare = VK_NULL_HANDLE;  // LESS_OR_EQUAL, bilinear where the format allows
     VkSampler env = VK_NULL_HANDLE;           // nearest, repeat in phi, clamp in theta
@@ -38,8 +38,10 @@ struct RasterPipelines {
 };
 
 // The shading pipelines' shadow variants: one PCF tap per map; PCSS for every map; one tap per
-// map but PCSS for the maps of the map's concentrated part (RasterOptions::softConcentrated).
-enum RasterShadeMode : uint32_t { kShadeHard = 0, kShadeSoft = 1, kShadeHardConcentratedSoft = 2 };
+// map but PCSS for the maps of the map's concentrated part (RasterOptions::softConcentrated);
+// PCSS for every map, the concentrated part's in a loop of their own. The concentrated loop
+// (shade.frag) also gives those maps' lights their L_hi ellipse for narrow lobes.
+enum RasterShadeMode : uint32_t { kShadeHard = 0, kShadeSoft = 1, kShadeHardConcentratedSoft = 2, kShadeSoftConcentrated = 3 };
 
 // Descriptor bindings of setLayout (shade.frag, background.frag).
 enum RasterBinding : uint32_t {
