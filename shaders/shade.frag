@@ -21,6 +21,10 @@ layout(set = 0, binding = 7) uniform sampler2D prefiltered;  // split_sum.h: L_l
 // Per draw, the maps to loop over (RasterMaterial.maps): blocks of [lookups, lit, indices...];
 // the ground's draw has one block per tile (core/scene/ground_tiles.h).
 layout(set = 0, binding = 8, std430) readonly buffer MapLists { uint mapLists[]; };
+// The concentrated part's maps again, finer (gpu/raster_impl.h sunShadow): record counts.x + s,
+// layer range.z, for the concentrated loop.
+layout(set = 0, binding = 9) uniform sampler2DArray sunDepth;
+layout(set = 0, binding = 10) uniform sampler2DArrayShadow sunCompare;
 layout(push_constant) uniform MaterialBlock { RasterMaterial material; };
 // Pipeline variants (raster_pipelines.cpp, RasterShadeMode x kOneLightPerMap): PCSS soft
 // shadows, or one bilinear 2x2 PCF tap per map, with or without PCSS for the concentrated
@@ -88,9 +92,8 @@ vec3 ggxCos(Lobe m, vec3 n, vec3 v, vec3 l, float nl) {
 // llvmpipe texture() costs less than textureGrad / textureLod with a constant LOD. Measured,
 // viewer 1280x720 at 1/2 resolution, 64 lights --soft: shading 672 -> 600 ms for the blocker
 // search's texture(), -> 507 ms for the filter's.
-float pcfTap(vec2 uv, float layer, float z, vec2 slope, float bias, vec2 o) {
-    const float texel = frame.shadow.w;
-    return texture(shadowCompare, vec4(uv + o * texel, layer, z + dot(slope, o) - bias));
+float pcfTap(sampler2DArrayShadow cmp, vec2 uv, float layer, float z, vec2 slope, float bias, vec2 o, float texel) {
+    return texture(cmp, vec4(uv + o * texel, layer, z + dot(slope, o) - bias));
 }
 
 // Rotates the unit-disk tap t by the rotation (c, s).
@@ -108,9 +111,11 @@ float hardVisibility(uint i, vec3 p, vec3 ng, float nlg) {
     return texture(shadowCompare, vec4(c.xy * 0.5 + 0.5, float(i), c.z - bias));
 }
 
-// Visibility of light i from point p with geometric normal ng (facing the viewer and the light,
-// nlg = ng . l > 0); cs rotates this pixel's tap disks for this light.
-float visibility(uint i, vec3 p, vec3 ng, float nlg, vec2 cs, int nb, int np) {
+// Visibility from map record i (in layer `layer` of the array behind cmp and raw, a texel
+// texelUv wide in uv, searched at most maxR texels wide) of point p with geometric normal ng
+// (facing the viewer and the light, nlg = ng . l > 0); cs rotates this pixel's tap disks.
+float visibility(sampler2DArrayShadow cmp, sampler2DArray raw, uint i, float layer, float texelUv, float maxR, vec3 p,
+                 vec3 ng, float nlg, vec2 cs, int nb, int np) {
     const vec4 row0 = shadowMaps[i].clipRow0, row1 = shadowMaps[i].clipRow1, row2 = shadowMaps[i].clipRow2;
     const vec4 texel = shadowMaps[i].texel;
     // Normal offset: look up from a point one texel off the surface, scaled by sin(angle to the
@@ -123,7 +128,6 @@ float visibility(uint i, vec3 p, vec3 ng, float nlg, vec2 cs, int nb, int np) {
     const float z = c.z;
     // Outside the map nothing casts (shadow_setup.h: the map covers every occluder's shadow).
     if (any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0))) || z < 0.0 || z > 1.0) return 1.0;
-    const float layer = float(i);
     // Receiver plane: depth change per texel step along u and v; steep receivers clamped at
     // n.l = 0.05 (the normal offset covers those).
     const vec2 slope = vec2(dot(ng, row0.xyz) * texel.z, dot(ng, row1.xyz) * texel.w) / max(nlg, 0.05);
@@ -133,17 +137,16 @@ float visibility(uint i, vec3 p, vec3 ng, float nlg, vec2 cs, int nb, int np) {
 
     const float penumbraPerDepth = shadowMaps[i].penumbra.x;
     if (penumbraPerDepth <= 0.0 || np < 2)
-        return pcfTap(uv, layer, z, slope, bias, vec2(0.0));
+        return pcfTap(cmp, uv, layer, z, slope, bias, vec2(0.0), texelUv);
 
     // PCSS. Blocker search over the widest penumbra any occluder between the map's near plane
     // and the receiver could cast: z x range x tan(a) world units.
-    const float maxR = frame.shadow.y;
     const vec2 searchR = min(vec2(z * penumbraPerDepth) / texel.xy, vec2(maxR));
     float blockerSum = 0.0;
     int blockers = 0;
     for (int k = 0; k < nb; ++k) {
         const vec2 o = rotated(frame.taps[k].xy, cs) * searchR;
-        const float d = texture(shadowDepth, vec3(uv + o * frame.shadow.w, layer)).r;
+        const float d = texture(raw, vec3(uv + o * texelUv, layer)).r;
         // The cleared depth (and the border's) is never a blocker: nothing lies beyond the far
         // plane to be shadowed by it, while the receiver plane extrapolated that far might
         // pass it (core/scene/ground_tiles.h relies on this).
@@ -160,7 +163,7 @@ float visibility(uint i, vec3 p, vec3 ng, float nlg, vec2 cs, int nb, int np) {
     const vec2 filterR = found ? clamp(vec2(penumbra) / texel.xy, vec2(0.5), vec2(maxR)) : vec2(0.0);
     const int n = found ? np : 1;
     float vis = 0.0;
-    for (int k = 0; k < n; ++k) vis += pcfTap(uv, layer, z, slope, bias, rotated(frame.taps[k].zw, cs) * filterR);
+    for (int k = 0; k < n; ++k) vis += pcfTap(cmp, uv, layer, z, slope, bias, rotated(frame.taps[k].zw, cs) * filterR, texelUv);
     return vis / float(n);
 }
 
@@ -211,10 +214,13 @@ struct Sums {
 };
 
 // Shadow map g: the terms of its lights (one, or a group sharing the map), then one visibility
-// for all of them. lookup false: the map is known to leave this pixel unshadowed (a lit ground
-// tile), so no lookup. soft: PCSS even in a hard pipeline (the concentrated part's maps), and
-// their L_hi over its disc (discTaps, addLightTerms). cs rotates the pixel's tap disks for this map.
-void addMap(uint g, bool lookup, bool soft, Lobe lobe, vec3 ns, vec3 ng, vec3 v, bool shadows, vec2 cs, inout Sums s) {
+// for all of them, from map record rec (g, or for the concentrated loop its record in the sun
+// array). lookup false: the map is known to leave this pixel unshadowed (a lit ground tile), so
+// no lookup. soft: the concentrated loop's maps: PCSS even in a hard pipeline, from the finer
+// sun array, and their lights' L_hi over its ellipse (discTaps, addLightTerms). cs rotates the
+// pixel's tap disks for this map.
+void addMap(uint g, uint rec, bool lookup, bool soft, Lobe lobe, vec3 ns, vec3 ng, vec3 v, bool shadows, vec2 cs,
+            inout Sums s) {
     vec3 irr = vec3(0.0), hi = vec3(0.0), lo = vec3(0.0);
     const int discTaps = soft ? int(material.metallic.z) : 0;
     if (kOneLightPerMap) {
@@ -234,9 +240,11 @@ void addMap(uint g, bool lookup, bool soft, Lobe lobe, vec3 ns, vec3 ng, vec3 v,
     const float nlg = dot(ng, shadowMaps[g].direction.xyz);
     float vis = 1.0;
     if (lookup && shadows && nlg > 0.0 && d > 0.0)
-        vis = kSoftShadows || soft ? visibility(g, worldPos, ng, nlg, cs, int(frame.counts.y),
-                                        int(frame.counts.z))
-                           : hardVisibility(g, worldPos, ng, nlg);
+        vis = soft ? visibility(sunCompare, sunDepth, rec, float(shadowMaps[rec].range.z), shadowMaps[rec].penumbra.y,
+                                shadowMaps[rec].penumbra.z, worldPos, ng, nlg, cs, int(frame.counts.y), int(frame.counts.z))
+              : kSoftShadows ? visibility(shadowCompare, shadowDepth, g, float(g), frame.shadow.w, frame.shadow.y, worldPos, ng,
+                                          nlg, cs, int(frame.counts.y), int(frame.counts.z))
+                             : hardVisibility(g, worldPos, ng, nlg);
     s.color += irr * vis;
     s.specHi += hi * vis;
     s.specLo += lo * vis;
@@ -293,9 +301,9 @@ void main() {
     vec2 cs = cs0;
     for (uint k = 0u; k < lookups; ++k) {
         cs = rotated(cs, golden);
-        addMap(mapLists[at + 2u + k], true, false, lobe, ns, ng, v, shadows, cs, sums);
+        addMap(mapLists[at + 2u + k], mapLists[at + 2u + k], true, false, lobe, ns, ng, v, shadows, cs, sums);
     }
-    for (uint k = 0u; k < lit; ++k) addMap(mapLists[at + 2u + lookups + k], false, false, lobe, ns, ng, v, shadows, cs0, sums);
+    for (uint k = 0u; k < lit; ++k) addMap(mapLists[at + 2u + lookups + k], 0u, false, false, lobe, ns, ng, v, shadows, cs0, sums);
     // The maps of the concentrated part (frame.concentrated; the host leaves them out of the
     // lists above), with PCSS even in a hard pipeline: the sun's penumbra is a pixel or two wide,
     // and a hard tap renders it as a step, where most of the remaining error against the
@@ -305,7 +313,7 @@ void main() {
         for (uint s = 0u; s < frame.concentrated[0].x; ++s) {
             const uint g = frame.concentrated[(s + 1u) / 4u][(s + 1u) % 4u];
             const float a = rot0 + float(g + 1u) * GOLDEN_ANGLE;  // map g's own disk rotation
-            addMap(g, true, true, lobe, ns, ng, v, shadows, vec2(cos(a), sin(a)), sums);
+            addMap(g, frame.counts.x + s, true, true, lobe, ns, ng, v, shadows, vec2(cos(a), sin(a)), sums);
         }
     }
     vec3 color = sums.color, specHi = sums.specHi, specLo = sums.specLo;

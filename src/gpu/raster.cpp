@@ -40,7 +40,7 @@ void RasterRenderer::Impl::init() {
     pipes = createRasterPipelines(ctx, samples);
     const VkDescriptorPoolSize sizes[] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1},
                                           {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 3},
-                                          {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 5}};
+                                          {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 7}};
     VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     pi.maxSets = 1;
     pi.poolSizeCount = 3;
@@ -113,7 +113,11 @@ void RasterRenderer::Impl::updateDescriptors() {
     VkDescriptorImageInfo lut{pipes.lut, brdfLut->view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
     VkDescriptorImageInfo pre{pipes.prefiltered, prefiltered->view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
     VkDescriptorBufferInfo lists{mapLists->buffer, 0, VK_WHOLE_SIZE};
-    VkWriteDescriptorSet w[9];
+    // Until the sun array exists (or where it does not fit), the ordinary maps stand in.
+    const VkImageView sunView = sunRes && sunShadow ? sunShadow->view : shadow->view;
+    VkDescriptorImageInfo sunRaw{pipes.depthRaw, sunView, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+    VkDescriptorImageInfo sunCmp{pipes.depthCompare, sunView, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+    VkWriteDescriptorSet w[11];
     auto write = [&](uint32_t binding, VkDescriptorType type, const VkDescriptorBufferInfo* buffer,
                      const VkDescriptorImageInfo* image) {
         w[binding] = VkWriteDescriptorSet{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
@@ -133,7 +137,9 @@ void RasterRenderer::Impl::updateDescriptors() {
     write(kBindPrefiltered, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, nullptr, &pre);
     write(kBindShadows, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, &shadowInfo, nullptr);
     write(kBindMapLists, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, &lists, nullptr);
-    vkUpdateDescriptorSets(ctx.device, 9, w, 0, nullptr);
+    write(kBindSunDepth, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, nullptr, &sunRaw);
+    write(kBindSunCompare, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, nullptr, &sunCmp);
+    vkUpdateDescriptorSets(ctx.device, 11, w, 0, nullptr);
     descriptorsDirty = false;
 }
 
@@ -379,9 +385,12 @@ RasterImage RasterRenderer::render() {
     const int n = int(m.groups.size());  // soft-shadow taps are spent per shadow map
     const TapCounts taps = m.opt.softShadows ? tapsFor(n, m.opt.tapBudget > 0 ? m.opt.tapBudget : kDefaultTapBudget)
                                              : TapCounts{};
+    const bool loop = m.concentratedLoopOn(taps);
+    // The concentrated loop's finer maps, drawn once per set of lights (and shadow pass).
+    const bool sunNow = loop && m.sunRes && !m.sunDrawn;
+    if (sunNow) m.prepareSunShadows(m.sunRes);
     // PCSS reads up to the largest search radius around a lookup (frameConstants: shadow.y).
-    m.uploadMapLists(taps.soft ? std::max(4.0, m.shadowRes / 8.0) : 0.0,
-                     m.concentratedLoopOn(taps) ? m.concentratedMaps : std::vector<uint32_t>{});
+    m.uploadMapLists(taps.soft ? std::max(4.0, m.shadowRes / 8.0) : 0.0, loop ? m.concentratedMaps : std::vector<uint32_t>{});
     m.updateDescriptors();
 
     const RasterFrame frame = m.frameConstants(taps);
@@ -389,13 +398,13 @@ RasterImage RasterRenderer::render() {
 
     VkCommandBuffer cmd = beginOneShot(m.ctx);
     m.timer.reset(cmd);
-    if (rebuildNow) {
+    if (rebuildNow || sunNow) {
         m.timer.stamp(cmd, kTsShadow0, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT);
-        m.recordShadowPass(cmd);
+        if (rebuildNow) m.recordShadowPass(cmd);
+        if (sunNow) m.recordSunPass(cmd);
         m.timer.stamp(cmd, kTsShadow1, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT);
     }
     m.timer.stamp(cmd, kTsShade0, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT);
-    const bool loop = m.concentratedLoopOn(taps);
     const uint32_t mode = taps.soft && m.opt.shadows ? (loop ? kShadeSoftConcentrated : kShadeSoft)
                           : loop                     ? kShadeHardConcentratedSoft
                                                      : kShadeHard;
@@ -418,7 +427,9 @@ RasterImage RasterRenderer::render() {
 
     stats_.shadowRebuilt = rebuildNow;
     stats_.shadowMapsDrawn = rebuildNow ? m.mapsDrawn : 0;
-    stats_.shadowMs = rebuildNow ? m.timer.elapsedNs(kTsShadow0, kTsShadow1) * 1e-6 : 0.0;
+    stats_.shadowMs = rebuildNow || sunNow ? m.timer.elapsedNs(kTsShadow0, kTsShadow1) * 1e-6 : 0.0;
+    stats_.sunMapsDrawn = sunNow ? int(m.concentratedMaps.size()) : 0;
+    stats_.sunResolution = loop && m.sunRes ? m.sunRes : 0;
     stats_.shadingMs = m.timer.elapsedNs(kTsShade0, kTsShade1) * 1e-6;
     stats_.shadowResolution = m.shadowRes;
     stats_.shadowMaps = int(m.groups.size());
@@ -426,7 +437,7 @@ RasterImage RasterRenderer::render() {
     stats_.filterTaps = taps.filter;
     stats_.soft = taps.soft;
     stats_.concentratedSoftMaps = mode == kShadeHardConcentratedSoft ? int(m.concentratedMaps.size()) : 0;
-    stats_.shadowBytes = size_t(m.shadow->allocSize);
+    stats_.shadowBytes = size_t(m.shadow->allocSize) + (m.sunShadow ? size_t(m.sunShadow->allocSize) : 0);
     stats_.groundLookups = m.groundTiles.lookups;
     stats_.groundLit = m.groundTiles.lit;
     stats_.groundSkipped = m.groundTiles.skipped;

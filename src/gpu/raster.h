@@ -76,6 +76,8 @@ struct RasterStats {
     int blockerTaps = 0, filterTaps = 0;
     bool soft = false;      // PCSS in use (soft requested and the tap budget allows it)
     int concentratedSoftMaps = 0;  // hard shadows: maps that still got PCSS (softConcentrated)
+    int sunMapsDrawn = 0;          // the concentrated part's finer maps drawn by the last render
+    int sunResolution = 0;         // their resolution, where the last render read them (0: it did not)
     size_t shadowBytes = 0;
     // Ground tiles (RasterOptions::groundTiles): tile-map pairs looked up, lit without a lookup,
     // skipped as below the horizon; all 0 when the scene has no ground or the option is off.

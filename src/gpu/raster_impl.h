@@ -78,6 +78,21 @@ struct RasterRenderer::Impl {
     OwnedImage shadow;
     std::vector<VkImageView> layerViews;
     std::vector<VkFramebuffer> shadowFramebuffers;
+    // The concentrated part's maps again, finer (sunResolution), for shade.frag's concentrated
+    // loop: layer s holds concentratedMaps[s], whose record is G + s. Why: the sun's shadow edge
+    // is a penumbra narrower than a texel of the ordinary maps, and on bench_scene most of the
+    // error left after its PCSS sat on that edge (all maps at 2048^2 instead of 1024^2: trimmed
+    // relRMSE 0.0082 -> 0.0059 at 64 lights), while these are at most 7 maps.
+    OwnedImage sunShadow;
+    std::vector<VkImageView> sunViews;
+    std::vector<VkFramebuffer> sunFramebuffers;
+    int sunRes = 0;            // the records' resolution (uploadLights); 0: the ordinary maps
+    bool sunDrawn = false;     // sunShadow holds the current concentrated maps
+    bool sunUndefined = false;
+    int sunResolution() const;
+    void prepareSunShadows(int res);
+    void recordSunPass(VkCommandBuffer cmd);
+    void recordMap(VkCommandBuffer cmd, VkFramebuffer fb, int res, size_t g);
     int shadowRes = 0;
     bool shadowDirty = true;  // the maps must be redrawn
     // incrementalShadows: the clip matrix each layer was last drawn with (empty: none valid).

@@ -54,6 +54,8 @@ enum RasterBinding : uint32_t {
     kBindBrdfLut = 6,
     kBindPrefiltered = 7,
     kBindMapLists = 8,
+    kBindSunDepth = 9,    // the concentrated part's finer maps (raster_impl.h sunShadow), raw
+    kBindSunCompare = 10,  // and through the compare sampler
 };
 
 // samples: 1 or a count the device supports for colour and depth attachments (else VulkanError).

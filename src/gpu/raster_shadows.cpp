@@ -14,14 +14,50 @@ namespace {
 
 std::string mib(double bytes) { return std::to_string(int64_t(std::ceil(bytes / (1 << 20)))) + " MiB"; }
 
+// A view and a framebuffer per layer of a shadow array: the shadow pass draws one layer each.
+void createLayerTargets(Context& ctx, VkRenderPass pass, const Image& image, std::vector<VkImageView>& views,
+                        std::vector<VkFramebuffer>& framebuffers) {
+    for (uint32_t i = 0; i < image.desc.layers; ++i) {
+        views.push_back(createLayerView(ctx, image, i));
+        VkFramebufferCreateInfo fi{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
+        fi.renderPass = pass;
+        fi.attachmentCount = 1;
+        fi.pAttachments = &views.back();
+        fi.width = image.desc.width;
+        fi.height = image.desc.height;
+        fi.layers = 1;
+        VkFramebuffer fb;
+        VK_CHECK(vkCreateFramebuffer(ctx.device, &fi, nullptr, &fb));
+        framebuffers.push_back(fb);
+    }
+}
+
+void destroyLayerTargets(Context& ctx, std::vector<VkImageView>& views, std::vector<VkFramebuffer>& framebuffers) {
+    for (VkFramebuffer f : framebuffers) vkDestroyFramebuffer(ctx.device, f, nullptr);
+    for (VkImageView v : views) vkDestroyImageView(ctx.device, v, nullptr);
+    framebuffers.clear();
+    views.clear();
+}
+
+ImageDesc shadowArrayDesc(int res, int layers) {
+    ImageDesc d;
+    d.format = kShadowDepthFormat;
+    d.width = d.height = uint32_t(res);
+    d.layers = uint32_t(layers);
+    d.usage = VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT;
+    d.aspect = VK_IMAGE_ASPECT_DEPTH_BIT;
+    d.arrayView = true;  // sampler2DArray even for one light
+    return d;
+}
+
 }  // namespace
 
 void RasterRenderer::Impl::destroyShadowTargets() {
-    for (VkFramebuffer f : shadowFramebuffers) vkDestroyFramebuffer(ctx.device, f, nullptr);
-    for (VkImageView v : layerViews) vkDestroyImageView(ctx.device, v, nullptr);
-    shadowFramebuffers.clear();
-    layerViews.clear();
+    destroyLayerTargets(ctx, layerViews, shadowFramebuffers);
     shadow.reset();
+    destroyLayerTargets(ctx, sunViews, sunFramebuffers);
+    sunShadow.reset();
+    sunDrawn = false;
 }
 
     // Resolution wanted, then lowered (by halving) until the array fits half of the memory left.
@@ -64,34 +100,41 @@ void RasterRenderer::Impl::prepareShadows() {
         if (!old) layerClip.clear();
         layersUndefined = opt.incrementalShadows;  // a full redraw gives every layer its layout
         destroyShadowTargets();
-        ImageDesc d;
-        d.format = kShadowDepthFormat;
-        d.width = d.height = uint32_t(r);
-        d.layers = uint32_t(n);
-        d.usage = VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT;
+        ImageDesc d = shadowArrayDesc(r, n);
         if (opt.incrementalShadows) d.usage |= VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
-        d.aspect = VK_IMAGE_ASPECT_DEPTH_BIT;
-        d.arrayView = true;  // sampler2DArray even for one light
         shadow = OwnedImage(ctx, createImage(ctx, d));
         shadowRes = r;
         if (old) {
             copyShadowLayers(old.get());
             layersUndefined = false;
         }
-        for (int i = 0; i < n; ++i) {
-            layerViews.push_back(createLayerView(ctx, shadow.get(), uint32_t(i)));
-            VkFramebufferCreateInfo fi{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
-            fi.renderPass = pipes.shadowPass;
-            fi.attachmentCount = 1;
-            fi.pAttachments = &layerViews.back();
-            fi.width = fi.height = uint32_t(r);
-            fi.layers = 1;
-            VkFramebuffer fb;
-            VK_CHECK(vkCreateFramebuffer(ctx.device, &fi, nullptr, &fb));
-            shadowFramebuffers.push_back(fb);
-        }
+        createLayerTargets(ctx, pipes.shadowPass, shadow.get(), layerViews, shadowFramebuffers);
         descriptorsDirty = true;
     }
+}
+
+// Twice the maps' resolution, at most 2048 unless the maps are finer already (7 layers of 2048^2:
+// 56 MiB), within the device's limit and half the memory left; 0 where even the maps' own
+// resolution does not fit (the concentrated loop then reads the ordinary maps).
+int RasterRenderer::Impl::sunResolution() const {
+    int r = std::min<int>(std::min(2 * shadowRes, std::max(shadowRes, 2048)), int(ctx.props.limits.maxImageDimension2D));
+    const double avail = 0.5 * double(deviceBudgetLeft(ctx) + (sunShadow ? sunShadow->allocSize : 0));
+    const double maxAlloc = ctx.maxAllocation ? double(ctx.maxAllocation) : INFINITY;
+    auto bytes = [&](int res) { return double(res) * res * 2.0 * kMaxConcentratedMaps * 1.02; };
+    while (r > shadowRes && (bytes(r) > avail || bytes(r) > maxAlloc)) r /= 2;
+    return bytes(r) > avail || bytes(r) > maxAlloc ? 0 : r;
+}
+
+void RasterRenderer::Impl::prepareSunShadows(int res) {
+    if (res == 0 || (sunShadow && int(sunShadow->desc.width) == res)) return;
+    vkDeviceWaitIdle(ctx.device);
+    destroyLayerTargets(ctx, sunViews, sunFramebuffers);
+    sunShadow.reset();
+    sunShadow = OwnedImage(ctx, createImage(ctx, shadowArrayDesc(res, kMaxConcentratedMaps)));
+    createLayerTargets(ctx, pipes.shadowPass, sunShadow.get(), sunViews, sunFramebuffers);
+    sunUndefined = true;
+    sunDrawn = false;
+    descriptorsDirty = true;
 }
 
 // Copies every layer of from (SHADER_READ_ONLY) into the first layers of the new array and leaves
@@ -144,18 +187,39 @@ void RasterRenderer::Impl::groupLights() {
     groups = groupLightsForShadows(lights, radii, std::max(1, maxGroups));
 }
 
+// Map record (shade.frag) of a fit at res x res texels, in layer `layer` of its array; its lights
+// (range.x, .y) are the caller's.
+static RasterShadow shadowRecord(const ShadowFit& fit, const glm::dvec3& direction, double angularRadius, int res, uint32_t layer) {
+    RasterShadow g{};
+    auto row = [&](int r) { return glm::vec4(fit.clip[0][r], fit.clip[1][r], fit.clip[2][r], fit.clip[3][r]); };
+    g.clipRow0 = row(0);
+    g.clipRow1 = row(1);
+    g.clipRow2 = row(2);
+    const double tu = fit.extentU / res, tv = fit.extentV / res, range = fit.depthRange;
+    // Constant bias: half a texel of depth, in depth units, and at least one step of the
+    // 16-bit map (its rounding is at most half a step) for maps much deeper than wide.
+    g.direction = glm::vec4(glm::vec3(glm::normalize(direction)), float(std::max(0.5 * std::max(tu, tv) / range, 1.0 / 65535.0)));
+    // Blocker search / penumbra radius capped at 1/8 of the map (beyond, the taps are too sparse
+    // to find thin blockers).
+    g.penumbra = glm::vec4(float(range * std::tan(angularRadius)), 1.0f / float(res), std::max(4.0f, float(res) / 8.0f), 0.0f);
+    // Receiver slope per texel: dot(n, axisU) tu / (n.l range), and axisU = row0 * (extentU / 2).
+    g.texel = glm::vec4(float(tu), float(tv), float(0.5 * fit.extentU * tu / range), float(0.5 * fit.extentV * tv / range));
+    g.range = glm::uvec4(0, 0, layer, 0);
+    return g;
+}
+
 void RasterRenderer::Impl::uploadLights() {
     std::vector<RasterLight> gpuLights;
     hiDiscMax = 0.0f;
     const std::vector<float> hi = concentratedShares();
     chooseConcentratedMaps(hi);
     std::vector<RasterShadow> gpu(groups.size());
+    std::vector<ShadowFit> fits(groups.size());
     shadowClips.resize(groups.size());
     skipGround.assign(groups.size(), 1);
     groundInput.maps.assign(groups.size(), GroundTileMap{});
     for (size_t i = 0; i < groups.size(); ++i) {
         const ShadowGroup& G = groups[i];
-        gpu[i].range = glm::uvec4(uint32_t(gpuLights.size()), uint32_t(G.members.size()), 0, 0);
         for (int k : G.members) {
             const Light& L = lights[size_t(k)];
             if (!groundCannotOcclude(shadowBox, glm::normalize(L.direction))) skipGround[i] = 0;
@@ -171,34 +235,35 @@ void RasterRenderer::Impl::uploadLights() {
         const double a = std::min(G.angularRadius, kMaxPenumbraAngle);
         // Padded for the penumbra even with hard shadows, so --soft/--hard toggles the
         // shading alone.
-        const ShadowFit fit = fitShadow(G.direction, shadowBox.area, shadowBox.depth, penumbraPad(shadowBox.area, a));
-        RasterShadow& g = gpu[i];
+        const ShadowFit& fit = fits[i] = fitShadow(G.direction, shadowBox.area, shadowBox.depth, penumbraPad(shadowBox.area, a));
         shadowClips[i] = glm::mat4(fit.clip);
-        auto row = [&](int r) { return glm::vec4(fit.clip[0][r], fit.clip[1][r], fit.clip[2][r], fit.clip[3][r]); };
-        g.clipRow0 = row(0);
-        g.clipRow1 = row(1);
-        g.clipRow2 = row(2);
-        const double tu = fit.extentU / shadowRes, tv = fit.extentV / shadowRes, range = fit.depthRange;
-        // Constant bias: half a texel of depth, in depth units, and at least one step of the
-        // 16-bit map (its rounding is at most half a step) for maps much deeper than wide.
-        g.direction = glm::vec4(glm::vec3(glm::normalize(G.direction)),
-                                float(std::max(0.5 * std::max(tu, tv) / range, 1.0 / 65535.0)));
-        g.penumbra = glm::vec4(float(range * std::tan(a)), 0, 0, 0);
+        gpu[i] = shadowRecord(fit, G.direction, a, shadowRes, uint32_t(i));
+        gpu[i].range.x = uint32_t(gpuLights.size() - G.members.size());
+        gpu[i].range.y = uint32_t(G.members.size());
         // The concentrated part's maps: the penumbra of L_hi alone (the sun's, not its region's).
         if (std::find(concentratedMaps.begin(), concentratedMaps.end(), uint32_t(i)) != concentratedMaps.end()) {
             double ah = 0;
             for (int k : G.members)
                 if (hi[size_t(k)] >= 0.5f) ah = std::max(ah, double(hiRadius[size_t(k)]));
-            g.penumbra.x = float(range * std::tan(std::min(ah, kMaxPenumbraAngle)));
+            gpu[i].penumbra.x = float(fit.depthRange * std::tan(std::min(ah, kMaxPenumbraAngle)));
         }
-        // Receiver slope per texel: dot(n, axisU) tu / (n.l range), and axisU = row0 * (extentU / 2).
-        g.texel = glm::vec4(float(tu), float(tv), float(0.5 * fit.extentU * tu / range), float(0.5 * fit.extentV * tv / range));
         GroundTileMap& gm = groundInput.maps[i];
         gm.direction = glm::normalize(G.direction);
         for (int k : G.members) gm.lights.push_back(glm::normalize(lights[size_t(k)].direction));
-        gm.texel = std::max(tu, tv);
+        gm.texel = std::max(fit.extentU, fit.extentV) / shadowRes;
         gm.groundDrawn = !skipGround[i];
     }
+    // The concentrated part's maps once more, for shade.frag's concentrated loop (records G + s):
+    // at the sun array's resolution, layer s, or where that array does not fit the ordinary maps.
+    sunRes = sunResolution();
+    for (size_t s = 0; s < concentratedMaps.size(); ++s) {
+        const uint32_t g = concentratedMaps[s];
+        RasterShadow r = sunRes ? shadowRecord(fits[g], groups[g].direction, 0.0, sunRes, uint32_t(s)) : gpu[g];
+        r.range.x = gpu[g].range.x, r.range.y = gpu[g].range.y;
+        r.penumbra.x = gpu[g].penumbra.x;
+        gpu.push_back(r);
+    }
+    sunDrawn = false;
     auto upload = [&](OwnedBuffer& b, const void* data, size_t bytes) {
         if (!b->buffer || b->size < bytes) {
             vkDeviceWaitIdle(ctx.device);
@@ -215,11 +280,6 @@ void RasterRenderer::Impl::uploadLights() {
 }
 
 void RasterRenderer::Impl::recordShadowPass(VkCommandBuffer cmd) {
-    VkClearValue clear{};
-    clear.depthStencil = {1.0f, 0};
-    const VkViewport vp{0, 0, float(shadowRes), float(shadowRes), 0, 1};
-    const VkRect2D scissor{{0, 0}, {uint32_t(shadowRes), uint32_t(shadowRes)}};
-    const VkDeviceSize zero = 0;
     if (layersUndefined) {
         // Layers beyond the light count are sampled through the array view too: give them
         // a layout before any is drawn (their contents are never read).
@@ -233,30 +293,52 @@ void RasterRenderer::Impl::recordShadowPass(VkCommandBuffer cmd) {
         if (opt.incrementalShadows && layerClip[i] == shadowClips[i]) continue;  // still valid
         layerClip[i] = shadowClips[i];
         ++mapsDrawn;
-        VkRenderPassBeginInfo bi{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
-        bi.renderPass = pipes.shadowPass;
-        bi.framebuffer = shadowFramebuffers[i];
-        bi.renderArea = scissor;
-        bi.clearValueCount = 1;
-        bi.pClearValues = &clear;
-        vkCmdBeginRenderPass(cmd, &bi, VK_SUBPASS_CONTENTS_INLINE);
-        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipes.shadow);
-        vkCmdSetViewport(cmd, 0, 1, &vp);
-        vkCmdSetScissor(cmd, 0, 1, &scissor);
-        vkCmdBindVertexBuffers(cmd, 0, 1, &positions->buffer, &zero);
-        vkCmdBindIndexBuffer(cmd, indices->buffer, 0, VK_INDEX_TYPE_UINT32);
-        vkCmdPushConstants(cmd, pipes.shadowLayout, VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof(glm::mat4), &shadowClips[i]);
-        // Every mesh in one call (depth has no materials), but the ground where it cannot
-        // occlude this map's lights (shadow_setup.h): two calls around its index range.
-        if (groundCount && skipGround[i]) {
-            if (groundFirst) vkCmdDrawIndexed(cmd, groundFirst, 1, 0, 0, 0);
-            const uint32_t after = groundFirst + groundCount;
-            if (after < indexCount) vkCmdDrawIndexed(cmd, indexCount - after, 1, after, 0, 0);
-        } else {
-            vkCmdDrawIndexed(cmd, indexCount, 1, 0, 0, 0);
-        }
-        vkCmdEndRenderPass(cmd);
+        recordMap(cmd, shadowFramebuffers[i], shadowRes, i);
     }
+}
+
+// Map g drawn into a framebuffer of res x res texels.
+void RasterRenderer::Impl::recordMap(VkCommandBuffer cmd, VkFramebuffer fb, int res, size_t g) {
+    VkClearValue clear{};
+    clear.depthStencil = {1.0f, 0};
+    const VkViewport vp{0, 0, float(res), float(res), 0, 1};
+    const VkRect2D scissor{{0, 0}, {uint32_t(res), uint32_t(res)}};
+    const VkDeviceSize zero = 0;
+    VkRenderPassBeginInfo bi{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
+    bi.renderPass = pipes.shadowPass;
+    bi.framebuffer = fb;
+    bi.renderArea = scissor;
+    bi.clearValueCount = 1;
+    bi.pClearValues = &clear;
+    vkCmdBeginRenderPass(cmd, &bi, VK_SUBPASS_CONTENTS_INLINE);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipes.shadow);
+    vkCmdSetViewport(cmd, 0, 1, &vp);
+    vkCmdSetScissor(cmd, 0, 1, &scissor);
+    vkCmdBindVertexBuffers(cmd, 0, 1, &positions->buffer, &zero);
+    vkCmdBindIndexBuffer(cmd, indices->buffer, 0, VK_INDEX_TYPE_UINT32);
+    vkCmdPushConstants(cmd, pipes.shadowLayout, VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof(glm::mat4), &shadowClips[g]);
+    // Every mesh in one call (depth has no materials), but the ground where it cannot
+    // occlude this map's lights (shadow_setup.h): two calls around its index range.
+    if (groundCount && skipGround[g]) {
+        if (groundFirst) vkCmdDrawIndexed(cmd, groundFirst, 1, 0, 0, 0);
+        const uint32_t after = groundFirst + groundCount;
+        if (after < indexCount) vkCmdDrawIndexed(cmd, indexCount - after, 1, after, 0, 0);
+    } else {
+        vkCmdDrawIndexed(cmd, indexCount, 1, 0, 0, 0);
+    }
+    vkCmdEndRenderPass(cmd);
+}
+
+// The concentrated part's maps again, into the sun array (layer s: concentratedMaps[s]).
+void RasterRenderer::Impl::recordSunPass(VkCommandBuffer cmd) {
+    if (sunUndefined) {
+        imageBarrier(cmd, sunShadow.get(), VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+                     VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, 0, VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT, 0);
+        sunUndefined = false;
+    }
+    for (size_t s = 0; s < concentratedMaps.size(); ++s)
+        recordMap(cmd, sunFramebuffers[s], int(sunShadow->desc.width), concentratedMaps[s]);
+    sunDrawn = true;
 }
 
 }  // namespace envlight::gpu

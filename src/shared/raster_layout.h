@@ -78,10 +78,13 @@ struct RasterShadow {
     vec4 direction;  // xyz: unit, the map's direction (toward the light(s)); w: constant depth
                      // bias (half a texel, in depth units)
     vec4 penumbra;   // x: depth range x tan(angular radius): world penumbra radius per unit of
-                     // depth difference (0: a point, hard)
+                     // depth difference (0: a point, hard); y: 1 / resolution (a texel in uv);
+                     // z: largest blocker-search / filter radius (texels)
     vec4 texel;      // x, y: world size of one texel along u, v; z, w: receiver slope factors:
                      // depth per texel step = dot(n_g, clipRowK.xyz) * texel.z|w / (n_g . l)
-    uvec4 range;     // x: first light, y: number of lights (consecutive in the light array)
+    uvec4 range;     // x: first light, y: number of lights (consecutive in the light array),
+                     // z: the map's layer in its array (the sun array for the records past the
+                     // maps, RasterFrame.concentrated)
 };
 
 // Push constants of the shading pass: the material of the current draw, and where its list of
