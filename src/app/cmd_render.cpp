@@ -93,9 +93,12 @@ int runRender(const RenderCliOptions& o, GlobalOptions& g) {
                 ls.lights.size(), methodName(lo.method), splitName(lo.split));
     std::printf("render: lights %.1f ms (SAT %s %.1f ms, cuts %s %.1f ms, lights %.2f ms)\n", lightsMs,
                 gen.satHow().c_str(), gen.satMs(), gen.cutsHow().c_str(), ls.cutsMs, ls.lightsMs);
-    std::printf("render: shadow pass %.1f ms (%zu maps %dx%d, %.0f MiB), shading pass %.1f ms (%s), wall %.1f ms\n",
-                st.shadowMs, size_t(st.shadowMaps), st.shadowResolution, st.shadowResolution, st.shadowBytes / 1048576.0,
-                st.shadingMs,
+    const std::string sunMaps = st.sunResolution ? " + " + std::to_string(st.sunMapsDrawn) + " sun maps " +
+                                                       std::to_string(st.sunResolution) + "x" + std::to_string(st.sunResolution)
+                                                 : std::string();
+    std::printf("render: shadow pass %.1f ms (%zu maps %dx%d%s, %.0f MiB), shading pass %.1f ms (%s), wall %.1f ms\n",
+                st.shadowMs, size_t(st.shadowMaps), st.shadowResolution, st.shadowResolution, sunMaps.c_str(),
+                st.shadowBytes / 1048576.0, st.shadingMs,
                 st.soft ? ("soft: " + std::to_string(st.blockerTaps) + " blocker + " + std::to_string(st.filterTaps) +
                            " filter taps per shadow map").c_str()
                         : st.concentratedSoftMaps

@@ -37,6 +37,9 @@ struct RasterOptions {
     // (the sun; split-sum on) still get PCSS: the sun's penumbra is most of a hard render's
     // error against the reference. false (--no-soft-sun): one tap for every map, the fastest.
     bool softConcentrated = true;
+    // The concentrated part's maps drawn again at twice the resolution for that loop (with soft
+    // shadows too); false: it reads the ordinary maps (raster_impl.h sunShadow).
+    bool sunMaps = true;
     bool shadows = true;       // false: no occlusion at all (furnace tests)
     bool specular = true;      // false: Lambert only (furnace tests)
     // Split-sum specular (core/scene/split_sum.h) for GGX lobes narrower than the lights'

@@ -122,6 +122,7 @@ int RasterRenderer::Impl::sunResolution() const {
     const double maxAlloc = ctx.maxAllocation ? double(ctx.maxAllocation) : INFINITY;
     auto bytes = [&](int res) { return double(res) * res * 2.0 * kMaxConcentratedMaps * 1.02; };
     while (r > shadowRes && (bytes(r) > avail || bytes(r) > maxAlloc)) r /= 2;
+    if (!opt.sunMaps) return 0;
     return bytes(r) > avail || bytes(r) > maxAlloc ? 0 : r;
 }
 

@@ -285,5 +285,74 @@ TEST_F(SplitSumRender, narrowLobeReflectsTheSunsDiscNotItsCentre) {
     }
 }
 
+// The sun's shadow comes from the concentrated loop's finer maps (raster_impl.h sunShadow: twice
+// the maps' resolution) and follows the disc's visibility. A black map but for a disc sun of
+// radius 0.03 rad (all of it L_hi, cut into 4 lights: every map is a sun map), a Lambert ground
+// and a box 1 high, seen from above; hard shadows. Per ground pixel the exact visibility is the
+// fraction of the sun's pixels (weighted by L dOmega n.l) whose ray misses the box; the render's
+// is the pixel over the fully lit ground's level. Over the pixels in the penumbra (either one
+// strictly between 2 % and 98 %) the RMS difference must stay within 0.06 (measured 0.038 with
+// 256^2 maps: PCSS's 24 taps are noisy), and without the sun maps (RasterOptions::sunMaps, the
+// loop reading the ordinary maps) it must be at least 15 % higher (measured 0.051).
+TEST_F(SplitSumRender, sunsShadowComesFromTheFinerSunMapsAndFollowsTheDiscsVisibility) {
+    EnvMap map = constantMap(512, 256, 0.0f);
+    const glm::dvec3 sun = glm::normalize(glm::dvec3(0.4, 0.8, 0.3));
+    std::vector<std::pair<glm::dvec3, double>> sunPixels;  // direction, L dOmega n.l
+    for (int y = 0; y < map.height; ++y)
+        for (int x = 0; x < map.width; ++x) {
+            const glm::dvec3 d = directionFromThetaPhi(pixelTheta(y, map.height), pixelPhi(x, map.width));
+            if (std::acos(std::min(1.0, glm::dot(d, sun))) >= 0.03) continue;
+            for (int c = 0; c < 3; ++c) map.pixel(x, y)[c] = 1000.0f;
+            sunPixels.emplace_back(d, 1000.0 * pixelSolidAngleExact(y, map.width, map.height) * d.y);
+        }
+    const std::vector<Light> lights = lightsOf(map, 4);
+    const glm::dvec3 lo(-0.5, 0, -0.5), hi(0.5, 1, 0.5);
+    const Scene scene = sceneOf({square({0, 0, 0}, {0, 1, 0}, 4.0f), box(glm::vec3(lo), glm::vec3(hi))},
+                                Material{glm::vec3(0.8f), 1.0f, 0.0f, 0.0f});
+    const Camera cam = lookAt({0, 8, 0.01}, {0, 0, 0}, 128, 128, 40);
+    auto penumbraError = [&](bool sunMaps) {
+        RasterOptions ro;
+        ro.softShadows = false;
+        ro.shadowResolution = 256;
+        ro.sunMaps = sunMaps;
+        RasterRenderer r(ctx(), ro);
+        r.setScene(scene);
+        r.setEnvironment(map);
+        r.setLights(lights);
+        r.setCamera(cam);
+        const RasterImage img = r.render();
+        EXPECT_EQ(r.stats().sunResolution, sunMaps ? 512 : 0);
+        EXPECT_EQ(r.stats().sunMapsDrawn, sunMaps ? 4 : 0);
+        std::vector<std::pair<double, double>> px;  // exact, rendered (unnormalised)
+        double lit = 0;
+        for (int y = 0; y < cam.height; ++y)
+            for (int x = 0; x < cam.width; ++x) {
+                const auto p = groundPointSeen(cam, x, y, lo, hi, 1e-3);
+                if (!p) continue;
+                double open = 0, all = 0;
+                for (const auto& [d, w] : sunPixels) {
+                    all += w;
+                    if (hitBox(*p, d, lo, hi) < 0) open += w;
+                }
+                px.emplace_back(open / all, img.rgb.pixel(x, y)[1]);
+                lit = std::max(lit, double(img.rgb.pixel(x, y)[1]));
+            }
+        double sq = 0;
+        int n = 0;
+        for (const auto& [exact, value] : px) {
+            const double vis = value / lit;
+            if ((exact <= 0.02 || exact >= 0.98) && (vis <= 0.02 || vis >= 0.98)) continue;
+            sq += (vis - exact) * (vis - exact);
+            ++n;
+        }
+        EXPECT_GT(n, 100);
+        return std::sqrt(sq / std::max(n, 1));
+    };
+    const double fine = penumbraError(true), coarse = penumbraError(false);
+    std::printf("sun's penumbra: RMS visibility error %.4f with 512^2 sun maps, %.4f from the 256^2 maps\n", fine, coarse);
+    EXPECT_LT(fine, 0.06);
+    EXPECT_GT(coarse, 1.15 * fine);
+}
+
 }  // namespace
 }  // namespace envlight::gpu
