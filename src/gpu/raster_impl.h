@@ -92,7 +92,8 @@ struct RasterRenderer::Impl {
     int sunResolution() const;
     void prepareSunShadows(int res);
     void recordSunPass(VkCommandBuffer cmd);
-    void recordMap(VkCommandBuffer cmd, VkFramebuffer fb, int res, size_t g);
+    std::vector<glm::mat4> sunClips;  // per sun layer, its fit (uploadLights)
+    void recordMap(VkCommandBuffer cmd, VkFramebuffer fb, int res, const glm::mat4& clip, bool noGround);
     int shadowRes = 0;
     bool shadowDirty = true;  // the maps must be redrawn
     // incrementalShadows: the clip matrix each layer was last drawn with (empty: none valid).

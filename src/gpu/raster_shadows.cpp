@@ -215,7 +215,7 @@ void RasterRenderer::Impl::uploadLights() {
     const std::vector<float> hi = concentratedShares();
     chooseConcentratedMaps(hi);
     std::vector<RasterShadow> gpu(groups.size());
-    std::vector<ShadowFit> fits(groups.size());
+    std::vector<double> hiPenumbra(groups.size(), 0.0);  // the concentrated maps' L_hi radius
     shadowClips.resize(groups.size());
     skipGround.assign(groups.size(), 1);
     groundInput.maps.assign(groups.size(), GroundTileMap{});
@@ -236,7 +236,7 @@ void RasterRenderer::Impl::uploadLights() {
         const double a = std::min(G.angularRadius, kMaxPenumbraAngle);
         // Padded for the penumbra even with hard shadows, so --soft/--hard toggles the
         // shading alone.
-        const ShadowFit& fit = fits[i] = fitShadow(G.direction, shadowBox.area, shadowBox.depth, penumbraPad(shadowBox.area, a));
+        const ShadowFit fit = fitShadow(G.direction, shadowBox.area, shadowBox.depth, penumbraPad(shadowBox.area, a));
         shadowClips[i] = glm::mat4(fit.clip);
         gpu[i] = shadowRecord(fit, G.direction, a, shadowRes, uint32_t(i));
         gpu[i].range.x = uint32_t(gpuLights.size() - G.members.size());
@@ -246,7 +246,8 @@ void RasterRenderer::Impl::uploadLights() {
             double ah = 0;
             for (int k : G.members)
                 if (hi[size_t(k)] >= 0.5f) ah = std::max(ah, double(hiRadius[size_t(k)]));
-            gpu[i].penumbra.x = float(fit.depthRange * std::tan(std::min(ah, kMaxPenumbraAngle)));
+            hiPenumbra[i] = std::min(ah, kMaxPenumbraAngle);
+            gpu[i].penumbra.x = float(fit.depthRange * std::tan(hiPenumbra[i]));
         }
         GroundTileMap& gm = groundInput.maps[i];
         gm.direction = glm::normalize(G.direction);
@@ -255,13 +256,21 @@ void RasterRenderer::Impl::uploadLights() {
         gm.groundDrawn = !skipGround[i];
     }
     // The concentrated part's maps once more, for shade.frag's concentrated loop (records G + s):
-    // at the sun array's resolution, layer s, or where that array does not fit the ordinary maps.
+    // at the sun array's resolution, layer s, fitted with the pad of their own (L_hi's) penumbra
+    // rather than their region's (at 64 lights about 10 times wider); or, where that array does
+    // not fit, the ordinary maps.
     sunRes = sunResolution();
+    sunClips.clear();
     for (size_t s = 0; s < concentratedMaps.size(); ++s) {
         const uint32_t g = concentratedMaps[s];
-        RasterShadow r = sunRes ? shadowRecord(fits[g], groups[g].direction, 0.0, sunRes, uint32_t(s)) : gpu[g];
-        r.range.x = gpu[g].range.x, r.range.y = gpu[g].range.y;
-        r.penumbra.x = gpu[g].penumbra.x;
+        RasterShadow r = gpu[g];
+        if (sunRes) {
+            const ShadowFit fit = fitShadow(groups[g].direction, shadowBox.area, shadowBox.depth,
+                                            penumbraPad(shadowBox.area, hiPenumbra[g]));
+            sunClips.push_back(glm::mat4(fit.clip));
+            r = shadowRecord(fit, groups[g].direction, hiPenumbra[g], sunRes, uint32_t(s));
+            r.range.x = gpu[g].range.x, r.range.y = gpu[g].range.y;
+        }
         gpu.push_back(r);
     }
     sunDrawn = false;
@@ -294,12 +303,12 @@ void RasterRenderer::Impl::recordShadowPass(VkCommandBuffer cmd) {
         if (opt.incrementalShadows && layerClip[i] == shadowClips[i]) continue;  // still valid
         layerClip[i] = shadowClips[i];
         ++mapsDrawn;
-        recordMap(cmd, shadowFramebuffers[i], shadowRes, i);
+        recordMap(cmd, shadowFramebuffers[i], shadowRes, shadowClips[i], skipGround[i]);
     }
 }
 
-// Map g drawn into a framebuffer of res x res texels.
-void RasterRenderer::Impl::recordMap(VkCommandBuffer cmd, VkFramebuffer fb, int res, size_t g) {
+// A map drawn into a framebuffer of res x res texels, without the ground where it cannot occlude.
+void RasterRenderer::Impl::recordMap(VkCommandBuffer cmd, VkFramebuffer fb, int res, const glm::mat4& clip, bool noGround) {
     VkClearValue clear{};
     clear.depthStencil = {1.0f, 0};
     const VkViewport vp{0, 0, float(res), float(res), 0, 1};
@@ -317,10 +326,10 @@ void RasterRenderer::Impl::recordMap(VkCommandBuffer cmd, VkFramebuffer fb, int 
     vkCmdSetScissor(cmd, 0, 1, &scissor);
     vkCmdBindVertexBuffers(cmd, 0, 1, &positions->buffer, &zero);
     vkCmdBindIndexBuffer(cmd, indices->buffer, 0, VK_INDEX_TYPE_UINT32);
-    vkCmdPushConstants(cmd, pipes.shadowLayout, VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof(glm::mat4), &shadowClips[g]);
+    vkCmdPushConstants(cmd, pipes.shadowLayout, VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof(glm::mat4), &clip);
     // Every mesh in one call (depth has no materials), but the ground where it cannot
     // occlude this map's lights (shadow_setup.h): two calls around its index range.
-    if (groundCount && skipGround[g]) {
+    if (groundCount && noGround) {
         if (groundFirst) vkCmdDrawIndexed(cmd, groundFirst, 1, 0, 0, 0);
         const uint32_t after = groundFirst + groundCount;
         if (after < indexCount) vkCmdDrawIndexed(cmd, indexCount - after, 1, after, 0, 0);
@@ -338,7 +347,7 @@ void RasterRenderer::Impl::recordSunPass(VkCommandBuffer cmd) {
         sunUndefined = false;
     }
     for (size_t s = 0; s < concentratedMaps.size(); ++s)
-        recordMap(cmd, sunFramebuffers[s], int(sunShadow->desc.width), concentratedMaps[s]);
+        recordMap(cmd, sunFramebuffers[s], int(sunShadow->desc.width), sunClips[s], skipGround[concentratedMaps[s]]);
     sunDrawn = true;
 }
 
