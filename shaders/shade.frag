@@ -92,8 +92,13 @@ vec3 ggxCos(Lobe m, vec3 n, vec3 v, vec3 l, float nl) {
 // llvmpipe texture() costs less than textureGrad / textureLod with a constant LOD. Measured,
 // viewer 1280x720 at 1/2 resolution, 64 lights --soft: shading 672 -> 600 ms for the blocker
 // search's texture(), -> 507 ms for the filter's.
-float pcfTap(sampler2DArrayShadow cmp, vec2 uv, float layer, float z, vec2 slope, float bias, vec2 o, float texel) {
-    return texture(cmp, vec4(uv + o * texel, layer, z + dot(slope, o) - bias));
+// sun: from the sun maps (frame.sunShadow) instead of the ordinary ones (frame.shadow). The
+// texel size comes from the frame block right here: passed in as a parameter instead (the same
+// value), it made the 64-light PCSS pass 1.8x slower on llvmpipe (measured; like the tap
+// rotation below, not understood).
+float pcfTap(bool sun, vec2 uv, float layer, float z, vec2 slope, float bias, vec2 o) {
+    const vec4 c = vec4(uv + o * (sun ? frame.sunShadow.w : frame.shadow.w), layer, z + dot(slope, o) - bias);
+    return sun ? texture(sunCompare, c) : texture(shadowCompare, c);
 }
 
 // Rotates the unit-disk tap t by the rotation (c, s).
@@ -111,11 +116,11 @@ float hardVisibility(uint i, vec3 p, vec3 ng, float nlg) {
     return texture(shadowCompare, vec4(c.xy * 0.5 + 0.5, float(i), c.z - bias));
 }
 
-// Visibility from map record i (in layer `layer` of the array behind cmp and raw, a texel
-// texelUv wide in uv, searched at most maxR texels wide) of point p with geometric normal ng
-// (facing the viewer and the light, nlg = ng . l > 0); cs rotates this pixel's tap disks.
-float visibility(sampler2DArrayShadow cmp, sampler2DArray raw, uint i, float layer, float texelUv, float maxR, vec3 p,
-                 vec3 ng, float nlg, vec2 cs, int nb, int np) {
+// Visibility from map record i (an ordinary map, layer i, or with sun a sun map, layer range.z)
+// of point p with geometric normal ng (facing the viewer and the light, nlg = ng . l > 0); cs
+// rotates this pixel's tap disks.
+float visibility(bool sun, uint i, vec3 p, vec3 ng, float nlg, vec2 cs, int nb, int np) {
+    const float layer = sun ? float(shadowMaps[i].range.z) : float(i);
     const vec4 row0 = shadowMaps[i].clipRow0, row1 = shadowMaps[i].clipRow1, row2 = shadowMaps[i].clipRow2;
     const vec4 texel = shadowMaps[i].texel;
     // Normal offset: look up from a point one texel off the surface, scaled by sin(angle to the
@@ -137,16 +142,18 @@ float visibility(sampler2DArrayShadow cmp, sampler2DArray raw, uint i, float lay
 
     const float penumbraPerDepth = shadowMaps[i].penumbra.x;
     if (penumbraPerDepth <= 0.0 || np < 2)
-        return pcfTap(cmp, uv, layer, z, slope, bias, vec2(0.0), texelUv);
+        return pcfTap(sun, uv, layer, z, slope, bias, vec2(0.0));
 
     // PCSS. Blocker search over the widest penumbra any occluder between the map's near plane
     // and the receiver could cast: z x range x tan(a) world units.
+    const float maxR = sun ? frame.sunShadow.y : frame.shadow.y;
     const vec2 searchR = min(vec2(z * penumbraPerDepth) / texel.xy, vec2(maxR));
     float blockerSum = 0.0;
     int blockers = 0;
     for (int k = 0; k < nb; ++k) {
         const vec2 o = rotated(frame.taps[k].xy, cs) * searchR;
-        const float d = texture(raw, vec3(uv + o * texelUv, layer)).r;
+        const vec3 c = vec3(uv + o * (sun ? frame.sunShadow.w : frame.shadow.w), layer);
+        const float d = sun ? texture(sunDepth, c).r : texture(shadowDepth, c).r;
         // The cleared depth (and the border's) is never a blocker: nothing lies beyond the far
         // plane to be shadowed by it, while the receiver plane extrapolated that far might
         // pass it (core/scene/ground_tiles.h relies on this).
@@ -163,7 +170,7 @@ float visibility(sampler2DArrayShadow cmp, sampler2DArray raw, uint i, float lay
     const vec2 filterR = found ? clamp(vec2(penumbra) / texel.xy, vec2(0.5), vec2(maxR)) : vec2(0.0);
     const int n = found ? np : 1;
     float vis = 0.0;
-    for (int k = 0; k < n; ++k) vis += pcfTap(cmp, uv, layer, z, slope, bias, rotated(frame.taps[k].zw, cs) * filterR, texelUv);
+    for (int k = 0; k < n; ++k) vis += pcfTap(sun, uv, layer, z, slope, bias, rotated(frame.taps[k].zw, cs) * filterR);
     return vis / float(n);
 }
 
@@ -240,10 +247,8 @@ void addMap(uint g, uint rec, bool lookup, bool soft, Lobe lobe, vec3 ns, vec3 n
     const float nlg = dot(ng, shadowMaps[g].direction.xyz);
     float vis = 1.0;
     if (lookup && shadows && nlg > 0.0 && d > 0.0)
-        vis = soft ? visibility(sunCompare, sunDepth, rec, float(shadowMaps[rec].range.z), shadowMaps[rec].penumbra.y,
-                                shadowMaps[rec].penumbra.z, worldPos, ng, nlg, cs, int(frame.counts.y), int(frame.counts.z))
-              : kSoftShadows ? visibility(shadowCompare, shadowDepth, g, float(g), frame.shadow.w, frame.shadow.y, worldPos, ng,
-                                          nlg, cs, int(frame.counts.y), int(frame.counts.z))
+        vis = soft ? visibility(true, rec, worldPos, ng, nlg, cs, int(frame.counts.y), int(frame.counts.z))
+              : kSoftShadows ? visibility(false, g, worldPos, ng, nlg, cs, int(frame.counts.y), int(frame.counts.z))
                              : hardVisibility(g, worldPos, ng, nlg);
     s.color += irr * vis;
     s.specHi += hi * vis;
@@ -296,7 +301,9 @@ void main() {
     // The tap disks turn by the golden angle from one looked-up map to the next, so that the
     // maps' sampling patterns do not line up. A rotation carried along the loop: computing each
     // map's own (from its index, or loaded per map) made the PCSS pass 2.2x slower on llvmpipe
-    // with the same image (measured; not understood).
+    // with the same image, and in the concentrated loop below cost the viewer's soft 64-light
+    // frame 70 ms for 3 maps (measured; not understood: like a texel size passed in as a
+    // parameter, pcfTap).
     const vec2 golden = vec2(cos(GOLDEN_ANGLE), sin(GOLDEN_ANGLE));
     vec2 cs = cs0;
     for (uint k = 0u; k < lookups; ++k) {
@@ -305,15 +312,20 @@ void main() {
     }
     for (uint k = 0u; k < lit; ++k) addMap(mapLists[at + 2u + lookups + k], 0u, false, false, lobe, ns, ng, v, shadows, cs0, sums);
     // The maps of the concentrated part (frame.concentrated; the host leaves them out of the
-    // lists above), with PCSS even in a hard pipeline: the sun's penumbra is a pixel or two wide,
-    // and a hard tap renders it as a step, where most of the remaining error against the
-    // reference lay. Their lights' L_hi goes over its ellipse for narrow lobes (addMap's soft).
-    // A loop over those maps only (a real loop on llvmpipe: no cost where there are none).
+    // lists above), with PCSS even in a hard pipeline, from the finer sun maps (record counts.x
+    // + s): the sun's penumbra is a pixel or two wide, and a hard tap renders it as a step, where
+    // most of the remaining error against the reference lay. Their lights' L_hi goes over its
+    // ellipse for narrow lobes (addMap's soft). Every pixel looks all of them up (a loop over
+    // those maps only; a real loop on llvmpipe: no cost where there are none), so that map s
+    // gets the same rotation whatever the ground tiles left out above: s + 1 golden steps from
+    // half a step past the pixel's own.
     if (kConcentratedLoop) {
+        const vec2 halfStep = vec2(cos(0.5 * GOLDEN_ANGLE), sin(0.5 * GOLDEN_ANGLE));
+        vec2 r = rotated(cs0, halfStep);
         for (uint s = 0u; s < frame.concentrated[0].x; ++s) {
-            const uint g = frame.concentrated[(s + 1u) / 4u][(s + 1u) % 4u];
-            const float a = rot0 + float(g + 1u) * GOLDEN_ANGLE;  // map g's own disk rotation
-            addMap(g, frame.counts.x + s, true, true, lobe, ns, ng, v, shadows, vec2(cos(a), sin(a)), sums);
+            r = rotated(r, golden);
+            addMap(frame.concentrated[(s + 1u) / 4u][(s + 1u) % 4u], frame.counts.x + s, true, true, lobe, ns, ng, v, shadows,
+                   r, sums);
         }
     }
     vec3 color = sums.color, specHi = sums.specHi, specLo = sums.specLo;

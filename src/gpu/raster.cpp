@@ -265,6 +265,10 @@ RasterFrame RasterRenderer::Impl::frameConstants(const TapCounts& taps) const {
     // Blocker search / penumbra radius capped at 1/8 of the map (beyond, the taps are too
     // sparse to find thin blockers); slope bias 1 x the receiver slope (the 2x2 footprint).
     fr.shadow = glm::vec4(float(shadowRes), std::max(4.0f, float(shadowRes) / 8.0f), 1.0f, 1.0f / float(shadowRes));
+    // The sun maps, or where they did not fit the ordinary maps standing in (their records then
+    // name the ordinary layers).
+    const int sr = sunRes ? sunRes : shadowRes;
+    fr.sunShadow = glm::vec4(float(sr), std::max(4.0f, float(sr) / 8.0f), 1.0f, 1.0f / float(sr));
     // Vogel (sunflower) disks: point k of n at radius sqrt((k + 1/2) / n), angle k x golden angle.
     auto vogel = [](int k, int n) {
         const double radius = std::sqrt((k + 0.5) / n), angle = k * 2.39996322972865332;

@@ -200,9 +200,7 @@ static RasterShadow shadowRecord(const ShadowFit& fit, const glm::dvec3& directi
     // Constant bias: half a texel of depth, in depth units, and at least one step of the
     // 16-bit map (its rounding is at most half a step) for maps much deeper than wide.
     g.direction = glm::vec4(glm::vec3(glm::normalize(direction)), float(std::max(0.5 * std::max(tu, tv) / range, 1.0 / 65535.0)));
-    // Blocker search / penumbra radius capped at 1/8 of the map (beyond, the taps are too sparse
-    // to find thin blockers).
-    g.penumbra = glm::vec4(float(range * std::tan(angularRadius)), 1.0f / float(res), std::max(4.0f, float(res) / 8.0f), 0.0f);
+    g.penumbra = glm::vec4(float(range * std::tan(angularRadius)), 0.0f, 0.0f, 0.0f);
     // Receiver slope per texel: dot(n, axisU) tu / (n.l range), and axisU = row0 * (extentU / 2).
     g.texel = glm::vec4(float(tu), float(tv), float(0.5 * fit.extentU * tu / range), float(0.5 * fit.extentV * tv / range));
     g.range = glm::uvec4(0, 0, layer, 0);

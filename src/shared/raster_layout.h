@@ -49,6 +49,7 @@ struct RasterFrame {
                             // ([k / 4][k % 4]; core/scene/split_sum.h, shade.frag)
     vec4 shadow;     // x: shadow map resolution, y: max blocker-search / filter radius (texels),
                      // z: slope bias (x the receiver's depth slope per texel), w: 1 / resolution
+    vec4 sunShadow;  // the same x, y, w for the sun maps (records past counts.x: gpu/raster_impl.h)
     // Unit-disk tap positions (Vogel / sunflower: even for any count): xy the k-th of the
     // blocker search's counts.y points, zw the k-th of the filter's counts.z points. Computed
     // once on the host so the shader spends no sqrt/sin/cos per tap.
@@ -78,8 +79,7 @@ struct RasterShadow {
     vec4 direction;  // xyz: unit, the map's direction (toward the light(s)); w: constant depth
                      // bias (half a texel, in depth units)
     vec4 penumbra;   // x: depth range x tan(angular radius): world penumbra radius per unit of
-                     // depth difference (0: a point, hard); y: 1 / resolution (a texel in uv);
-                     // z: largest blocker-search / filter radius (texels)
+                     // depth difference (0: a point, hard)
     vec4 texel;      // x, y: world size of one texel along u, v; z, w: receiver slope factors:
                      // depth per texel step = dot(n_g, clipRowK.xyz) * texel.z|w / (n_g . l)
     uvec4 range;     // x: first light, y: number of lights (consecutive in the light array),
@@ -99,7 +99,7 @@ struct RasterMaterial {
 };
 
 #ifdef __cplusplus
-static_assert(sizeof(RasterFrame) == 224 + 16 * RASTER_MAX_TAPS + 8 * RASTER_DISC_POINTS, "RasterFrame layout");
+static_assert(sizeof(RasterFrame) == 240 + 16 * RASTER_MAX_TAPS + 8 * RASTER_DISC_POINTS, "RasterFrame layout");
 static_assert(sizeof(RasterLight) == 80, "RasterLight layout");
 static_assert(sizeof(RasterShadow) == 112, "RasterShadow layout");
 static_assert(sizeof(RasterMaterial) == 48, "RasterMaterial layout");
