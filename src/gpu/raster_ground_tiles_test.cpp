@@ -27,14 +27,7 @@ using GroundTilesRender = GpuTest;
 RasterImage renderOnce(Context& ctx, RasterOptions ro, bool tiles, const Scene& scene, const EnvMap& sky,
                        const std::vector<Light>& lights, const Camera& cam, RasterStats* stats = nullptr) {
     ro.groundTiles = tiles;
-    RasterRenderer r(ctx, ro);
-    r.setScene(scene);
-    r.setEnvironment(sky);
-    r.setLights(lights);
-    r.setCamera(cam);
-    RasterImage img = r.render();
-    if (stats) *stats = r.stats();
-    return img;
+    return renderWith(ctx, ro, scene, sky, lights, cam, stats);
 }
 
 RasterOptions hard512() {

@@ -153,12 +153,21 @@ RasterImage renderHard(Context& context, bool split, const Scene& scene, const E
     ro.splitSum = split;
     ro.softShadows = false;
     ro.shadowResolution = 1024;
-    RasterRenderer r(context, ro);
-    r.setScene(scene);
-    r.setEnvironment(map);
-    r.setLights(lights);
-    r.setCamera(cam);
-    return r.render();
+    return renderWith(context, ro, scene, map, lights, cam);
+}
+
+// A black map but for a disc sun of `radius` rad around `sun` at radiance 1000 (grey); its pixels
+// in *pixels: direction and L dOmega.
+EnvMap discSunMap(const glm::dvec3& sun, double radius, std::vector<std::pair<glm::dvec3, double>>& pixels) {
+    EnvMap map = constantMap(512, 256, 0.0f);
+    for (int y = 0; y < map.height; ++y)
+        for (int x = 0; x < map.width; ++x) {
+            const glm::dvec3 d = directionFromThetaPhi(pixelTheta(y, map.height), pixelPhi(x, map.width));
+            if (std::acos(std::min(1.0, glm::dot(d, sun))) >= radius) continue;
+            for (int c = 0; c < 3; ++c) map.pixel(x, y)[c] = 1000.0f;
+            pixels.emplace_back(d, 1000.0 * pixelSolidAngleExact(y, map.width, map.height));
+        }
+    return map;
 }
 
 // With hard shadows, the maps of the lights that carry the map's concentrated part get PCSS:
@@ -211,17 +220,9 @@ TEST_F(SplitSumRender, hardShadowsSoftenTheConcentratedLightsShadowEdge) {
 // over two lights each half becomes a disc of its own spread (rule 8 % off, point 14 %): the
 // raster still matches the rule.
 TEST_F(SplitSumRender, narrowLobeReflectsTheSunsDiscNotItsCentre) {
-    EnvMap map = constantMap(512, 256, 0.0f);
     const glm::dvec3 sun = glm::normalize(glm::dvec3(0.5, 0.6, 0.3));
-    const double radius = 0.04;
     std::vector<std::pair<glm::dvec3, double>> sunPixels;  // direction, L dOmega
-    for (int y = 0; y < map.height; ++y)
-        for (int x = 0; x < map.width; ++x) {
-            const glm::dvec3 d = directionFromThetaPhi(pixelTheta(y, map.height), pixelPhi(x, map.width));
-            if (std::acos(std::min(1.0, glm::dot(d, sun))) >= radius) continue;
-            for (int c = 0; c < 3; ++c) map.pixel(x, y)[c] = 1000.0f;
-            sunPixels.emplace_back(d, 1000.0 * pixelSolidAngleExact(y, map.width, map.height));
-        }
+    const EnvMap map = discSunMap(sun, 0.04, sunPixels);
     const Material metal{glm::vec3(1.0f), 0.2f, 1.0f};  // alpha = 0.2^2 = the sun's radius
     const ShadingParams sp = shadingParams(metal);
     ShadingTerms specOnly;
@@ -293,18 +294,12 @@ TEST_F(SplitSumRender, narrowLobeReflectsTheSunsDiscNotItsCentre) {
 // is the pixel over the fully lit ground's level. Over the pixels in the penumbra (either one
 // strictly between 2 % and 98 %) the RMS difference must stay within 0.06 (measured 0.038 with
 // 256^2 maps: PCSS's 24 taps are noisy), and without the sun maps (RasterOptions::sunMaps, the
-// loop reading the ordinary maps) it must be at least 15 % higher (measured 0.051).
+// loop reading the ordinary maps) it must be at least 15 % higher (measured 0.049).
 TEST_F(SplitSumRender, sunsShadowComesFromTheFinerSunMapsAndFollowsTheDiscsVisibility) {
-    EnvMap map = constantMap(512, 256, 0.0f);
     const glm::dvec3 sun = glm::normalize(glm::dvec3(0.4, 0.8, 0.3));
-    std::vector<std::pair<glm::dvec3, double>> sunPixels;  // direction, L dOmega n.l
-    for (int y = 0; y < map.height; ++y)
-        for (int x = 0; x < map.width; ++x) {
-            const glm::dvec3 d = directionFromThetaPhi(pixelTheta(y, map.height), pixelPhi(x, map.width));
-            if (std::acos(std::min(1.0, glm::dot(d, sun))) >= 0.03) continue;
-            for (int c = 0; c < 3; ++c) map.pixel(x, y)[c] = 1000.0f;
-            sunPixels.emplace_back(d, 1000.0 * pixelSolidAngleExact(y, map.width, map.height) * d.y);
-        }
+    std::vector<std::pair<glm::dvec3, double>> sunPixels;  // direction, L dOmega
+    const EnvMap map = discSunMap(sun, 0.03, sunPixels);
+    for (auto& [d, w] : sunPixels) w *= d.y;  // x n.l on the ground
     const std::vector<Light> lights = lightsOf(map, 4);
     const glm::dvec3 lo(-0.5, 0, -0.5), hi(0.5, 1, 0.5);
     const Scene scene = sceneOf({square({0, 0, 0}, {0, 1, 0}, 4.0f), box(glm::vec3(lo), glm::vec3(hi))},
@@ -312,17 +307,13 @@ TEST_F(SplitSumRender, sunsShadowComesFromTheFinerSunMapsAndFollowsTheDiscsVisib
     const Camera cam = lookAt({0, 8, 0.01}, {0, 0, 0}, 128, 128, 40);
     auto penumbraError = [&](bool sunMaps) {
         RasterOptions ro;
-        ro.softShadows = false;
-        ro.shadowResolution = 256;
         ro.sunMaps = sunMaps;
-        RasterRenderer r(ctx(), ro);
-        r.setScene(scene);
-        r.setEnvironment(map);
-        r.setLights(lights);
-        r.setCamera(cam);
-        const RasterImage img = r.render();
-        EXPECT_EQ(r.stats().sunResolution, sunMaps ? 512 : 0);
-        EXPECT_EQ(r.stats().sunMapsDrawn, sunMaps ? 4 : 0);
+        ro.softShadows = false;  // the sun's PCSS in the concentrated loop
+        ro.shadowResolution = 256;
+        RasterStats st;
+        const RasterImage img = renderWith(ctx(), ro, scene, map, lights, cam, &st);
+        EXPECT_EQ(st.sunResolution, sunMaps ? 512 : 0);
+        EXPECT_EQ(st.sunMapsDrawn, sunMaps ? 4 : 0);
         std::vector<std::pair<double, double>> px;  // exact, rendered (unnormalised)
         double lit = 0;
         for (int y = 0; y < cam.height; ++y)

@@ -15,6 +15,7 @@
 #include "core/lights/sat.h"
 #include "core/reference/reference.h"
 #include "core/scene/scene.h"
+#include "gpu/raster.h"
 
 namespace envlight::gpu::rastertest {
 
@@ -117,6 +118,19 @@ inline std::optional<glm::dvec3> groundPointSeen(const Camera& cam, int x, int y
     const glm::dvec3 p = cam.eye + tPlane * d;
     if (std::abs(p.x) > 3.9 || std::abs(p.z) > 3.9) return std::nullopt;
     return p;
+}
+
+// One render by a renderer made with ro; its stats in *stats when given.
+inline RasterImage renderWith(Context& context, const RasterOptions& ro, const Scene& scene, const EnvMap& map,
+                              const std::vector<Light>& lights, const Camera& cam, RasterStats* stats = nullptr) {
+    RasterRenderer r(context, ro);
+    r.setScene(scene);
+    r.setEnvironment(map);
+    r.setLights(lights);
+    r.setCamera(cam);
+    RasterImage img = r.render();
+    if (stats) *stats = r.stats();
+    return img;
 }
 
 }  // namespace envlight::gpu::rastertest
