@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include <glm/geometric.hpp>
 
@@ -259,6 +260,58 @@ TEST(SplitSum, prefilteredChainOfAnEightKMapAgreesWithBruteForce) {
     const EnvMap ref = smoothPart(big, T, 2048);
     const double worst = expectLevelsMatchBruteForce(pm, ref, 3, {{0.25, 1.0 / 3, 0, 0}, {0.5, 0.5, 3, -2}}, 0.035);
     std::printf("8192x4096 map, prefiltered levels 3-5: worst relative error %.3f\n", worst);
+}
+
+// fractions' lobes: a light's L_hi as the uniform ellipse with its pixels' mean and covariance.
+// A black map but for a bright ellipse of semi-axes 0.06 and 0.02 rad (its major axis turned
+// 30 degrees from the tangent basis) around c, seen from a light 0.01 rad off c: the centre must
+// be c within 1e-3 rad, the semi-axes their lengths within 4 % and 12 % (the minor axis spans
+// about 7 pixels of 0.006 rad), the major axis along the ellipse's within 0.03 rad; a disc of
+// radius 0.04 gives two axes of 0.04 within 6 %.
+TEST(SplitSum, highLobesAreTheUniformEllipseWithTheHighPixelsMeanAndCovariance) {
+    const glm::dvec3 c = glm::normalize(glm::dvec3(0.3, 0.5, 0.8));
+    glm::dvec3 t1, t2;
+    orthonormalBasis(c, t1, t2);
+    const double turn = kPi / 6;
+    const glm::dvec3 major = std::cos(turn) * t1 + std::sin(turn) * t2, minor = -std::sin(turn) * t1 + std::cos(turn) * t2;
+    for (const auto& [A, B] : {std::pair{0.06, 0.02}, std::pair{0.04, 0.04}}) {
+        EnvMap map;
+        map.width = 1024;
+        map.height = 512;
+        map.rgb.assign(map.pixelCount() * 3, 0.0f);
+        for (int y = 0; y < map.height; ++y)
+            for (int x = 0; x < map.width; ++x) {
+                const glm::dvec3 d = directionFromThetaPhi(pixelTheta(y, map.height), pixelPhi(x, map.width));
+                const double cz = glm::dot(d, c);
+                if (cz <= 0) continue;
+                const double u = glm::dot(d, major) / cz, v = glm::dot(d, minor) / cz;
+                if ((u / A) * (u / A) + (v / B) * (v / B) <= 1.0)
+                    for (int k = 0; k < 3; ++k) map.pixel(x, y)[k] = 1000.0f;
+            }
+        Light L;
+        L.direction = glm::normalize(c + 0.01 * t2);
+        L.region = Box{0, 0, map.width, map.height};
+        bool consistent = false;
+        std::vector<float> radius;
+        std::vector<HiLobe> lobes;
+        const std::vector<float> h = ConcentratedPixels(map, concentratedThreshold(map)).fractions(map, {L}, consistent, &radius, &lobes);
+        ASSERT_TRUE(consistent);
+        ASSERT_GT(h[0], 0.99f);
+        const HiLobe& lobe = lobes[0];
+        const double centreOff = std::acos(std::min(1.0, glm::dot(glm::dvec3(lobe.centre), c)));
+        const double a = glm::length(glm::dvec3(lobe.axisU)), b = glm::length(glm::dvec3(lobe.axisV));
+        std::printf("ellipse %.3f x %.3f rad: centre off by %.2e rad, semi-axes %.4f, %.4f\n", A, B, centreOff, a, b);
+        EXPECT_LT(centreOff, 1e-3);
+        EXPECT_NEAR(glm::dot(glm::dvec3(lobe.axisU), glm::dvec3(lobe.axisV)), 0.0, 1e-9);
+        if (A > B) {
+            EXPECT_NEAR(a, A, 0.04 * A);
+            EXPECT_NEAR(b, B, 0.12 * B);
+            EXPECT_GT(std::abs(glm::dot(glm::normalize(glm::dvec3(lobe.axisU)), major)), std::cos(0.03));
+        } else {
+            EXPECT_NEAR(a, A, 0.06 * A);
+            EXPECT_NEAR(b, B, 0.06 * B);
+        }
+    }
 }
 
 }  // namespace
