@@ -122,7 +122,8 @@ void addSpecularOption(CLI::App* cmd, std::string& specular) {
 CLI::Option* addNoSoftSunOption(CLI::App* cmd, bool& noSoftSun) {
     return cmd->add_flag("--no-soft-sun", noSoftSun,
                   "With hard shadows: one tap for the maps of the map's concentrated part (the sun) too, instead "
-                  "of soft shadows (the fastest; the sun's penumbra becomes a step)");
+                  "of soft shadows from finer maps of their own and the sun's glint over its disc (the fastest; "
+                  "the sun's penumbra becomes a step, its glint a point)");
 }
 
 }  // namespace envlight::app

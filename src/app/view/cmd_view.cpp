@@ -133,8 +133,8 @@ void addViewCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
     cmd->add_flag("--hard", o.hard, "Hard shadows: one 2x2 PCF tap per light (default on CPU devices; see --soft-sun)")
         ->excludes(soft);
     auto* softSun = cmd->add_flag("--soft-sun", o.softSun,
-                                  "With hard shadows: PCSS for the maps of the map's concentrated part (the sun; default "
-                                  "except on CPU devices)");
+                                  "With hard shadows: PCSS for the maps of the map's concentrated part (the sun), from "
+                                  "finer maps of their own, and its glint over its disc (default except on CPU devices)");
     addNoSoftSunOption(cmd, o.noSoftSun)->excludes(softSun);
     app::addSpecularOption(cmd, o.specular);
     cmd->add_option("--shadow-res", o.shadowRes, "Shadow map resolution; 0: automatic (the renderer's)")
