@@ -135,6 +135,9 @@ struct RasterRenderer::Impl {
     // splitSumOn().
     void chooseConcentratedMaps(const std::vector<float>& hi);
     std::vector<uint32_t> concentratedMaps;
+    std::vector<float> hiShares;   // per light, concentratedShares() (groupLights)
+    bool sunLoopPlanned = false;   // the concentrated loop will run (groupLights)
+    static constexpr int kSunMapResolution = 2048, kSunLoopMapResolution = 512;
     std::vector<float> hiRadius;  // per light, its L_hi's angular radius (concentratedShares)
     std::vector<HiLobe> hiLobes;  // per light, its L_hi as an ellipse (concentratedShares)
     float hiDiscMax = 0;          // the largest L_hi semi-axis among the lights (uploadLights)

@@ -62,7 +62,13 @@ void RasterRenderer::Impl::destroyShadowTargets() {
 
     // Resolution wanted, then lowered (by halving) until the array fits half of the memory left.
 int RasterRenderer::Impl::chooseShadowResolution(int n) {
-    const int wanted = opt.shadowResolution > 0 ? opt.shadowResolution : autoShadowResolution(n);
+    // With the concentrated loop the sun's shadow comes from its own maps (sunResolution), and the
+    // ordinary maps hold only the rest of the sky: kSunLoopMapResolution does for them (bench
+    // render, 64 and 256 lights, 480x270: the same relRMSE to 0.2 % as 1024^2, in half the shadow
+    // pass; at 960x540 the image differs from one with 2048^2 maps by relRMSE 5e-4).
+    const int wanted = opt.shadowResolution > 0 ? opt.shadowResolution
+                       : sunLoopPlanned         ? std::min(kSunLoopMapResolution, autoShadowResolution(n))
+                                                : autoShadowResolution(n);
     int r = std::min<int>(wanted, int(ctx.props.limits.maxImageDimension2D));
     const double avail = 0.5 * double(deviceBudgetLeft(ctx) + (shadow ? shadow->allocSize : 0));
     const double maxAlloc = ctx.maxAllocation ? double(ctx.maxAllocation) : INFINITY;
@@ -113,11 +119,11 @@ void RasterRenderer::Impl::prepareShadows() {
     }
 }
 
-// Twice the maps' resolution, at most 2048 unless the maps are finer already (7 layers of 2048^2:
-// 56 MiB), within the device's limit and half the memory left; 0 where even the maps' own
-// resolution does not fit (the concentrated loop then reads the ordinary maps).
+// 2048, or the maps' own resolution where that is finer (7 layers of 2048^2: 56 MiB), within the
+// device's limit and half the memory left; 0 where even the maps' own resolution does not fit
+// (the concentrated loop then reads the ordinary maps).
 int RasterRenderer::Impl::sunResolution() const {
-    int r = std::min<int>(std::min(2 * shadowRes, std::max(shadowRes, 2048)), int(ctx.props.limits.maxImageDimension2D));
+    int r = std::min<int>(std::max(shadowRes, kSunMapResolution), int(ctx.props.limits.maxImageDimension2D));
     const double avail = 0.5 * double(deviceBudgetLeft(ctx) + (sunShadow ? sunShadow->allocSize : 0));
     const double maxAlloc = ctx.maxAllocation ? double(ctx.maxAllocation) : INFINITY;
     auto bytes = [&](int res) { return double(res) * res * 2.0 * kMaxConcentratedMaps * 1.02; };
@@ -186,6 +192,13 @@ void RasterRenderer::Impl::groupLights() {
                           : opt.shadowGroups > 0 ? opt.shadowGroups
                                                  : kDefaultShadowGroups;
     groups = groupLightsForShadows(lights, radii, std::max(1, maxGroups));
+    // Whether shade.frag's concentrated loop will run with these lights (concentratedLoopOn:
+    // there are concentrated maps, and their PCSS is on), known before the maps are sized.
+    hiShares = concentratedShares();
+    const bool anyHi = splitSumOn() && std::any_of(hiShares.begin(), hiShares.end(), [](float h) { return h >= 0.5f; });
+    const bool pcss = (opt.softShadows && tapsFor(int(groups.size()), opt.tapBudget > 0 ? opt.tapBudget : kDefaultTapBudget).soft) ||
+                      opt.softConcentrated;
+    sunLoopPlanned = opt.shadows && anyHi && pcss;
 }
 
 // Map record (shade.frag) of a fit at res x res texels, in layer `layer` of its array; its lights
@@ -210,7 +223,7 @@ static RasterShadow shadowRecord(const ShadowFit& fit, const glm::dvec3& directi
 void RasterRenderer::Impl::uploadLights() {
     std::vector<RasterLight> gpuLights;
     hiDiscMax = 0.0f;
-    const std::vector<float> hi = concentratedShares();
+    const std::vector<float>& hi = hiShares;  // groupLights
     chooseConcentratedMaps(hi);
     std::vector<RasterShadow> gpu(groups.size());
     std::vector<double> hiPenumbra(groups.size(), 0.0);  // the concentrated maps' L_hi radius

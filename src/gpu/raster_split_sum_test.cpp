@@ -286,14 +286,14 @@ TEST_F(SplitSumRender, narrowLobeReflectsTheSunsDiscNotItsCentre) {
     }
 }
 
-// The sun's shadow comes from the concentrated loop's finer maps (raster_impl.h sunShadow: twice
-// the maps' resolution) and follows the disc's visibility. A black map but for a disc sun of
+// The sun's shadow comes from the concentrated loop's finer maps (raster_impl.h sunShadow: 2048^2
+// here, against the ordinary maps' 256^2) and follows the disc's visibility. A black map but for a disc sun of
 // radius 0.03 rad (all of it L_hi, cut into 4 lights: every map is a sun map), a Lambert ground
 // and a box 1 high, seen from above; hard shadows. Per ground pixel the exact visibility is the
 // fraction of the sun's pixels (weighted by L dOmega n.l) whose ray misses the box; the render's
 // is the pixel over the fully lit ground's level. Over the pixels in the penumbra (either one
-// strictly between 2 % and 98 %) the RMS difference must stay within 0.06 (measured 0.038 with
-// 256^2 maps: PCSS's 24 taps are noisy), and without the sun maps (RasterOptions::sunMaps, the
+// strictly between 2 % and 98 %) the RMS difference must stay within 0.06 (measured 0.036: PCSS's
+// 24 taps are noisy), and without the sun maps (RasterOptions::sunMaps, the
 // loop reading the ordinary maps) it must be at least 15 % higher (measured 0.049).
 TEST_F(SplitSumRender, sunsShadowComesFromTheFinerSunMapsAndFollowsTheDiscsVisibility) {
     const glm::dvec3 sun = glm::normalize(glm::dvec3(0.4, 0.8, 0.3));
@@ -312,7 +312,7 @@ TEST_F(SplitSumRender, sunsShadowComesFromTheFinerSunMapsAndFollowsTheDiscsVisib
         ro.shadowResolution = 256;
         RasterStats st;
         const RasterImage img = renderWith(ctx(), ro, scene, map, lights, cam, &st);
-        EXPECT_EQ(st.sunResolution, sunMaps ? 512 : 0);
+        EXPECT_EQ(st.sunResolution, sunMaps ? 2048 : 0);
         EXPECT_EQ(st.sunMapsDrawn, sunMaps ? 4 : 0);
         std::vector<std::pair<double, double>> px;  // exact, rendered (unnormalised)
         double lit = 0;
@@ -340,7 +340,7 @@ TEST_F(SplitSumRender, sunsShadowComesFromTheFinerSunMapsAndFollowsTheDiscsVisib
         return std::sqrt(sq / std::max(n, 1));
     };
     const double fine = penumbraError(true), coarse = penumbraError(false);
-    std::printf("sun's penumbra: RMS visibility error %.4f with 512^2 sun maps, %.4f from the 256^2 maps\n", fine, coarse);
+    std::printf("sun's penumbra: RMS visibility error %.4f with 2048^2 sun maps, %.4f from the 256^2 maps\n", fine, coarse);
     EXPECT_LT(fine, 0.06);
     EXPECT_GT(coarse, 1.15 * fine);
 }
