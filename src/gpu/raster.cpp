@@ -20,6 +20,7 @@ namespace envlight::gpu {
 RasterRenderer::Impl::~Impl() {
     vkDeviceWaitIdle(ctx.device);
     destroyShadowTargets();
+    destroySunTargets();
     if (framebuffer) vkDestroyFramebuffer(ctx.device, framebuffer, nullptr);
     if (pool) vkDestroyDescriptorPool(ctx.device, pool, nullptr);
     destroyRasterPipelines(ctx, pipes);
@@ -432,7 +433,7 @@ RasterImage RasterRenderer::render() {
     stats_.shadowRebuilt = rebuildNow;
     stats_.shadowMapsDrawn = rebuildNow ? m.mapsDrawn : 0;
     stats_.shadowMs = rebuildNow || sunNow ? m.timer.elapsedNs(kTsShadow0, kTsShadow1) * 1e-6 : 0.0;
-    stats_.sunMapsDrawn = sunNow ? int(m.concentratedMaps.size()) : 0;
+    stats_.sunMapsDrawn = sunNow ? m.sunMapsDrawn : 0;
     stats_.sunResolution = loop && m.sunRes ? m.sunRes : 0;
     stats_.shadingMs = m.timer.elapsedNs(kTsShade0, kTsShade1) * 1e-6;
     stats_.shadowResolution = m.shadowRes;

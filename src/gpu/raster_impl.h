@@ -93,6 +93,9 @@ struct RasterRenderer::Impl {
     void prepareSunShadows(int res);
     void recordSunPass(VkCommandBuffer cmd);
     std::vector<glm::mat4> sunClips;  // per sun layer, its fit (uploadLights)
+    // incrementalShadows: the clip each sun layer was last drawn with (empty: none valid).
+    std::vector<glm::mat4> sunLayerClip;
+    int sunMapsDrawn = 0;
     void recordMap(VkCommandBuffer cmd, VkFramebuffer fb, int res, const glm::mat4& clip, bool noGround);
     int shadowRes = 0;
     bool shadowDirty = true;  // the maps must be redrawn
@@ -121,6 +124,7 @@ struct RasterRenderer::Impl {
 
     ~Impl();
     void destroyShadowTargets();
+    void destroySunTargets();
     void init();
     void uploadEnvironment(const EnvMap& map);
     OwnedImage uploadTexture(const std::vector<const EnvMap*>& mips);

@@ -48,6 +48,8 @@ TEST_F(RasterIncremental, RedrawsOnlyChangedMapsAndMatchesAFullRedraw) {
     inc.setLights(lightsAt(6));  // the same set again
     inc.render();
     EXPECT_EQ(inc.stats().shadowMapsDrawn, 0);
+    EXPECT_GT(inc.stats().sunResolution, 0);  // the sun's maps in the concentrated loop ...
+    EXPECT_EQ(inc.stats().sunMapsDrawn, 0);    // ... kept too
     inc.setLights(lightsAt(5));  // back down: slot 5 unused, the split slot reverts
     inc.render();
     EXPECT_EQ(inc.stats().shadowMapsDrawn, 1);
@@ -79,6 +81,7 @@ TEST_F(RasterIncremental, RedrawsOnlyChangedMapsAndMatchesAFullRedraw) {
     inc.setScene(scene);  // new geometry: everything is stale
     inc.render();
     EXPECT_EQ(inc.stats().shadowMapsDrawn, 12);
+    EXPECT_GT(inc.stats().sunMapsDrawn, 0);  // the sun maps as well
 }
 
 }  // namespace

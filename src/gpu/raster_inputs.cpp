@@ -239,6 +239,7 @@ void RasterRenderer::Impl::uploadScene(const Scene& scene) {
     haveScene = true;
     shadowDirty = lightsDirty = true;
     layerClip.clear();  // new geometry: every map is stale
+    sunLayerClip.clear();
 }
 
 }  // namespace envlight::gpu

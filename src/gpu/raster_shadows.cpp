@@ -52,11 +52,16 @@ ImageDesc shadowArrayDesc(int res, int layers) {
 
 }  // namespace
 
+// The ordinary maps' array; the sun maps' (destroySunTargets) lives on across its growth.
 void RasterRenderer::Impl::destroyShadowTargets() {
     destroyLayerTargets(ctx, layerViews, shadowFramebuffers);
     shadow.reset();
+}
+
+void RasterRenderer::Impl::destroySunTargets() {
     destroyLayerTargets(ctx, sunViews, sunFramebuffers);
     sunShadow.reset();
+    sunLayerClip.clear();
     sunDrawn = false;
 }
 
@@ -135,10 +140,10 @@ int RasterRenderer::Impl::sunResolution() const {
 void RasterRenderer::Impl::prepareSunShadows(int res) {
     if (res == 0 || (sunShadow && int(sunShadow->desc.width) == res)) return;
     vkDeviceWaitIdle(ctx.device);
-    destroyLayerTargets(ctx, sunViews, sunFramebuffers);
-    sunShadow.reset();
+    destroySunTargets();
     sunShadow = OwnedImage(ctx, createImage(ctx, shadowArrayDesc(res, kMaxConcentratedMaps)));
     createLayerTargets(ctx, pipes.shadowPass, sunShadow.get(), sunViews, sunFramebuffers);
+    sunLayerClip.clear();
     sunUndefined = true;
     sunDrawn = false;
     descriptorsDirty = true;
@@ -357,8 +362,16 @@ void RasterRenderer::Impl::recordSunPass(VkCommandBuffer cmd) {
                      VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, 0, VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT, 0);
         sunUndefined = false;
     }
-    for (size_t s = 0; s < concentratedMaps.size(); ++s)
+    // Incremental (the viewer's slider): a layer drawn with the same clip since the geometry last
+    // changed holds that map already (a slider step rarely moves the sun's pieces).
+    sunMapsDrawn = 0;
+    if (sunLayerClip.size() < concentratedMaps.size()) sunLayerClip.resize(concentratedMaps.size(), glm::mat4(0.0f));
+    for (size_t s = 0; s < concentratedMaps.size(); ++s) {
+        if (opt.incrementalShadows && sunLayerClip[s] == sunClips[s]) continue;
+        sunLayerClip[s] = sunClips[s];
+        ++sunMapsDrawn;
         recordMap(cmd, sunFramebuffers[s], int(sunShadow->desc.width), sunClips[s], skipGround[concentratedMaps[s]]);
+    }
     sunDrawn = true;
 }
 
