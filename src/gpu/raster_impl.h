@@ -97,6 +97,9 @@ struct RasterRenderer::Impl {
     std::vector<glm::mat4> sunLayerClip;
     int sunMapsDrawn = 0;
     void recordMap(VkCommandBuffer cmd, VkFramebuffer fb, int res, const glm::mat4& clip, bool noGround);
+    int recordLayers(VkCommandBuffer cmd, const Image& array, bool& undefined, std::vector<glm::mat4>& drawn,
+                     const std::vector<glm::mat4>& clips, const std::vector<VkFramebuffer>& framebuffers,
+                     const std::vector<char>& noGround);
     int shadowRes = 0;
     bool shadowDirty = true;  // the maps must be redrawn
     // incrementalShadows: the clip matrix each layer was last drawn with (empty: none valid).

@@ -306,21 +306,29 @@ void RasterRenderer::Impl::uploadLights() {
 }
 
 void RasterRenderer::Impl::recordShadowPass(VkCommandBuffer cmd) {
-    if (layersUndefined) {
-        // Layers beyond the light count are sampled through the array view too: give them
-        // a layout before any is drawn (their contents are never read).
-        imageBarrier(cmd, shadow.get(), VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+    mapsDrawn = recordLayers(cmd, shadow.get(), layersUndefined, layerClip, shadowClips, shadowFramebuffers, skipGround);
+}
+
+// The maps of one shadow array: first a layout for every layer of a new array (all of them are
+// sampled through the array view, drawn or not), then each map whose layer does not hold it
+// (incremental: drawn[i], the clip layer i was last drawn with); returns how many were drawn.
+int RasterRenderer::Impl::recordLayers(VkCommandBuffer cmd, const Image& array, bool& undefined, std::vector<glm::mat4>& drawn,
+                                       const std::vector<glm::mat4>& clips, const std::vector<VkFramebuffer>& framebuffers,
+                                       const std::vector<char>& noGround) {
+    if (undefined) {
+        imageBarrier(cmd, array, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
                      VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, 0, VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT, 0);
-        layersUndefined = false;
+        undefined = false;
     }
-    mapsDrawn = 0;
-    if (layerClip.size() < shadowClips.size()) layerClip.resize(shadowClips.size(), glm::mat4(0.0f));
-    for (size_t i = 0; i < shadowClips.size(); ++i) {
-        if (opt.incrementalShadows && layerClip[i] == shadowClips[i]) continue;  // still valid
-        layerClip[i] = shadowClips[i];
-        ++mapsDrawn;
-        recordMap(cmd, shadowFramebuffers[i], shadowRes, shadowClips[i], skipGround[i]);
+    int n = 0;
+    if (drawn.size() < clips.size()) drawn.resize(clips.size(), glm::mat4(0.0f));
+    for (size_t i = 0; i < clips.size(); ++i) {
+        if (opt.incrementalShadows && drawn[i] == clips[i]) continue;  // still valid
+        drawn[i] = clips[i];
+        ++n;
+        recordMap(cmd, framebuffers[i], int(array.desc.width), clips[i], noGround[i] != 0);
     }
+    return n;
 }
 
 // A map drawn into a framebuffer of res x res texels, without the ground where it cannot occlude.
@@ -355,23 +363,13 @@ void RasterRenderer::Impl::recordMap(VkCommandBuffer cmd, VkFramebuffer fb, int 
     vkCmdEndRenderPass(cmd);
 }
 
-// The concentrated part's maps again, into the sun array (layer s: concentratedMaps[s]).
+// The concentrated part's maps again, into the sun array (layer s: concentratedMaps[s]). In
+// incremental mode (the viewer's slider) a layer drawn with the same clip since the geometry last
+// changed holds its map already: a slider step rarely moves the sun's pieces.
 void RasterRenderer::Impl::recordSunPass(VkCommandBuffer cmd) {
-    if (sunUndefined) {
-        imageBarrier(cmd, sunShadow.get(), VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
-                     VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, 0, VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT, 0);
-        sunUndefined = false;
-    }
-    // Incremental (the viewer's slider): a layer drawn with the same clip since the geometry last
-    // changed holds that map already (a slider step rarely moves the sun's pieces).
-    sunMapsDrawn = 0;
-    if (sunLayerClip.size() < concentratedMaps.size()) sunLayerClip.resize(concentratedMaps.size(), glm::mat4(0.0f));
-    for (size_t s = 0; s < concentratedMaps.size(); ++s) {
-        if (opt.incrementalShadows && sunLayerClip[s] == sunClips[s]) continue;
-        sunLayerClip[s] = sunClips[s];
-        ++sunMapsDrawn;
-        recordMap(cmd, sunFramebuffers[s], int(sunShadow->desc.width), sunClips[s], skipGround[concentratedMaps[s]]);
-    }
+    std::vector<char> noGround(concentratedMaps.size());
+    for (size_t s = 0; s < concentratedMaps.size(); ++s) noGround[s] = skipGround[concentratedMaps[s]];
+    sunMapsDrawn = recordLayers(cmd, sunShadow.get(), sunUndefined, sunLayerClip, sunClips, sunFramebuffers, noGround);
     sunDrawn = true;
 }
 
