@@ -201,16 +201,17 @@ void RasterRenderer::Impl::uploadMapLists(double reachTexels, const std::vector<
 // L_hi as an ellipse (shade.frag discGgx, RASTER_DISC_POINTS points) for the draws whose GGX
 // lobe is narrow next to the largest semi-axis a: alpha < 4 a. Broader lobes keep the point,
 // whose error against the ellipse falls as (a / alpha)^2.
-void RasterRenderer::Impl::setDiscTaps(bool concentratedLoop) {
+void RasterRenderer::Impl::setDiscTaps(bool loop) {
     for (Draw& d : draws) {
         const float rough = d.material.baseColorRoughness.w, alpha = std::max(rough * rough, float(kMinAlpha));
-        const bool narrow = concentratedLoop && splitSumOn() && hiDiscMax > 0.25f * alpha;
+        const bool narrow = loop && hiDiscMax > 0.25f * alpha;
         d.material.metallic.z = narrow ? float(RASTER_DISC_POINTS) : 0.0f;
     }
 }
 
-bool RasterRenderer::Impl::concentratedLoopOn(const TapCounts& taps) const {
-    return opt.shadows && !concentratedMaps.empty() && (taps.soft || opt.softConcentrated);
+// Soft-shadow taps are spent per shadow map (tapsFor).
+TapCounts RasterRenderer::Impl::tapCounts() const {
+    return opt.softShadows ? tapsFor(int(groups.size()), opt.tapBudget > 0 ? opt.tapBudget : kDefaultTapBudget) : TapCounts{};
 }
 
 RasterFrame RasterRenderer::Impl::frameConstants(const TapCounts& taps) const {
@@ -254,7 +255,7 @@ RasterFrame RasterRenderer::Impl::frameConstants(const TapCounts& taps) const {
     // sun's edge is a penumbra a pixel or two wide that one hard tap renders as a step), with
     // taps of their own; the soft pipeline keeps its taps.
     TapCounts tc = taps;
-    if (concentratedLoopOn(taps)) {
+    if (concentratedLoop) {
         if (!taps.soft) {
             tc.blocker = kConcentratedBlockerTaps;
             tc.filter = kConcentratedFilterTaps;
@@ -387,10 +388,8 @@ RasterImage RasterRenderer::render() {
     if (rebuildNow) m.prepareShadows();
     if (m.lightsDirty || rebuildNow) m.uploadLights();
     m.prepareTargets();
-    const int n = int(m.groups.size());  // soft-shadow taps are spent per shadow map
-    const TapCounts taps = m.opt.softShadows ? tapsFor(n, m.opt.tapBudget > 0 ? m.opt.tapBudget : kDefaultTapBudget)
-                                             : TapCounts{};
-    const bool loop = m.concentratedLoopOn(taps);
+    const TapCounts taps = m.tapCounts();
+    const bool loop = m.concentratedLoop;
     // The concentrated loop's finer maps, drawn once per set of lights (and shadow pass).
     const bool sunNow = loop && m.sunRes && !m.sunDrawn;
     if (sunNow) m.prepareSunShadows(m.sunRes);

@@ -143,12 +143,15 @@ struct RasterRenderer::Impl {
     void chooseConcentratedMaps(const std::vector<float>& hi);
     std::vector<uint32_t> concentratedMaps;
     std::vector<float> hiShares;   // per light, concentratedShares() (groupLights)
-    bool sunLoopPlanned = false;   // the concentrated loop will run (groupLights)
+    // The concentrated part's maps go through shade.frag's loop of their own (PCSS, L_hi
+    // ellipses, sun maps): with soft shadows, or hard ones with RasterOptions::softConcentrated
+    // (groupLights).
+    bool concentratedLoop = false;
     static constexpr int kSunMapResolution = 2048, kSunLoopMapResolution = 512;
     std::vector<float> hiRadius;  // per light, its L_hi's angular radius (concentratedShares)
     std::vector<HiLobe> hiLobes;  // per light, its L_hi as an ellipse (concentratedShares)
     float hiDiscMax = 0;          // the largest L_hi semi-axis among the lights (uploadLights)
-    void setDiscTaps(bool concentratedLoop);
+    void setDiscTaps(bool loop);
     static constexpr int kMaxConcentratedMaps = int(RASTER_MAX_CONCENTRATED), kConcentratedBlockerTaps = 8,
                          kConcentratedFilterTaps = 24;
     bool splitSumOn() const { return opt.splitSum && prefilteredLevels > 0 && lightsConsistent; }
@@ -168,9 +171,7 @@ struct RasterRenderer::Impl {
     RasterFrame frameConstants(const TapCounts& taps) const;
     void recordShadowPass(VkCommandBuffer cmd);
     void recordShadingPass(VkCommandBuffer cmd, uint32_t mode);  // a RasterShadeMode
-    // The concentrated part's maps in shade.frag's loop of their own (PCSS, L_hi ellipses): with
-    // soft shadows, or hard ones with RasterOptions::softConcentrated.
-    bool concentratedLoopOn(const TapCounts& taps) const;
+    TapCounts tapCounts() const;
 };
 
 }  // namespace envlight::gpu

@@ -72,7 +72,7 @@ int RasterRenderer::Impl::chooseShadowResolution(int n) {
     // render, 64 and 256 lights, 480x270: the same relRMSE to 0.2 % as 1024^2, in half the shadow
     // pass; at 960x540 the image differs from one with 2048^2 maps by relRMSE 5e-4).
     const int wanted = opt.shadowResolution > 0 ? opt.shadowResolution
-                       : sunLoopPlanned         ? std::min(kSunLoopMapResolution, autoShadowResolution(n))
+                       : concentratedLoop       ? std::min(kSunLoopMapResolution, autoShadowResolution(n))
                                                 : autoShadowResolution(n);
     int r = std::min<int>(wanted, int(ctx.props.limits.maxImageDimension2D));
     const double avail = 0.5 * double(deviceBudgetLeft(ctx) + (shadow ? shadow->allocSize : 0));
@@ -128,12 +128,12 @@ void RasterRenderer::Impl::prepareShadows() {
 // device's limit and half the memory left; 0 where even the maps' own resolution does not fit
 // (the concentrated loop then reads the ordinary maps).
 int RasterRenderer::Impl::sunResolution() const {
+    if (!opt.sunMaps) return 0;
     int r = std::min<int>(std::max(shadowRes, kSunMapResolution), int(ctx.props.limits.maxImageDimension2D));
     const double avail = 0.5 * double(deviceBudgetLeft(ctx) + (sunShadow ? sunShadow->allocSize : 0));
     const double maxAlloc = ctx.maxAllocation ? double(ctx.maxAllocation) : INFINITY;
     auto bytes = [&](int res) { return double(res) * res * 2.0 * kMaxConcentratedMaps * 1.02; };
     while (r > shadowRes && (bytes(r) > avail || bytes(r) > maxAlloc)) r /= 2;
-    if (!opt.sunMaps) return 0;
     return bytes(r) > avail || bytes(r) > maxAlloc ? 0 : r;
 }
 
@@ -143,9 +143,7 @@ void RasterRenderer::Impl::prepareSunShadows(int res) {
     destroySunTargets();
     sunShadow = OwnedImage(ctx, createImage(ctx, shadowArrayDesc(res, kMaxConcentratedMaps)));
     createLayerTargets(ctx, pipes.shadowPass, sunShadow.get(), sunViews, sunFramebuffers);
-    sunLayerClip.clear();
     sunUndefined = true;
-    sunDrawn = false;
     descriptorsDirty = true;
 }
 
@@ -197,13 +195,12 @@ void RasterRenderer::Impl::groupLights() {
                           : opt.shadowGroups > 0 ? opt.shadowGroups
                                                  : kDefaultShadowGroups;
     groups = groupLightsForShadows(lights, radii, std::max(1, maxGroups));
-    // Whether shade.frag's concentrated loop will run with these lights (concentratedLoopOn:
-    // there are concentrated maps, and their PCSS is on), known before the maps are sized.
+    // Whether shade.frag's concentrated loop runs with these lights: there will be concentrated
+    // maps (chooseConcentratedMaps: a light with h >= 1/2, every light being in a group), and
+    // their PCSS is on. Known here, before the maps are sized (chooseShadowResolution).
     hiShares = concentratedShares();
     const bool anyHi = splitSumOn() && std::any_of(hiShares.begin(), hiShares.end(), [](float h) { return h >= 0.5f; });
-    const bool pcss = (opt.softShadows && tapsFor(int(groups.size()), opt.tapBudget > 0 ? opt.tapBudget : kDefaultTapBudget).soft) ||
-                      opt.softConcentrated;
-    sunLoopPlanned = opt.shadows && anyHi && pcss;
+    concentratedLoop = opt.shadows && anyHi && (tapCounts().soft || opt.softConcentrated);
 }
 
 // Map record (shade.frag) of a fit at res x res texels, in layer `layer` of its array; its lights

@@ -211,14 +211,14 @@ TEST_F(SplitSumRender, hardShadowsSoftenTheConcentratedLightsShadowEdge) {
 // the hardest case the rule meets, a lobe as wide as the disc) seen around the sun's
 // reflection, no occluders. Three images per pixel, from the C++ terms (brdf.h brdfCos):
 //  - exact: sum over the sun's pixels of the GGX term x L dOmega;
-//  - rule: the renderer's disc rule (24 points: 3 equal-area rings x 8 angles) over each
-//    light's L_hi disc (ConcentratedPixels::fractions: centroid, radius sqrt(2 E[angle^2]));
-//  - point: each light's GGX term at its direction times its irradiance (no disc).
+//  - rule: the renderer's disc rule (24 points: 3 equal-area rings x 8 angles) mapped onto each
+//    light's L_hi ellipse (ConcentratedPixels::fractions: HiLobe);
+//  - point: each light's GGX term at its direction times its irradiance (no ellipse).
 // The raster must match the rule to float precision (0.5 %) everywhere the glint holds 5 % of
-// its peak; the rule must be within 3 % of exact (measured 2.4 %: the second moment's disc is
-// not quite the sun's pixels), the point more than 20 % off (measured 37 %). With the sun split
-// over two lights each half becomes a disc of its own spread (rule 8 % off, point 14 %): the
-// raster still matches the rule.
+// its peak; the rule must be within 0.5 % of exact (measured 0.17 %: the covariance's ellipse
+// is not quite the sun's pixels), the point more than 20 % off (measured 37 %). With the sun
+// split over two lights each half becomes an ellipse of its own: the rule within 2 % (measured
+// 0.9 %; the point 14 %), and the raster still matches the rule.
 TEST_F(SplitSumRender, narrowLobeReflectsTheSunsDiscNotItsCentre) {
     const glm::dvec3 sun = glm::normalize(glm::dvec3(0.5, 0.6, 0.3));
     std::vector<std::pair<glm::dvec3, double>> sunPixels;  // direction, L dOmega
@@ -279,8 +279,8 @@ TEST_F(SplitSumRender, narrowLobeReflectsTheSunsDiscNotItsCentre) {
                     "%.4f, point vs exact %.4f\n", count, counted, raster, rule, point);
         ASSERT_GT(counted, 50);
         EXPECT_LT(raster, 0.005);
+        EXPECT_LT(rule, count == 1 ? 0.005 : 0.02);
         if (count == 1) {
-            EXPECT_LT(rule, 0.03);
             EXPECT_GT(point, 0.2);
         }
     }
