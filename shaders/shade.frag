@@ -25,6 +25,9 @@ layout(set = 0, binding = 8, std430) readonly buffer MapLists { uint mapLists[];
 // layer range.z, for the concentrated loop.
 layout(set = 0, binding = 9) uniform sampler2DArray sunDepth;
 layout(set = 0, binding = 10) uniform sampler2DArrayShadow sunCompare;
+// The ground's table (core/scene/ground_lit.h): layer 0 L_hi's GGX terms, layer 1 L_lo's, over
+// the lights of its lit and looked-up maps, by view direction (groundLitUv).
+layout(set = 0, binding = 11) uniform sampler2DArray groundLit;
 layout(push_constant) uniform MaterialBlock { RasterMaterial material; };
 // Pipeline variants (raster_pipelines.cpp, RasterShadeMode x kOneLightPerMap): PCSS soft
 // shadows, or one bilinear 2x2 PCF tap per map, with or without PCSS for the concentrated
@@ -212,12 +215,12 @@ void addLightTerms(uint i, Lobe lobe, vec3 ns, vec3 ng, vec3 v, int discTaps, in
     lo += s * (1.0 - rgbh.w);
 }
 
-// The sums over shadow maps (main). specLo is what the light set alone renders for L_lo,
-// specLoAll (luminance) the same without shadows, so specLo / specLoAll is the lights' estimate
-// of L_lo's visibility over the lobe.
+// The sums over shadow maps (main): color (n.l E), specHi and specLo shadowed, irrAll, hiAll and
+// loAll the same unshadowed. specLo is what the light set alone renders for L_lo, loAll the same
+// without shadows, so their luminance ratio is the lights' estimate of L_lo's visibility over
+// the lobe.
 struct Sums {
-    vec3 color, specHi, specLo;
-    float specLoAll, diffAll, diffLit;
+    vec3 color, specHi, specLo, irrAll, hiAll, loAll;
 };
 
 // Shadow map g: the terms of its lights (one, or a group sharing the map), then one visibility
@@ -237,8 +240,9 @@ void addMap(uint g, uint rec, bool lookup, bool soft, Lobe lobe, vec3 ns, vec3 n
         for (uint i = first; i < end; ++i) addLightTerms(i, lobe, ns, ng, v, discTaps, irr, hi, lo);
     }
     const float d = dot(irr, Y);
-    s.diffAll += d;
-    s.specLoAll += dot(lo, Y);
+    s.irrAll += irr;
+    s.hiAll += hi;
+    s.loAll += lo;
     // The map's own direction sets the normal offset and the receiver slope (for one light,
     // its direction, above the horizon here). A group whose mean direction is below this
     // receiver's horizon while some of its lights are above cannot see the receiver's side
@@ -253,7 +257,16 @@ void addMap(uint g, uint rec, bool lookup, bool soft, Lobe lobe, vec3 ns, vec3 n
     s.color += irr * vis;
     s.specHi += hi * vis;
     s.specLo += lo * vis;
-    s.diffLit += d * vis;
+}
+
+// Where the view direction v falls in the ground's table: core/scene/ground_lit.cpp
+// groundLitUv, hemi-octahedral, the square's radius r stored at 1 - sqrt(1 - r).
+vec2 groundLitUv(vec3 v) {
+    const float x = dot(v, frame.ground[0].xyz), y = dot(v, frame.ground[1].xyz), z = max(dot(v, frame.ground[2].xyz), 0.0);
+    const vec2 p = vec2(x, y) / max(abs(x) + abs(y) + z, 1e-30);
+    const float r = abs(p.x) + abs(p.y);
+    const vec2 w = p * ((1.0 - sqrt(max(1.0 - r, 0.0))) / max(r, 1e-30));
+    return vec2(w.x + w.y, w.x - w.y) * 0.5 + 0.5;
 }
 
 void main() {
@@ -296,8 +309,10 @@ void main() {
     if (material.maps.y != 0u)
         block += (uint(gl_FragCoord.y) / RASTER_GROUND_TILE) * material.maps.z + uint(gl_FragCoord.x) / RASTER_GROUND_TILE;
     const uint at = block * material.maps.w;
-    const uint lookups = mapLists[at], lit = mapLists[at + 1u];
-    Sums sums = Sums(vec3(0.0), vec3(0.0), vec3(0.0), 0.0, 0.0, 0.0);
+    // The ground with its table: no loop over its lit maps (below).
+    const bool groundTable = material.maps.y == 2u;
+    const uint lookups = mapLists[at], lit = groundTable ? 0u : mapLists[at + 1u];
+    Sums sums = Sums(vec3(0.0), vec3(0.0), vec3(0.0), vec3(0.0), vec3(0.0), vec3(0.0));
     // The tap disks turn by the golden angle from one looked-up map to the next, so that the
     // maps' sampling patterns do not line up. A rotation carried along the loop: computing each
     // map's own (from its index, or loaded per map) made the PCSS pass 2.2x slower on llvmpipe
@@ -311,6 +326,21 @@ void main() {
         addMap(mapLists[at + 2u + k], mapLists[at + 2u + k], true, false, lobe, ns, ng, v, shadows, cs, sums);
     }
     for (uint k = 0u; k < lit; ++k) addMap(mapLists[at + 2u + lookups + k], 0u, false, false, lobe, ns, ng, v, shadows, cs0, sums);
+    // The lit maps' terms as the table's sum over the lit and looked-up maps less the looked-up
+    // maps' unshadowed terms (all that the sums hold so far); clamped at 0 against the
+    // cancellation's rounding.
+    if (groundTable) {
+        const vec2 uv = groundLitUv(v);
+        const vec3 irr = max(frame.ground[3].rgb - sums.irrAll, vec3(0.0));
+        const vec3 hi = max(textureLod(groundLit, vec3(uv, 0.0), 0.0).rgb - sums.hiAll, vec3(0.0));
+        const vec3 lo = max(textureLod(groundLit, vec3(uv, 1.0), 0.0).rgb - sums.loAll, vec3(0.0));
+        sums.color += irr;
+        sums.specHi += hi;
+        sums.specLo += lo;
+        sums.irrAll += irr;
+        sums.hiAll += hi;
+        sums.loAll += lo;
+    }
     // The maps of the concentrated part (frame.concentrated; the host leaves them out of the
     // lists above), with PCSS even in a hard pipeline, from the finer sun maps (record counts.x
     // + s): the sun's penumbra is a pixel or two wide, and a hard tap renders it as a step, where
@@ -329,8 +359,8 @@ void main() {
         }
     }
     vec3 color = sums.color, specHi = sums.specHi, specLo = sums.specLo;
-    const float specLoAll = sums.specLoAll, diffAll = sums.diffAll;
-    const float diffLit = sums.diffLit;
+    const float specLoAll = dot(sums.loAll, Y), diffAll = dot(sums.irrAll, Y);
+    const float diffLit = dot(color, Y);
     color *= diffuse * (1.0 / PI);
     // Split-sum specular of L_lo, weight t: 1 for lobes much narrower than the lights' spacing
     // (frame.splitSum.z = sqrt(4 pi / N) rad, the side of a light's region), where N lights show

@@ -41,7 +41,7 @@ void RasterRenderer::Impl::init() {
     pipes = createRasterPipelines(ctx, samples);
     const VkDescriptorPoolSize sizes[] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1},
                                           {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 3},
-                                          {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 7}};
+                                          {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 8}};
     VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     pi.maxSets = 1;
     pi.poolSizeCount = 3;
@@ -56,6 +56,7 @@ void RasterRenderer::Impl::init() {
     // A black 1x1 background until setEnvironment(), and a 1x1 BRDF table until split-sum
     // needs the real one (prepareSplitSum).
     brdfLut = uploadTexture({&black1x1()});
+    groundLit = uploadTexture({&black1x1(), &black1x1()}, true);
     uploadEnvironment(black1x1());
 }
 
@@ -118,7 +119,8 @@ void RasterRenderer::Impl::updateDescriptors() {
     const VkImageView sunView = sunRes && sunShadow ? sunShadow->view : shadow->view;
     VkDescriptorImageInfo sunRaw{pipes.depthRaw, sunView, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
     VkDescriptorImageInfo sunCmp{pipes.depthCompare, sunView, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-    VkWriteDescriptorSet w[11];
+    VkDescriptorImageInfo ground{pipes.lut, groundLit->view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+    VkWriteDescriptorSet w[12];
     auto write = [&](uint32_t binding, VkDescriptorType type, const VkDescriptorBufferInfo* buffer,
                      const VkDescriptorImageInfo* image) {
         w[binding] = VkWriteDescriptorSet{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
@@ -140,7 +142,8 @@ void RasterRenderer::Impl::updateDescriptors() {
     write(kBindMapLists, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, &lists, nullptr);
     write(kBindSunDepth, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, nullptr, &sunRaw);
     write(kBindSunCompare, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, nullptr, &sunCmp);
-    vkUpdateDescriptorSets(ctx.device, 11, w, 0, nullptr);
+    write(kBindGroundLit, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, nullptr, &ground);
+    vkUpdateDescriptorSets(ctx.device, 12, w, 0, nullptr);
     descriptorsDirty = false;
 }
 
@@ -182,9 +185,18 @@ void RasterRenderer::Impl::uploadMapLists(double reachTexels, const std::vector<
             }
         data.insert(data.end(), groundTiles.lists.begin(), groundTiles.lists.end());
     }
+    // The ground's table covers every map its tiles list (those not skipped in every tile).
+    bool table = false;
+    if (tiles && opt.groundTable && groundTiles.sideKnown) {
+        std::vector<uint32_t> inTable;
+        for (uint32_t g = 0; g < maps; ++g)
+            if (listed[g] && !groundTiles.skippedMaps[g]) inTable.push_back(g);
+        table = prepareGroundLit(inTable, groundTiles.facing);
+    }
+    groundTableUsed = table;
     for (size_t i = 0; i < draws.size(); ++i) {
         const bool perTile = tiles && int(i) == groundDraw;
-        draws[i].material.maps = glm::uvec4(perTile ? 1u : 0u, perTile ? 1u : 0u, uint32_t(groundTiles.tilesX), stride);
+        draws[i].material.maps = glm::uvec4(perTile ? 1u : 0u, perTile ? (table ? 2u : 1u) : 0u, uint32_t(groundTiles.tilesX), stride);
     }
     const size_t bytes = data.size() * sizeof(uint32_t);
     if (!mapLists->buffer || mapLists->size < bytes) {
@@ -196,6 +208,31 @@ void RasterRenderer::Impl::uploadMapLists(double reachTexels, const std::vector<
         descriptorsDirty = true;
     }
     uploadToBuffer(ctx, mapLists.get(), data.data(), bytes);
+}
+
+bool RasterRenderer::Impl::prepareGroundLit(const std::vector<uint32_t>& maps, const glm::dvec3& facing) {
+    const RasterMaterial& gm = draws[size_t(groundDraw)].material;
+    Material mat;
+    mat.baseColor = glm::vec3(gm.baseColorRoughness);
+    mat.roughness = gm.baseColorRoughness.w;
+    mat.metallic = gm.metallic.x;
+    mat.specular = gm.metallic.y;
+    const ShadingParams p = shadingParams(mat);
+    if (p.alpha < kGroundLitMinAlpha || groundInput.normalTilt > 1e-4) return false;
+    if (groundLitValid && maps == groundLitSet && glm::dot(facing, groundTable.normal) > 0) return true;
+    std::vector<GroundLitLight> ls;
+    for (uint32_t g : maps)
+        for (uint32_t k = hostRanges[g].x; k < hostRanges[g].x + hostRanges[g].y; ++k) {
+            const RasterLight& L = hostLights[k];
+            ls.push_back({glm::dvec3(glm::vec3(L.direction)), glm::dvec3(glm::vec3(L.rgb)), double(L.rgb.w)});
+        }
+    groundTable = buildGroundLitTable(p, opt.specular, facing, ls, kGroundLitRes);
+    vkDeviceWaitIdle(ctx.device);  // the old table's last frame
+    groundLit = uploadTexture({&groundTable.hi, &groundTable.lo}, true);
+    descriptorsDirty = true;
+    groundLitSet = maps;
+    groundLitValid = true;
+    return true;
 }
 
 // L_hi as an ellipse (shade.frag discGgx, RASTER_DISC_POINTS points) for the draws whose GGX
@@ -249,6 +286,11 @@ RasterFrame RasterRenderer::Impl::frameConstants(const TapCounts& taps) const {
     // Split-sum weight t = clamp(2 - 4 alpha / spacing) (shade.frag): 1 while the lobe (about
     // 2 alpha wide around the mirror direction) is at most half the lights' spacing, 0 from a
     // lobe as wide as the spacing on.
+    const GroundLitTable& gt = groundTable;
+    fr.ground[0] = glm::vec4(glm::vec3(gt.tangent), 0);
+    fr.ground[1] = glm::vec4(glm::vec3(gt.bitangent), 0);
+    fr.ground[2] = glm::vec4(glm::vec3(gt.normal), 0);
+    fr.ground[3] = glm::vec4(glm::vec3(gt.irradiance), 0);
     fr.splitSum = glm::vec4(splitSumOn() ? float(prefilteredLevels - 1) : 0.0f, 4.0f,
                             float(std::sqrt(4.0 * kPi / double(std::max<size_t>(lights.size(), 1)))), 2.0f);
     // The concentrated part's maps, in a loop of their own. Hard pipeline: PCSS for them (the
@@ -445,6 +487,7 @@ RasterImage RasterRenderer::render() {
     stats_.groundLookups = m.groundTiles.lookups;
     stats_.groundLit = m.groundTiles.lit;
     stats_.groundSkipped = m.groundTiles.skipped;
+    stats_.groundTable = m.groundTableUsed;
     if (rebuildNow) ++shadowPasses_;
     m.shadowDirty = false;
 

@@ -62,6 +62,12 @@ struct RasterOptions {
     // the lookups of maps that cannot shadow it (core/scene/ground_tiles.h). The image is the
     // same either way up to the order of the sums; false for the tests that compare.
     bool groundTiles = true;
+    // With groundTiles, on a flat ground with exact normals and a rough lobe (alpha >=
+    // kGroundLitMinAlpha, gpu/raster_impl.h): the lit maps' terms from one table of the view
+    // direction (core/scene/ground_lit.h) instead of a loop over them; the image moves by the
+    // table's interpolation error (measured on the default scene: relRMSE 1e-4). false for the
+    // tests that compare the tiles' images exactly.
+    bool groundTable = true;
 };
 
 struct RasterImage {
@@ -85,6 +91,7 @@ struct RasterStats {
     // Ground tiles (RasterOptions::groundTiles): tile-map pairs looked up, lit without a lookup,
     // skipped as below the horizon; all 0 when the scene has no ground or the option is off.
     int64_t groundLookups = 0, groundLit = 0, groundSkipped = 0;
+    bool groundTable = false;  // the ground's lit maps came from its table (RasterOptions::groundTable)
 };
 
 class RasterRenderer {

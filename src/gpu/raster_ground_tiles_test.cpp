@@ -30,10 +30,13 @@ RasterImage renderOnce(Context& ctx, RasterOptions ro, bool tiles, const Scene& 
     return renderWith(ctx, ro, scene, sky, lights, cam, stats);
 }
 
+// The ground's table moves the image by its interpolation error: off where the tiles' images
+// must match exactly; its own test is below.
 RasterOptions hard512() {
     RasterOptions ro;
     ro.shadowResolution = 512;
     ro.softShadows = false;
+    ro.groundTable = false;
     return ro;
 }
 
@@ -147,6 +150,65 @@ TEST_F(GroundTilesRender, randomScenesRenderTheSameWithGroundTiles) {
     }
     EXPECT_GT(lit, 0);
     EXPECT_GT(skipped, 0);
+}
+
+// The ground's table (core/scene/ground_lit.h) in place of the loop over the lit maps: the same
+// image up to the table's interpolation error, in every shadow mode, from the default view and
+// from one grazing the ground, for the default ground and rougher-than-kGroundLitMinAlpha shiny
+// ones; a glossier ground keeps the loop.
+TEST_F(GroundTilesRender, theGroundsTableRendersWhatTheLoopOverItsLitMapsRenders) {
+    const EnvMap sky = makeDefaultSky(256, 128);
+    const Scene scene = makeDefaultScene();
+    const std::vector<Light> lights = lightsOf(sky, 64);
+    const Camera grazing = lookAt({0.5, 0.35, 7}, {0, 0.2, -4}, 200, 112, 50);
+    struct Ground {
+        const char* name;
+        float roughness, specular, metallic;
+    };
+    for (const Ground g : {Ground{"default ground", -1, 0, 0}, Ground{"shiny dielectric", 0.72f, 1.0f, 0.0f},
+                           Ground{"rough metal", 0.8f, 1.0f, 1.0f}}) {
+        Scene sc = scene;
+        if (g.roughness >= 0) {
+            sc.materials[0].roughness = g.roughness;
+            sc.materials[0].specular = g.specular;
+            sc.materials[0].metallic = g.metallic;
+        }
+        for (const Mode mode : {Mode{"hard", false, false}, Mode{"hard, soft sun", false, true}, Mode{"soft", true, false}}) {
+            {
+                const Camera* cam = &grazing;  // grazing: where the table's error is largest
+                RasterOptions ro = hard512();
+                ro.softShadows = mode.soft;
+                ro.softConcentrated = mode.softSun;
+                RasterStats s, t;
+                const RasterImage loop = renderWith(ctx(), ro, sc, sky, lights, *cam, &s);
+                ro.groundTable = true;
+                const RasterImage table = renderWith(ctx(), ro, sc, sky, lights, *cam, &t);
+                EXPECT_FALSE(s.groundTable);
+                EXPECT_TRUE(t.groundTable) << mode.name;
+                EXPECT_EQ(t.soft, mode.soft);
+                const ImageMetrics m = compareImages(loop.rgb, table.rgb);
+                float scale = 0, worst = 0;
+                for (size_t i = 0; i < loop.rgb.rgb.size(); ++i) {
+                    scale = std::max(scale, std::abs(loop.rgb.rgb[i]));
+                    worst = std::max(worst, std::abs(loop.rgb.rgb[i] - table.rgb.rgb[i]));
+                }
+                std::printf("%s, %s: relRMSE %.2e, bias %.2e, worst %.2e of the brightest value\n", g.name, mode.name,
+                            m.relRmse, m.bias, worst / scale);
+                // Measured: relRMSE 3e-6 to 3e-4, bias as much or less.
+                EXPECT_LT(m.relRmse, 1e-3) << g.name << ", " << mode.name;
+                EXPECT_LT(std::abs(m.bias), 5e-4) << g.name << ", " << mode.name;
+                EXPECT_EQ(loop.alpha, table.alpha);
+            }
+        }
+    }
+    Scene glossy = scene;
+    glossy.materials[0].roughness = 0.3f;
+    RasterOptions ro = hard512();
+    ro.groundTable = true;
+    RasterStats s;
+    renderWith(ctx(), ro, glossy, sky, lights, defaultCamera(scene, 120, 68), &s);
+    EXPECT_FALSE(s.groundTable);
+    EXPECT_GT(s.groundLit, 0);
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 
 #include <glm/mat4x4.hpp>
 
+#include "core/scene/ground_lit.h"
 #include "core/scene/ground_tiles.h"
 #include "core/scene/shadow_groups.h"
 #include "core/scene/shadow_setup.h"
@@ -130,7 +131,9 @@ struct RasterRenderer::Impl {
     void destroySunTargets();
     void init();
     void uploadEnvironment(const EnvMap& map);
-    OwnedImage uploadTexture(const std::vector<const EnvMap*>& mips);
+    // RGB levels (mips, level k half of level k - 1 in each axis), or with layers equal-sized
+    // layers of one array, as one RGBA32F texture.
+    OwnedImage uploadTexture(const std::vector<const EnvMap*>& levels, bool layers = false);
     void uploadBrdfLut();
     void prepareSplitSum(const EnvMap& map);
     static const EnvMap& black1x1();
@@ -166,6 +169,22 @@ struct RasterRenderer::Impl {
     void groupLights();
     void uploadLights();
     void uploadMapLists(double reachTexels, const std::vector<uint32_t>& apart);
+    // The ground's table (core/scene/ground_lit.h, RasterOptions::groundTable) for the maps in
+    // `maps`, the ground seen from `facing`: rebuilt when either or the lights change; false where
+    // the ground cannot use one (its lobe narrower than kGroundLitMinAlpha, tilted normals).
+    bool prepareGroundLit(const std::vector<uint32_t>& maps, const glm::dvec3& facing);
+    OwnedImage groundLit;         // 2 layers: L_hi's part, L_lo's part (1x1 black: none)
+    GroundLitTable groundTable;   // the frame constants of the current one
+    std::vector<uint32_t> groundLitSet;
+    bool groundLitValid = false;  // groundTable matches the lights, the set and the side
+    bool groundTableUsed = false; // the last uploadMapLists gave the ground its table
+    // At 64^2 texels the lookup's worst error, relative to the largest sum, is 7e-3 at alpha 1,
+    // 6e-2 at 0.5 and 0.5 at 0.25, at views within a degree of the horizon (ground_lit_test);
+    // the images move by relRMSE 3e-4 at most (raster_ground_tiles_test). Narrower lobes loop.
+    static constexpr int kGroundLitRes = 64;
+    static constexpr double kGroundLitMinAlpha = 0.5;
+    std::vector<RasterLight> hostLights;       // what lightBuffer holds (uploadLights)
+    std::vector<glm::uvec2> hostRanges;        // per ordinary map, its lights (first, count)
     void prepareTargets();
     void updateDescriptors();
     RasterFrame frameConstants(const TapCounts& taps) const;

@@ -110,8 +110,7 @@ void RasterRenderer::Impl::chooseConcentratedMaps(const std::vector<float>& hi) 
     for (size_t i = 0; i < byEnergy.size() && i < size_t(kMaxConcentratedMaps); ++i) concentratedMaps.push_back(byEnergy[i].second);
 }
 
-// RGB levels (level k half of level k - 1 in each axis) as one RGBA32F texture with mips.
-OwnedImage RasterRenderer::Impl::uploadTexture(const std::vector<const EnvMap*>& mips) {
+OwnedImage RasterRenderer::Impl::uploadTexture(const std::vector<const EnvMap*>& mips, bool layers) {
     size_t texels = 0;
     for (const EnvMap* m : mips) texels += m->pixelCount();
     std::vector<float> rgba;
@@ -121,7 +120,7 @@ OwnedImage RasterRenderer::Impl::uploadTexture(const std::vector<const EnvMap*>&
         const EnvMap& m = *mips[k];
         VkBufferImageCopy region{};
         region.bufferOffset = rgba.size() * sizeof(float);
-        region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, k, 0, 1};
+        region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, layers ? 0 : k, layers ? k : 0, 1};
         region.imageExtent = {uint32_t(m.width), uint32_t(m.height), 1};
         regions.push_back(region);
         for (size_t p = 0; p < m.pixelCount(); ++p) rgba.insert(rgba.end(), {m.rgb[3 * p], m.rgb[3 * p + 1], m.rgb[3 * p + 2], 1.0f});
@@ -130,7 +129,9 @@ OwnedImage RasterRenderer::Impl::uploadTexture(const std::vector<const EnvMap*>&
     d.format = VK_FORMAT_R32G32B32A32_SFLOAT;
     d.width = uint32_t(mips[0]->width);
     d.height = uint32_t(mips[0]->height);
-    d.mipLevels = uint32_t(mips.size());
+    d.mipLevels = layers ? 1 : uint32_t(mips.size());
+    d.layers = layers ? uint32_t(mips.size()) : 1;
+    d.arrayView = layers;
     d.usage = VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
     OwnedImage img(ctx, createImage(ctx, d));
     OwnedBuffer staging(ctx, createBuffer(ctx, rgba.size() * sizeof(float), VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
@@ -166,6 +167,7 @@ void RasterRenderer::Impl::uploadScene(const Scene& scene) {
     groundFirst = groundCount = 0;
     groundDraw = -1;
     groundInput = GroundTilesInput{};
+    groundLitValid = false;
     glm::dvec3 lo(INFINITY), hi(-INFINITY);
     for (size_t mi = 0; mi < scene.meshes.size(); ++mi) {
         const Mesh& m = scene.meshes[mi];

@@ -1,5 +1,6 @@
 #include "gpu/raster_pipelines.h"
 
+#include <iterator>
 #include <array>
 #include <string>
 #include <vector>
@@ -108,9 +109,10 @@ RasterPipelines createRasterPipelines(Context& ctx, VkSampleCountFlagBits sample
             {kBindMapLists, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, frag, nullptr},
             {kBindSunDepth, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, frag, nullptr},
             {kBindSunCompare, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, frag, nullptr},
+            {kBindGroundLit, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, frag, nullptr},
         };
         VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-        li.bindingCount = 11;
+        li.bindingCount = uint32_t(std::size(b));
         li.pBindings = b;
         VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &li, nullptr, &p.setLayout));
 

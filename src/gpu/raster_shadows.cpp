@@ -298,6 +298,10 @@ void RasterRenderer::Impl::uploadLights() {
         uploadToBuffer(ctx, b.get(), data, bytes);
     };
     upload(lightBuffer, gpuLights.data(), gpuLights.size() * sizeof(RasterLight));
+    hostLights = gpuLights;
+    hostRanges.clear();
+    for (size_t i = 0; i < groups.size(); ++i) hostRanges.push_back(glm::uvec2(gpu[i].range.x, gpu[i].range.y));
+    groundLitValid = false;
     upload(shadowBuffer, gpu.data(), gpu.size() * sizeof(RasterShadow));
     lightsDirty = false;
 }

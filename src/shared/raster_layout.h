@@ -59,6 +59,10 @@ struct RasterFrame {
     // by half a step on odd rings. Symmetric, so the rule's odd moments vanish (an 8-point Vogel
     // disc was 6 % off on a GGX lobe as wide as the disc, this rule 0.14 %).
     vec4 disc[RASTER_DISC_POINTS / 2];
+    // The ground's table (core/scene/ground_lit.h; its draw has RasterMaterial.maps.y == 2):
+    // [0], [1], [2] xyz its frame (tangent, bitangent, the normal on the camera's side), [3] rgb
+    // the sum of n.l E over its lights.
+    vec4 ground[4];
 };
 
 // One directional light (std430): its BRDF term. Lights are stored group by group (RasterShadow.range).
@@ -95,11 +99,12 @@ struct RasterMaterial {
     vec4 metallic;            // x: metallic, y: specular weight (Material::specular; 0 + metallic 0: Lambert),
                               // z: disc taps for L_hi (shade.frag addLightTerms; 0: a point)
     uvec4 maps;               // x: first block; y: 1 = one block per 16x16 tile (the ground), row-major
-                              // with z tiles per row; w: entries per block
+                              // with z tiles per row, 2 = the same with the ground's table for its
+                              // lit maps (RasterFrame.ground); w: entries per block
 };
 
 #ifdef __cplusplus
-static_assert(sizeof(RasterFrame) == 240 + 16 * RASTER_MAX_TAPS + 8 * RASTER_DISC_POINTS, "RasterFrame layout");
+static_assert(sizeof(RasterFrame) == 304 + 16 * RASTER_MAX_TAPS + 8 * RASTER_DISC_POINTS, "RasterFrame layout");
 static_assert(sizeof(RasterLight) == 80, "RasterLight layout");
 static_assert(sizeof(RasterShadow) == 112, "RasterShadow layout");
 static_assert(sizeof(RasterMaterial) == 48, "RasterMaterial layout");

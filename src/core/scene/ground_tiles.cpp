@@ -113,6 +113,9 @@ GroundTiles classifyGroundTiles(const GroundTilesInput& in) {
         for (const glm::dvec3& l : in.maps[g].lights) all = all && glm::dot(facing, l) < -belowBy;
         below[g] = all;
     }
+    out.skippedMaps = below;
+    out.facing = facing;
+    out.sideKnown = horizon;
 
     // Per map, each caster's box grown by the margin, projected along the map's direction onto
     // the plane. A map along the plane (or with the ground in it) is never lit.

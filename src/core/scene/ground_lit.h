@@ -1,0 +1,67 @@
+// The ground's unshadowed lights as one table of the view direction (shade.frag's ground table,
+// RasterMaterial.maps.y == 2).
+//
+// Why: on llvmpipe only a loop's trip count removes per-pixel work, and on the viewer's 64-light
+// frame (640x360) 5.0 M of the 9.0 M light iterations were lights the ground tiles had found
+// unshadowed (core/scene/ground_tiles.h "lit"); without that loop the shading pass took 95 ms
+// instead of 121. On a flat ground whose vertex normals are its plane's normal n, a light's
+// diffuse term n.l E is the same at every ground pixel, and its GGX term depends on the view
+// direction v alone. So the sum over a fixed set T of lights (every map the tiles do not skip,
+// core/scene/ground_tiles.h, less the concentrated loop's) is a function of v, tabulated here
+// once per light set; a ground pixel then adds
+//
+//     table(v) - (the unshadowed terms of the maps it looked up) + (their shadowed terms),
+//
+// which is the lit maps' sum plus the looked-up maps' shadowed sum, whatever the tile's split of
+// T into lit and looked-up maps. The lights' L_hi and L_lo parts (core/scene/split_sum.h) are
+// kept apart, as the shader needs them.
+//
+// Parametrisation: hemi-octahedral, over the half of the sphere above the plane (the side the
+// camera sees; the shader flips n toward the viewer). With v = (x, y, z) in the frame
+// (tangent, bitangent, n): p = (x, y) / (|x| + |y| + z), and the square (s, q) = (p.x + p.y,
+// p.x - p.y) in [-1, 1]^2 is the texture's [0, 1]^2: continuous across the horizon, about
+// uniform in solid angle. Bilinear between texel centres, clamped at the edges, as a linear
+// sampler with clamp-to-edge reads it (lookupGroundLit is that sampler's C++ reference).
+#pragma once
+
+#include <vector>
+
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include "core/envmap.h"
+#include "core/scene/brdf.h"
+
+namespace envlight {
+
+struct GroundLitLight {
+    glm::dvec3 direction{0, 1, 0};  // unit, toward the light
+    glm::dvec3 rgb{0.0};            // irradiance at normal incidence
+    double hiShare = 0;             // h: L_hi's share of it (RasterLight.rgb.w)
+};
+
+struct GroundLitTable {
+    int res = 0;
+    glm::dvec3 tangent{1, 0, 0}, bitangent{0, 0, 1}, normal{0, 1, 0};  // normal: the camera's side
+    // res x res texels (row = q, column = s): the GGX terms times n.l E summed over the set,
+    // L_hi's part and L_lo's part.
+    EnvMap hi, lo;
+    glm::dvec3 irradiance{0.0};  // sum of n.l E over the set's lights above the horizon
+};
+
+// The table of `lights` seen from the side of the plane `normal` points to (unit), for the
+// material p (specular false: the furnace tests' Lambert only, the table's GGX parts are 0).
+GroundLitTable buildGroundLitTable(const ShadingParams& p, bool specular, const glm::dvec3& normal,
+                                   const std::vector<GroundLitLight>& lights, int res);
+
+glm::dvec2 groundLitUv(const GroundLitTable& t, const glm::dvec3& v);          // v unit, any side
+glm::dvec3 groundLitDirection(const GroundLitTable& t, const glm::dvec2& uv);  // unit, n.v >= 0
+
+// The bilinear lookup of the shader's sampler at view direction v.
+void lookupGroundLit(const GroundLitTable& t, const glm::dvec3& v, glm::dvec3* hi, glm::dvec3* lo);
+
+// The exact sums the table holds at v (what a texel centre stores).
+void sumGroundLit(const ShadingParams& p, bool specular, const glm::dvec3& normal, const std::vector<GroundLitLight>& lights,
+                  const glm::dvec3& v, glm::dvec3* hi, glm::dvec3* lo);
+
+}  // namespace envlight
