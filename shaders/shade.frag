@@ -321,7 +321,29 @@ void main() {
     // parameter, pcfTap).
     const vec2 golden = vec2(cos(GOLDEN_ANGLE), sin(GOLDEN_ANGLE));
     vec2 cs = cs0;
-    for (uint k = 0u; k < lookups; ++k) {
+    // Off the ground (one list for the whole draw), first the list's positions whose light is above
+    // both of this pixel's horizons, as bits, then a loop over those alone: the loop runs as many
+    // times as the 4x2 pixels of one llvmpipe vector need, which on curved objects is about half
+    // the list (a light below either horizon adds nothing, addLightTerms, and a branch around its
+    // lookup would still run it). Measured, viewer 64 lights hard at 1/2, A/B alternating: shading
+    // 101 -> 89 ms. Positions past 64 go through the plain loop after it; so does the ground,
+    // whose tiles already left out the lights below its horizon.
+    const bool cull = kOneLightPerMap && material.maps.y == 0u;
+    uint b0 = 0u, b1 = 0u;
+    const uint nc = cull ? min(lookups, 64u) : 0u;
+    for (uint k = 0u; k < nc; ++k) {
+        const vec3 l = lights[mapLists[at + 2u + k]].direction.xyz;
+        const uint bit = dot(ng, l) > 0.0 && dot(ns, l) > 0.0 ? 1u : 0u;
+        b0 |= k < 32u ? bit << k : 0u;
+        b1 |= k >= 32u ? bit << (k - 32u) : 0u;
+    }
+    while ((b0 | b1) != 0u) {
+        const uint k = b0 != 0u ? uint(findLSB(b0)) : 32u + uint(findLSB(b1));
+        if (b0 != 0u) b0 &= b0 - 1u; else b1 &= b1 - 1u;
+        cs = rotated(cs, golden);
+        addMap(mapLists[at + 2u + k], mapLists[at + 2u + k], true, false, lobe, ns, ng, v, shadows, cs, sums);
+    }
+    for (uint k = nc; k < lookups; ++k) {
         cs = rotated(cs, golden);
         addMap(mapLists[at + 2u + k], mapLists[at + 2u + k], true, false, lobe, ns, ng, v, shadows, cs, sums);
     }
