@@ -50,6 +50,11 @@ layout(constant_id = 1) const bool kOneLightPerMap = false;
 // hard render without such maps paid one PCSS lookup (32 taps) per pixel, which more than
 // doubled the viewer's 64-light shading pass.
 layout(constant_id = 2) const bool kConcentratedLoop = false;
+// The ground's draw (gpu/raster.cpp groundDraw): its tiles' lists and its table; the other draws
+// instead loop over the maps above each pixel's horizons (main). A variant of its own for the
+// same reason as above: each side's loops cost the other a masked iteration (measured: 4 ms of
+// the viewer's 64-light frame).
+layout(constant_id = 3) const bool kGroundDraw = false;
 
 layout(location = 0) in vec3 worldPos;
 layout(location = 1) in vec3 worldNormal;
@@ -306,12 +311,12 @@ void main() {
     // The draw's maps: those to look up, then those known not to shadow it (two loops: on
     // llvmpipe a lookup skipped by a branch still runs, one skipped by a trip count does not).
     uint block = material.maps.x;
-    if (material.maps.y != 0u)
+    if (kGroundDraw && material.maps.y != 0u)
         block += (uint(gl_FragCoord.y) / RASTER_GROUND_TILE) * material.maps.z + uint(gl_FragCoord.x) / RASTER_GROUND_TILE;
     const uint at = block * material.maps.w;
     // The ground with its table: no loop over its lit maps (below).
-    const bool groundTable = material.maps.y == 2u;
-    const uint lookups = mapLists[at], lit = groundTable ? 0u : mapLists[at + 1u];
+    const bool groundTable = kGroundDraw && material.maps.y == 2u;
+    const uint lookups = mapLists[at], lit = kGroundDraw && !groundTable ? mapLists[at + 1u] : 0u;
     Sums sums = Sums(vec3(0.0), vec3(0.0), vec3(0.0), vec3(0.0), vec3(0.0), vec3(0.0));
     // The tap disks turn by the golden angle from one looked-up map to the next, so that the
     // maps' sampling patterns do not line up. A rotation carried along the loop: computing each
@@ -328,7 +333,7 @@ void main() {
     // lookup would still run it). Measured, viewer 64 lights hard at 1/2, A/B alternating: shading
     // 101 -> 89 ms. Positions past 64 go through the plain loop after it; so does the ground,
     // whose tiles already left out the lights below its horizon.
-    const bool cull = kOneLightPerMap && material.maps.y == 0u;
+    const bool cull = kOneLightPerMap && !kGroundDraw;
     uint b0 = 0u, b1 = 0u;
     const uint nc = cull ? min(lookups, 64u) : 0u;
     for (uint k = 0u; k < nc; ++k) {
@@ -351,7 +356,7 @@ void main() {
     // The lit maps' terms as the table's sum over the lit and looked-up maps less the looked-up
     // maps' unshadowed terms (all that the sums hold so far); clamped at 0 against the
     // cancellation's rounding.
-    if (groundTable) {
+    if (kGroundDraw && groundTable) {
         const vec2 uv = groundLitUv(v);
         const vec3 irr = max(frame.ground[3].rgb - sums.irrAll, vec3(0.0));
         const vec3 hi = max(textureLod(groundLit, vec3(uv, 0.0), 0.0).rgb - sums.hiAll, vec3(0.0));

@@ -358,8 +358,12 @@ void RasterRenderer::Impl::recordShadingPass(VkCommandBuffer cmd, uint32_t mode)
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipes.prepass);
     for (const Draw& d : draws) vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, 0, 0);
     const bool single = lights.size() == groups.size();  // groups keep their lights in order
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipes.shade[mode][single]);
-    for (const Draw& d : draws) {
+    int bound = -1;
+    for (size_t i = 0; i < draws.size(); ++i) {
+        const Draw& d = draws[i];
+        const int ground = int(i) == groundDraw ? 1 : 0;
+        if (ground != bound) vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipes.shade[mode][single][ground]);
+        bound = ground;
         vkCmdPushConstants(cmd, pipes.shadeLayout, VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(RasterMaterial), &d.material);
         vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, 0, 0);
     }

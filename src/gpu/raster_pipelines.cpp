@@ -156,13 +156,14 @@ RasterPipelines createRasterPipelines(Context& ctx, VkSampleCountFlagBits sample
         geometry.depthCompare = VK_COMPARE_OP_EQUAL;
         geometry.colorWrite = true;
         for (uint32_t mode : {kShadeHard, kShadeSoft, kShadeHardConcentratedSoft, kShadeSoftConcentrated})
-            for (uint32_t single : {0u, 1u}) {
-                // shade.frag's kSoftShadows, kOneLightPerMap, kConcentratedLoop
-                const bool soft = mode == kShadeSoft || mode == kShadeSoftConcentrated;
-                const bool loop = mode == kShadeHardConcentratedSoft || mode == kShadeSoftConcentrated;
-                geometry.fragmentConstants = {soft, single, loop};
-                p.shade[mode][single] = createGraphicsPipeline(ctx, geometry);
-            }
+            for (uint32_t single : {0u, 1u})
+                for (uint32_t ground : {0u, 1u}) {
+                    // shade.frag's kSoftShadows, kOneLightPerMap, kConcentratedLoop, kGroundDraw
+                    const bool soft = mode == kShadeSoft || mode == kShadeSoftConcentrated;
+                    const bool loop = mode == kShadeHardConcentratedSoft || mode == kShadeSoftConcentrated;
+                    geometry.fragmentConstants = {soft, single, loop, ground};
+                    p.shade[mode][single][ground] = createGraphicsPipeline(ctx, geometry);
+                }
         GraphicsPipelineDesc background;
         background.layout = p.shadeLayout;
         background.pass = p.mainPass;
@@ -183,8 +184,9 @@ void destroyRasterPipelines(Context& ctx, RasterPipelines& p) {
     for (VkPipeline x : {p.shadow, p.prepass, p.background})
         if (x) vkDestroyPipeline(d, x, nullptr);
     for (auto& modes : p.shade)
-        for (VkPipeline x : modes)
-            if (x) vkDestroyPipeline(d, x, nullptr);
+        for (auto& singles : modes)
+            for (VkPipeline x : singles)
+                if (x) vkDestroyPipeline(d, x, nullptr);
     for (VkPipelineLayout x : {p.shadowLayout, p.shadeLayout})
         if (x) vkDestroyPipelineLayout(d, x, nullptr);
     if (p.setLayout) vkDestroyDescriptorSetLayout(d, p.setLayout, nullptr);

@@ -27,8 +27,9 @@ struct RasterPipelines {
     VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
     VkPipelineLayout shadowLayout = VK_NULL_HANDLE, shadeLayout = VK_NULL_HANDLE;
     VkPipeline shadow = VK_NULL_HANDLE, prepass = VK_NULL_HANDLE, background = VK_NULL_HANDLE;
-    // [mode][single]: RasterShadeMode; shadow groups / one light per map.
-    VkPipeline shade[4][2] = {};
+    // [mode][single][ground]: RasterShadeMode; shadow groups / one light per map; the other
+    // draws / the ground's (its tiles and table).
+    VkPipeline shade[4][2][2] = {};
     VkSampler depthRaw = VK_NULL_HANDLE;      // nearest, for the blocker search
     VkSampler depthCompare = VK_NULL_HANDLE;  // LESS_OR_EQUAL, bilinear where the format allows
     VkSampler env = VK_NULL_HANDLE;           // nearest, repeat in phi, clamp in theta
