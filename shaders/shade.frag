@@ -124,6 +124,17 @@ float hardVisibility(uint i, vec3 p, vec3 ng, float nlg) {
     return texture(shadowCompare, vec4(c.xy * 0.5 + 0.5, float(i), c.z - bias));
 }
 
+// Hard-shadow visibility of ordinary map g on the ground (its pipeline variant): record base + g
+// (frame.ground[0].w) holds hardVisibility's lookup for the ground's own normal, the normal
+// offset, receiver slope and bias folded into one affine map of the position (gpu/raster.cpp
+// groundRecords): two vec4 loads and the set-up less per lookup than hardVisibility.
+float groundVisibility(uint g) {
+    const uint r = uint(frame.ground[0].w) + g;
+    const vec4 q = vec4(worldPos, 1.0);
+    return texture(shadowCompare, vec4(dot(shadowMaps[r].clipRow0, q), dot(shadowMaps[r].clipRow1, q), float(g),
+                                       dot(shadowMaps[r].clipRow2, q)));
+}
+
 // Visibility from map record i (an ordinary map, layer i, or with sun a sun map, layer range.z)
 // of point p with geometric normal ng (facing the viewer and the light, nlg = ng . l > 0); cs
 // rotates this pixel's tap disks.
@@ -253,12 +264,19 @@ void addMap(uint g, uint rec, bool lookup, bool soft, Lobe lobe, vec3 ns, vec3 n
     // receiver's horizon while some of its lights are above cannot see the receiver's side
     // in its map: those lights graze it (small n.l) and count as unshadowed. No lookup
     // where every light is below the horizon (irr = 0).
-    const float nlg = dot(ng, shadowMaps[g].direction.xyz);
+    // The ground's hard lookups: its records (groundVisibility), which give 1 where the map's
+    // direction is below the ground's horizon. A choice of the variant, not of a branch, which
+    // llvmpipe would run both sides of.
     float vis = 1.0;
-    if (lookup && shadows && nlg > 0.0 && d > 0.0)
-        vis = soft ? visibility(true, rec, worldPos, ng, nlg, cs, int(frame.counts.y), int(frame.counts.z))
-              : kSoftShadows ? visibility(false, g, worldPos, ng, nlg, cs, int(frame.counts.y), int(frame.counts.z))
-                             : hardVisibility(g, worldPos, ng, nlg);
+    if (kGroundDraw && !soft && !kSoftShadows) {
+        if (lookup && shadows && d > 0.0) vis = groundVisibility(g);
+    } else {
+        const float nlg = dot(ng, shadowMaps[g].direction.xyz);
+        if (lookup && shadows && nlg > 0.0 && d > 0.0)
+            vis = soft ? visibility(true, rec, worldPos, ng, nlg, cs, int(frame.counts.y), int(frame.counts.z))
+                  : kSoftShadows ? visibility(false, g, worldPos, ng, nlg, cs, int(frame.counts.y), int(frame.counts.z))
+                                 : hardVisibility(g, worldPos, ng, nlg);
+    }
     s.color += irr * vis;
     s.specHi += hi * vis;
     s.specLo += lo * vis;
@@ -352,7 +370,8 @@ void main() {
         cs = rotated(cs, golden);
         addMap(mapLists[at + 2u + k], mapLists[at + 2u + k], true, false, lobe, ns, ng, v, shadows, cs, sums);
     }
-    for (uint k = 0u; k < lit; ++k) addMap(mapLists[at + 2u + lookups + k], 0u, false, false, lobe, ns, ng, v, shadows, cs0, sums);
+    for (uint k = 0u; k < lit; ++k)
+        addMap(mapLists[at + 2u + lookups + k], 0u, false, false, lobe, ns, ng, v, shadows, cs0, sums);
     // The lit maps' terms as the table's sum over the lit and looked-up maps less the looked-up
     // maps' unshadowed terms (all that the sums hold so far); clamped at 0 against the
     // cancellation's rounding.

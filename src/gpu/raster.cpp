@@ -185,6 +185,10 @@ void RasterRenderer::Impl::uploadMapLists(double reachTexels, const std::vector<
             }
         data.insert(data.end(), groundTiles.lists.begin(), groundTiles.lists.end());
     }
+    if (groundDraw >= 0) {
+        const double side = glm::dot(groundInput.normal, camera.eye) - groundInput.offset;
+        prepareGroundRecords(side >= 0 ? groundInput.normal : -groundInput.normal);
+    }
     // The ground's table covers every map its tiles list (those not skipped in every tile).
     bool table = false;
     if (tiles && opt.groundTable && groundTiles.sideKnown) {
@@ -208,6 +212,35 @@ void RasterRenderer::Impl::uploadMapLists(double reachTexels, const std::vector<
         descriptorsDirty = true;
     }
     uploadToBuffer(ctx, mapLists.get(), data.data(), bytes);
+}
+
+// hardVisibility's lookup (shade.frag) for a receiver of geometric normal `facing` (the ground's,
+// flipped toward the camera as the shader flips it), folded into one affine map of the position
+// to (u, v, depth - bias), in the shader's single precision: q = p + n k with the normal offset
+// k = texel sqrt(1 - (n.l)^2), so row . q = row . p + k row.xyz . n.
+void RasterRenderer::Impl::prepareGroundRecords(const glm::dvec3& facing) {
+    if (groundRecordsValid && glm::dot(facing, groundRecordsFacing) > 0) return;
+    const glm::vec3 n(facing);
+    std::vector<RasterShadow> recs(hostShadows.size());
+    for (size_t g = 0; g < hostShadows.size(); ++g) {
+        const RasterShadow& m = hostShadows[g];
+        RasterShadow& r = recs[g];
+        const float nlg = glm::dot(n, glm::vec3(m.direction));
+        if (!(nlg > 0.0f)) {
+            r.clipRow2 = glm::vec4(0, 0, 0, -1);  // depth -1 passes every texel's test: lit
+            continue;
+        }
+        const float k = std::max(m.texel.x, m.texel.y) * std::sqrt(std::max(1.0f - nlg * nlg, 0.0f));
+        const glm::vec2 slope = glm::vec2(glm::dot(n, glm::vec3(m.clipRow0)) * m.texel.z, glm::dot(n, glm::vec3(m.clipRow1)) * m.texel.w) /
+                                std::max(nlg, 0.05f);
+        const float bias = kSlopeBias * (std::abs(slope.x) + std::abs(slope.y)) + m.direction.w;
+        r.clipRow0 = 0.5f * m.clipRow0 + glm::vec4(0, 0, 0, 0.5f * k * glm::dot(glm::vec3(m.clipRow0), n) + 0.5f);
+        r.clipRow1 = 0.5f * m.clipRow1 + glm::vec4(0, 0, 0, 0.5f * k * glm::dot(glm::vec3(m.clipRow1), n) + 0.5f);
+        r.clipRow2 = m.clipRow2 + glm::vec4(0, 0, 0, k * glm::dot(glm::vec3(m.clipRow2), n) - bias);
+    }
+    uploadToBuffer(ctx, shadowBuffer.get(), recs.data(), recs.size() * sizeof(RasterShadow), VkDeviceSize(groundRecordBase) * sizeof(RasterShadow));
+    groundRecordsFacing = facing;
+    groundRecordsValid = true;
 }
 
 bool RasterRenderer::Impl::prepareGroundLit(const std::vector<uint32_t>& maps, const glm::dvec3& facing) {
@@ -287,7 +320,7 @@ RasterFrame RasterRenderer::Impl::frameConstants(const TapCounts& taps) const {
     // 2 alpha wide around the mirror direction) is at most half the lights' spacing, 0 from a
     // lobe as wide as the spacing on.
     const GroundLitTable& gt = groundTable;
-    fr.ground[0] = glm::vec4(glm::vec3(gt.tangent), 0);
+    fr.ground[0] = glm::vec4(glm::vec3(gt.tangent), float(groundRecordBase));
     fr.ground[1] = glm::vec4(glm::vec3(gt.bitangent), 0);
     fr.ground[2] = glm::vec4(glm::vec3(gt.normal), 0);
     fr.ground[3] = glm::vec4(glm::vec3(gt.irradiance), 0);
@@ -308,7 +341,7 @@ RasterFrame RasterRenderer::Impl::frameConstants(const TapCounts& taps) const {
     fr.counts = glm::uvec4(uint32_t(groups.size()), uint32_t(tc.blocker), uint32_t(tc.filter), flags);
     // Blocker search / penumbra radius capped at 1/8 of the map (beyond, the taps are too
     // sparse to find thin blockers); slope bias 1 x the receiver slope (the 2x2 footprint).
-    fr.shadow = glm::vec4(float(shadowRes), std::max(4.0f, float(shadowRes) / 8.0f), 1.0f, 1.0f / float(shadowRes));
+    fr.shadow = glm::vec4(float(shadowRes), std::max(4.0f, float(shadowRes) / 8.0f), kSlopeBias, 1.0f / float(shadowRes));
     // The sun maps, or where they did not fit the ordinary maps standing in (their records then
     // name the ordinary layers).
     const int sr = sunRes ? sunRes : shadowRes;

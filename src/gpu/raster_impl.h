@@ -182,8 +182,16 @@ struct RasterRenderer::Impl {
     // 6e-2 at 0.5 and 0.5 at 0.25, at views within a degree of the horizon (ground_lit_test);
     // the images move by relRMSE 3e-4 at most (raster_ground_tiles_test). Narrower lobes loop.
     static constexpr int kGroundLitRes = 64;
+    static constexpr float kSlopeBias = 1.0f;  // RasterFrame.shadow.z
     static constexpr double kGroundLitMinAlpha = 0.5;
     std::vector<RasterLight> hostLights;       // what lightBuffer holds (uploadLights)
+    // The ground's hard lookups (shade.frag groundVisibility): per ordinary map g, record
+    // groundRecordBase + g holds its lookup for the ground's normal on the camera's side.
+    std::vector<RasterShadow> hostShadows;     // the ordinary maps' records (uploadLights)
+    uint32_t groundRecordBase = 0;
+    bool groundRecordsValid = false;
+    glm::dvec3 groundRecordsFacing{0.0};
+    void prepareGroundRecords(const glm::dvec3& facing);
     std::vector<glm::uvec2> hostRanges;        // per ordinary map, its lights (first, count)
     void prepareTargets();
     void updateDescriptors();

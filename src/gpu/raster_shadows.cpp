@@ -287,6 +287,11 @@ void RasterRenderer::Impl::uploadLights() {
         gpu.push_back(r);
     }
     sunDrawn = false;
+    // Room for the ground's records (prepareGroundRecords), one per ordinary map.
+    hostShadows.assign(gpu.begin(), gpu.begin() + std::ptrdiff_t(groups.size()));
+    groundRecordBase = uint32_t(gpu.size());
+    gpu.resize(gpu.size() + groups.size(), RasterShadow{});
+    groundRecordsValid = false;
     auto upload = [&](OwnedBuffer& b, const void* data, size_t bytes) {
         if (!b->buffer || b->size < bytes) {
             vkDeviceWaitIdle(ctx.device);

@@ -61,7 +61,8 @@ struct RasterFrame {
     vec4 disc[RASTER_DISC_POINTS / 2];
     // The ground's table (core/scene/ground_lit.h; its draw has RasterMaterial.maps.y == 2):
     // [0], [1], [2] xyz its frame (tangent, bitangent, the normal on the camera's side), [3] rgb
-    // the sum of n.l E over its lights.
+    // the sum of n.l E over its lights; [0].w the first of the ground's hard-lookup records
+    // (shade.frag groundVisibility, gpu/raster.cpp prepareGroundRecords).
     vec4 ground[4];
 };
 
