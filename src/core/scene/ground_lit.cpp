@@ -5,6 +5,8 @@
 
 #include <glm/geometric.hpp>
 
+#include "core/parallel.h"
+
 namespace envlight {
 
 void sumGroundLit(const ShadingParams& p, bool specular, const glm::dvec3& normal, const std::vector<GroundLitLight>& lights,
@@ -30,13 +32,14 @@ GroundLitTable buildGroundLitTable(const ShadingParams& p, bool specular, const 
     t.hi.rgb.assign(size_t(res) * size_t(res) * 3, 0.0f);
     t.hi.source = "ground table";
     t.lo = t.hi;
-    for (int j = 0; j < res; ++j)
+    parallelRows(res, [&](int j) {
         for (int i = 0; i < res; ++i) {
             const glm::dvec3 v = groundLitDirection(t, glm::dvec2((i + 0.5) / res, (j + 0.5) / res));
             glm::dvec3 h, l;
             sumGroundLit(p, specular, t.normal, lights, v, &h, &l);
             for (int c = 0; c < 3; ++c) t.hi.pixel(i, j)[c] = float(h[c]), t.lo.pixel(i, j)[c] = float(l[c]);
         }
+    });
     return t;
 }
 

@@ -3,12 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
-#include <thread>
 #include <vector>
 
 #include <glm/geometric.hpp>
 
 #include "core/frame.h"
+#include "core/parallel.h"
 #include "core/reference/rng.h"
 #include "core/scene/brdf.h"
 
@@ -20,18 +20,6 @@ const float* lookup(const EnvMap& m, const glm::dvec3& d) {
     int x, y;
     pixelOfDirection(d, m.width, m.height, x, y);
     return m.pixel(x, y);
-}
-
-template <class F>
-void parallelRows(int rows, F&& row) {
-    const int threads = std::clamp(int(std::thread::hardware_concurrency()), 1, std::max(rows, 1));
-    std::vector<std::thread> pool;
-    for (int t = 1; t < threads; ++t)
-        pool.emplace_back([&, t] {
-            for (int y = t; y < rows; y += threads) row(y);
-        });
-    for (int y = 0; y < rows; y += threads) row(y);
-    for (std::thread& th : pool) th.join();
 }
 
 }  // namespace
