@@ -4,8 +4,12 @@
 
 #include <sys/wait.h>
 
+#include <unistd.h>
+
 #include <array>
+#include <atomic>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 
 namespace envlight::testing {
@@ -15,10 +19,22 @@ struct CliRun {
     std::string out;   // stdout, plus stderr when merged
 };
 
-// `env` is prepended (VAR=value ...); stderr is merged into out unless mergeStderr is false.
+// `env` is prepended (VAR=value ...); stderr is merged into out unless mergeStderr is false
+// (then it goes to a file of the test's own, removed after: a test writes no system path, not
+// even /dev/null).
 inline CliRun runCli(const std::string& args, const std::string& env = "", bool mergeStderr = true) {
-    const std::string cmd =
-        env + " " + std::string(ENVLIGHT_BINARY) + " " + args + (mergeStderr ? " 2>&1" : " 2>/dev/null");
+    static std::atomic<int> runs{0};
+    const std::filesystem::path errFile = std::filesystem::temp_directory_path() /
+                                          ("envlight_cli_stderr_" + std::to_string(::getpid()) + "_" + std::to_string(runs++));
+    const std::string cmd = env + " " + std::string(ENVLIGHT_BINARY) + " " + args +
+                            (mergeStderr ? std::string(" 2>&1") : " 2>'" + errFile.string() + "'");
+    struct Remove {
+        std::filesystem::path p;
+        ~Remove() {
+            std::error_code ec;
+            std::filesystem::remove(p, ec);
+        }
+    } remove{errFile};
     CliRun r;
     FILE* p = popen(cmd.c_str(), "r");
     if (!p) return r;

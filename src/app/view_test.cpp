@@ -32,7 +32,15 @@ std::string slurp(const fs::path& p) {
     return s.str();
 }
 
-bool haveXvfbRun() { return std::system("command -v xvfb-run >/dev/null 2>&1") == 0; }
+// Whether xvfb-run is on PATH (its path read back through a pipe: no redirect to /dev/null).
+bool haveXvfbRun() {
+    FILE* p = popen("command -v xvfb-run", "r");
+    if (!p) return false;
+    char buf[256];
+    while (fread(buf, 1, sizeof buf, p) > 0) {
+    }
+    return pclose(p) == 0;
+}
 
 fs::path testDir(const std::string& name) {
     const fs::path d = fs::temp_directory_path() / ("envlight_view_test_" + name + "_" + std::to_string(::getpid()));
@@ -235,8 +243,10 @@ TEST(ViewCli, ScriptedRunWithUnloadableFirstMapFails) {
 
 TEST(ViewCli, UsageErrors) {
     // Checked before any window opens: no X server needed.
-    auto code = [](const std::string& args) {
-        const int status = std::system((std::string(ENVLIGHT_BINARY) + " view " + args + " >/dev/null 2>&1").c_str());
+    const fs::path dir = testDir("usage");
+    auto code = [&](const std::string& args) {
+        const int status =
+            std::system((std::string(ENVLIGHT_BINARY) + " view " + args + " > '" + (dir / "out.txt").string() + "' 2>&1").c_str());
         return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
     };
     EXPECT_EQ(code("--split dfs --count 5 --frames 1"), 2);
