@@ -28,13 +28,6 @@ inline CliRun runCli(const std::string& args, const std::string& env = "", bool 
                                           ("envlight_cli_stderr_" + std::to_string(::getpid()) + "_" + std::to_string(runs++));
     const std::string cmd = env + " " + std::string(ENVLIGHT_BINARY) + " " + args +
                             (mergeStderr ? std::string(" 2>&1") : " 2>'" + errFile.string() + "'");
-    struct Remove {
-        std::filesystem::path p;
-        ~Remove() {
-            std::error_code ec;
-            std::filesystem::remove(p, ec);
-        }
-    } remove{errFile};
     CliRun r;
     FILE* p = popen(cmd.c_str(), "r");
     if (!p) return r;
@@ -42,6 +35,8 @@ inline CliRun runCli(const std::string& args, const std::string& env = "", bool 
     size_t n;
     while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
     const int status = pclose(p);
+    std::error_code ec;
+    std::filesystem::remove(errFile, ec);
     r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
     return r;
 }
