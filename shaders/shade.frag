@@ -2,10 +2,11 @@
 #extension GL_GOOGLE_include_directive : require
 #include "raster_layout.h"
 // Shading pass: Lambert + GGX (core/scene/brdf.h, term by term) summed over every light, each
-// attenuated by its shadow map, the maps taken from the draw's lists (MapLists): all of them,
-// or on the ground per screen tile those that can shadow it, then those that cannot (no lookup),
-// without those below its horizon (core/scene/ground_tiles.h). Linear HDR out; alpha 1 marks
-// geometry.
+// attenuated by its shadow map, the maps taken from the draw's lists (MapLists): off the ground
+// all of them, of which a pixel visits those above its horizons; on the ground per screen tile
+// those that can shadow it, then those that cannot (no lookup; with the ground's table, no loop
+// either: core/scene/ground_lit.h), without those below its horizon (core/scene/ground_tiles.h).
+// Linear HDR out; alpha 1 marks geometry.
 //
 // Loop budget: llvmpipe stops a loop after 65535 iterations (Mesa 22.3 counts per loop; older
 // versions may count per invocation), so the host picks the tap counts (frame.counts.y, .z)
@@ -29,7 +30,7 @@ layout(set = 0, binding = 10) uniform sampler2DArrayShadow sunCompare;
 // the lights of its lit and looked-up maps, by view direction (groundLitUv).
 layout(set = 0, binding = 11) uniform sampler2DArray groundLit;
 layout(push_constant) uniform MaterialBlock { RasterMaterial material; };
-// Pipeline variants (raster_pipelines.cpp, RasterShadeMode x kOneLightPerMap): PCSS soft
+// Pipeline variants (raster_pipelines.cpp, RasterShadeMode x kOneLightPerMap x kGroundDraw): PCSS soft
 // shadows, or one bilinear 2x2 PCF tap per map, with or without PCSS for the concentrated
 // part's maps. The hard variants have no other soft-shadow code: llvmpipe runs every lane of a
 // branch anyway (masked), so the PCSS loops cost a hard-shadow pixel three texture fetches per
@@ -127,7 +128,7 @@ float hardVisibility(uint i, vec3 p, vec3 ng, float nlg) {
 // Hard-shadow visibility of ordinary map g on the ground (its pipeline variant): record base + g
 // (frame.ground[0].w) holds hardVisibility's lookup for the ground's own normal, the normal
 // offset, receiver slope and bias folded into one affine map of the position (gpu/raster.cpp
-// groundRecords): two vec4 loads and the set-up less per lookup than hardVisibility.
+// prepareGroundRecords): two vec4 loads and the set-up less per lookup than hardVisibility.
 float groundVisibility(uint g) {
     const uint r = uint(frame.ground[0].w) + g;
     const vec4 q = vec4(worldPos, 1.0);
@@ -259,18 +260,18 @@ void addMap(uint g, uint rec, bool lookup, bool soft, Lobe lobe, vec3 ns, vec3 n
     s.irrAll += irr;
     s.hiAll += hi;
     s.loAll += lo;
-    // The map's own direction sets the normal offset and the receiver slope (for one light,
-    // its direction, above the horizon here). A group whose mean direction is below this
-    // receiver's horizon while some of its lights are above cannot see the receiver's side
-    // in its map: those lights graze it (small n.l) and count as unshadowed. No lookup
-    // where every light is below the horizon (irr = 0).
-    // The ground's hard lookups: its records (groundVisibility), which give 1 where the map's
-    // direction is below the ground's horizon. A choice of the variant, not of a branch, which
-    // llvmpipe would run both sides of.
+    // No lookup where every light is below the horizon (irr = 0). The ground's hard lookups read
+    // its records (groundVisibility, which gives 1 where the map's direction is below the
+    // ground's horizon): a choice of the variant, not of a branch, whose both sides llvmpipe
+    // would run.
     float vis = 1.0;
     if (kGroundDraw && !soft && !kSoftShadows) {
         if (lookup && shadows && d > 0.0) vis = groundVisibility(g);
     } else {
+        // The map's own direction sets the normal offset and the receiver slope (for one light,
+        // its direction, above the horizon here). A group whose mean direction is below this
+        // receiver's horizon while some of its lights are above cannot see the receiver's side
+        // in its map: those lights graze it (small n.l) and count as unshadowed.
         const float nlg = dot(ng, shadowMaps[g].direction.xyz);
         if (lookup && shadows && nlg > 0.0 && d > 0.0)
             vis = soft ? visibility(true, rec, worldPos, ng, nlg, cs, int(frame.counts.y), int(frame.counts.z))
