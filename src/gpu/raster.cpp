@@ -316,14 +316,15 @@ RasterFrame RasterRenderer::Impl::frameConstants(const TapCounts& taps) const {
     if (taps.soft) flags |= RASTER_FLAG_SOFT;
     if (!opt.shadows) flags |= RASTER_FLAG_NO_SHADOW;
     if (!opt.specular) flags |= RASTER_FLAG_NO_SPECULAR;
-    // Split-sum weight t = clamp(2 - 4 alpha / spacing) (shade.frag): 1 while the lobe (about
-    // 2 alpha wide around the mirror direction) is at most half the lights' spacing, 0 from a
-    // lobe as wide as the spacing on.
+    // The ground's table (used where its draw says so) and where its records start.
     const GroundLitTable& gt = groundTable;
     fr.ground[0] = glm::vec4(glm::vec3(gt.tangent), float(groundRecordBase));
     fr.ground[1] = glm::vec4(glm::vec3(gt.bitangent), 0);
     fr.ground[2] = glm::vec4(glm::vec3(gt.normal), 0);
     fr.ground[3] = glm::vec4(glm::vec3(gt.irradiance), 0);
+    // Split-sum weight t = clamp(2 - 4 alpha / spacing) (shade.frag): 1 while the lobe (about
+    // 2 alpha wide around the mirror direction) is at most half the lights' spacing, 0 from a
+    // lobe as wide as the spacing on.
     fr.splitSum = glm::vec4(splitSumOn() ? float(prefilteredLevels - 1) : 0.0f, 4.0f,
                             float(std::sqrt(4.0 * kPi / double(std::max<size_t>(lights.size(), 1)))), 2.0f);
     // The concentrated part's maps, in a loop of their own. Hard pipeline: PCSS for them (the
