@@ -185,19 +185,21 @@ void RasterRenderer::Impl::uploadMapLists(double reachTexels, const std::vector<
             }
         data.insert(data.end(), groundTiles.lists.begin(), groundTiles.lists.end());
     }
+    // The ground's normal on the camera's side (as the shader flips it; classifyGroundTiles
+    // skips by the same side) for its records, and for its table, which covers every map its
+    // tiles list (those not skipped in every tile).
+    bool table = false;
     if (groundDraw >= 0) {
         const double side = glm::dot(groundInput.normal, camera.eye) - groundInput.offset;
-        prepareGroundRecords(side >= 0 ? groundInput.normal : -groundInput.normal);
+        const glm::dvec3 facing = side >= 0 ? groundInput.normal : -groundInput.normal;
+        prepareGroundRecords(facing);
+        if (tiles && opt.groundTable && groundTiles.sideKnown) {
+            std::vector<uint32_t> inTable;
+            for (uint32_t g = 0; g < maps; ++g)
+                if (listed[g] && !groundTiles.skippedMaps[g]) inTable.push_back(g);
+            table = prepareGroundLit(inTable, facing);
+        }
     }
-    // The ground's table covers every map its tiles list (those not skipped in every tile).
-    bool table = false;
-    if (tiles && opt.groundTable && groundTiles.sideKnown) {
-        std::vector<uint32_t> inTable;
-        for (uint32_t g = 0; g < maps; ++g)
-            if (listed[g] && !groundTiles.skippedMaps[g]) inTable.push_back(g);
-        table = prepareGroundLit(inTable, groundTiles.facing);
-    }
-    groundTableUsed = table;
     for (size_t i = 0; i < draws.size(); ++i) {
         const bool perTile = tiles && int(i) == groundDraw;
         draws[i].material.maps = glm::uvec4(perTile ? 1u : 0u, perTile ? (table ? 2u : 1u) : 0u, uint32_t(groundTiles.tilesX), stride);
@@ -255,7 +257,7 @@ bool RasterRenderer::Impl::prepareGroundLit(const std::vector<uint32_t>& maps, c
     if (groundLitValid && maps == groundLitSet && glm::dot(facing, groundTable.normal) > 0) return true;
     std::vector<GroundLitLight> ls;
     for (uint32_t g : maps)
-        for (uint32_t k = hostRanges[g].x; k < hostRanges[g].x + hostRanges[g].y; ++k) {
+        for (uint32_t k = hostShadows[g].range.x; k < hostShadows[g].range.x + hostShadows[g].range.y; ++k) {
             const RasterLight& L = hostLights[k];
             ls.push_back({glm::dvec3(glm::vec3(L.direction)), glm::dvec3(glm::vec3(L.rgb)), double(L.rgb.w)});
         }
@@ -525,7 +527,7 @@ RasterImage RasterRenderer::render() {
     stats_.groundLookups = m.groundTiles.lookups;
     stats_.groundLit = m.groundTiles.lit;
     stats_.groundSkipped = m.groundTiles.skipped;
-    stats_.groundTable = m.groundTableUsed;
+    stats_.groundTable = m.groundDraw >= 0 && m.draws[size_t(m.groundDraw)].material.maps.y == 2u;
     if (rebuildNow) ++shadowPasses_;
     m.shadowDirty = false;
 

@@ -177,7 +177,6 @@ struct RasterRenderer::Impl {
     GroundLitTable groundTable;   // the frame constants of the current one
     std::vector<uint32_t> groundLitSet;
     bool groundLitValid = false;  // groundTable matches the lights, the set and the side
-    bool groundTableUsed = false; // the last uploadMapLists gave the ground its table
     // At 64^2 texels the lookup's worst error, relative to the largest sum, is 7e-3 at alpha 1,
     // 6e-2 at 0.5 and 0.5 at 0.25, at views within a degree of the horizon (ground_lit_test);
     // the images move by relRMSE 3e-4 at most (raster_ground_tiles_test). Narrower lobes loop.
@@ -187,12 +186,11 @@ struct RasterRenderer::Impl {
     std::vector<RasterLight> hostLights;       // what lightBuffer holds (uploadLights)
     // The ground's hard lookups (shade.frag groundVisibility): per ordinary map g, record
     // groundRecordBase + g holds its lookup for the ground's normal on the camera's side.
-    std::vector<RasterShadow> hostShadows;     // the ordinary maps' records (uploadLights)
+    std::vector<RasterShadow> hostShadows;     // the ordinary maps' records, their lights' ranges too (uploadLights)
     uint32_t groundRecordBase = 0;
     bool groundRecordsValid = false;
     glm::dvec3 groundRecordsFacing{0.0};
     void prepareGroundRecords(const glm::dvec3& facing);
-    std::vector<glm::uvec2> hostRanges;        // per ordinary map, its lights (first, count)
     void prepareTargets();
     void updateDescriptors();
     RasterFrame frameConstants(const TapCounts& taps) const;

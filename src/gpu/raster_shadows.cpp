@@ -304,8 +304,6 @@ void RasterRenderer::Impl::uploadLights() {
     };
     upload(lightBuffer, gpuLights.data(), gpuLights.size() * sizeof(RasterLight));
     hostLights = gpuLights;
-    hostRanges.clear();
-    for (size_t i = 0; i < groups.size(); ++i) hostRanges.push_back(glm::uvec2(gpu[i].range.x, gpu[i].range.y));
     groundLitValid = false;
     upload(shadowBuffer, gpu.data(), gpu.size() * sizeof(RasterShadow));
     lightsDirty = false;

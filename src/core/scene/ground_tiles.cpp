@@ -114,7 +114,6 @@ GroundTiles classifyGroundTiles(const GroundTilesInput& in) {
         below[g] = all;
     }
     out.skippedMaps = below;
-    out.facing = facing;
     out.sideKnown = horizon;
 
     // Per map, each caster's box grown by the margin, projected along the map's direction onto

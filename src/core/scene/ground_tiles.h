@@ -71,11 +71,10 @@ struct GroundTiles {
     // then the lookup maps and the lit maps, each ascending; skipped maps are in neither.
     std::vector<uint32_t> lists;
     int64_t lookups = 0, lit = 0, skipped = 0;  // tile-map pairs, over all tiles
-    // Per map: skipped in every tile (the skip test does not depend on the tile). The side of the
-    // plane the camera sees, as a unit normal, and whether the shader's normals flip to it at
-    // every pixel (false: too close to the plane to tell, and nothing is skipped).
+    // Per map: skipped in every tile (the skip test does not depend on the tile). Whether the
+    // shader's normals flip to the camera's side of the plane at every pixel (false: too close to
+    // the plane to tell, and nothing is skipped).
     std::vector<char> skippedMaps;
-    glm::dvec3 facing{0, 1, 0};
     bool sideKnown = false;
 };
 
