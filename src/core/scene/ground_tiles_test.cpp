@@ -143,8 +143,11 @@ TEST(GroundTiles, everyMapIsListedOnceAscendingOrSkippedBelowTheHorizon) {
                 }
             }
         }
+        ASSERT_EQ(t.skippedMaps.size(), c.in.maps.size());
         for (size_t g = 0; g < c.in.maps.size(); ++g) {
             EXPECT_LE(seen[g], 1);
+            // The same maps in every tile: what the ground's table sums over (raster.cpp).
+            EXPECT_EQ(!seen[g], bool(t.skippedMaps[g])) << "map " << g;
             if (!seen[g]) {
                 ++skipped;
                 // Skipped: every light of the map below the horizon of the camera's side (above).
