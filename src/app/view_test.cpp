@@ -50,13 +50,24 @@ fs::path testDir(const std::string& name) {
 }
 
 // The viewer under a private X server: -a takes a free display number, searching from one that
-// depends on the process, so that tests running in parallel (ctest -j) do not race for :99.
-// `global`: options before the subcommand (--gpu, --cpu).
-ViewRun runView(const fs::path& dir, const std::string& args, const std::string& global = "") {
+// depends on the process (-n first, so -a searches from it), so that tests running in parallel
+// (ctest -j) do not race for :99. `global`: options before the subcommand (--gpu, --cpu).
+// `pathPrefix`: a folder put first on PATH (the regression test's slow rm).
+//
+// -noreset: by default Xvfb resets when its last client leaves and signals xvfb-run (SIGUSR1)
+// again. If that signal lands while xvfb-run's EXIT trap runs, Debian 12's dash runs the USR1 trap
+// and puts the script's exit status in place of the status of the command it interrupted, so a
+// viewer that exits 1 makes xvfb-run's `rm -r` of its folder look failed: exit 5 ("problem while
+// cleaning up temporary directory") instead of the viewer's 1, and the server is never killed.
+// CI hit it once; XServerResetDuringXvfbRunsCleanup... below makes it happen every time.
+ViewRun runView(const fs::path& dir, const std::string& args, const std::string& global = "",
+                const fs::path& pathPrefix = {}) {
     const std::string server = std::to_string(100 + ::getpid() % 800);
-    const std::string cmd = "ENVLIGHT_VALIDATION=1 timeout 120 xvfb-run -a -n " + server + " -s '-screen 0 1280x800x24' " +
-                            std::string(ENVLIGHT_BINARY) + " " + global + " view " + args + " > '" + (dir / "out.txt").string() +
-                            "' 2> '" + (dir / "err.txt").string() + "'";
+    const std::string path = pathPrefix.empty() ? "" : "PATH='" + pathPrefix.string() + "':\"$PATH\" ";
+    const std::string cmd = path + "ENVLIGHT_VALIDATION=1 timeout 120 xvfb-run -n " + server +
+                            " -a -s '-noreset -screen 0 1280x800x24' " + std::string(ENVLIGHT_BINARY) + " " + global +
+                            " view " + args + " > '" + (dir / "out.txt").string() + "' 2> '" + (dir / "err.txt").string() +
+                            "'";
     ViewRun r;
     const int status = std::system(cmd.c_str());
     r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -239,6 +250,20 @@ TEST(ViewCli, ScriptedRunWithUnloadableFirstMapFails) {
     const ViewRun r = runView(dir, "/nonexistent/map.exr --size 320x200 --frames 1");
     EXPECT_EQ(r.code, 1) << r.out << r.err;
     EXPECT_NE(r.err.find("/nonexistent/map.exr"), std::string::npos) << r.err;
+}
+
+// The Xvfb reset (above runView) lands in xvfb-run's clean-up for sure when its rm is slow: an
+// rm first on PATH that waits half a second. Without -noreset this exits 5, not the viewer's 1.
+TEST(ViewCli, XServerResetDuringXvfbRunsCleanupKeepsTheViewersExitCode) {
+    REQUIRE_XVFB();
+    const fs::path dir = testDir("slowrm");
+    const fs::path bin = dir / "bin";
+    fs::create_directories(bin);
+    std::ofstream(bin / "rm") << "#!/bin/sh\nsleep 0.5\nexec /bin/rm \"$@\"\n";
+    fs::permissions(bin / "rm", fs::perms::owner_all);
+    const ViewRun r = runView(dir, "/nonexistent/map.exr --size 320x200 --frames 1", "", bin);
+    EXPECT_EQ(r.code, 1) << r.out << r.err;
+    EXPECT_EQ(r.err.find("xvfb-run: error"), std::string::npos) << r.err;
 }
 
 TEST(ViewCli, UsageErrors) {

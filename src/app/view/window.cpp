@@ -21,7 +21,7 @@ Window::Window(int width, int height, const std::string& title) {
     glfwSetErrorCallback(onGlfwError);
     if (!glfwInit())
         throw app::NoDisplay("no display is available to open a window on (" + gLastGlfwError +
-                             "); set DISPLAY, or run it headless: xvfb-run -a -s \"-screen 0 1280x800x24\" envlight view ...");
+                             "); set DISPLAY, or run it headless: xvfb-run -a -s \"-noreset -screen 0 1280x800x24\" envlight view ...");
     if (!glfwVulkanSupported()) {
         glfwTerminate();
         throw gpu::VulkanUnavailable("GLFW found no Vulkan loader for window surfaces");
