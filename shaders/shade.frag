@@ -194,25 +194,20 @@ float visibility(bool sun, uint i, vec3 p, vec3 ng, float nlg, vec2 cs, int nb, 
     return vis / float(n);
 }
 
-// L_hi of light i as a uniform ellipse (RasterLight.hiCentre, hiAxisU, hiAxisV: the L_hi
-// pixels' mean and covariance): the mean of the GGX term over the disc rule's `taps` points
-// (frame.disc, two per entry) mapped onto the ellipse, times n.l, per unit of irradiance.
-// Why: a lobe about as narrow as the sun (chrome, roughness 0.15: alpha 0.0225 against the
-// builtin sky's 0.02 rad sun) is not the lobe at the sun's centre: bench_scene's glint pixel
-// came out 3.3 % bright with the sun as one point, and that pixel is 99.7 % of the 16-light
-// squared error. Widening alpha by the disc instead matches the peak only (off the peak it made
-// that pixel 5.7 % dark). An ellipse, not a disc: where the cuts split the sun, each light holds
-// a piece of it, elongated. Points below either horizon add nothing.
+// L_hi of light i over its points (RasterLight.hiPoints: the centroids of `taps` cells of its
+// pixels of equal energy, core/scene/split_sum.h HiLobe): the mean of the GGX term over them,
+// times n.l, per unit of irradiance. Why: a lobe about as narrow as the sun (chrome, roughness
+// 0.15: alpha 0.0225 against the builtin sky's 0.02 rad sun) is not the lobe at the sun's
+// centre: bench_scene's glint pixel came out 3.3 % bright with the sun as one point, and that
+// pixel is 99.7 % of the 16-light squared error. Widening alpha by the disc instead matches the
+// peak only (off the peak it made that pixel 5.7 % dark). Points below either horizon add nothing.
 vec3 discGgx(uint i, Lobe lobe, vec3 ns, vec3 ng, vec3 v, int taps) {
-    const vec3 c = lights[i].hiCentre.xyz, u = lights[i].hiAxisU.xyz, w = lights[i].hiAxisV.xyz;
     vec3 sum = vec3(0.0);
-    for (int k = 0; k < taps / 2; ++k)
-        for (int j = 0; j < 2; ++j) {
-            const vec2 q = j == 0 ? frame.disc[k].xy : frame.disc[k].zw;
-            const vec3 lk = normalize(c + q.x * u + q.y * w);
-            const float nlk = dot(ns, lk);
-            if (nlk > 0.0 && dot(ng, lk) > 0.0) sum += ggxCos(lobe, ns, v, lk, nlk);
-        }
+    for (int k = 0; k < taps; ++k) {
+        const vec3 lk = lights[i].hiPoints[k].xyz;
+        const float nlk = dot(ns, lk);
+        if (nlk > 0.0 && dot(ng, lk) > 0.0) sum += ggxCos(lobe, ns, v, lk, nlk);
+    }
     return sum / float(max(taps, 1));
 }
 

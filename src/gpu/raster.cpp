@@ -270,14 +270,14 @@ bool RasterRenderer::Impl::prepareGroundLit(const std::vector<uint32_t>& maps, c
     return true;
 }
 
-// L_hi as an ellipse (shade.frag discGgx, RASTER_DISC_POINTS points) for the draws whose GGX
+// L_hi over its points (shade.frag discGgx, RASTER_HI_POINTS) for the draws whose GGX
 // lobe is narrow next to the largest semi-axis a: alpha < 4 a. Broader lobes keep the point,
-// whose error against the ellipse falls as (a / alpha)^2.
+// whose error against the points falls as (a / alpha)^2.
 void RasterRenderer::Impl::setDiscTaps(bool loop) {
     for (Draw& d : draws) {
         const float rough = d.material.baseColorRoughness.w, alpha = std::max(rough * rough, float(kMinAlpha));
         const bool narrow = loop && hiDiscMax > 0.25f * alpha;
-        d.material.metallic.z = narrow ? float(RASTER_DISC_POINTS) : 0.0f;
+        d.material.metallic.z = narrow ? float(RASTER_HI_POINTS) : 0.0f;
     }
 }
 
@@ -358,13 +358,6 @@ RasterFrame RasterRenderer::Impl::frameConstants(const TapCounts& taps) const {
         const glm::vec2 blocker = k < tc.blocker ? vogel(k, tc.blocker) : glm::vec2(0.0f);
         const glm::vec2 filter = k < tc.filter ? vogel(k, tc.filter) : glm::vec2(0.0f);
         fr.taps[k] = glm::vec4(blocker, filter);
-    }
-    for (int k = 0; k < RASTER_DISC_POINTS; ++k) {
-        const int ring = k / 8, step = k % 8;
-        const double radius = std::sqrt((ring + 0.5) / 3.0), angle = 2.0 * kPi * (step + 0.5 * (ring % 2)) / 8.0;
-        const glm::vec2 p(float(radius * std::cos(angle)), float(radius * std::sin(angle)));
-        if (k % 2 == 0) fr.disc[k / 2] = glm::vec4(p, 0.0f, 0.0f);
-        else fr.disc[k / 2].z = p.x, fr.disc[k / 2].w = p.y;
     }
     return fr;
 }

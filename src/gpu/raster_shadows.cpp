@@ -10,6 +10,8 @@
 
 namespace envlight::gpu {
 
+static_assert(kHiPoints == int(RASTER_HI_POINTS), "shade.frag reads split_sum.h's L_hi points");
+
 namespace {
 
 std::string mib(double bytes) { return std::to_string(int64_t(std::ceil(bytes / (1 << 20)))) + " MiB"; }
@@ -238,13 +240,13 @@ void RasterRenderer::Impl::uploadLights() {
             const Light& L = lights[size_t(k)];
             if (!groundCannotOcclude(shadowBox, glm::normalize(L.direction))) skipGround[i] = 0;
             const glm::vec3 dir(glm::normalize(L.direction));
-            // L_hi's ellipse; a light without L_hi keeps a point at its direction.
+            // L_hi's points; a light without L_hi keeps all of them at its direction.
             const HiLobe lobe = hi[size_t(k)] > 0.0f && size_t(k) < hiLobes.size() ? hiLobes[size_t(k)] : HiLobe{};
-            const bool ellipse = glm::length(lobe.axisU) > 0.0f;
             hiDiscMax = std::max(hiDiscMax, glm::length(lobe.axisU));
-            gpuLights.push_back({glm::vec4(dir, 0.0f), glm::vec4(float(L.rgb[0]), float(L.rgb[1]), float(L.rgb[2]), hi[size_t(k)]),
-                                 glm::vec4(ellipse ? lobe.centre : dir, 0.0f), glm::vec4(lobe.axisU, 0.0f),
-                                 glm::vec4(lobe.axisV, 0.0f)});
+            RasterLight g{glm::vec4(dir, 0.0f), glm::vec4(float(L.rgb[0]), float(L.rgb[1]), float(L.rgb[2]), hi[size_t(k)]), {}};
+            for (int p = 0; p < RASTER_HI_POINTS; ++p)
+                g.hiPoints[p] = glm::vec4(glm::length(lobe.points[size_t(p)]) > 0.0f ? lobe.points[size_t(p)] : dir, 0.0f);
+            gpuLights.push_back(g);
         }
         const double a = std::min(G.angularRadius, kMaxPenumbraAngle);
         // Padded for the penumbra even with hard shadows, so --soft/--hard toggles the

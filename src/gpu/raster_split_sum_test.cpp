@@ -211,14 +211,15 @@ TEST_F(SplitSumRender, hardShadowsSoftenTheConcentratedLightsShadowEdge) {
 // the hardest case the rule meets, a lobe as wide as the disc) seen around the sun's
 // reflection, no occluders. Three images per pixel, from the C++ terms (brdf.h brdfCos):
 //  - exact: sum over the sun's pixels of the GGX term x L dOmega;
-//  - rule: the renderer's disc rule (24 points: 3 equal-area rings x 8 angles) mapped onto each
-//    light's L_hi ellipse (ConcentratedPixels::fractions: HiLobe);
-//  - point: each light's GGX term at its direction times its irradiance (no ellipse).
+//  - rule: the mean over each light's 24 L_hi points (ConcentratedPixels::fractions: HiLobe
+//    points, the centroids of equal-energy cells of its pixels stretched to their variance);
+//  - point: each light's GGX term at its direction times its irradiance.
 // The raster must match the rule to float precision (0.5 %) everywhere the glint holds 5 % of
-// its peak; the rule must be within 0.5 % of exact (measured 0.17 %: the covariance's ellipse
-// is not quite the sun's pixels), the point more than 20 % off (measured 37 %). With the sun
-// split over two lights each half becomes an ellipse of its own: the rule within 2 % (measured
-// 0.9 %; the point 14 %), and the raster still matches the rule.
+// its peak, and the point be more than 20 % off in one light (measured 37 %). The rule, with
+// the sun whole and cut into 2 and 4 lights: within 0.5 % of exact (measured 0.35 %, 0.10 %,
+// 0.03 %), and never worse with more lights, the property bench_scene's glint lacked with the
+// uniform ellipses this replaces (0.17 % in one light, 0.9 % in two). 8 lights would leave the
+// 8th sun map out of the concentrated loop (RASTER_MAX_CONCENTRATED), a point again.
 TEST_F(SplitSumRender, narrowLobeReflectsTheSunsDiscNotItsCentre) {
     const glm::dvec3 sun = glm::normalize(glm::dvec3(0.5, 0.6, 0.3));
     std::vector<std::pair<glm::dvec3, double>> sunPixels;  // direction, L dOmega
@@ -231,7 +232,8 @@ TEST_F(SplitSumRender, narrowLobeReflectsTheSunsDiscNotItsCentre) {
     const glm::dvec3 mirror(-sun.x, sun.y, -sun.z);  // the sun's reflection at the origin
     const Camera cam = lookAt(5.0 * mirror, {0, 0, 0}, 64, 64, 20);
     const glm::dvec3 n(0, 1, 0);
-    for (int count : {1, 2}) {
+    double previousRule = 1.0;
+    for (int count : {1, 2, 4}) {
         const std::vector<Light> lights = lightsOf(map, count);
         bool consistent = true;
         std::vector<float> radii;
@@ -240,13 +242,9 @@ TEST_F(SplitSumRender, narrowLobeReflectsTheSunsDiscNotItsCentre) {
             ConcentratedPixels(map, concentratedThreshold(map)).fractions(map, lights, consistent, &radii, &lobes);
         ASSERT_TRUE(consistent);
         auto ruleAt = [&](const glm::dvec3& v, size_t i) {
-            const glm::dvec3 c(lobes[i].centre), u(lobes[i].axisU), w(lobes[i].axisV);
             double sum = 0;
-            for (int k = 0; k < 24; ++k) {
-                const double r = std::sqrt((k / 8 + 0.5) / 3.0), t = 2.0 * kPi * (k % 8 + 0.5 * (k / 8 % 2)) / 8.0;
-                sum += brdfCos(sp, n, v, glm::normalize(c + r * (std::cos(t) * u + std::sin(t) * w)), specOnly).y;
-            }
-            return sum / 24.0;
+            for (const glm::vec3& p : lobes[i].points) sum += brdfCos(sp, n, v, glm::dvec3(p), specOnly).y;
+            return sum / double(kHiPoints);
         };
         const RasterImage img = renderHard(ctx(), true, scene, map, lights, cam);
         std::vector<glm::dvec3> images;  // per pixel: exact, rule, point
@@ -279,7 +277,9 @@ TEST_F(SplitSumRender, narrowLobeReflectsTheSunsDiscNotItsCentre) {
                     "%.4f, point vs exact %.4f\n", count, counted, raster, rule, point);
         ASSERT_GT(counted, 50);
         EXPECT_LT(raster, 0.005);
-        EXPECT_LT(rule, count == 1 ? 0.005 : 0.02);
+        EXPECT_LT(rule, 0.005);
+        EXPECT_LE(rule, previousRule);
+        previousRule = rule;
         if (count == 1) {
             EXPECT_GT(point, 0.2);
         }

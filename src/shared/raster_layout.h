@@ -16,8 +16,8 @@
 // (RasterFrame.concentrated): at 256 lights in 64 shadow groups the builtin sky's sun spans 4.
 #define RASTER_MAX_CONCENTRATED 7u
 
-// Points of the disc rule for L_hi (shade.frag discGgx): 3 rings of equal area x 8 angles.
-#define RASTER_DISC_POINTS 24
+// Points of a light's L_hi for narrow lobes (shade.frag discGgx; core/scene/split_sum.h HiLobe).
+#define RASTER_HI_POINTS 24
 
 // Pixels per side of the ground's screen tiles (core/scene/ground_tiles.h: kGroundTile).
 #define RASTER_GROUND_TILE 16u
@@ -54,11 +54,6 @@ struct RasterFrame {
     // blocker search's counts.y points, zw the k-th of the filter's counts.z points. Computed
     // once on the host so the shader spends no sqrt/sin/cos per tap.
     vec4 taps[RASTER_MAX_TAPS];
-    // The disc rule (shade.frag discGgx): points 2k (xy) and 2k + 1 (zw) of the unit disc, each
-    // of weight 1 / RASTER_DISC_POINTS: radius sqrt((j + 1/2) / 3) on ring j, 8 angles offset
-    // by half a step on odd rings. Symmetric, so the rule's odd moments vanish (an 8-point Vogel
-    // disc was 6 % off on a GGX lobe as wide as the disc, this rule 0.14 %).
-    vec4 disc[RASTER_DISC_POINTS / 2];
     // The ground's table (core/scene/ground_lit.h; its draw has RasterMaterial.maps.y == 2):
     // [0], [1], [2] xyz its frame (tangent, bitangent, the normal on the camera's side), [3] rgb
     // the sum of n.l E over its lights; [0].w the first of the ground's hard-lookup records
@@ -70,9 +65,10 @@ struct RasterFrame {
 struct RasterLight {
     vec4 direction;  // xyz: unit, toward the light
     vec4 rgb;        // xyz: irradiance at normal incidence; w: h, L_hi's share of it (core/scene/split_sum.h)
-    // L_hi as a uniform ellipse for narrow GGX lobes (shade.frag discGgx; core/scene/split_sum.h
-    // HiLobe): xyz of each, the unit centroid and the two semi-axes (rad); axes 0: no L_hi
-    vec4 hiCentre, hiAxisU, hiAxisV;
+    // L_hi for narrow GGX lobes (shade.frag discGgx; core/scene/split_sum.h HiLobe points): xyz
+    // unit directions of equal weight, the centroids of equal-energy cells of its pixels; all
+    // the light's direction without L_hi
+    vec4 hiPoints[RASTER_HI_POINTS];
 };
 
 // One shadow map (layer = index) and the lights that take their visibility from it: one light,
@@ -98,15 +94,15 @@ struct RasterShadow {
 struct RasterMaterial {
     vec4 baseColorRoughness;  // rgb: baseColor, a: perceptual roughness
     vec4 metallic;            // x: metallic, y: specular weight (Material::specular; 0 + metallic 0: Lambert),
-                              // z: disc taps for L_hi (shade.frag addLightTerms; 0: a point)
+                              // z: L_hi points (shade.frag addLightTerms; 0: the light's direction)
     uvec4 maps;               // x: first block; y: 1 = one block per 16x16 tile (the ground), row-major
                               // with z tiles per row, 2 = the same with the ground's table for its
                               // lit maps (RasterFrame.ground); w: entries per block
 };
 
 #ifdef __cplusplus
-static_assert(sizeof(RasterFrame) == 304 + 16 * RASTER_MAX_TAPS + 8 * RASTER_DISC_POINTS, "RasterFrame layout");
-static_assert(sizeof(RasterLight) == 80, "RasterLight layout");
+static_assert(sizeof(RasterFrame) == 304 + 16 * RASTER_MAX_TAPS, "RasterFrame layout");
+static_assert(sizeof(RasterLight) == 32 + 16 * RASTER_HI_POINTS, "RasterLight layout");
 static_assert(sizeof(RasterShadow) == 112, "RasterShadow layout");
 static_assert(sizeof(RasterMaterial) == 48, "RasterMaterial layout");
 }  // namespace envlight::gpu

@@ -32,8 +32,10 @@
 // tolerances.
 #pragma once
 
+#include <array>
 #include <vector>
 
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
@@ -88,13 +90,31 @@ double concentratedThreshold(const EnvMap& map);
 // memory of the output only, so 8192 x 4096 maps cost no full-size copy.
 EnvMap smoothPart(const EnvMap& map, double threshold, int maxWidth);
 
-// A light's L_hi as a uniform ellipse on the sphere: `centre` its unit centroid, axisU and axisV
-// its semi-axes (tangent to the sphere at the light's direction, in radians): the ellipse with
-// the L_hi pixels' mean and covariance (in the gnomonic plane at the light's direction; a uniform
-// ellipse of semi-axis A has variance A^2 / 4 along it). A disc of radius a: two axes of length a.
+// A light's L_hi on the sphere. `centre` its unit centroid, axisU and axisV its semi-axes
+// (tangent to the sphere at the light's direction, in radians): the uniform ellipse with the L_hi
+// pixels' mean and covariance (in the gnomonic plane at the light's direction; a uniform ellipse
+// of semi-axis A has variance A^2 / 4 along it; a disc of radius a: two axes of length a), whose
+// size decides which lobes are narrow enough to need more than a point. `points`: the quadrature
+// shade.frag's discGgx uses for those, kHiPoints unit directions of equal weight, the centroids
+// of cells of equal Y(L_hi) dOmega (hiCells). Why cells, not points mapped onto the ellipse: a
+// sun cut into pieces is not a sum of uniform ellipses (two half discs came out 0.9 % off on a
+// lobe as wide as the sun), and with more lights each piece got its own ellipse error, so
+// bench_scene's glint grew darker from 64 to 256 lights; cells follow the pixels whatever the
+// pieces' shapes, and more lights mean more, smaller cells. All zero without L_hi.
+constexpr int kHiPoints = 24;
 struct HiLobe {
     glm::vec3 centre{0.0f}, axisU{0.0f}, axisV{0.0f};
+    std::array<glm::vec3, kHiPoints> points{};
 };
+
+// Splits weighted points of a plane (x, y, w > 0) into kHiPoints cells of equal weight: 6 slabs
+// of equal weight along x (major), each cut into 4 along y, a point straddling a cut shared
+// between the two cells by weight; returns each cell's weighted centroid. Stratified like a
+// kd-tree, so the cells are compact where the pixels are dense. Empty input: no cells.
+struct WeightedPoint {
+    double x = 0, y = 0, w = 0;
+};
+std::vector<glm::dvec2> hiCells(std::vector<WeightedPoint> pts);
 
 // h_i of every light (above), from the map the lights were cut from (their regions' pixels).
 // Lights whose region does not lie within the map get 1 and make `consistent` false (the caller

@@ -11,6 +11,7 @@
 #include "core/lights/cuts.h"
 #include "core/lights/lights.h"
 #include "core/lights/sat.h"
+#include "core/reference/rng.h"
 #include "core/scene/brdf.h"
 #include "core/sky.h"
 
@@ -268,6 +269,98 @@ TEST(SplitSum, prefilteredChainOfAnEightKMapAgreesWithBruteForce) {
 // be c within 1e-3 rad, the semi-axes their lengths within 4 % and 12 % (the minor axis spans
 // about 7 pixels of 0.006 rad), the major axis along the ellipse's within 0.03 rad; a disc of
 // radius 0.04 gives two axes of 0.04 within 6 %.
+// hiCells: 24 cells of equal weight, so the mean of their centroids is the points' weighted mean
+// (shade.frag weights every point alike); a point straddling cuts is shared, so one point alone
+// fills every cell; nothing in, nothing out. Random weighted clouds, and two points of unequal weight.
+TEST(SplitSum, hiCellsHaveEqualWeightSoTheirMeanIsThePointsWeightedMean) {
+    EXPECT_TRUE(hiCells({}).empty());
+    const std::vector<glm::dvec2> one = hiCells({{0.25, -0.5, 2.0}});
+    ASSERT_EQ(one.size(), size_t(kHiPoints));
+    for (const glm::dvec2& c : one) EXPECT_EQ(c, glm::dvec2(0.25, -0.5));
+    Pcg32 rng(11, 0);
+    for (int n : {2, 5, 24, 1000, 100000}) {
+        std::vector<WeightedPoint> pts;
+        glm::dvec2 mean(0.0);
+        double total = 0;
+        for (int k = 0; k < n; ++k) {
+            const WeightedPoint p{rng.uniform() * 2 - 1, rng.uniform() * 0.1, n == 2 ? 1.0 + 2.0 * k : rng.uniform() + 1e-3};
+            pts.push_back(p);
+            mean += p.w * glm::dvec2(p.x, p.y), total += p.w;
+        }
+        mean /= total;
+        const std::vector<glm::dvec2> cells = hiCells(pts);
+        ASSERT_EQ(cells.size(), size_t(kHiPoints));
+        glm::dvec2 m(0.0);
+        for (const glm::dvec2& c : cells) m += c / double(kHiPoints);
+        EXPECT_NEAR(m.x, mean.x, 1e-9) << n;
+        EXPECT_NEAR(m.y, mean.y, 1e-9) << n;
+    }
+}
+
+// The L_hi points of an elliptic sun: unit, inside the ellipse (one pixel's margin), their mean
+// its centre and their variance along each axis the pixels' (A^2 / 4: the stretch), so the rule
+// integrates quadratics exactly (shade.frag discGgx). Also a light holding more than 65536 L_hi
+// pixels (binned before the cells): its points stay unit and at its pixels' centroid.
+TEST(SplitSum, highPointsHaveThePixelsMeanAndVarianceInsideTheirShape) {
+    const glm::dvec3 c = glm::normalize(glm::dvec3(0.3, 0.5, 0.8));
+    glm::dvec3 t1, t2;
+    orthonormalBasis(c, t1, t2);
+    const double A = 0.06, B = 0.02, pixel = 2 * kPi / 1024;
+    EnvMap map;
+    map.width = 1024;
+    map.height = 512;
+    map.rgb.assign(map.pixelCount() * 3, 0.0f);
+    for (int y = 0; y < map.height; ++y)
+        for (int x = 0; x < map.width; ++x) {
+            const glm::dvec3 d = directionFromThetaPhi(pixelTheta(y, map.height), pixelPhi(x, map.width));
+            const double cz = glm::dot(d, c);
+            if (cz <= 0) continue;
+            const double u = glm::dot(d, t1) / cz, v = glm::dot(d, t2) / cz;
+            if ((u / A) * (u / A) + (v / B) * (v / B) <= 1.0)
+                for (int k = 0; k < 3; ++k) map.pixel(x, y)[k] = 1000.0f;
+        }
+    Light L;
+    L.direction = c;
+    L.region = Box{0, 0, map.width, map.height};
+    bool consistent = false;
+    std::vector<HiLobe> lobes;
+    ConcentratedPixels(map, concentratedThreshold(map)).fractions(map, {L}, consistent, nullptr, &lobes);
+    ASSERT_TRUE(consistent);
+    glm::dvec2 mean(0.0), var(0.0);
+    for (const glm::vec3& pf : lobes[0].points) {
+        const glm::dvec3 p(pf);
+        EXPECT_NEAR(glm::length(p), 1.0, 1e-6);
+        const double cz = glm::dot(p, c), u = glm::dot(p, t1) / cz, v = glm::dot(p, t2) / cz;
+        EXPECT_LE((u / (A + pixel)) * (u / (A + pixel)) + (v / (B + pixel)) * (v / (B + pixel)), 1.0);
+        mean += glm::dvec2(u, v) / double(kHiPoints), var += glm::dvec2(u * u, v * v) / double(kHiPoints);
+    }
+    var -= mean * mean;
+    std::printf("points of a %.2f x %.2f rad ellipse: mean (%.1e, %.1e) rad, sd %.4f, %.4f (uniform: %.4f, %.4f)\n", A, B,
+                mean.x, mean.y, std::sqrt(var.x), std::sqrt(var.y), A / 2, B / 2);
+    EXPECT_LT(glm::length(mean), 1e-3);
+    EXPECT_NEAR(std::sqrt(var.x), A / 2, 0.04 * A / 2);
+    EXPECT_NEAR(std::sqrt(var.y), B / 2, 0.12 * B / 2);
+
+    // A bright polar cap of 40 rows at 2048 x 1024: 81920 L_hi pixels in one light.
+    EnvMap cap;
+    cap.width = 2048;
+    cap.height = 1024;
+    cap.rgb.assign(cap.pixelCount() * 3, 0.01f);
+    for (int y = 0; y < 40; ++y)
+        for (int x = 0; x < cap.width; ++x)
+            for (int k = 0; k < 3; ++k) cap.pixel(x, y)[k] = 100.0f;
+    Light top;
+    top.direction = glm::dvec3(0, 1, 0);
+    top.region = Box{0, 0, cap.width, cap.height / 2};
+    ConcentratedPixels(cap, concentratedThreshold(cap)).fractions(cap, {top}, consistent, nullptr, &lobes);
+    glm::dvec3 sum(0.0);
+    for (const glm::vec3& p : lobes[0].points) {
+        EXPECT_NEAR(glm::length(glm::dvec3(p)), 1.0, 1e-6);
+        sum += glm::dvec3(p);
+    }
+    EXPECT_GT(glm::normalize(sum).y, std::cos(0.01));  // the cap's centroid is the pole
+}
+
 TEST(SplitSum, highLobesAreTheUniformEllipseWithTheHighPixelsMeanAndCovariance) {
     const glm::dvec3 c = glm::normalize(glm::dvec3(0.3, 0.5, 0.8));
     glm::dvec3 t1, t2;
