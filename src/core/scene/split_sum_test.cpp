@@ -269,6 +269,25 @@ TEST(SplitSum, prefilteredChainOfAnEightKMapAgreesWithBruteForce) {
 // be c within 1e-3 rad, the semi-axes their lengths within 4 % and 12 % (the minor axis spans
 // about 7 pixels of 0.006 rad), the major axis along the ellipse's within 0.03 rad; a disc of
 // radius 0.04 gives two axes of 0.04 within 6 %.
+// A black 1024 x 512 map but for a uniform elliptic sun of luminance 1000 about c: semi-axes A
+// along `major` and B along `minor` (unit, tangent at c), in the gnomonic plane at c.
+EnvMap ellipseSunMap(const glm::dvec3& c, const glm::dvec3& major, const glm::dvec3& minor, double A, double B) {
+    EnvMap map;
+    map.width = 1024;
+    map.height = 512;
+    map.rgb.assign(map.pixelCount() * 3, 0.0f);
+    for (int y = 0; y < map.height; ++y)
+        for (int x = 0; x < map.width; ++x) {
+            const glm::dvec3 d = directionFromThetaPhi(pixelTheta(y, map.height), pixelPhi(x, map.width));
+            const double cz = glm::dot(d, c);
+            if (cz <= 0) continue;
+            const double u = glm::dot(d, major) / cz, v = glm::dot(d, minor) / cz;
+            if ((u / A) * (u / A) + (v / B) * (v / B) <= 1.0)
+                for (int k = 0; k < 3; ++k) map.pixel(x, y)[k] = 1000.0f;
+        }
+    return map;
+}
+
 // hiCells: 24 cells of equal weight, so the mean of their centroids is the points' weighted mean
 // (shade.frag weights every point alike); a point straddling cuts is shared, so one point alone
 // fills every cell; nothing in, nothing out. Random weighted clouds, and two points of unequal weight.
@@ -306,19 +325,7 @@ TEST(SplitSum, highPointsHaveThePixelsMeanAndVarianceInsideTheirShape) {
     glm::dvec3 t1, t2;
     orthonormalBasis(c, t1, t2);
     const double A = 0.06, B = 0.02, pixel = 2 * kPi / 1024;
-    EnvMap map;
-    map.width = 1024;
-    map.height = 512;
-    map.rgb.assign(map.pixelCount() * 3, 0.0f);
-    for (int y = 0; y < map.height; ++y)
-        for (int x = 0; x < map.width; ++x) {
-            const glm::dvec3 d = directionFromThetaPhi(pixelTheta(y, map.height), pixelPhi(x, map.width));
-            const double cz = glm::dot(d, c);
-            if (cz <= 0) continue;
-            const double u = glm::dot(d, t1) / cz, v = glm::dot(d, t2) / cz;
-            if ((u / A) * (u / A) + (v / B) * (v / B) <= 1.0)
-                for (int k = 0; k < 3; ++k) map.pixel(x, y)[k] = 1000.0f;
-        }
+    const EnvMap map = ellipseSunMap(c, t1, t2, A, B);
     Light L;
     L.direction = c;
     L.region = Box{0, 0, map.width, map.height};
@@ -368,19 +375,7 @@ TEST(SplitSum, highLobesAreTheUniformEllipseWithTheHighPixelsMeanAndCovariance) 
     const double turn = kPi / 6;
     const glm::dvec3 major = std::cos(turn) * t1 + std::sin(turn) * t2, minor = -std::sin(turn) * t1 + std::cos(turn) * t2;
     for (const auto& [A, B] : {std::pair{0.06, 0.02}, std::pair{0.04, 0.04}}) {
-        EnvMap map;
-        map.width = 1024;
-        map.height = 512;
-        map.rgb.assign(map.pixelCount() * 3, 0.0f);
-        for (int y = 0; y < map.height; ++y)
-            for (int x = 0; x < map.width; ++x) {
-                const glm::dvec3 d = directionFromThetaPhi(pixelTheta(y, map.height), pixelPhi(x, map.width));
-                const double cz = glm::dot(d, c);
-                if (cz <= 0) continue;
-                const double u = glm::dot(d, major) / cz, v = glm::dot(d, minor) / cz;
-                if ((u / A) * (u / A) + (v / B) * (v / B) <= 1.0)
-                    for (int k = 0; k < 3; ++k) map.pixel(x, y)[k] = 1000.0f;
-            }
+        const EnvMap map = ellipseSunMap(c, major, minor, A, B);
         Light L;
         L.direction = glm::normalize(c + 0.01 * t2);
         L.region = Box{0, 0, map.width, map.height};
