@@ -360,7 +360,7 @@ std::vector<float> ConcentratedPixels::fractions(const EnvMap& map, const std::v
             // narrower than the pixels (one disc sun: 1 % bright at a lobe as wide as the sun).
             // Stretched about the mean along each principal axis to the pixels' variance (l1,
             // l2), the rule integrates every quadratic exactly, as the ellipse did, and still
-            // follows the pixels' shape beyond that (the same disc: 0.2 %).
+            // follows the pixels' shape beyond that (the same disc: 0.35 %, its two halves 0.10 %).
             const glm::dvec2 mean(ux * mx + uy * my, -uy * mx + ux * my);
             glm::dvec2 var(0.0);
             for (const glm::dvec2& c : cells) var += (c - mean) * (c - mean);
