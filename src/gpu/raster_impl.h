@@ -147,13 +147,13 @@ struct RasterRenderer::Impl {
     std::vector<uint32_t> concentratedMaps;
     std::vector<float> hiShares;   // per light, concentratedShares() (groupLights)
     // The concentrated part's maps go through shade.frag's loop of their own (PCSS, L_hi
-    // ellipses, sun maps): with soft shadows, or hard ones with RasterOptions::softConcentrated
+    // points, sun maps): with soft shadows, or hard ones with RasterOptions::softConcentrated
     // (groupLights).
     bool concentratedLoop = false;
     static constexpr int kSunMapResolution = 2048, kSunLoopMapResolution = 512;
     std::vector<float> hiRadius;  // per light, its L_hi's angular radius (concentratedShares)
-    std::vector<HiLobe> hiLobes;  // per light, its L_hi as an ellipse (concentratedShares)
-    float hiDiscMax = 0;          // the largest L_hi semi-axis among the lights (uploadLights)
+    std::vector<HiLobe> hiLobes;  // per light, its L_hi's extent and points (concentratedShares)
+    float hiDiscMax = 0;          // the largest HiLobe::extent among the lights (uploadLights)
     void setDiscTaps(bool loop);
     static constexpr int kMaxConcentratedMaps = int(RASTER_MAX_CONCENTRATED), kConcentratedBlockerTaps = 8,
                          kConcentratedFilterTaps = 24;

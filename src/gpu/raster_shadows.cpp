@@ -242,7 +242,7 @@ void RasterRenderer::Impl::uploadLights() {
             const glm::vec3 dir(glm::normalize(L.direction));
             // L_hi's points; a light without L_hi keeps all of them at its direction.
             const HiLobe lobe = hi[size_t(k)] > 0.0f && size_t(k) < hiLobes.size() ? hiLobes[size_t(k)] : HiLobe{};
-            hiDiscMax = std::max(hiDiscMax, glm::length(lobe.axisU));
+            hiDiscMax = std::max(hiDiscMax, lobe.extent);
             RasterLight g{glm::vec4(dir, 0.0f), glm::vec4(float(L.rgb[0]), float(L.rgb[1]), float(L.rgb[2]), hi[size_t(k)]), {}};
             for (int p = 0; p < RASTER_HI_POINTS; ++p)
                 g.hiPoints[p] = glm::vec4(glm::length(lobe.points[size_t(p)]) > 0.0f ? lobe.points[size_t(p)] : dir, 0.0f);

@@ -345,11 +345,8 @@ std::vector<float> ConcentratedPixels::fractions(const EnvMap& map, const std::v
                 const double n = std::hypot(ux, uy);
                 ux /= n, uy /= n;
             }
-            const glm::dvec3 u = ux * t1 + uy * t2, v = -uy * t1 + ux * t2;
             HiLobe& L = (*lobes)[i];
-            L.centre = glm::vec3(glm::normalize(dir + mx * t1 + my * t2));
-            L.axisU = glm::vec3(2.0 * std::sqrt(l1) * u);
-            L.axisV = glm::vec3(2.0 * std::sqrt(l2) * v);
+            L.extent = float(2.0 * std::sqrt(l1));
             // The cells in the principal frame (slabs along the major axis), binned first on a
             // 256^2 grid over their bounds where a light holds more L_hi pixels than that (a
             // bright sky cap on an 8k map: millions), so that the sorts stay short.
@@ -361,6 +358,9 @@ std::vector<float> ConcentratedPixels::fractions(const EnvMap& map, const std::v
             // Stretched about the mean along each principal axis to the pixels' variance (l1,
             // l2), the rule integrates every quadratic exactly, as the ellipse did, and still
             // follows the pixels' shape beyond that (the same disc: 0.35 %, its two halves 0.10 %).
+            // The centroids' variance is at most the pixels' (total variance = between cells +
+            // within), so the stretch is at least 1; at most 2 where rounding leaves an axis
+            // with almost no spread.
             const glm::dvec2 mean(ux * mx + uy * my, -uy * mx + ux * my);
             glm::dvec2 var(0.0);
             for (const glm::dvec2& c : cells) var += (c - mean) * (c - mean);

@@ -90,11 +90,10 @@ double concentratedThreshold(const EnvMap& map);
 // memory of the output only, so 8192 x 4096 maps cost no full-size copy.
 EnvMap smoothPart(const EnvMap& map, double threshold, int maxWidth);
 
-// A light's L_hi on the sphere. `centre` its unit centroid, axisU and axisV its semi-axes
-// (tangent to the sphere at the light's direction, in radians): the uniform ellipse with the L_hi
-// pixels' mean and covariance (in the gnomonic plane at the light's direction; a uniform ellipse
-// of semi-axis A has variance A^2 / 4 along it; a disc of radius a: two axes of length a), whose
-// size decides which lobes are narrow enough to need more than a point. `points`: the quadrature
+// A light's L_hi on the sphere. `extent`: the major semi-axis (radians) of the uniform ellipse
+// with the L_hi pixels' covariance (in the gnomonic plane at the light's direction; a uniform
+// ellipse of semi-axis A has variance A^2 / 4 along it; a disc of radius a: a), which decides
+// which lobes are narrow enough to need more than a point. `points`: the quadrature
 // shade.frag's discGgx uses for those, kHiPoints unit directions of equal weight, the centroids
 // of cells of equal Y(L_hi) dOmega (hiCells). Why cells, not points mapped onto the ellipse: a
 // sun cut into pieces is not a sum of uniform ellipses (two half discs came out 0.9 % off on a
@@ -103,7 +102,7 @@ EnvMap smoothPart(const EnvMap& map, double threshold, int maxWidth);
 // pieces' shapes, and more lights mean more, smaller cells. All zero without L_hi.
 constexpr int kHiPoints = 24;
 struct HiLobe {
-    glm::vec3 centre{0.0f}, axisU{0.0f}, axisV{0.0f};
+    float extent = 0.0f;
     std::array<glm::vec3, kHiPoints> points{};
 };
 
@@ -133,8 +132,8 @@ public:
     // from its direction (a uniform disk of radius a: a; 0 without L_hi): the penumbra of the
     // concentrated part alone, which a region's whole energy (energyAngularRadii) overstates
     // when the region also holds much dim sky.
-    // lobes (optional): per light, its L_hi as the uniform ellipse of the same Y(L_hi)-weighted
-    // mean and covariance (HiLobe; all zero without L_hi), for its GGX lobe (shade.frag discGgx).
+    // lobes (optional): per light, its L_hi's extent and points (HiLobe; all zero without L_hi),
+    // for its GGX lobe (shade.frag discGgx).
     std::vector<float> fractions(const EnvMap& map, const std::vector<Light>& lights, bool& consistent,
                                  std::vector<float>* radius = nullptr, std::vector<HiLobe>* lobes = nullptr) const;
 

@@ -316,39 +316,10 @@ TEST(SplitSum, hiCellsHaveEqualWeightSoTheirMeanIsThePointsWeightedMean) {
     }
 }
 
-// The L_hi points of an elliptic sun: unit, inside the ellipse (one pixel's margin), their mean
-// its centre and their variance along each axis the pixels' (A^2 / 4: the stretch), so the rule
-// integrates quadratics exactly (shade.frag discGgx). Also a light holding more than 65536 L_hi
-// pixels (binned before the cells): its points stay unit and at its pixels' centroid.
-TEST(SplitSum, highPointsHaveThePixelsMeanAndVarianceInsideTheirShape) {
-    const glm::dvec3 c = glm::normalize(glm::dvec3(0.3, 0.5, 0.8));
-    glm::dvec3 t1, t2;
-    orthonormalBasis(c, t1, t2);
-    const double A = 0.06, B = 0.02, pixel = 2 * kPi / 1024;
-    const EnvMap map = ellipseSunMap(c, t1, t2, A, B);
-    Light L;
-    L.direction = c;
-    L.region = Box{0, 0, map.width, map.height};
-    bool consistent = false;
-    std::vector<HiLobe> lobes;
-    ConcentratedPixels(map, concentratedThreshold(map)).fractions(map, {L}, consistent, nullptr, &lobes);
-    ASSERT_TRUE(consistent);
-    glm::dvec2 mean(0.0), var(0.0);
-    for (const glm::vec3& pf : lobes[0].points) {
-        const glm::dvec3 p(pf);
-        EXPECT_NEAR(glm::length(p), 1.0, 1e-6);
-        const double cz = glm::dot(p, c), u = glm::dot(p, t1) / cz, v = glm::dot(p, t2) / cz;
-        EXPECT_LE((u / (A + pixel)) * (u / (A + pixel)) + (v / (B + pixel)) * (v / (B + pixel)), 1.0);
-        mean += glm::dvec2(u, v) / double(kHiPoints), var += glm::dvec2(u * u, v * v) / double(kHiPoints);
-    }
-    var -= mean * mean;
-    std::printf("points of a %.2f x %.2f rad ellipse: mean (%.1e, %.1e) rad, sd %.4f, %.4f (uniform: %.4f, %.4f)\n", A, B,
-                mean.x, mean.y, std::sqrt(var.x), std::sqrt(var.y), A / 2, B / 2);
-    EXPECT_LT(glm::length(mean), 1e-3);
-    EXPECT_NEAR(std::sqrt(var.x), A / 2, 0.04 * A / 2);
-    EXPECT_NEAR(std::sqrt(var.y), B / 2, 0.12 * B / 2);
-
-    // A bright polar cap of 40 rows at 2048 x 1024: 81920 L_hi pixels in one light.
+// A light holding more than 65536 L_hi pixels (a bright polar cap of 40 rows at 2048 x 1024:
+// 81920 of them) has them binned before the cells: its points stay unit and at the cap's
+// centroid, the pole.
+TEST(SplitSum, highPointsOfALightWithManyPixelsStayUnitAtTheirCentroid) {
     EnvMap cap;
     cap.width = 2048;
     cap.height = 1024;
@@ -359,20 +330,28 @@ TEST(SplitSum, highPointsHaveThePixelsMeanAndVarianceInsideTheirShape) {
     Light top;
     top.direction = glm::dvec3(0, 1, 0);
     top.region = Box{0, 0, cap.width, cap.height / 2};
+    bool consistent = false;
+    std::vector<HiLobe> lobes;
     ConcentratedPixels(cap, concentratedThreshold(cap)).fractions(cap, {top}, consistent, nullptr, &lobes);
+    ASSERT_TRUE(consistent);
     glm::dvec3 sum(0.0);
     for (const glm::vec3& p : lobes[0].points) {
         EXPECT_NEAR(glm::length(glm::dvec3(p)), 1.0, 1e-6);
         sum += glm::dvec3(p);
     }
-    EXPECT_GT(glm::normalize(sum).y, std::cos(0.01));  // the cap's centroid is the pole
+    EXPECT_GT(glm::normalize(sum).y, std::cos(0.01));
 }
 
-TEST(SplitSum, highLobesAreTheUniformEllipseWithTheHighPixelsMeanAndCovariance) {
+// The L_hi of a uniform elliptic sun (0.06 x 0.02 rad, turned by 30 degrees; and a disc of 0.04
+// rad), the light's direction 0.01 rad off its centre: the extent is the major semi-axis; the
+// points are unit, inside the ellipse (one pixel's margin), their mean its centre, and their
+// spread the pixels' along both axes (the stretch; within 0.5 %, where the centroids alone fall
+// 2-4 % short) and none across, so the rule integrates quadratics exactly (shade.frag discGgx).
+TEST(SplitSum, highLobesHaveTheExtentAndPointsOfTheHighPixelsMeanAndCovariance) {
     const glm::dvec3 c = glm::normalize(glm::dvec3(0.3, 0.5, 0.8));
     glm::dvec3 t1, t2;
     orthonormalBasis(c, t1, t2);
-    const double turn = kPi / 6;
+    const double turn = kPi / 6, pixel = 2 * kPi / 1024;
     const glm::dvec3 major = std::cos(turn) * t1 + std::sin(turn) * t2, minor = -std::sin(turn) * t1 + std::cos(turn) * t2;
     for (const auto& [A, B] : {std::pair{0.06, 0.02}, std::pair{0.04, 0.04}}) {
         const EnvMap map = ellipseSunMap(c, major, minor, A, B);
@@ -380,24 +359,47 @@ TEST(SplitSum, highLobesAreTheUniformEllipseWithTheHighPixelsMeanAndCovariance) 
         L.direction = glm::normalize(c + 0.01 * t2);
         L.region = Box{0, 0, map.width, map.height};
         bool consistent = false;
-        std::vector<float> radius;
         std::vector<HiLobe> lobes;
-        const std::vector<float> h = ConcentratedPixels(map, concentratedThreshold(map)).fractions(map, {L}, consistent, &radius, &lobes);
+        const std::vector<float> h = ConcentratedPixels(map, concentratedThreshold(map)).fractions(map, {L}, consistent, nullptr, &lobes);
         ASSERT_TRUE(consistent);
         ASSERT_GT(h[0], 0.99f);
-        const HiLobe& lobe = lobes[0];
-        const double centreOff = std::acos(std::min(1.0, glm::dot(glm::dvec3(lobe.centre), c)));
-        const double a = glm::length(glm::dvec3(lobe.axisU)), b = glm::length(glm::dvec3(lobe.axisV));
-        std::printf("ellipse %.3f x %.3f rad: centre off by %.2e rad, semi-axes %.4f, %.4f\n", A, B, centreOff, a, b);
-        EXPECT_LT(centreOff, 1e-3);
-        EXPECT_NEAR(glm::dot(glm::dvec3(lobe.axisU), glm::dvec3(lobe.axisV)), 0.0, 1e-9);
+        glm::dvec2 mean(0.0);
+        double suu = 0, svv = 0, suv = 0;
+        for (const glm::vec3& pf : lobes[0].points) {
+            const glm::dvec3 p(pf);
+            EXPECT_NEAR(glm::length(p), 1.0, 1e-6);
+            const double cz = glm::dot(p, c), u = glm::dot(p, major) / cz, v = glm::dot(p, minor) / cz;
+            EXPECT_LE((u / (A + pixel)) * (u / (A + pixel)) + (v / (B + pixel)) * (v / (B + pixel)), 1.0);
+            mean += glm::dvec2(u, v) / double(kHiPoints);
+            suu += u * u / kHiPoints, svv += v * v / kHiPoints, suv += u * v / kHiPoints;
+        }
+        suu -= mean.x * mean.x, svv -= mean.y * mean.y, suv -= mean.x * mean.y;
+        const double correlation = suv / std::sqrt(suu * svv);
+        // The pixels' own spread, weighted as L_hi (Y - T) dOmega, in the same coordinates.
+        const double T = concentratedThreshold(map);
+        double pw = 0, pu = 0, pv = 0, puu = 0, pvv = 0;
+        for (int y = 0; y < map.height; ++y)
+            for (int x = 0; x < map.width; ++x) {
+                const float* q = map.pixel(x, y);
+                const double Y = luminance(q[0], q[1], q[2]);
+                if (!(Y > T)) continue;
+                const glm::dvec3 d = directionFromThetaPhi(pixelTheta(y, map.height), pixelPhi(x, map.width));
+                const double w = (Y - T) * pixelSolidAngleExact(y, map.width, map.height), cz = glm::dot(d, c);
+                const double u = glm::dot(d, major) / cz, v = glm::dot(d, minor) / cz;
+                pw += w, pu += w * u, pv += w * v, puu += w * u * u, pvv += w * v * v;
+            }
+        const double sdU = std::sqrt(puu / pw - (pu / pw) * (pu / pw)), sdV = std::sqrt(pvv / pw - (pv / pw) * (pv / pw));
+        std::printf("ellipse %.3f x %.3f rad: extent %.4f; points: mean (%.1e, %.1e) rad, sd %.5f, %.5f (pixels: %.5f, "
+                    "%.5f), correlation %.3f\n",
+                    A, B, lobes[0].extent, mean.x, mean.y, std::sqrt(suu), std::sqrt(svv), sdU, sdV, correlation);
+        EXPECT_LT(glm::length(mean), 1e-3);
+        EXPECT_NEAR(lobes[0].extent, 2 * std::max(sdU, sdV), 0.005 * lobes[0].extent);
+        EXPECT_NEAR(lobes[0].extent, A, 0.06 * A);  // the pixels' ellipse is the drawn one
+        // The stretch: without it the points' sd is 2-4 % short of the pixels'.
+        EXPECT_NEAR(std::sqrt(suu), sdU, 0.005 * sdU);
+        EXPECT_NEAR(std::sqrt(svv), sdV, 0.005 * sdV);
         if (A > B) {
-            EXPECT_NEAR(a, A, 0.04 * A);
-            EXPECT_NEAR(b, B, 0.12 * B);
-            EXPECT_GT(std::abs(glm::dot(glm::normalize(glm::dvec3(lobe.axisU)), major)), std::cos(0.03));
-        } else {
-            EXPECT_NEAR(a, A, 0.06 * A);
-            EXPECT_NEAR(b, B, 0.06 * B);
+            EXPECT_LT(std::abs(correlation), 0.05);  // the turned ellipse's orientation kept
         }
     }
 }
