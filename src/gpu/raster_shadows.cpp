@@ -230,7 +230,8 @@ void RasterRenderer::Impl::uploadLights() {
     const std::vector<float>& hi = hiShares;  // groupLights
     chooseConcentratedMaps(hi);
     std::vector<RasterShadow> gpu(groups.size());
-    std::vector<double> hiPenumbra(groups.size(), 0.0);  // the concentrated maps' L_hi radius
+    // The concentrated maps' L_hi as one source (its direction and radius), for the sun maps.
+    std::vector<CombinedSource> hiSource(groups.size());
     shadowClips.resize(groups.size());
     skipGround.assign(groups.size(), 1);
     groundInput.maps.assign(groups.size(), GroundTileMap{});
@@ -256,13 +257,29 @@ void RasterRenderer::Impl::uploadLights() {
         gpu[i] = shadowRecord(fit, G.direction, a, shadowRes, uint32_t(i));
         gpu[i].range.x = uint32_t(gpuLights.size() - G.members.size());
         gpu[i].range.y = uint32_t(G.members.size());
-        // The concentrated part's maps: the penumbra of L_hi alone (the sun's, not its region's).
+        // The concentrated part's maps: the penumbra of L_hi alone (the sun's, not its region's),
+        // its members' L_hi taken together. A group holding several pieces of the sun (beyond 64
+        // lights) spreads their L_hi over their offsets as well as their own radii: with the
+        // largest piece's radius alone the penumbra was a third too narrow at 256 lights (its
+        // pixels held most of bench_scene's trimmed error). The ordinary map, where it stands in
+        // for the sun map, sees that source from its own direction: the RMS angle about a point
+        // delta off the mean grows to sqrt(rms^2 + delta^2), so the radius to sqrt(r^2 + 2 delta^2).
         if (std::find(concentratedMaps.begin(), concentratedMaps.end(), uint32_t(i)) != concentratedMaps.end()) {
-            double ah = 0;
+            std::vector<glm::dvec3> d;
+            std::vector<double> w, r;
             for (int k : G.members)
-                if (hi[size_t(k)] >= 0.5f) ah = std::max(ah, double(hiRadius[size_t(k)]));
-            hiPenumbra[i] = std::min(ah, kMaxPenumbraAngle);
-            gpu[i].penumbra.x = float(fit.depthRange * std::tan(hiPenumbra[i]));
+                if (hi[size_t(k)] >= 0.5f) {
+                    const Light& L = lights[size_t(k)];
+                    d.push_back(glm::normalize(L.direction));
+                    w.push_back(std::max(double(hi[size_t(k)]) * std::max(L.luminance, 0.0), 1e-30));
+                    r.push_back(size_t(k) < hiRadius.size() ? double(hiRadius[size_t(k)]) : 0.0);
+                }
+            hiSource[i] = combineSources(d, w, r);
+            const double delta = std::atan2(glm::length(glm::cross(hiSource[i].direction, glm::normalize(G.direction))),
+                                            glm::dot(hiSource[i].direction, glm::normalize(G.direction)));
+            const double ah = std::sqrt(hiSource[i].angularRadius * hiSource[i].angularRadius + 2 * delta * delta);
+            hiSource[i].angularRadius = std::min(hiSource[i].angularRadius, kMaxPenumbraAngle);
+            gpu[i].penumbra.x = float(fit.depthRange * std::tan(std::min(ah, kMaxPenumbraAngle)));
         }
         GroundTileMap& gm = groundInput.maps[i];
         gm.direction = glm::normalize(G.direction);
@@ -280,10 +297,11 @@ void RasterRenderer::Impl::uploadLights() {
         const uint32_t g = concentratedMaps[s];
         RasterShadow r = gpu[g];
         if (sunRes) {
-            const ShadowFit fit = fitShadow(groups[g].direction, shadowBox.area, shadowBox.depth,
-                                            penumbraPad(shadowBox.area, hiPenumbra[g]));
+            const CombinedSource& src = hiSource[g];
+            const ShadowFit fit = fitShadow(src.direction, shadowBox.area, shadowBox.depth,
+                                            penumbraPad(shadowBox.area, src.angularRadius));
             sunClips.push_back(glm::mat4(fit.clip));
-            r = shadowRecord(fit, groups[g].direction, hiPenumbra[g], sunRes, uint32_t(s));
+            r = shadowRecord(fit, src.direction, src.angularRadius, sunRes, uint32_t(s));
             r.range.x = gpu[g].range.x, r.range.y = gpu[g].range.y;
         }
         gpu.push_back(r);

@@ -17,6 +17,24 @@ double angleBetween(const glm::dvec3& a, const glm::dvec3& b) {
 
 }  // namespace
 
+CombinedSource combineSources(const std::vector<glm::dvec3>& directions, const std::vector<double>& weights,
+                              const std::vector<double>& radii) {
+    if (directions.empty() || weights.size() != directions.size() || radii.size() != directions.size())
+        throw std::logic_error("combined source: one weight and radius per direction, at least one");
+    glm::dvec3 sum(0.0);
+    double ws = 0;
+    for (size_t i = 0; i < directions.size(); ++i) sum += weights[i] * directions[i], ws += weights[i];
+    CombinedSource c;
+    c.direction = glm::length(sum) > 0 ? glm::normalize(sum) : directions[0];
+    double spread = 0;
+    for (size_t i = 0; i < directions.size(); ++i) {
+        const double a = angleBetween(directions[i], c.direction);
+        spread += weights[i] * (2 * a * a + radii[i] * radii[i]);
+    }
+    c.angularRadius = std::sqrt(spread / ws);
+    return c;
+}
+
 std::vector<ShadowGroup> groupLightsForShadows(const std::vector<Light>& lights, const std::vector<double>& radii,
                                                int maxGroups) {
     if (maxGroups < 1) throw std::logic_error("shadow groups: need at least one group");
@@ -73,9 +91,8 @@ std::vector<ShadowGroup> groupLightsForShadows(const std::vector<Light>& lights,
         for (size_t c = 0; c < k; ++c)
             if (glm::length(sum[c]) > 0) centre[c] = glm::normalize(sum[c]);  // empty: stays put
     }
-    // Groups in order of their first member; direction and penumbra from the members. A disk of
-    // radius r has RMS angle r / sqrt(2) about its centre, so the group's disk-equivalent radius
-    // is sqrt(2) x its members' energy RMS angle: sqrt(sum w (2 angle^2 + r^2) / sum w).
+    // Groups in order of their first member; direction and penumbra from the members
+    // (combineSources).
     std::vector<int> slot(k, -1);
     for (size_t i = 0; i < n; ++i) {
         if (slot[group[i]] < 0) {
@@ -85,16 +102,12 @@ std::vector<ShadowGroup> groupLightsForShadows(const std::vector<Light>& lights,
         out[size_t(slot[group[i]])].members.push_back(int(i));
     }
     for (ShadowGroup& g : out) {
-        glm::dvec3 sum(0.0);
-        double ws = 0;
-        for (int i : g.members) sum += w[size_t(i)] * dir[size_t(i)], ws += w[size_t(i)];
-        g.direction = glm::length(sum) > 0 ? glm::normalize(sum) : dir[size_t(g.members[0])];
-        double spread = 0;
-        for (int i : g.members) {
-            const double a = angleBetween(dir[size_t(i)], g.direction), r = radius(size_t(i));
-            spread += w[size_t(i)] * (2 * a * a + r * r);
-        }
-        g.angularRadius = std::sqrt(spread / ws);
+        std::vector<glm::dvec3> d;
+        std::vector<double> gw, r;
+        for (int i : g.members) d.push_back(dir[size_t(i)]), gw.push_back(w[size_t(i)]), r.push_back(radius(size_t(i)));
+        const CombinedSource c = combineSources(d, gw, r);
+        g.direction = c.direction;
+        g.angularRadius = c.angularRadius;
     }
     return out;
 }

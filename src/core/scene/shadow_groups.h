@@ -34,6 +34,18 @@ struct ShadowGroup {
 std::vector<ShadowGroup> groupLightsForShadows(const std::vector<Light>& lights, const std::vector<double>& radii,
                                                int maxGroups);
 
+// Lights taken together as one source (a group's map; the concentrated part of one): the
+// weighted mean of their unit directions and its disk-equivalent angular radius. A disk of
+// radius r has RMS angle r / sqrt(2) about its centre, so that radius is sqrt(2) x the
+// sources' energy RMS angle about the mean: sqrt(sum w (2 angle^2 + r^2) / sum w). Weights
+// must be positive (the caller's), the sizes equal and not 0 (std::logic_error).
+struct CombinedSource {
+    glm::dvec3 direction{0, 1, 0};
+    double angularRadius = 0;
+};
+CombinedSource combineSources(const std::vector<glm::dvec3>& directions, const std::vector<double>& weights,
+                              const std::vector<double>& radii);
+
 // Default number of shadow maps: the light count up to which each light keeps its own map.
 constexpr int kDefaultShadowGroups = 64;
 

@@ -89,6 +89,54 @@ std::vector<glm::dvec2> hiCells(std::vector<WeightedPoint> pts) {
     return cells;
 }
 
+PlaneQuadrature hiQuadrature(std::vector<WeightedPoint> pts) {
+    PlaneQuadrature q;
+    double w = 0, m1[2] = {0, 0}, m2[3] = {0, 0, 0};
+    for (const WeightedPoint& p : pts) {
+        w += p.w;
+        m1[0] += p.w * p.x, m1[1] += p.w * p.y;
+        m2[0] += p.w * p.x * p.x, m2[1] += p.w * p.x * p.y, m2[2] += p.w * p.y * p.y;
+    }
+    if (!(w > 0)) return q;
+    const double mx = m1[0] / w, my = m1[1] / w;
+    const double cxx = std::max(m2[0] / w - mx * mx, 0.0), cyy = std::max(m2[2] / w - my * my, 0.0), cxy = m2[1] / w - mx * my;
+    // Principal axes of the 2x2 covariance: eigenvalues l1 >= l2, eigenvector (ux, uy) of l1.
+    const double half = 0.5 * (cxx + cyy), root = std::sqrt(std::max(0.25 * (cxx - cyy) * (cxx - cyy) + cxy * cxy, 0.0));
+    const double l1 = half + root, l2 = std::max(half - root, 0.0);
+    double ux = 1, uy = 0;
+    if (root > 1e-12 * std::max(half, 1e-300)) {
+        ux = cxy, uy = l1 - cxx;
+        if (std::abs(ux) + std::abs(uy) < 1e-300) ux = 1, uy = 0;  // cxx is the larger axis
+        const double n = std::hypot(ux, uy);
+        ux /= n, uy /= n;
+    }
+    q.majorVariance = l1;
+    // The cells in the principal frame (slabs along the major axis), binned first on a 256^2
+    // grid over their bounds where there are more points than that (a bright sky cap on an 8k
+    // map: millions of pixels), so that the sorts stay short.
+    for (WeightedPoint& p : pts) p = {ux * p.x + uy * p.y, -uy * p.x + ux * p.y, p.w};
+    if (pts.size() > 65536) pts = binned(pts, 256);
+    std::vector<glm::dvec2> cells = hiCells(std::move(pts));
+    // A cell's centroid drops the spread within the cell, so the points alone are narrower than
+    // the input (one disc sun: 1 % bright at a lobe as wide as the sun). Stretched about the mean
+    // along each principal axis to the input's variance (l1, l2), the rule integrates every
+    // quadratic exactly, as an ellipse would, and still follows the input's shape beyond that
+    // (the same disc: 0.35 %, its two halves 0.10 %). The centroids' variance is at most the
+    // input's (total variance = between cells + within), so the stretch is at least 1; at most
+    // 2 where rounding leaves an axis with almost no spread.
+    const glm::dvec2 mean(ux * mx + uy * my, -uy * mx + ux * my);
+    glm::dvec2 var(0.0);
+    for (const glm::dvec2& c : cells) var += (c - mean) * (c - mean);
+    var /= double(std::max<size_t>(cells.size(), 1));
+    const glm::dvec2 stretch(var.x > 0 ? std::clamp(std::sqrt(l1 / var.x), 1.0, 2.0) : 1.0,
+                             var.y > 0 ? std::clamp(std::sqrt(l2 / var.y), 1.0, 2.0) : 1.0);
+    for (const glm::dvec2& c0 : cells) {
+        const glm::dvec2 c = mean + (c0 - mean) * stretch;
+        q.points.push_back({ux * c.x - uy * c.y, uy * c.x + ux * c.y});
+    }
+    return q;
+}
+
 EnvMap halveMap(const EnvMap& m) {
     EnvMap h;
     h.width = std::max(1, m.width / 2);
@@ -291,11 +339,10 @@ std::vector<float> ConcentratedPixels::fractions(const EnvMap& map, const std::v
         }
         const glm::dvec3 dir = glm::normalize(lights[i].direction);
         double hi = 0, hiA2 = 0;
-        // Moments of L_hi in the gnomonic plane at dir (basis t1, t2): sum w p and sum w p p^T.
+        // The L_hi pixels in the gnomonic plane at dir (basis t1, t2), for the lobe.
         glm::dvec3 t1, t2;
         orthonormalBasis(dir, t1, t2);
-        double m1[2] = {0, 0}, m2[3] = {0, 0, 0}, hiPlane = 0;
-        std::vector<WeightedPoint> plane;  // the L_hi pixels in that plane, for the cells
+        std::vector<WeightedPoint> plane;
         for (int y = b.y0; y < b.y1; ++y) {
             const std::vector<int>& c = cols[size_t(y)];
             if (c.empty()) continue;
@@ -311,9 +358,6 @@ std::vector<float> ConcentratedPixels::fractions(const EnvMap& map, const std::v
                     const double cz = glm::dot(d, dir);
                     if (cz > 0.1) {  // within 84 degrees: the plane holds the pixel
                         const double px = glm::dot(d, t1) / cz, py = glm::dot(d, t2) / cz;
-                        hiPlane += w;
-                        m1[0] += w * px, m1[1] += w * py;
-                        m2[0] += w * px * px, m2[1] += w * px * py, m2[2] += w * py * py;
                         if (lobes) plane.push_back({px, py, w});
                     }
                 }
@@ -331,47 +375,12 @@ std::vector<float> ConcentratedPixels::fractions(const EnvMap& map, const std::v
         }
         out[i] = float(std::clamp(hi / all, 0.0, 1.0));
         if (radius) (*radius)[i] = float(std::sqrt(2.0 * hiA2 / hi));
-        if (lobes && hiPlane > 0) {
-            const double mx = m1[0] / hiPlane, my = m1[1] / hiPlane;
-            const double cxx = std::max(m2[0] / hiPlane - mx * mx, 0.0), cyy = std::max(m2[2] / hiPlane - my * my, 0.0),
-                         cxy = m2[1] / hiPlane - mx * my;
-            // Principal axes of the 2x2 covariance: eigenvalues l1 >= l2, eigenvector (ux, uy) of l1.
-            const double half = 0.5 * (cxx + cyy), root = std::sqrt(std::max(0.25 * (cxx - cyy) * (cxx - cyy) + cxy * cxy, 0.0));
-            const double l1 = half + root, l2 = std::max(half - root, 0.0);
-            double ux = 1, uy = 0;
-            if (root > 1e-12 * std::max(half, 1e-300)) {
-                ux = cxy, uy = l1 - cxx;
-                if (std::abs(ux) + std::abs(uy) < 1e-300) ux = 1, uy = 0;  // cxx is the larger axis
-                const double n = std::hypot(ux, uy);
-                ux /= n, uy /= n;
-            }
+        if (lobes && !plane.empty()) {
+            const PlaneQuadrature q = hiQuadrature(std::move(plane));
             HiLobe& L = (*lobes)[i];
-            L.extent = float(2.0 * std::sqrt(l1));
-            // The cells in the principal frame (slabs along the major axis), binned first on a
-            // 256^2 grid over their bounds where a light holds more L_hi pixels than that (a
-            // bright sky cap on an 8k map: millions), so that the sorts stay short.
-            for (WeightedPoint& q : plane) q = {ux * q.x + uy * q.y, -uy * q.x + ux * q.y, q.w};
-            if (plane.size() > 65536) plane = binned(plane, 256);
-            std::vector<glm::dvec2> cells = hiCells(std::move(plane));
-            // A cell's centroid drops the spread within the cell, so the points alone are
-            // narrower than the pixels (one disc sun: 1 % bright at a lobe as wide as the sun).
-            // Stretched about the mean along each principal axis to the pixels' variance (l1,
-            // l2), the rule integrates every quadratic exactly, as the ellipse did, and still
-            // follows the pixels' shape beyond that (the same disc: 0.35 %, its two halves 0.10 %).
-            // The centroids' variance is at most the pixels' (total variance = between cells +
-            // within), so the stretch is at least 1; at most 2 where rounding leaves an axis
-            // with almost no spread.
-            const glm::dvec2 mean(ux * mx + uy * my, -uy * mx + ux * my);
-            glm::dvec2 var(0.0);
-            for (const glm::dvec2& c : cells) var += (c - mean) * (c - mean);
-            var /= double(std::max<size_t>(cells.size(), 1));
-            const glm::dvec2 stretch(var.x > 0 ? std::clamp(std::sqrt(l1 / var.x), 1.0, 2.0) : 1.0,
-                                     var.y > 0 ? std::clamp(std::sqrt(l2 / var.y), 1.0, 2.0) : 1.0);
-            for (glm::dvec2& c : cells) c = mean + (c - mean) * stretch;
-            for (size_t k = 0; k < cells.size() && k < L.points.size(); ++k) {
-                const double px = ux * cells[k].x - uy * cells[k].y, py = uy * cells[k].x + ux * cells[k].y;
-                L.points[k] = glm::vec3(glm::normalize(dir + px * t1 + py * t2));
-            }
+            L.extent = float(2.0 * std::sqrt(q.majorVariance));
+            for (size_t k = 0; k < q.points.size() && k < L.points.size(); ++k)
+                L.points[k] = glm::vec3(glm::normalize(dir + q.points[k].x * t1 + q.points[k].y * t2));
         }
     }
     return out;

@@ -115,6 +115,17 @@ struct WeightedPoint {
 };
 std::vector<glm::dvec2> hiCells(std::vector<WeightedPoint> pts);
 
+// kHiPoints points of equal weight standing for weighted points of a plane (a light's L_hi
+// pixels; the points of several lights' lobes taken together): hiCells' centroids in the
+// input's principal frame, stretched about the mean along each principal axis to the input's
+// variance there, so that they integrate every quadratic exactly. majorVariance: the input's
+// variance along its major axis. No input weight: no points.
+struct PlaneQuadrature {
+    std::vector<glm::dvec2> points;
+    double majorVariance = 0;
+};
+PlaneQuadrature hiQuadrature(std::vector<WeightedPoint> pts);
+
 // h_i of every light (above), from the map the lights were cut from (their regions' pixels).
 // Lights whose region does not lie within the map get 1 and make `consistent` false (the caller
 // then falls back to the pure light-set specular). Cost: one pass over the map, then per light
