@@ -186,7 +186,23 @@ float visibility(bool sun, uint i, vec3 p, vec3 ng, float nlg, vec2 cs, int nb, 
     // Nothing in range: the centre tap decides, as the filter loop's one iteration (a loop
     // trip count is the only per-pixel choice that saves work on llvmpipe).
     const bool found = blockers > 0;
-    const float penumbra = max(z - blockerSum / float(max(blockers, 1)), 0.0) * penumbraPerDepth;
+    const float below = max(z - blockerSum / float(max(blockers, 1)), 0.0);
+    // A sun map: its own kernel (RasterFrame.sunKernel: its lights' L_hi points, uv per unit of
+    // depth below the blockers), not a disc; not rotated, since it is not round, and every
+    // pixel gets the same points, so the penumbra has no noise.
+    if (sun) {
+        const int m = found ? RASTER_HI_POINTS : 1;
+        const float scale = found ? below * frame.sunShadow.x : 0.0;  // texels per uv; none: the centre
+        const uint base = uint(layer) * uint(RASTER_HI_POINTS / 2);
+        float sv = 0.0;
+        for (int k = 0; k < m; ++k) {
+            const vec4 kk = frame.sunKernel[base + uint(k) / 2u];
+            const vec2 o = clamp(((k & 1) == 0 ? kk.xy : kk.zw) * scale, vec2(-maxR), vec2(maxR));
+            sv += pcfTap(true, uv, layer, z, slope, bias, o);
+        }
+        return sv / float(m);
+    }
+    const float penumbra = below * penumbraPerDepth;
     const vec2 filterR = found ? clamp(vec2(penumbra) / texel.xy, vec2(0.5), vec2(maxR)) : vec2(0.0);
     const int n = found ? np : 1;
     float vis = 0.0;

@@ -83,7 +83,10 @@ struct RasterRenderer::Impl {
     // loop: layer s holds concentratedMaps[s], whose record is G + s. Why: the sun's shadow edge
     // is a penumbra narrower than a texel of the ordinary maps, and on bench_scene most of the
     // error left after its PCSS sat on that edge (all maps at 2048^2 instead of 1024^2: trimmed
-    // relRMSE 0.0082 -> 0.0059 at 64 lights), while these are at most 7 maps.
+    // relRMSE 0.0082 -> 0.0059 at 64 lights), while these are at most 7 maps. 3072^2 rather than
+    // 2048^2 since their kernels follow the sun's shape (appendSunKernel): bench render's trimmed
+    // relRMSE on bench_scene 0.0045 -> 0.0038 at 64 lights, 0.0048 -> 0.0036 at 256, for 20-40 ms
+    // more shadow pass (4096^2: 0.0035 and 0.0033, for 60-90 ms more).
     OwnedImage sunShadow;
     std::vector<VkImageView> sunViews;
     std::vector<VkFramebuffer> sunFramebuffers;
@@ -94,6 +97,7 @@ struct RasterRenderer::Impl {
     void prepareSunShadows(int res);
     void recordSunPass(VkCommandBuffer cmd);
     std::vector<glm::mat4> sunClips;  // per sun layer, its fit (uploadLights)
+    std::vector<glm::vec2> sunKernel;  // per sun layer, its PCSS kernel (RasterFrame.sunKernel)
     // incrementalShadows: the clip each sun layer was last drawn with (empty: none valid).
     std::vector<glm::mat4> sunLayerClip;
     int sunMapsDrawn = 0;
@@ -150,11 +154,13 @@ struct RasterRenderer::Impl {
     // points, sun maps): with soft shadows, or hard ones with RasterOptions::softConcentrated
     // (groupLights).
     bool concentratedLoop = false;
-    static constexpr int kSunMapResolution = 2048, kSunLoopMapResolution = 512;
+    static constexpr int kSunMapResolution = 3072, kSunLoopMapResolution = 512;
     std::vector<float> hiRadius;  // per light, its L_hi's angular radius (concentratedShares)
     std::vector<HiLobe> hiLobes;  // per light, its L_hi's extent and points (concentratedShares)
     float hiDiscMax = 0;          // the largest HiLobe::extent among the lights (uploadLights)
     void setDiscTaps(bool loop);
+    void appendSunKernel(const RasterShadow& r, const ShadowGroup& G, const std::vector<float>& hi,
+                         std::vector<glm::vec2>& out) const;
     static constexpr int kMaxConcentratedMaps = int(RASTER_MAX_CONCENTRATED), kConcentratedBlockerTaps = 8,
                          kConcentratedFilterTaps = 24;
     bool splitSumOn() const { return opt.splitSum && prefilteredLevels > 0 && lightsConsistent; }

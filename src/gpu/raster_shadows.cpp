@@ -126,7 +126,7 @@ void RasterRenderer::Impl::prepareShadows() {
     }
 }
 
-// 2048, or the maps' own resolution where that is finer (7 layers of 2048^2: 56 MiB), within the
+// 3072, or the maps' own resolution where that is finer (7 layers of 3072^2: 126 MiB), within the
 // device's limit and half the memory left; 0 where even the maps' own resolution does not fit
 // (the concentrated loop then reads the ordinary maps).
 int RasterRenderer::Impl::sunResolution() const {
@@ -224,6 +224,34 @@ static RasterShadow shadowRecord(const ShadowFit& fit, const glm::dvec3& directi
     return g;
 }
 
+// The PCSS kernel of sun map record r (RasterFrame.sunKernel), from the L_hi points of group G's
+// lights holding L_hi (HiLobe::points, each light's weight its L_hi energy) taken together
+// (hiQuadrature). Why not a disc: the sun's pieces are not discs and the sun is not uniform; a
+// disc of the right RMS radius has short tails, and its penumbra came out too steep on the lit
+// side (bench_scene's trimmed error lay along those edges). Geometry: from the receiver toward
+// direction l, the map's depth falls by t (-row2 . l) and uv moves by t (row0 . l, row1 . l) / 2,
+// so a blocker dz above the receiver in depth shades it from l at uv offset dz K(l), K(l) =
+// (row0 . l, row1 . l) / (2 (-row2 . l)); exact for a blocker at one depth (PCSS's assumption).
+void RasterRenderer::Impl::appendSunKernel(const RasterShadow& r, const ShadowGroup& G, const std::vector<float>& hi,
+                                           std::vector<glm::vec2>& out) const {
+    const glm::dvec3 r0(r.clipRow0), r1(r.clipRow1), r2(r.clipRow2);
+    std::vector<WeightedPoint> pts;
+    for (int k : G.members) {
+        if (hi[size_t(k)] < 0.5f) continue;
+        const Light& L = lights[size_t(k)];
+        const double w = std::max(double(hi[size_t(k)]) * std::max(L.luminance, 0.0), 1e-30) / kHiPoints;
+        const HiLobe& lobe = size_t(k) < hiLobes.size() ? hiLobes[size_t(k)] : HiLobe{};
+        for (const glm::vec3& p : lobe.points) {
+            const glm::dvec3 l = glm::length(p) > 0.0f ? glm::dvec3(p) : glm::normalize(L.direction);
+            const double down = -glm::dot(r2, l);
+            if (down > 0) pts.push_back({0.5 * glm::dot(r0, l) / down, 0.5 * glm::dot(r1, l) / down, w});
+        }
+    }
+    const PlaneQuadrature q = hiQuadrature(std::move(pts));
+    for (int k = 0; k < RASTER_HI_POINTS; ++k)
+        out.push_back(size_t(k) < q.points.size() ? glm::vec2(q.points[size_t(k)]) : glm::vec2(0.0f));
+}
+
 void RasterRenderer::Impl::uploadLights() {
     std::vector<RasterLight> gpuLights;
     hiDiscMax = 0.0f;
@@ -293,6 +321,7 @@ void RasterRenderer::Impl::uploadLights() {
     // not fit, the ordinary maps.
     sunRes = sunResolution();
     sunClips.clear();
+    sunKernel.clear();
     for (size_t s = 0; s < concentratedMaps.size(); ++s) {
         const uint32_t g = concentratedMaps[s];
         RasterShadow r = gpu[g];
@@ -305,6 +334,7 @@ void RasterRenderer::Impl::uploadLights() {
             r.range.x = gpu[g].range.x, r.range.y = gpu[g].range.y;
         }
         gpu.push_back(r);
+        appendSunKernel(r, groups[g], hi, sunKernel);
     }
     sunDrawn = false;
     // Room for the ground's records (prepareGroundRecords), one per ordinary map.

@@ -286,63 +286,89 @@ TEST_F(SplitSumRender, narrowLobeReflectsTheSunsDiscNotItsCentre) {
     }
 }
 
-// The sun's shadow comes from the concentrated loop's finer maps (raster_impl.h sunShadow: 2048^2
-// here, against the ordinary maps' 256^2) and follows the disc's visibility. A black map but for a disc sun of
-// radius 0.03 rad (all of it L_hi, cut into 4 lights: every map is a sun map), a Lambert ground
-// and a box 1 high, seen from above; hard shadows. Per ground pixel the exact visibility is the
-// fraction of the sun's pixels (weighted by L dOmega n.l) whose ray misses the box; the render's
-// is the pixel over the fully lit ground's level. Over the pixels in the penumbra (either one
-// strictly between 2 % and 98 %) the RMS difference must stay within 0.06 (measured 0.036: PCSS's
-// 24 taps are noisy), and without the sun maps (RasterOptions::sunMaps, the
-// loop reading the ordinary maps) it must be at least 15 % higher (measured 0.049).
-TEST_F(SplitSumRender, sunsShadowComesFromTheFinerSunMapsAndFollowsTheDiscsVisibility) {
+// The sun's penumbra on the ground beside a box against the disc's exact visibility. A black map
+// but for a disc sun of radius 0.03 rad (all of it L_hi: every map is a sun map), cut into
+// `count` lights, at most `groups` maps (0: one per light), a Lambert ground and a box 1 high,
+// seen from above; hard shadows (the sun's PCSS in the concentrated loop). Per ground pixel the
+// exact visibility is the fraction of the sun's pixels (weighted by L dOmega n.l) whose ray
+// misses the box; the render's is the pixel over the fully lit ground's level. rms: over the
+// pixels in the penumbra (either one strictly between 2 % and 98 %).
+struct SunPenumbra {
+    double rms = 0;
+    int pixels = 0;
+    RasterStats stats;
+};
+SunPenumbra sunPenumbraError(Context& ctx, int count, int groups, bool sunMaps) {
     const glm::dvec3 sun = glm::normalize(glm::dvec3(0.4, 0.8, 0.3));
     std::vector<std::pair<glm::dvec3, double>> sunPixels;  // direction, L dOmega
     const EnvMap map = discSunMap(sun, 0.03, sunPixels);
     for (auto& [d, w] : sunPixels) w *= d.y;  // x n.l on the ground
-    const std::vector<Light> lights = lightsOf(map, 4);
+    const std::vector<Light> lights = lightsOf(map, count);
     const glm::dvec3 lo(-0.5, 0, -0.5), hi(0.5, 1, 0.5);
     const Scene scene = sceneOf({square({0, 0, 0}, {0, 1, 0}, 4.0f), box(glm::vec3(lo), glm::vec3(hi))},
                                 Material{glm::vec3(0.8f), 1.0f, 0.0f, 0.0f});
     const Camera cam = lookAt({0, 8, 0.01}, {0, 0, 0}, 128, 128, 40);
-    auto penumbraError = [&](bool sunMaps) {
-        RasterOptions ro;
-        ro.sunMaps = sunMaps;
-        ro.softShadows = false;  // the sun's PCSS in the concentrated loop
-        ro.shadowResolution = 256;
-        RasterStats st;
-        const RasterImage img = renderWith(ctx(), ro, scene, map, lights, cam, &st);
-        EXPECT_EQ(st.sunResolution, sunMaps ? 2048 : 0);
-        EXPECT_EQ(st.sunMapsDrawn, sunMaps ? 4 : 0);
-        std::vector<std::pair<double, double>> px;  // exact, rendered (unnormalised)
-        double lit = 0;
-        for (int y = 0; y < cam.height; ++y)
-            for (int x = 0; x < cam.width; ++x) {
-                const auto p = groundPointSeen(cam, x, y, lo, hi, 1e-3);
-                if (!p) continue;
-                double open = 0, all = 0;
-                for (const auto& [d, w] : sunPixels) {
-                    all += w;
-                    if (hitBox(*p, d, lo, hi) < 0) open += w;
-                }
-                px.emplace_back(open / all, img.rgb.pixel(x, y)[1]);
-                lit = std::max(lit, double(img.rgb.pixel(x, y)[1]));
+    RasterOptions ro;
+    ro.sunMaps = sunMaps;
+    ro.softShadows = false;  // the sun's PCSS in the concentrated loop
+    ro.shadowResolution = 256;
+    ro.shadowGroups = groups;
+    SunPenumbra out;
+    const RasterImage img = renderWith(ctx, ro, scene, map, lights, cam, &out.stats);
+    std::vector<std::pair<double, double>> px;  // exact, rendered (unnormalised)
+    double lit = 0;
+    for (int y = 0; y < cam.height; ++y)
+        for (int x = 0; x < cam.width; ++x) {
+            const auto p = groundPointSeen(cam, x, y, lo, hi, 1e-3);
+            if (!p) continue;
+            double open = 0, all = 0;
+            for (const auto& [d, w] : sunPixels) {
+                all += w;
+                if (hitBox(*p, d, lo, hi) < 0) open += w;
             }
-        double sq = 0;
-        int n = 0;
-        for (const auto& [exact, value] : px) {
-            const double vis = value / lit;
-            if ((exact <= 0.02 || exact >= 0.98) && (vis <= 0.02 || vis >= 0.98)) continue;
-            sq += (vis - exact) * (vis - exact);
-            ++n;
+            px.emplace_back(open / all, img.rgb.pixel(x, y)[1]);
+            lit = std::max(lit, double(img.rgb.pixel(x, y)[1]));
         }
-        EXPECT_GT(n, 100);
-        return std::sqrt(sq / std::max(n, 1));
-    };
-    const double fine = penumbraError(true), coarse = penumbraError(false);
-    std::printf("sun's penumbra: RMS visibility error %.4f with 2048^2 sun maps, %.4f from the 256^2 maps\n", fine, coarse);
-    EXPECT_LT(fine, 0.06);
-    EXPECT_GT(coarse, 1.15 * fine);
+    double sq = 0;
+    for (const auto& [exact, value] : px) {
+        const double vis = value / lit;
+        if ((exact <= 0.02 || exact >= 0.98) && (vis <= 0.02 || vis >= 0.98)) continue;
+        sq += (vis - exact) * (vis - exact);
+        ++out.pixels;
+    }
+    out.rms = std::sqrt(sq / std::max(out.pixels, 1));
+    return out;
+}
+
+// The sun's shadow comes from the concentrated loop's finer maps (raster_impl.h sunShadow: 3072^2
+// here, against the ordinary maps' 256^2) and follows the disc's visibility: within 0.03
+// (measured 0.020 with each map's kernel of its L_hi points; 0.036 with the disc kernel of PCSS's
+// rotated 24 taps), and without the sun maps (RasterOptions::sunMaps, the loop reading the
+// ordinary maps) at least 15 % higher (measured 0.047).
+TEST_F(SplitSumRender, sunsShadowComesFromTheFinerSunMapsAndFollowsTheDiscsVisibility) {
+    const SunPenumbra fine = sunPenumbraError(ctx(), 4, 0, true), coarse = sunPenumbraError(ctx(), 4, 0, false);
+    std::printf("sun's penumbra: RMS visibility error %.4f with %d^2 sun maps, %.4f from the 256^2 maps\n", fine.rms,
+                fine.stats.sunResolution, coarse.rms);
+    EXPECT_EQ(fine.stats.sunResolution, 3072);
+    EXPECT_EQ(fine.stats.sunMapsDrawn, 4);
+    EXPECT_EQ(coarse.stats.sunResolution, 0);
+    EXPECT_EQ(coarse.stats.sunMapsDrawn, 0);
+    EXPECT_GT(fine.pixels, 100);
+    EXPECT_GT(coarse.pixels, 100);
+    EXPECT_LT(fine.rms, 0.03);
+    EXPECT_GT(coarse.rms, 1.15 * fine.rms);
+}
+
+// More lights than maps: pieces of the sun share a map (as at 256 lights in 64 maps), whose
+// penumbra must still be the disc's, not that of its largest piece: within 0.025 (measured
+// 0.018; with PCSS's disc kernel 0.029 for the pieces' radius taken together, 0.042 for the
+// largest piece's, as before).
+TEST_F(SplitSumRender, sunPiecesSharingAMapCastTheWholeDiscsPenumbra) {
+    const SunPenumbra shared = sunPenumbraError(ctx(), 16, 4, true);
+    std::printf("sun's penumbra, 16 lights in %d maps: RMS visibility error %.4f\n", shared.stats.shadowMaps, shared.rms);
+    EXPECT_EQ(shared.stats.shadowMaps, 4);
+    EXPECT_GT(shared.pixels, 100);
+    EXPECT_LT(shared.rms, 0.025);
 }
 
 }  // namespace

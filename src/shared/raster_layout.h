@@ -59,6 +59,12 @@ struct RasterFrame {
     // the sum of n.l E over its lights; [0].w the first of the ground's hard-lookup records
     // (shade.frag groundVisibility, gpu/raster.cpp prepareGroundRecords).
     vec4 ground[4];
+    // Per sun map s (layer s of the sun array, or the ordinary map standing in): its PCSS filter
+    // kernel, RASTER_HI_POINTS points of equal weight of its lights' L_hi, two per vec4 (point k
+    // of map s at [(s * RASTER_HI_POINTS + k) / 2], xy for even k): the map uv a blocker one
+    // unit of depth above the receiver moves by toward each point (gpu/raster_shadows.cpp
+    // sunKernel). shade.frag scales it by the receiver's depth below the blockers.
+    vec4 sunKernel[RASTER_MAX_CONCENTRATED * RASTER_HI_POINTS / 2];
 };
 
 // One directional light (std430): its BRDF term. Lights are stored group by group (RasterShadow.range).
@@ -101,7 +107,7 @@ struct RasterMaterial {
 };
 
 #ifdef __cplusplus
-static_assert(sizeof(RasterFrame) == 304 + 16 * RASTER_MAX_TAPS, "RasterFrame layout");
+static_assert(sizeof(RasterFrame) == 304 + 16 * RASTER_MAX_TAPS + 8 * RASTER_MAX_CONCENTRATED * RASTER_HI_POINTS, "RasterFrame layout");
 static_assert(sizeof(RasterLight) == 32 + 16 * RASTER_HI_POINTS, "RasterLight layout");
 static_assert(sizeof(RasterShadow) == 112, "RasterShadow layout");
 static_assert(sizeof(RasterMaterial) == 48, "RasterMaterial layout");
