@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <random>
+#include <stdexcept>
 
 #include <glm/geometric.hpp>
 
@@ -26,6 +27,26 @@ double objective(const std::vector<Light>& lights, const std::vector<ShadowGroup
             e += lights[size_t(i)].luminance * a * a;
         }
     return e;
+}
+
+// Two disks of radius r at +-d about a direction: mean direction between them, and the
+// disk-equivalent radius sqrt(2 d^2 + r^2) (RMS angle^2 about the mean d^2 + r^2 / 2); weights
+// move the mean; a single source is itself; no sources or mismatched sizes are refused.
+TEST(ShadowGroups, combinedSourcesSpreadOverTheirOffsetsAsWellAsTheirRadii) {
+    const double d = 0.01, r = 0.004;
+    const glm::dvec3 a = glm::normalize(glm::dvec3(std::sin(d), 0, std::cos(d))),
+                     b = glm::normalize(glm::dvec3(-std::sin(d), 0, std::cos(d)));
+    const CombinedSource c = combineSources({a, b}, {1.0, 1.0}, {r, r});
+    EXPECT_NEAR(c.direction.x, 0.0, 1e-15);
+    EXPECT_NEAR(c.direction.z, 1.0, 1e-15);
+    EXPECT_NEAR(c.angularRadius, std::sqrt(2 * d * d + r * r), 1e-12);
+    const CombinedSource w = combineSources({a, b}, {3.0, 1.0}, {r, r});
+    EXPECT_NEAR(std::atan2(w.direction.x, w.direction.z), 0.5 * d, 1e-6);  // 3/4 of the way to a
+    const CombinedSource one = combineSources({b}, {2.0}, {r});
+    EXPECT_NEAR(glm::dot(one.direction, b), 1.0, 1e-15);
+    EXPECT_NEAR(one.angularRadius, r, 1e-15);
+    EXPECT_THROW(combineSources({}, {}, {}), std::logic_error);
+    EXPECT_THROW(combineSources({a}, {1.0, 1.0}, {r}), std::logic_error);
 }
 
 TEST(ShadowGroups, upToTheLimitEveryLightIsItsOwnGroupInOrder) {

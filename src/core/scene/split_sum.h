@@ -118,7 +118,8 @@ std::vector<glm::dvec2> hiCells(std::vector<WeightedPoint> pts);
 // kHiPoints points of equal weight standing for weighted points of a plane (a light's L_hi
 // pixels; the points of several lights' lobes taken together): hiCells' centroids in the
 // input's principal frame, stretched about the mean along each principal axis to the input's
-// variance there, so that they integrate every quadratic exactly. majorVariance: the input's
+// variance there (so the mean and the variance along those axes are exact; the cross moment in
+// that frame, 0 for the input, is small for the cells). majorVariance: the input's
 // variance along its major axis. No input weight: no points.
 struct PlaneQuadrature {
     std::vector<glm::dvec2> points;

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <cstdio>
 
@@ -313,6 +315,54 @@ TEST(SplitSum, hiCellsHaveEqualWeightSoTheirMeanIsThePointsWeightedMean) {
         for (const glm::dvec2& c : cells) m += c / double(kHiPoints);
         EXPECT_NEAR(m.x, mean.x, 1e-9) << n;
         EXPECT_NEAR(m.y, mean.y, 1e-9) << n;
+    }
+}
+
+// hiQuadrature's points keep the input's weighted mean and its variance along each principal
+// axis (the stretch), so the total variance exactly; the covariance's cross term in that frame,
+// 0 for the input, stays small for the cells (here within 0.1 % of the variance): on a random
+// anisotropic, rotated cloud, and on one made of two far clumps (two pieces of a sun in one
+// map). 24 equal points give themselves back.
+TEST(SplitSum, hiQuadratureKeepsTheMeanAndCovarianceOfItsInput) {
+    EXPECT_TRUE(hiQuadrature({}).points.empty());
+    Pcg32 rng(5, 0);
+    for (int cloud = 0; cloud < 2; ++cloud) {
+        std::vector<WeightedPoint> pts;
+        for (int k = 0; k < 5000; ++k) {
+            double x = (rng.uniform() * 2 - 1) * 0.03, y = (rng.uniform() * 2 - 1) * 0.01;
+            if (cloud == 1) x = (k % 2 ? 0.02 : -0.02) + x * 0.1;
+            const double c = std::cos(0.7), s = std::sin(0.7);
+            pts.push_back({c * x - s * y + 0.1, s * x + c * y - 0.2, rng.uniform() + 0.1});
+        }
+        double w = 0, mx = 0, my = 0;
+        for (const WeightedPoint& p : pts) w += p.w, mx += p.w * p.x, my += p.w * p.y;
+        mx /= w, my /= w;
+        double cxx = 0, cxy = 0, cyy = 0;
+        for (const WeightedPoint& p : pts)
+            cxx += p.w * (p.x - mx) * (p.x - mx) / w, cxy += p.w * (p.x - mx) * (p.y - my) / w, cyy += p.w * (p.y - my) * (p.y - my) / w;
+        const PlaneQuadrature q = hiQuadrature(pts);
+        ASSERT_EQ(q.points.size(), size_t(kHiPoints));
+        double qx = 0, qy = 0, qxx = 0, qxy = 0, qyy = 0;
+        for (const glm::dvec2& p : q.points) qx += p.x / kHiPoints, qy += p.y / kHiPoints;
+        for (const glm::dvec2& p : q.points)
+            qxx += (p.x - qx) * (p.x - qx) / kHiPoints, qxy += (p.x - qx) * (p.y - qy) / kHiPoints, qyy += (p.y - qy) * (p.y - qy) / kHiPoints;
+        const double scale = cxx + cyy;
+        EXPECT_NEAR(qx, mx, 1e-9) << cloud;
+        EXPECT_NEAR(qy, my, 1e-9) << cloud;
+        EXPECT_NEAR(qxx + qyy, cxx + cyy, 1e-9 * scale) << cloud;
+        EXPECT_NEAR(qxx, cxx, 2e-3 * scale) << cloud;
+        EXPECT_NEAR(qxy, cxy, 2e-3 * scale) << cloud;
+        EXPECT_NEAR(qyy, cyy, 2e-3 * scale) << cloud;
+        EXPECT_NEAR(q.majorVariance, 0.5 * (cxx + cyy) + std::sqrt(0.25 * (cxx - cyy) * (cxx - cyy) + cxy * cxy), 1e-12);
+        // The same points again, equal weight: the rule gives them back.
+        std::vector<WeightedPoint> again;
+        for (const glm::dvec2& p : q.points) again.push_back({p.x, p.y, 1.0});
+        std::vector<glm::dvec2> a = hiQuadrature(again).points, b = q.points;
+        auto less = [](const glm::dvec2& u, const glm::dvec2& v) { return u.x < v.x || (u.x == v.x && u.y < v.y); };
+        std::sort(a.begin(), a.end(), less);
+        std::sort(b.begin(), b.end(), less);
+        ASSERT_EQ(a.size(), b.size());
+        for (size_t k = 0; k < a.size(); ++k) EXPECT_NEAR(glm::length(a[k] - b[k]), 0.0, 1e-9 * std::sqrt(scale)) << cloud << " " << k;
     }
 }
 
