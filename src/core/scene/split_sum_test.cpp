@@ -396,7 +396,7 @@ TEST(SplitSum, highPointsOfALightWithManyPixelsStayUnitAtTheirCentroid) {
 // rad), the light's direction 0.01 rad off its centre: the extent is the major semi-axis; the
 // points are unit, inside the ellipse (one pixel's margin), their mean its centre, and their
 // spread the pixels' along both axes (the stretch; within 0.5 %, where the centroids alone fall
-// 2-4 % short) and none across, so the rule integrates quadratics exactly (shade.frag discGgx).
+// 2-4 % short) and little across, so the rule integrates quadratics (shade.frag discGgx).
 TEST(SplitSum, highLobesHaveTheExtentAndPointsOfTheHighPixelsMeanAndCovariance) {
     const glm::dvec3 c = glm::normalize(glm::dvec3(0.3, 0.5, 0.8));
     glm::dvec3 t1, t2;
