@@ -193,7 +193,9 @@ float visibility(bool sun, uint i, vec3 p, vec3 ng, float nlg, vec2 cs, int nb, 
     if (sun) {
         const int m = found ? RASTER_HI_POINTS : 1;
         const float scale = found ? below * frame.sunShadow.x : 0.0;  // texels per uv; none: the centre
-        const uint base = uint(layer) * uint(RASTER_HI_POINTS / 2);
+        // By record (i = counts.x + s for sun map s), not layer: where the ordinary maps stand in,
+        // the record names their layer.
+        const uint base = (i - frame.counts.x) * uint(RASTER_HI_POINTS / 2);
         float sv = 0.0;
         for (int k = 0; k < m; ++k) {
             const vec4 kk = frame.sunKernel[base + uint(k) / 2u];
@@ -280,10 +282,11 @@ void addMap(uint g, uint rec, bool lookup, bool soft, Lobe lobe, vec3 ns, vec3 n
         if (lookup && shadows && d > 0.0) vis = groundVisibility(g);
     } else {
         // The map's own direction sets the normal offset and the receiver slope (for one light,
-        // its direction, above the horizon here). A group whose mean direction is below this
+        // its direction, above the horizon here; for the concentrated loop its record's, a sun
+        // map's looking along its lights' L_hi). A group whose mean direction is below this
         // receiver's horizon while some of its lights are above cannot see the receiver's side
         // in its map: those lights graze it (small n.l) and count as unshadowed.
-        const float nlg = dot(ng, shadowMaps[g].direction.xyz);
+        const float nlg = dot(ng, shadowMaps[soft ? rec : g].direction.xyz);
         if (lookup && shadows && nlg > 0.0 && d > 0.0)
             vis = soft ? visibility(true, rec, worldPos, ng, nlg, cs, int(frame.counts.y), int(frame.counts.z))
                   : kSoftShadows ? visibility(false, g, worldPos, ng, nlg, cs, int(frame.counts.y), int(frame.counts.z))

@@ -334,7 +334,9 @@ RasterFrame RasterRenderer::Impl::frameConstants(const TapCounts& taps) const {
                             float(std::sqrt(4.0 * kPi / double(std::max<size_t>(lights.size(), 1)))), 2.0f);
     // The concentrated part's maps, in a loop of their own. Hard pipeline: PCSS for them (the
     // sun's edge is a penumbra a pixel or two wide that one hard tap renders as a step), with
-    // taps of their own; the soft pipeline keeps its taps.
+    // blocker-search taps of their own; the soft pipeline keeps its counts. Either way their
+    // filter is their kernel's RASTER_HI_POINTS points (shade.frag visibility; counts.z < 2
+    // there: one hard tap).
     TapCounts tc = taps;
     if (concentratedLoop) {
         if (!taps.soft) {

@@ -161,8 +161,10 @@ struct RasterRenderer::Impl {
     void setDiscTaps(bool loop);
     void appendSunKernel(const RasterShadow& r, const ShadowGroup& G, const std::vector<float>& hi,
                          std::vector<glm::vec2>& out) const;
+    // The hard pipeline's counts for the concentrated loop: blocker search 8 taps; the filter is
+    // the kernel's RASTER_HI_POINTS points (any filter count >= 2 turns it on).
     static constexpr int kMaxConcentratedMaps = int(RASTER_MAX_CONCENTRATED), kConcentratedBlockerTaps = 8,
-                         kConcentratedFilterTaps = 24;
+                         kConcentratedFilterTaps = RASTER_HI_POINTS;
     bool splitSumOn() const { return opt.splitSum && prefilteredLevels > 0 && lightsConsistent; }
     void uploadScene(const Scene& scene);
     // Resolution wanted, then lowered (by halving) until the array fits half of the memory left.

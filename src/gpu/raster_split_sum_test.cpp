@@ -366,9 +366,16 @@ TEST_F(SplitSumRender, sunsShadowComesFromTheFinerSunMapsAndFollowsTheDiscsVisib
 TEST_F(SplitSumRender, sunPiecesSharingAMapCastTheWholeDiscsPenumbra) {
     const SunPenumbra shared = sunPenumbraError(ctx(), 16, 4, true);
     std::printf("sun's penumbra, 16 lights in %d maps: RMS visibility error %.4f\n", shared.stats.shadowMaps, shared.rms);
+    const SunPenumbra standIn = sunPenumbraError(ctx(), 16, 0, false);
+    std::printf("  16 lights in %d maps, the ordinary maps standing in for the sun's: %.4f\n", standIn.stats.shadowMaps, standIn.rms);
     EXPECT_EQ(shared.stats.shadowMaps, 4);
     EXPECT_GT(shared.pixels, 100);
     EXPECT_LT(shared.rms, 0.025);
+    // Without the sun maps the ordinary maps stand in, each sun map's record naming its ordinary
+    // layer, and each still reads its own kernel (measured 0.045; 0.054 when the kernel was
+    // looked up by layer: 7 of the 16 maps are the sun's, not all among the first 7 layers).
+    EXPECT_EQ(standIn.stats.sunResolution, 0);
+    EXPECT_LT(standIn.rms, 0.049);
 }
 
 }  // namespace

@@ -44,8 +44,9 @@ struct RasterFrame {
                      // 0 = off; z: the lights' spacing sqrt(4 pi / N) rad; weight
                      // t = clamp(w - y alpha / z)
     uvec4 concentrated[2];  // hard pipeline: [0].x maps (at most RASTER_MAX_CONCENTRATED) whose
-                            // lights carry the map's concentrated part, softened with counts.y +
-                            // counts.z PCSS taps; then their indices, at flat positions 1, 2, ...
+                            // lights carry the map's concentrated part, softened by PCSS with
+                            // counts.y blocker-search taps and their kernel (sunKernel); then
+                            // their indices, at flat positions 1, 2, ...
                             // ([k / 4][k % 4]; core/scene/split_sum.h, shade.frag)
     vec4 shadow;     // x: shadow map resolution, y: max blocker-search / filter radius (texels),
                      // z: slope bias (x the receiver's depth slope per texel), w: 1 / resolution
@@ -59,11 +60,12 @@ struct RasterFrame {
     // the sum of n.l E over its lights; [0].w the first of the ground's hard-lookup records
     // (shade.frag groundVisibility, gpu/raster.cpp prepareGroundRecords).
     vec4 ground[4];
-    // Per sun map s (layer s of the sun array, or the ordinary map standing in): its PCSS filter
-    // kernel, RASTER_HI_POINTS points of equal weight of its lights' L_hi, two per vec4 (point k
-    // of map s at [(s * RASTER_HI_POINTS + k) / 2], xy for even k): the map uv a blocker one
-    // unit of depth above the receiver moves by toward each point (gpu/raster_shadows.cpp
-    // sunKernel). shade.frag scales it by the receiver's depth below the blockers.
+    // Per sun map s (record counts.x + s: layer s of the sun array, or the ordinary map standing
+    // in, whose layer is its own): its PCSS filter kernel, RASTER_HI_POINTS points of equal
+    // weight of its lights' L_hi, two per vec4 (point k of map s at [(s * RASTER_HI_POINTS + k) /
+    // 2], xy for even k): the map uv a blocker one unit of depth above the receiver moves by
+    // toward each point (gpu/raster_shadows.cpp appendSunKernel). shade.frag scales it by the
+    // receiver's depth below the blockers.
     vec4 sunKernel[RASTER_MAX_CONCENTRATED * RASTER_HI_POINTS / 2];
 };
 
