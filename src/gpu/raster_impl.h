@@ -85,8 +85,8 @@ struct RasterRenderer::Impl {
     // error left after its PCSS sat on that edge (all maps at 2048^2 instead of 1024^2: trimmed
     // relRMSE 0.0082 -> 0.0059 at 64 lights), while these are at most 7 maps. 3072^2 rather than
     // 2048^2 since their kernels follow the sun's shape (appendSunKernel): bench render's trimmed
-    // relRMSE on bench_scene 0.0045 -> 0.0038 at 64 lights, 0.0048 -> 0.0036 at 256, for 20-40 ms
-    // more shadow pass (4096^2: 0.0035 and 0.0033, for 60-90 ms more).
+    // relRMSE on bench_scene 0.0045 -> 0.0038 at 64 lights, 0.0048 -> 0.0036 at 256, for 5-30 ms
+    // more shadow pass on the default scene (4096^2: 0.0035 and 0.0033, for 15-160 ms more).
     OwnedImage sunShadow;
     std::vector<VkImageView> sunViews;
     std::vector<VkFramebuffer> sunFramebuffers;
