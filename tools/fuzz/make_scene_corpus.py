@@ -69,6 +69,9 @@ def main(out):
         "obj_mtl": seed(0, obj, mtl),
         "obj_plain": seed(0, b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"),
         "obj_polygon": seed(0, b"v 0 0 0\nv 1 0 0\nv 2 1 0\nv 1 2 0\nv 0 2 0\nv -1 1 0\nf 1 2 3 4 5 6\n"),
+        # tinyobjloader's skin weights: a joint id past int's range was undefined behaviour in
+        # the library (obj_io.cpp blanks vw lines); the fuzzer's find, kept as a seed.
+        "obj_skin_weights": seed(0, b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvw 0 18446744073709551615 0.5 1e300 0.5\nf 1 2 3\n"),
         "gltf_external": seed(1, gltf("side.bin"), data),
         "gltf_strip": seed(1, gltf("side.bin", strip=True), data),
         "gltf_data_uri": seed(1, gltf("data:application/octet-stream;base64," + base64.b64encode(data).decode())),

@@ -5,7 +5,10 @@
 // will allocate (vertices, face corners, groups) against the scene budget, since the library
 // itself has no limits. Faces are loaded untriangulated (the library's triangulation takes
 // quadratic time in a face's corners, and it keeps a face's size in a byte) and triangulated here
-// in linear time; faces of more than 255 corners are fanned in the text before it sees them.
+// in linear time; faces of more than 255 corners are fanned in the text before it sees them, and
+// its skin-weight extension's lines (vw), which envlight does not use and whose joint ids it
+// converts from any real to int (undefined beyond int's range: found by the scene fuzzer), are
+// blanked.
 #include <tiny_obj_loader.h>
 
 #include <algorithm>
@@ -79,6 +82,7 @@ struct ObjCounts {
     uint64_t triangles = 0;                              // after triangulation
     uint64_t groups = 0;                                 // o, g, usemtl lines
     bool bigFaces = false;                               // a face of more than 255 corners
+    bool skinWeights = false;                            // a vw line
 };
 
 ObjCounts countObj(std::string_view text) {
@@ -87,7 +91,10 @@ ObjCounts countObj(std::string_view text) {
         const std::string_view key = firstWord(line);
         if (key == "v") ++c.positions;
         else if (key == "vn") ++c.normals;
-        else if (key == "vt" || key == "vp" || key == "vw") ++c.texcoords;
+        else if (key == "vt" || key == "vp" || key == "vw") {
+            ++c.texcoords;
+            c.skinWeights = c.skinWeights || key == "vw";
+        }
         else if (key == "o" || key == "g" || key.substr(0, 6) == "usemtl") ++c.groups;
         else if (key == "f" || key == "l" || key == "p") {
             const uint64_t n = words(line).size() - 1;
@@ -99,13 +106,18 @@ ObjCounts countObj(std::string_view text) {
     return c;
 }
 
-// `text` with every face of more than 255 corners written as the triangle fan from its first
-// corner ("f a b c d ..." -> "f a b c", "f a c d", ...), corners kept word for word, so that
-// the library never sees a face it cannot count. Linear in the size of the text.
-std::string splitBigFaces(std::string_view text) {
+// `text` as the library may see it: every face of more than 255 corners written as the triangle
+// fan from its first corner ("f a b c d ..." -> "f a b c", "f a c d", ...), corners kept word for
+// word, so that it never sees a face it cannot count; every vw line left empty (the line's
+// number kept for its messages). Linear in the size of the text.
+std::string forLibrary(std::string_view text) {
     std::string out;
     out.reserve(text.size() * 2);
     forEachLine(text, [&](std::string_view line) {
+        if (firstWord(line) == "vw") {
+            out.append("\n");
+            return;
+        }
         if (firstWord(line) == "f") {
             const std::vector<std::string_view> w = words(line);
             if (w.size() - 1 > kMaxLibraryFaceCorners) {
@@ -281,7 +293,7 @@ Scene loadObj(SceneFiles& files, SceneBudget& budget) {
     std::string text = files.readScene();
     const ObjCounts counts = countObj(text);
     checkCounts(path, counts, budget.options());
-    if (counts.bigFaces) text = splitBigFaces(text);
+    if (counts.bigFaces || counts.skinWeights) text = forLibrary(text);
     std::istringstream stream(text);
     MtlReader mtl(files);
     tinyobj::attrib_t attrib;

@@ -154,6 +154,20 @@ TEST(SceneHostile, aMillionCornerFaceIsTriangulatedInLinearTime) {
     EXPECT_EQ(q.meshes[0].indices, (std::vector<uint32_t>{0, 1, 3, 1, 2, 3}));
 }
 
+// tinyobjloader's skin-weight lines (vw) convert joint ids from any real to int, undefined past
+// int's range (the scene fuzzer's find; its seed obj_skin_weights keeps it, since Debian's
+// library here is not instrumented); they are blanked before the library parses, and the rest
+// of the file loads as without them.
+TEST(SceneHostile, skinWeightLinesWithHugeJointIdsNeverReachTheParser) {
+    TempDir dir;
+    const std::string tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+    const Scene plain = loadScene(dir.write("plain.obj", tri + "f 1 2 3\n"));
+    const Scene s = loadScene(dir.write("vw.obj", tri + "vw 0 18446744073709551615 0.5 1e300 0.5\n  vw 1 -1e40 1\nf 1 2 3\n"));
+    ASSERT_EQ(s.meshes.size(), 1u);
+    EXPECT_EQ(s.meshes[0].positions, plain.meshes.at(0).positions);
+    EXPECT_EQ(s.meshes[0].indices, plain.meshes[0].indices);
+}
+
 TEST(SceneHostile, objCountsPastTheLimitsAreRefusedBeforeParsing) {
     TempDir dir;
     SceneLoadOptions small;
