@@ -324,9 +324,7 @@ RasterFrame RasterRenderer::Impl::frameConstants(const TapCounts& taps) const {
     fr.ground[1] = glm::vec4(glm::vec3(gt.bitangent), 0);
     fr.ground[2] = glm::vec4(glm::vec3(gt.normal), 0);
     fr.ground[3] = glm::vec4(glm::vec3(gt.irradiance), 0);
-    for (size_t k = 0; k < sunKernel.size() && k < 2 * std::size(fr.sunKernel); ++k)
-        (k % 2 ? fr.sunKernel[k / 2].z : fr.sunKernel[k / 2].x) = sunKernel[k].x,
-        (k % 2 ? fr.sunKernel[k / 2].w : fr.sunKernel[k / 2].y) = sunKernel[k].y;
+    std::copy_n(sunKernel.begin(), std::min(sunKernel.size(), std::size(fr.sunKernel)), fr.sunKernel);
     // Split-sum weight t = clamp(2 - 4 alpha / spacing) (shade.frag): 1 while the lobe (about
     // 2 alpha wide around the mirror direction) is at most half the lights' spacing, 0 from a
     // lobe as wide as the spacing on.

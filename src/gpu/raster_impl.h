@@ -97,7 +97,7 @@ struct RasterRenderer::Impl {
     void prepareSunShadows(int res);
     void recordSunPass(VkCommandBuffer cmd);
     std::vector<glm::mat4> sunClips;  // per sun layer, its fit (uploadLights)
-    std::vector<glm::vec2> sunKernel;  // per sun layer, its PCSS kernel (RasterFrame.sunKernel)
+    std::vector<glm::vec4> sunKernel;  // per sun layer, its PCSS kernel, as RasterFrame.sunKernel
     // incrementalShadows: the clip each sun layer was last drawn with (empty: none valid).
     std::vector<glm::mat4> sunLayerClip;
     int sunMapsDrawn = 0;
@@ -160,7 +160,7 @@ struct RasterRenderer::Impl {
     float hiDiscMax = 0;          // the largest HiLobe::extent among the lights (uploadLights)
     void setDiscTaps(bool loop);
     void appendSunKernel(const RasterShadow& r, const ShadowGroup& G, const std::vector<float>& hi,
-                         std::vector<glm::vec2>& out) const;
+                         std::vector<glm::vec4>& out) const;
     // The hard pipeline's counts for the concentrated loop: blocker search 8 taps; the filter is
     // the kernel's RASTER_HI_POINTS points (any filter count >= 2 turns it on).
     static constexpr int kMaxConcentratedMaps = int(RASTER_MAX_CONCENTRATED), kConcentratedBlockerTaps = 8,

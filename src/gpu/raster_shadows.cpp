@@ -224,6 +224,12 @@ static RasterShadow shadowRecord(const ShadowFit& fit, const glm::dvec3& directi
     return g;
 }
 
+// A light's weight in its sun map's source (the source's direction and radius, its kernel): its
+// L_hi energy where L_hi is most of its light (h >= 1/2, chooseConcentratedMaps), else 0.
+static double sunSourceWeight(float h, const Light& L) {
+    return h >= 0.5f ? std::max(double(h) * std::max(L.luminance, 0.0), 1e-30) : 0.0;
+}
+
 // The PCSS kernel of sun map record r (RasterFrame.sunKernel), from the L_hi points of group G's
 // lights holding L_hi (HiLobe::points, each light's weight its L_hi energy) taken together
 // (hiQuadrature). Why not a disc: the sun's pieces are not discs and the sun is not uniform; a
@@ -233,13 +239,13 @@ static RasterShadow shadowRecord(const ShadowFit& fit, const glm::dvec3& directi
 // so a blocker dz above the receiver in depth shades it from l at uv offset dz K(l), K(l) =
 // (row0 . l, row1 . l) / (2 (-row2 . l)); exact for a blocker at one depth (PCSS's assumption).
 void RasterRenderer::Impl::appendSunKernel(const RasterShadow& r, const ShadowGroup& G, const std::vector<float>& hi,
-                                           std::vector<glm::vec2>& out) const {
+                                           std::vector<glm::vec4>& out) const {
     const glm::dvec3 r0(r.clipRow0), r1(r.clipRow1), r2(r.clipRow2);
     std::vector<WeightedPoint> pts;
     for (int k : G.members) {
-        if (hi[size_t(k)] < 0.5f) continue;
         const Light& L = lights[size_t(k)];
-        const double w = std::max(double(hi[size_t(k)]) * std::max(L.luminance, 0.0), 1e-30) / kHiPoints;
+        const double w = sunSourceWeight(hi[size_t(k)], L) / kHiPoints;
+        if (w == 0) continue;
         const HiLobe& lobe = size_t(k) < hiLobes.size() ? hiLobes[size_t(k)] : HiLobe{};
         for (const glm::vec3& p : lobe.points) {
             const glm::dvec3 l = glm::length(p) > 0.0f ? glm::dvec3(p) : glm::normalize(L.direction);
@@ -248,8 +254,8 @@ void RasterRenderer::Impl::appendSunKernel(const RasterShadow& r, const ShadowGr
         }
     }
     const PlaneQuadrature q = hiQuadrature(std::move(pts));
-    for (int k = 0; k < RASTER_HI_POINTS; ++k)
-        out.push_back(size_t(k) < q.points.size() ? glm::vec2(q.points[size_t(k)]) : glm::vec2(0.0f));
+    auto point = [&](int k) { return size_t(k) < q.points.size() ? glm::vec2(q.points[size_t(k)]) : glm::vec2(0.0f); };
+    for (int k = 0; k < RASTER_HI_POINTS; k += 2) out.push_back(glm::vec4(point(k), point(k + 1)));  // two per vec4
 }
 
 void RasterRenderer::Impl::uploadLights() {
@@ -296,10 +302,9 @@ void RasterRenderer::Impl::uploadLights() {
             std::vector<glm::dvec3> d;
             std::vector<double> w, r;
             for (int k : G.members)
-                if (hi[size_t(k)] >= 0.5f) {
-                    const Light& L = lights[size_t(k)];
-                    d.push_back(glm::normalize(L.direction));
-                    w.push_back(std::max(double(hi[size_t(k)]) * std::max(L.luminance, 0.0), 1e-30));
+                if (const double wk = sunSourceWeight(hi[size_t(k)], lights[size_t(k)]); wk > 0) {
+                    d.push_back(glm::normalize(lights[size_t(k)].direction));
+                    w.push_back(wk);
                     r.push_back(size_t(k) < hiRadius.size() ? double(hiRadius[size_t(k)]) : 0.0);
                 }
             hiSource[i] = combineSources(d, w, r);
