@@ -13,15 +13,36 @@
 // such that lights * (1 + blocker + filter taps) stays below 60000 (tapsFor(),
 // core/scene/shadow_setup.h), and the light count is at most maxImageArrayLayers.
 layout(set = 0, binding = 0, std140) uniform FrameBlock { RasterFrame frame; };
-layout(set = 0, binding = 1, std430) readonly buffer LightBlock { RasterLight lights[]; };
-layout(set = 0, binding = 5, std430) readonly buffer ShadowBlock { RasterShadow shadowMaps[]; };
+// The light records (RasterLight), the shadow records (RasterShadow) and, per draw, the maps to
+// loop over (RasterMaterial.maps: blocks of [lookups, lit, indices...]; the ground's draw has one
+// block per tile, core/scene/ground_tiles.h), as uniform texel buffers of 32-bit unsigned texels,
+// floats as their bits: field f of record r is texel r * RASTER_*_TEXELS + f (raster_layout.h).
+// Not storage buffers: Mesa 22.3's llvmpipe loads one at an index it cannot prove uniform (a loop
+// counter, or anything loaded) with a loop over the vector's 8 lanes that inserts each lane's
+// value through the stack, a failed store-to-load forward per lane and component (77 % of the
+// shading pass's samples, by perf on an AMD EPYC); a texel fetch gathers. Measured, viewer
+// 1280x720 at 1/2 resolution, 64 lights, hard: shading 350 -> 70 ms (a uniform buffer: 100 ms,
+// and at most 64 KiB).
+layout(set = 0, binding = 1) uniform usamplerBuffer lightTexels;
+layout(set = 0, binding = 5) uniform usamplerBuffer shadowTexels;
+layout(set = 0, binding = 8) uniform usamplerBuffer mapListTexels;
+vec4 lightField(uint i, int f) { return uintBitsToFloat(texelFetch(lightTexels, int(i) * RASTER_LIGHT_TEXELS + f)); }
+vec4 lightDirection(uint i) { return lightField(i, 0); }
+vec4 lightRgb(uint i) { return lightField(i, 1); }
+vec4 lightHiPoint(uint i, int k) { return lightField(i, 2 + k); }
+uvec4 shadowField(uint i, int f) { return texelFetch(shadowTexels, int(i) * RASTER_SHADOW_TEXELS + f); }
+vec4 shadowRow0(uint i) { return uintBitsToFloat(shadowField(i, 0)); }
+vec4 shadowRow1(uint i) { return uintBitsToFloat(shadowField(i, 1)); }
+vec4 shadowRow2(uint i) { return uintBitsToFloat(shadowField(i, 2)); }
+vec4 shadowDirection(uint i) { return uintBitsToFloat(shadowField(i, 3)); }
+vec4 shadowPenumbra(uint i) { return uintBitsToFloat(shadowField(i, 4)); }
+vec4 shadowTexel(uint i) { return uintBitsToFloat(shadowField(i, 5)); }
+uvec4 shadowRange(uint i) { return shadowField(i, 6); }
+uint mapList(uint k) { return texelFetch(mapListTexels, int(k)).r; }
 layout(set = 0, binding = 2) uniform sampler2DArray shadowDepth;         // raw depth, nearest
 layout(set = 0, binding = 3) uniform sampler2DArrayShadow shadowCompare; // LESS_OR_EQUAL, bilinear
 layout(set = 0, binding = 6) uniform sampler2D brdfLut;      // split_sum.h: (A, B) over (n.v, roughness)
 layout(set = 0, binding = 7) uniform sampler2D prefiltered;  // split_sum.h: L_lo, mip k at roughness k / (levels - 1)
-// Per draw, the maps to loop over (RasterMaterial.maps): blocks of [lookups, lit, indices...];
-// the ground's draw has one block per tile (core/scene/ground_tiles.h).
-layout(set = 0, binding = 8, std430) readonly buffer MapLists { uint mapLists[]; };
 // The concentrated part's maps again, finer (gpu/raster_impl.h sunShadow): record counts.x + s,
 // layer range.z, for the concentrated loop.
 layout(set = 0, binding = 9) uniform sampler2DArray sunDepth;
@@ -116,12 +137,12 @@ vec2 rotated(vec2 t, vec2 cs) { return vec2(cs.x * t.x - cs.y * t.y, cs.y * t.x 
 // Hard-shadow visibility of light i (one bilinear 2x2 PCF tap): no bounds test (outside the map the sampler's border depth 1 lights the receiver, and the depth
 // range covers the whole scene), the same receiver-plane bias as the soft path.
 float hardVisibility(uint i, vec3 p, vec3 ng, float nlg) {
-    const vec4 row0 = shadowMaps[i].clipRow0, row1 = shadowMaps[i].clipRow1, row2 = shadowMaps[i].clipRow2;
-    const vec4 texel = shadowMaps[i].texel;
+    const vec4 row0 = shadowRow0(i), row1 = shadowRow1(i), row2 = shadowRow2(i);
+    const vec4 texel = shadowTexel(i);
     const vec4 q = vec4(p + ng * (max(texel.x, texel.y) * sqrt(max(1.0 - nlg * nlg, 0.0))), 1.0);
     const vec3 c = vec3(dot(row0, q), dot(row1, q), dot(row2, q));
     const vec2 slope = vec2(dot(ng, row0.xyz) * texel.z, dot(ng, row1.xyz) * texel.w) / max(nlg, 0.05);
-    const float bias = frame.shadow.z * (abs(slope.x) + abs(slope.y)) + shadowMaps[i].direction.w;
+    const float bias = frame.shadow.z * (abs(slope.x) + abs(slope.y)) + shadowDirection(i).w;
     return texture(shadowCompare, vec4(c.xy * 0.5 + 0.5, float(i), c.z - bias));
 }
 
@@ -132,17 +153,17 @@ float hardVisibility(uint i, vec3 p, vec3 ng, float nlg) {
 float groundVisibility(uint g) {
     const uint r = uint(frame.ground[0].w) + g;
     const vec4 q = vec4(worldPos, 1.0);
-    return texture(shadowCompare, vec4(dot(shadowMaps[r].clipRow0, q), dot(shadowMaps[r].clipRow1, q), float(g),
-                                       dot(shadowMaps[r].clipRow2, q)));
+    return texture(shadowCompare, vec4(dot(shadowRow0(r), q), dot(shadowRow1(r), q), float(g),
+                                       dot(shadowRow2(r), q)));
 }
 
 // Visibility from map record i (an ordinary map, layer i, or with sun a sun map, layer range.z)
 // of point p with geometric normal ng (facing the viewer and the light, nlg = ng . l > 0); cs
 // rotates this pixel's tap disks.
 float visibility(bool sun, uint i, vec3 p, vec3 ng, float nlg, vec2 cs, int nb, int np) {
-    const float layer = sun ? float(shadowMaps[i].range.z) : float(i);
-    const vec4 row0 = shadowMaps[i].clipRow0, row1 = shadowMaps[i].clipRow1, row2 = shadowMaps[i].clipRow2;
-    const vec4 texel = shadowMaps[i].texel;
+    const float layer = sun ? float(shadowRange(i).z) : float(i);
+    const vec4 row0 = shadowRow0(i), row1 = shadowRow1(i), row2 = shadowRow2(i);
+    const vec4 texel = shadowTexel(i);
     // Normal offset: look up from a point one texel off the surface, scaled by sin(angle to the
     // light). For grazing lights the surface covers a sliver of the map and its own depth varies
     // by many units per texel, so no depth bias alone separates it from itself; stepping along
@@ -158,9 +179,9 @@ float visibility(bool sun, uint i, vec3 p, vec3 ng, float nlg, vec2 cs, int nb, 
     const vec2 slope = vec2(dot(ng, row0.xyz) * texel.z, dot(ng, row1.xyz) * texel.w) / max(nlg, 0.05);
     // Slope-scaled bias: the 2x2 footprint's texel centres lie up to one texel from the tap in
     // each axis; plus a constant for the depth quantisation and the caster's own rasterisation.
-    const float bias = frame.shadow.z * (abs(slope.x) + abs(slope.y)) + shadowMaps[i].direction.w;
+    const float bias = frame.shadow.z * (abs(slope.x) + abs(slope.y)) + shadowDirection(i).w;
 
-    const float penumbraPerDepth = shadowMaps[i].penumbra.x;
+    const float penumbraPerDepth = shadowPenumbra(i).x;
     if (penumbraPerDepth <= 0.0 || np < 2)
         return pcfTap(sun, uv, layer, z, slope, bias, vec2(0.0));
 
@@ -222,7 +243,7 @@ float visibility(bool sun, uint i, vec3 p, vec3 ng, float nlg, vec2 cs, int nb, 
 vec3 discGgx(uint i, Lobe lobe, vec3 ns, vec3 ng, vec3 v, int taps) {
     vec3 sum = vec3(0.0);
     for (int k = 0; k < taps; ++k) {
-        const vec3 lk = lights[i].hiPoints[k].xyz;
+        const vec3 lk = lightHiPoint(i, k).xyz;
         const float nlk = dot(ns, lk);
         if (nlk > 0.0 && dot(ng, lk) > 0.0) sum += ggxCos(lobe, ns, v, lk, nlk);
     }
@@ -235,10 +256,10 @@ vec3 discGgx(uint i, Lobe lobe, vec3 ns, vec3 ng, vec3 v, int taps) {
 // through the surface) or the shading normal's. discTaps > 0: L_hi's GGX term over its disc
 // (discGgx; a trip count per draw, material.metallic.z, so that only narrow lobes pay).
 void addLightTerms(uint i, Lobe lobe, vec3 ns, vec3 ng, vec3 v, int discTaps, inout vec3 irr, inout vec3 hi, inout vec3 lo) {
-    const vec3 l = lights[i].direction.xyz;
+    const vec3 l = lightDirection(i).xyz;
     const float nl = dot(ns, l);
     if (dot(ng, l) <= 0.0 || nl <= 0.0) return;
-    const vec4 rgbh = lights[i].rgb;
+    const vec4 rgbh = lightRgb(i);
     irr += nl * rgbh.rgb;
     const vec3 s = ggxCos(lobe, ns, v, l, nl) * rgbh.rgb;
     hi += (discTaps > 0 ? discGgx(i, lobe, ns, ng, v, discTaps) * rgbh.rgb : s) * rgbh.w;
@@ -266,7 +287,7 @@ void addMap(uint g, uint rec, bool lookup, bool soft, Lobe lobe, vec3 ns, vec3 n
     if (kOneLightPerMap) {
         addLightTerms(g, lobe, ns, ng, v, discTaps, irr, hi, lo);
     } else {
-        const uint first = shadowMaps[g].range.x, end = first + shadowMaps[g].range.y;
+        const uint first = shadowRange(g).x, end = first + shadowRange(g).y;
         for (uint i = first; i < end; ++i) addLightTerms(i, lobe, ns, ng, v, discTaps, irr, hi, lo);
     }
     const float d = dot(irr, Y);
@@ -286,7 +307,7 @@ void addMap(uint g, uint rec, bool lookup, bool soft, Lobe lobe, vec3 ns, vec3 n
         // map's looking along its lights' L_hi). A group whose mean direction is below this
         // receiver's horizon while some of its lights are above cannot see the receiver's side
         // in its map: those lights graze it (small n.l) and count as unshadowed.
-        const float nlg = dot(ng, shadowMaps[soft ? rec : g].direction.xyz);
+        const float nlg = dot(ng, shadowDirection(soft ? rec : g).xyz);
         if (lookup && shadows && nlg > 0.0 && d > 0.0)
             vis = soft ? visibility(true, rec, worldPos, ng, nlg, cs, int(frame.counts.y), int(frame.counts.z))
                   : kSoftShadows ? visibility(false, g, worldPos, ng, nlg, cs, int(frame.counts.y), int(frame.counts.z))
@@ -349,7 +370,7 @@ void main() {
     const uint at = block * material.maps.w;
     // The ground with its table: no loop over its lit maps (below).
     const bool groundTable = kGroundDraw && material.maps.y == 2u;
-    const uint lookups = mapLists[at], lit = kGroundDraw && !groundTable ? mapLists[at + 1u] : 0u;
+    const uint lookups = mapList(at), lit = kGroundDraw && !groundTable ? mapList(at + 1u) : 0u;
     Sums sums = Sums(vec3(0.0), vec3(0.0), vec3(0.0), vec3(0.0), vec3(0.0), vec3(0.0));
     // The tap disks turn by the golden angle from one looked-up map to the next, so that the
     // maps' sampling patterns do not line up. A rotation carried along the loop: computing each
@@ -370,7 +391,7 @@ void main() {
     uint b0 = 0u, b1 = 0u;
     const uint nc = cull ? min(lookups, 64u) : 0u;
     for (uint k = 0u; k < nc; ++k) {
-        const vec3 l = lights[mapLists[at + 2u + k]].direction.xyz;
+        const vec3 l = lightDirection(mapList(at + 2u + k)).xyz;
         const uint bit = dot(ng, l) > 0.0 && dot(ns, l) > 0.0 ? 1u : 0u;
         b0 |= k < 32u ? bit << k : 0u;
         b1 |= k >= 32u ? bit << (k - 32u) : 0u;
@@ -379,14 +400,14 @@ void main() {
         const uint k = b0 != 0u ? uint(findLSB(b0)) : 32u + uint(findLSB(b1));
         if (b0 != 0u) b0 &= b0 - 1u; else b1 &= b1 - 1u;
         cs = rotated(cs, golden);
-        addMap(mapLists[at + 2u + k], mapLists[at + 2u + k], true, false, lobe, ns, ng, v, shadows, cs, sums);
+        addMap(mapList(at + 2u + k), mapList(at + 2u + k), true, false, lobe, ns, ng, v, shadows, cs, sums);
     }
     for (uint k = nc; k < lookups; ++k) {
         cs = rotated(cs, golden);
-        addMap(mapLists[at + 2u + k], mapLists[at + 2u + k], true, false, lobe, ns, ng, v, shadows, cs, sums);
+        addMap(mapList(at + 2u + k), mapList(at + 2u + k), true, false, lobe, ns, ng, v, shadows, cs, sums);
     }
     for (uint k = 0u; k < lit; ++k)
-        addMap(mapLists[at + 2u + lookups + k], 0u, false, false, lobe, ns, ng, v, shadows, cs0, sums);
+        addMap(mapList(at + 2u + lookups + k), 0u, false, false, lobe, ns, ng, v, shadows, cs0, sums);
     // The lit maps' terms as the table's sum over the lit and looked-up maps less the looked-up
     // maps' unshadowed terms (all that the sums hold so far); clamped at 0 against the
     // cancellation's rounding.

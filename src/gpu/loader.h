@@ -42,6 +42,8 @@
     X(vkQueueWaitIdle)                      \
     X(vkCreateBuffer)                       \
     X(vkDestroyBuffer)                      \
+    X(vkCreateBufferView)                   \
+    X(vkDestroyBufferView)                  \
     X(vkGetBufferMemoryRequirements)        \
     X(vkGetBufferDeviceAddress)             \
     X(vkAllocateMemory)                     \

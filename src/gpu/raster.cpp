@@ -40,7 +40,7 @@ void RasterRenderer::Impl::init() {
         throw std::invalid_argument("multisample count must be 1, 2, 4 or 8");
     pipes = createRasterPipelines(ctx, samples);
     const VkDescriptorPoolSize sizes[] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1},
-                                          {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 3},
+                                          {VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, 3},
                                           {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 8}};
     VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     pi.maxSets = 1;
@@ -107,14 +107,11 @@ void RasterRenderer::Impl::prepareTargets() {
 void RasterRenderer::Impl::updateDescriptors() {
     if (!descriptorsDirty) return;
     VkDescriptorBufferInfo frame{frameUbo->buffer, 0, sizeof(RasterFrame)};
-    VkDescriptorBufferInfo light{lightBuffer->buffer, 0, VK_WHOLE_SIZE};
-    VkDescriptorBufferInfo shadowInfo{shadowBuffer->buffer, 0, VK_WHOLE_SIZE};
     VkDescriptorImageInfo raw{pipes.depthRaw, shadow->view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
     VkDescriptorImageInfo cmp{pipes.depthCompare, shadow->view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
     VkDescriptorImageInfo tex{pipes.env, env->view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
     VkDescriptorImageInfo lut{pipes.lut, brdfLut->view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
     VkDescriptorImageInfo pre{pipes.prefiltered, prefiltered->view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-    VkDescriptorBufferInfo lists{mapLists->buffer, 0, VK_WHOLE_SIZE};
     // Until the sun array exists (or where it does not fit), the ordinary maps stand in.
     const VkImageView sunView = sunRes && sunShadow ? sunShadow->view : shadow->view;
     VkDescriptorImageInfo sunRaw{pipes.depthRaw, sunView, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
@@ -122,7 +119,7 @@ void RasterRenderer::Impl::updateDescriptors() {
     VkDescriptorImageInfo ground{pipes.lut, groundLit->view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
     VkWriteDescriptorSet w[12];
     auto write = [&](uint32_t binding, VkDescriptorType type, const VkDescriptorBufferInfo* buffer,
-                     const VkDescriptorImageInfo* image) {
+                     const VkDescriptorImageInfo* image, const VkBufferView* texels = nullptr) {
         w[binding] = VkWriteDescriptorSet{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
         w[binding].dstSet = set;
         w[binding].dstBinding = binding;
@@ -130,16 +127,17 @@ void RasterRenderer::Impl::updateDescriptors() {
         w[binding].descriptorType = type;
         w[binding].pBufferInfo = buffer;
         w[binding].pImageInfo = image;
+        w[binding].pTexelBufferView = texels;
     };
     write(kBindFrame, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, &frame, nullptr);
-    write(kBindLights, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, &light, nullptr);
+    write(kBindLights, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, nullptr, nullptr, &lightBuffer->view);
     write(kBindShadowDepth, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, nullptr, &raw);
     write(kBindShadowCompare, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, nullptr, &cmp);
     write(kBindEnv, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, nullptr, &tex);
     write(kBindBrdfLut, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, nullptr, &lut);
     write(kBindPrefiltered, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, nullptr, &pre);
-    write(kBindShadows, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, &shadowInfo, nullptr);
-    write(kBindMapLists, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, &lists, nullptr);
+    write(kBindShadows, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, nullptr, nullptr, &shadowBuffer->view);
+    write(kBindMapLists, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, nullptr, nullptr, &mapLists->view);
     write(kBindSunDepth, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, nullptr, &sunRaw);
     write(kBindSunCompare, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, nullptr, &sunCmp);
     write(kBindGroundLit, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, nullptr, &ground);
@@ -168,7 +166,7 @@ void RasterRenderer::Impl::uploadMapLists(double reachTexels, const std::vector<
     const uint64_t listBytes = (tileCount + 1) * stride * sizeof(uint32_t);
     const uint64_t tests = tileCount * maps * std::min<uint64_t>(groundInput.casters.size(), kMaxGroundCasters);
     const bool tiles = opt.groundTiles && groundDraw >= 0 && opt.shadows &&
-                       listBytes <= std::min<uint64_t>(64u << 20, ctx.props.limits.maxStorageBufferRange / 2) &&
+                       listBytes <= std::min<uint64_t>(64u << 20, uint64_t(ctx.props.limits.maxTexelBufferElements) * 4 / 2) &&
                        tests <= 20'000'000;
     if (tiles) {
         groundInput.camera = camera;
@@ -208,9 +206,10 @@ void RasterRenderer::Impl::uploadMapLists(double reachTexels, const std::vector<
     if (!mapLists->buffer || mapLists->size < bytes) {
         vkDeviceWaitIdle(ctx.device);
         mapLists.reset();
-        // Room to grow (a larger window), within what one storage descriptor may span.
-        const size_t room = std::min<size_t>(std::max<size_t>(bytes * 2, 4096), std::max<size_t>(bytes, ctx.props.limits.maxStorageBufferRange));
-        mapLists = OwnedBuffer(ctx, createBuffer(ctx, room, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::Upload));
+        // Room to grow (a larger window), within what one texel buffer may span.
+        const size_t room = std::min<size_t>(std::max<size_t>(bytes * 2, 4096),
+                                             std::max<size_t>(bytes, size_t(ctx.props.limits.maxTexelBufferElements) * 4));
+        mapLists = OwnedBuffer(ctx, createTexelBuffer(ctx, room, VK_FORMAT_R32_UINT, 4, 0, MemoryUse::Upload));
         descriptorsDirty = true;
     }
     uploadToBuffer(ctx, mapLists.get(), data.data(), bytes);

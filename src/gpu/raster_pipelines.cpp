@@ -99,14 +99,14 @@ RasterPipelines createRasterPipelines(Context& ctx, VkSampleCountFlagBits sample
         const VkShaderStageFlags frag = VK_SHADER_STAGE_FRAGMENT_BIT;
         const VkDescriptorSetLayoutBinding b[] = {
             {kBindFrame, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT | frag, nullptr},
-            {kBindLights, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, frag, nullptr},
+            {kBindLights, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, 1, frag, nullptr},
             {kBindShadowDepth, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, frag, nullptr},
             {kBindShadowCompare, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, frag, nullptr},
             {kBindEnv, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, frag, nullptr},
-            {kBindShadows, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, frag, nullptr},
+            {kBindShadows, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, 1, frag, nullptr},
             {kBindBrdfLut, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, frag, nullptr},
             {kBindPrefiltered, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, frag, nullptr},
-            {kBindMapLists, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, frag, nullptr},
+            {kBindMapLists, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, 1, frag, nullptr},
             {kBindSunDepth, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, frag, nullptr},
             {kBindSunCompare, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, frag, nullptr},
             {kBindGroundLit, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, frag, nullptr},

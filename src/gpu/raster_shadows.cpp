@@ -351,8 +351,8 @@ void RasterRenderer::Impl::uploadLights() {
         if (!b->buffer || b->size < bytes) {
             vkDeviceWaitIdle(ctx.device);
             b.reset();
-            b = OwnedBuffer(ctx, createBuffer(ctx, bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
-                                              MemoryUse::Device));
+            b = OwnedBuffer(ctx, createTexelBuffer(ctx, bytes, VK_FORMAT_R32G32B32A32_UINT, 16, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                                   MemoryUse::Device));
             descriptorsDirty = true;
         }
         uploadToBuffer(ctx, b.get(), data, bytes);

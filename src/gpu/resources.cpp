@@ -108,7 +108,29 @@ Buffer createBuffer(Context& ctx, VkDeviceSize size, VkBufferUsageFlags usage, M
     return b;
 }
 
+Buffer createTexelBuffer(Context& ctx, VkDeviceSize size, VkFormat format, uint32_t texelBytes, VkBufferUsageFlags usage,
+                         MemoryUse use) {
+    const VkDeviceSize texels = (std::max<VkDeviceSize>(size, 16) + texelBytes - 1) / texelBytes;
+    if (texels > ctx.props.limits.maxTexelBufferElements)
+        throw VulkanError("texel buffer of " + std::to_string(texels) + " texels exceeds the device's maxTexelBufferElements (" +
+                              std::to_string(ctx.props.limits.maxTexelBufferElements) + ")",
+                          VK_ERROR_OUT_OF_DEVICE_MEMORY);
+    Buffer b = createBuffer(ctx, texels * texelBytes, usage | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT, use);
+    b.size = size;
+    VkBufferViewCreateInfo vi{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
+    vi.buffer = b.buffer;
+    vi.format = format;
+    vi.range = VK_WHOLE_SIZE;
+    const VkResult r = vkCreateBufferView(ctx.device, &vi, nullptr, &b.view);
+    if (r != VK_SUCCESS) {
+        destroyBuffer(ctx, b);
+        VK_CHECK(r);
+    }
+    return b;
+}
+
 void destroyBuffer(Context& ctx, Buffer& b) {
+    if (b.view) vkDestroyBufferView(ctx.device, b.view, nullptr);
     if (b.buffer) vkDestroyBuffer(ctx.device, b.buffer, nullptr);
     if (b.memory) {
         vkFreeMemory(ctx.device, b.memory, nullptr);

@@ -23,12 +23,22 @@ struct Buffer {
     bool coherent = false;
     uint32_t heap = 0;
     VkDeviceSize allocSize = 0;  // what heapUsed was charged
+    VkBufferView view = VK_NULL_HANDLE;  // createTexelBuffer's view of all of it
 };
 
 // Throws VulkanError (VK_ERROR_OUT_OF_DEVICE_MEMORY) if the allocation would exceed the heap
 // budget (heapBudgetFraction of the heap size) or maxMemoryAllocationSize.
 Buffer createBuffer(Context& ctx, VkDeviceSize size, VkBufferUsageFlags usage, MemoryUse use);
 void destroyBuffer(Context& ctx, Buffer& b);
+
+// A buffer that shaders read as one uniform texel buffer of `format` (texelBytes per texel):
+// createBuffer with VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT added, and Buffer::view over all of
+// it (destroyBuffer frees both). Why: Mesa 22.3's llvmpipe loads a storage buffer at an index
+// it cannot prove uniform with a loop over the vector's lanes that inserts each lane's value
+// through the stack (a failed store-to-load forward per lane and component), where a texel
+// fetch gathers; see shaders/shade.frag. Throws VulkanError past maxTexelBufferElements.
+Buffer createTexelBuffer(Context& ctx, VkDeviceSize size, VkFormat format, uint32_t texelBytes, VkBufferUsageFlags usage,
+                         MemoryUse use);
 
 // Bytes still available in the heap a Device buffer would come from, under our budget.
 VkDeviceSize deviceBudgetLeft(const Context& ctx);

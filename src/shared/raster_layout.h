@@ -23,6 +23,7 @@
 #define RASTER_GROUND_TILE 16u
 
 #ifdef __cplusplus
+#include <cstddef>
 #include <glm/mat4x4.hpp>
 #include <glm/vec4.hpp>
 namespace envlight::gpu {
@@ -69,6 +70,12 @@ struct RasterFrame {
     vec4 sunKernel[RASTER_MAX_CONCENTRATED * RASTER_HI_POINTS / 2];
 };
 
+// The shading pass reads the light records, the shadow records and the map lists as uniform
+// texel buffers of 32-bit unsigned texels (uvec4 per record field, floats as their bits:
+// gpu/resources.h createTexelBuffer says why): record r's field f is texel r * stride + f.
+#define RASTER_LIGHT_TEXELS (2 + RASTER_HI_POINTS)
+#define RASTER_SHADOW_TEXELS 7
+
 // One directional light (std430): its BRDF term. Lights are stored group by group (RasterShadow.range).
 struct RasterLight {
     vec4 direction;  // xyz: unit, toward the light
@@ -110,8 +117,12 @@ struct RasterMaterial {
 
 #ifdef __cplusplus
 static_assert(sizeof(RasterFrame) == 304 + 16 * RASTER_MAX_TAPS + 8 * RASTER_MAX_CONCENTRATED * RASTER_HI_POINTS, "RasterFrame layout");
-static_assert(sizeof(RasterLight) == 32 + 16 * RASTER_HI_POINTS, "RasterLight layout");
-static_assert(sizeof(RasterShadow) == 112, "RasterShadow layout");
+static_assert(sizeof(RasterLight) == 16 * RASTER_LIGHT_TEXELS, "RasterLight layout");
+static_assert(offsetof(RasterLight, rgb) == 16 && offsetof(RasterLight, hiPoints) == 32, "RasterLight texels");
+static_assert(sizeof(RasterShadow) == 16 * RASTER_SHADOW_TEXELS, "RasterShadow layout");
+static_assert(offsetof(RasterShadow, direction) == 48 && offsetof(RasterShadow, penumbra) == 64 &&
+                  offsetof(RasterShadow, texel) == 80 && offsetof(RasterShadow, range) == 96,
+              "RasterShadow texels");
 static_assert(sizeof(RasterMaterial) == 48, "RasterMaterial layout");
 }  // namespace envlight::gpu
 #endif
