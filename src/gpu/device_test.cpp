@@ -52,6 +52,26 @@ TEST_F(VulkanResources, allocationBeyondHeapBudgetIsRefusedNotOvercommitted) {
     EXPECT_GT(deviceBudgetLeft(ctx()), chunk);  // freed memory is returned to the budget
 }
 
+TEST_F(VulkanResources, texelBuffersHaveAViewAndAreRefusedPastMaxTexelBufferElementsBeforeAllocating) {
+    const VkDeviceSize before = deviceBudgetLeft(ctx());
+    {
+        OwnedBuffer b(ctx(), createTexelBuffer(ctx(), 1000, VK_FORMAT_R32G32B32A32_UINT, 16, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                               MemoryUse::Device));
+        EXPECT_NE(b->view, VkBufferView(VK_NULL_HANDLE));
+        EXPECT_EQ(b->size, 1000u);  // what was asked for, though the buffer holds whole texels
+        EXPECT_LT(deviceBudgetLeft(ctx()), before);
+    }
+    EXPECT_EQ(deviceBudgetLeft(ctx()), before);  // the view and the buffer went together
+    const VkDeviceSize limit = ctx().props.limits.maxTexelBufferElements;
+    try {
+        createTexelBuffer(ctx(), (limit + 1) * 4, VK_FORMAT_R32_UINT, 4, 0, MemoryUse::Device);
+        ADD_FAILURE() << "a texel buffer past maxTexelBufferElements was made";
+    } catch (const VulkanError& e) {
+        EXPECT_NE(std::string(e.what()).find("maxTexelBufferElements"), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(deviceBudgetLeft(ctx()), before);
+}
+
 TEST_F(VulkanResources, uploadAndReadbackRoundTrip) {
     std::vector<uint32_t> data(100000);
     for (size_t i = 0; i < data.size(); ++i) data[i] = uint32_t(i * 2654435761u);

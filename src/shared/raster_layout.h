@@ -76,7 +76,7 @@ struct RasterFrame {
 #define RASTER_LIGHT_TEXELS (2 + RASTER_HI_POINTS)
 #define RASTER_SHADOW_TEXELS 7
 
-// One directional light (std430): its BRDF term. Lights are stored group by group (RasterShadow.range).
+// One directional light (RASTER_LIGHT_TEXELS texels): its BRDF term. Lights are stored group by group (RasterShadow.range).
 struct RasterLight {
     vec4 direction;  // xyz: unit, toward the light
     vec4 rgb;        // xyz: irradiance at normal incidence; w: h, L_hi's share of it (core/scene/split_sum.h)
@@ -87,7 +87,8 @@ struct RasterLight {
 };
 
 // One shadow map (layer = index) and the lights that take their visibility from it: one light,
-// or a group of lights with nearby directions (core/scene/shadow_groups.h). std430.
+// or a group of lights with nearby directions (core/scene/shadow_groups.h); RASTER_SHADOW_TEXELS
+// texels.
 struct RasterShadow {
     vec4 clipRow0;   // world -> light clip x in [-1, 1] (map u = x / 2 + 1/2) ...
     vec4 clipRow1;   // ... y (map v) ...
