@@ -185,10 +185,11 @@ float visibility(bool sun, uint i, vec3 p, vec3 ng, float nlg, vec2 cs, int nb, 
     if (penumbraPerDepth <= 0.0 || np < 2)
         return pcfTap(sun, uv, layer, z, slope, bias, vec2(0.0));
 
-    // PCSS. Blocker search over the widest penumbra any occluder between the map's near plane
-    // and the receiver could cast: z x range x tan(a) world units.
+    // PCSS. Blocker search over the widest penumbra any occluder between the map's nearest
+    // occluder depth (penumbra.y: nothing drawn into the map lies nearer the light) and the
+    // receiver could cast: (z - near) x range x tan(a) world units.
     const float maxR = sun ? frame.sunShadow.y : frame.shadow.y;
-    const vec2 searchR = min(vec2(z * penumbraPerDepth) / texel.xy, vec2(maxR));
+    const vec2 searchR = min(vec2(max(z - shadowPenumbra(i).y, 0.0) * penumbraPerDepth) / texel.xy, vec2(maxR));
     float blockerSum = 0.0;
     int blockers = 0;
     for (int k = 0; k < nb; ++k) {

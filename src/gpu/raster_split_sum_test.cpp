@@ -287,8 +287,9 @@ TEST_F(SplitSumRender, narrowLobeReflectsTheSunsDiscNotItsCentre) {
 }
 
 // The sun's penumbra on the ground beside a box against the disc's exact visibility. A black map
-// but for a disc sun of radius 0.03 rad (all of it L_hi: every map is a sun map), cut into
-// `count` lights, at most `groups` maps (0: one per light), a Lambert ground and a box 1 high,
+// but for a disc sun of radius 0.03 rad toward towardSun (all of it L_hi: every map is a sun
+// map), cut into `count` lights, at most `groups` maps (0: one per light), a Lambert ground
+// square of half-side `ground` and a box 1 high,
 // seen from above; hard shadows (the sun's PCSS in the concentrated loop). Per ground pixel the
 // exact visibility is the fraction of the sun's pixels (weighted by L dOmega n.l) whose ray
 // misses the box; the render's is the pixel over the fully lit ground's level. rms: over the
@@ -298,14 +299,15 @@ struct SunPenumbra {
     int pixels = 0;
     RasterStats stats;
 };
-SunPenumbra sunPenumbraError(Context& ctx, int count, int groups, bool sunMaps) {
-    const glm::dvec3 sun = glm::normalize(glm::dvec3(0.4, 0.8, 0.3));
+SunPenumbra sunPenumbraError(Context& ctx, int count, int groups, bool sunMaps, glm::dvec3 towardSun = {0.4, 0.8, 0.3},
+                             float ground = 4.0f) {
+    const glm::dvec3 sun = glm::normalize(towardSun);
     std::vector<std::pair<glm::dvec3, double>> sunPixels;  // direction, L dOmega
     const EnvMap map = discSunMap(sun, 0.03, sunPixels);
     for (auto& [d, w] : sunPixels) w *= d.y;  // x n.l on the ground
     const std::vector<Light> lights = lightsOf(map, count);
     const glm::dvec3 lo(-0.5, 0, -0.5), hi(0.5, 1, 0.5);
-    const Scene scene = sceneOf({square({0, 0, 0}, {0, 1, 0}, 4.0f), box(glm::vec3(lo), glm::vec3(hi))},
+    const Scene scene = sceneOf({square({0, 0, 0}, {0, 1, 0}, ground), box(glm::vec3(lo), glm::vec3(hi))},
                                 Material{glm::vec3(0.8f), 1.0f, 0.0f, 0.0f});
     const Camera cam = lookAt({0, 8, 0.01}, {0, 0, 0}, 128, 128, 40);
     RasterOptions ro;
@@ -363,6 +365,24 @@ TEST_F(SplitSumRender, sunsShadowComesFromTheFinerSunMapsAndFollowsTheDiscsVisib
 // penumbra must still be the disc's, not that of its largest piece: within 0.025 (measured
 // 0.018; with PCSS's disc kernel 0.029 for the pieces' radius taken together, 0.042 for the
 // largest piece's, as before).
+// Under a low sun (elevation 27 degrees) the box's long shadow still follows the disc's
+// visibility, whatever the ground's extent: PCSS's blocker search starts at the nearest depth of
+// anything drawn into the map (RasterShadow.penumbra.y), not at the map's near plane, which a
+// wide ground pulls far toward the light. Searching from the near plane, the search found the
+// box's top beside its base, and the penumbra came out too wide: measured 0.0288 with a ground of
+// 4, 0.0360 with 20 (the same scene but for ground beyond the shadow); from the occluders' depth
+// 0.0161 for both. Bound 0.022, and the two within 0.002.
+TEST_F(SplitSumRender, sunsPenumbraUnderALowSunDoesNotWidenWithTheGroundsExtent) {
+    const glm::dvec3 lowSun(0.8, 0.45, 0.3);
+    const SunPenumbra small = sunPenumbraError(ctx(), 4, 0, true, lowSun, 4.0f), wide = sunPenumbraError(ctx(), 4, 0, true, lowSun, 20.0f);
+    std::printf("low sun's penumbra: RMS visibility error %.4f on a ground of 4, %.4f on 20\n", small.rms, wide.rms);
+    EXPECT_GT(small.pixels, 200);
+    EXPECT_GT(wide.pixels, 200);
+    EXPECT_LT(small.rms, 0.022);
+    EXPECT_LT(wide.rms, 0.022);
+    EXPECT_LT(std::abs(wide.rms - small.rms), 0.002);
+}
+
 TEST_F(SplitSumRender, sunPiecesSharingAMapCastTheWholeDiscsPenumbra) {
     const SunPenumbra shared = sunPenumbraError(ctx(), 16, 4, true);
     std::printf("sun's penumbra, 16 lights in %d maps: RMS visibility error %.4f\n", shared.stats.shadowMaps, shared.rms);

@@ -96,7 +96,8 @@ struct RasterShadow {
     vec4 direction;  // xyz: unit, the map's direction (toward the light(s)); w: constant depth
                      // bias (half a texel, in depth units)
     vec4 penumbra;   // x: depth range x tan(angular radius): world penumbra radius per unit of
-                     // depth difference (0: a point, hard)
+                     // depth difference (0: a point, hard); y: the least depth of anything drawn
+                     // into the map (PCSS's blocker search starts there)
     vec4 texel;      // x, y: world size of one texel along u, v; z, w: receiver slope factors:
                      // depth per texel step = dot(n_g, clipRowK.xyz) * texel.z|w / (n_g . l)
     uvec4 range;     // x: first light, y: number of lights (consecutive in the light array),
