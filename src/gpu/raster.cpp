@@ -344,13 +344,13 @@ RasterFrame RasterRenderer::Impl::frameConstants(const TapCounts& taps) const {
         for (size_t i = 0; i < concentratedMaps.size(); ++i) fr.concentrated[(i + 1) / 4][int(i + 1) % 4] = concentratedMaps[i];
     }
     fr.counts = glm::uvec4(uint32_t(groups.size()), uint32_t(tc.blocker), uint32_t(tc.filter), flags);
-    // Blocker search / penumbra radius capped at 1/8 of the map (beyond, the taps are too
-    // sparse to find thin blockers); slope bias 1 x the receiver slope (the 2x2 footprint).
-    fr.shadow = glm::vec4(float(shadowRes), std::max(4.0f, float(shadowRes) / 8.0f), kSlopeBias, 1.0f / float(shadowRes));
+    // Blocker search / penumbra radius capped (pcssSearchCapTexels); slope bias 1 x the
+    // receiver slope (the 2x2 footprint).
+    fr.shadow = glm::vec4(float(shadowRes), float(pcssSearchCapTexels(shadowRes)), kSlopeBias, 1.0f / float(shadowRes));
     // The sun maps, or where they did not fit the ordinary maps standing in (their records then
     // name the ordinary layers).
     const int sr = sunRes ? sunRes : shadowRes;
-    fr.sunShadow = glm::vec4(float(sr), std::max(4.0f, float(sr) / 8.0f), 1.0f, 1.0f / float(sr));
+    fr.sunShadow = glm::vec4(float(sr), float(pcssSearchCapTexels(sr)), 1.0f, 1.0f / float(sr));
     // Vogel (sunflower) disks: point k of n at radius sqrt((k + 1/2) / n), angle k x golden angle.
     auto vogel = [](int k, int n) {
         const double radius = std::sqrt((k + 0.5) / n), angle = k * 2.39996322972865332;
@@ -471,7 +471,7 @@ RasterImage RasterRenderer::render() {
     const bool sunNow = loop && m.sunRes && !m.sunDrawn;
     if (sunNow) m.prepareSunShadows(m.sunRes);
     // PCSS reads up to the largest search radius around a lookup (frameConstants: shadow.y).
-    m.uploadMapLists(taps.soft ? std::max(4.0, m.shadowRes / 8.0) : 0.0, loop ? m.concentratedMaps : std::vector<uint32_t>{});
+    m.uploadMapLists(taps.soft ? pcssSearchCapTexels(m.shadowRes) : 0.0, loop ? m.concentratedMaps : std::vector<uint32_t>{});
     m.updateDescriptors();
 
     const RasterFrame frame = m.frameConstants(taps);

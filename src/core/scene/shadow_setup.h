@@ -86,6 +86,16 @@ constexpr double kMaxPenumbraAngle = 0.7;
 // the larger maps cost 3-4x the soft-shadow time on lavapipe (PCSS taps are memory-bound).
 int autoShadowResolution(int lights);
 
+// The widest PCSS blocker search and filter radius, in texels of a map res texels wide (shade.frag
+// visibility; also how far beyond its footprint a lookup may read, core/scene/ground_tiles.h):
+// 1/16 of the map, at least 4. Beyond, the few taps are too sparse to find thin blockers.
+// Measured against the bench's 1024-spp reference (480x270, --soft, after the search began at
+// the nearest occluder's depth): 1/16 was as close as 1/8 or closer everywhere (default scene
+// relRMSE 0.00670 -> 0.00655 at 16 lights, 0.00414 -> 0.00412 at 64, 0.00403 -> 0.00400 at
+// 256; bench_scene equal to 1e-5) and shaded 15-20 % faster (fewer ground tiles within reach
+// of a caster); 1/32 was no closer than 1/16.
+inline double pcssSearchCapTexels(int res) { return res / 16.0 > 4.0 ? res / 16.0 : 4.0; }
+
 // Taps per light per pixel for soft shadows. llvmpipe stops a loop after 65535 iterations (per
 // loop in Mesa 22.3, measured; the budget below also holds where a driver counts all of an
 // invocation's iterations together), and the shading cost is lights x taps per pixel, so:
