@@ -92,8 +92,8 @@ int autoShadowResolution(int lights);
 // Measured against the bench's 1024-spp reference (480x270, --soft, after the search began at
 // the nearest occluder's depth): 1/16 was as close as 1/8 or closer everywhere (default scene
 // relRMSE 0.00670 -> 0.00655 at 16 lights, 0.00414 -> 0.00412 at 64, 0.00403 -> 0.00400 at
-// 256; bench_scene equal to 1e-5) and shaded 15-20 % faster (fewer ground tiles within reach
-// of a caster); 1/32 was no closer than 1/16.
+// 256; bench_scene equal to 1e-5, trimmed 0.00690 -> 0.00671 at 16 lights) and shaded 15-20 %
+// faster (fewer ground tiles within reach of a caster); 1/32 was no closer than 1/16.
 inline double pcssSearchCapTexels(int res) { return res / 16.0 > 4.0 ? res / 16.0 : 4.0; }
 
 // Taps per light per pixel for soft shadows. llvmpipe stops a loop after 65535 iterations (per
