@@ -55,7 +55,7 @@ TEST_F(VulkanResources, allocationBeyondHeapBudgetIsRefusedNotOvercommitted) {
 TEST_F(VulkanResources, texelBuffersHaveAViewAndAreRefusedPastMaxTexelBufferElementsBeforeAllocating) {
     const VkDeviceSize before = deviceBudgetLeft(ctx());
     {
-        OwnedBuffer b(ctx(), createTexelBuffer(ctx(), 1000, VK_FORMAT_R32G32B32A32_UINT, 16, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+        OwnedBuffer b(ctx(), createTexelBuffer(ctx(), 1000, VK_FORMAT_R32G32B32A32_UINT, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                                                MemoryUse::Device));
         EXPECT_NE(b->view, VkBufferView(VK_NULL_HANDLE));
         EXPECT_EQ(b->size, 1000u);  // what was asked for, though the buffer holds whole texels
@@ -64,7 +64,7 @@ TEST_F(VulkanResources, texelBuffersHaveAViewAndAreRefusedPastMaxTexelBufferElem
     EXPECT_EQ(deviceBudgetLeft(ctx()), before);  // the view and the buffer went together
     const VkDeviceSize limit = ctx().props.limits.maxTexelBufferElements;
     try {
-        createTexelBuffer(ctx(), (limit + 1) * 4, VK_FORMAT_R32_UINT, 4, 0, MemoryUse::Device);
+        createTexelBuffer(ctx(), (limit + 1) * 4, VK_FORMAT_R32_UINT, 0, MemoryUse::Device);
         ADD_FAILURE() << "a texel buffer past maxTexelBufferElements was made";
     } catch (const VulkanError& e) {
         EXPECT_NE(std::string(e.what()).find("maxTexelBufferElements"), std::string::npos) << e.what();

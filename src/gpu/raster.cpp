@@ -151,6 +151,8 @@ static_assert(kGroundTile == int(RASTER_GROUND_TILE), "shade.frag's ground tiles
 // RasterOptions::groundTiles, one block per tile for the ground's draw. Without the maps in
 // `apart` (the concentrated part's, which shade.frag's own loop gives PCSS).
 void RasterRenderer::Impl::uploadMapLists(double reachTexels, const std::vector<uint32_t>& apart) {
+    // The most bytes one texel buffer of the lists (R32_UINT) may span.
+    const uint64_t listLimit = uint64_t(ctx.props.limits.maxTexelBufferElements) * texelBytes(VK_FORMAT_R32_UINT);
     const uint32_t maps = uint32_t(groups.size()), stride = maps + 2;
     std::vector<char> listed(maps, 1);
     for (uint32_t g : apart) listed[g] = 0;
@@ -166,7 +168,7 @@ void RasterRenderer::Impl::uploadMapLists(double reachTexels, const std::vector<
     const uint64_t listBytes = (tileCount + 1) * stride * sizeof(uint32_t);
     const uint64_t tests = tileCount * maps * std::min<uint64_t>(groundInput.casters.size(), kMaxGroundCasters);
     const bool tiles = opt.groundTiles && groundDraw >= 0 && opt.shadows &&
-                       listBytes <= std::min<uint64_t>(64u << 20, uint64_t(ctx.props.limits.maxTexelBufferElements) * 4 / 2) &&
+                       listBytes <= std::min<uint64_t>(64u << 20, listLimit / 2) &&
                        tests <= 20'000'000;
     if (tiles) {
         groundInput.camera = camera;
@@ -208,8 +210,8 @@ void RasterRenderer::Impl::uploadMapLists(double reachTexels, const std::vector<
         mapLists.reset();
         // Room to grow (a larger window), within what one texel buffer may span.
         const size_t room = std::min<size_t>(std::max<size_t>(bytes * 2, 4096),
-                                             std::max<size_t>(bytes, size_t(ctx.props.limits.maxTexelBufferElements) * 4));
-        mapLists = OwnedBuffer(ctx, createTexelBuffer(ctx, room, VK_FORMAT_R32_UINT, 4, 0, MemoryUse::Upload));
+                                             std::max<size_t>(bytes, listLimit));
+        mapLists = OwnedBuffer(ctx, createTexelBuffer(ctx, room, VK_FORMAT_R32_UINT, 0, MemoryUse::Upload));
         descriptorsDirty = true;
     }
     uploadToBuffer(ctx, mapLists.get(), data.data(), bytes);

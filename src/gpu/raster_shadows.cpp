@@ -206,9 +206,10 @@ void RasterRenderer::Impl::groupLights() {
 }
 
 // Map record (shade.frag) of a fit at res x res texels, in layer `layer` of its array; its lights
-// (range.x, .y) are the caller's. occluders: a box holding everything drawn into the map.
+// (range.x, .y) are the caller's. nearDepth: the least depth of anything drawn into the map
+// (ShadowFit::areaNearDepth where the ground is left out, else 0).
 static RasterShadow shadowRecord(const ShadowFit& fit, const glm::dvec3& direction, double angularRadius, int res, uint32_t layer,
-                                 const Aabb& occluders) {
+                                 double nearDepth) {
     RasterShadow g{};
     auto row = [&](int r) { return glm::vec4(fit.clip[0][r], fit.clip[1][r], fit.clip[2][r], fit.clip[3][r]); };
     g.clipRow0 = row(0);
@@ -218,17 +219,9 @@ static RasterShadow shadowRecord(const ShadowFit& fit, const glm::dvec3& directi
     // Constant bias: half a texel of depth, in depth units, and at least one step of the
     // 16-bit map (its rounding is at most half a step) for maps much deeper than wide.
     g.direction = glm::vec4(glm::vec3(glm::normalize(direction)), float(std::max(0.5 * std::max(tu, tv) / range, 1.0 / 65535.0)));
-    // The least map depth of anything drawn into it (the box's nearest corner), less a step of
-    // the 16-bit map: no blocker lies nearer, so PCSS's search need only cover the penumbra of
-    // a blocker there (shade.frag visibility).
-    double zNear = 1.0;
-    for (int k = 0; k < 8; ++k) {
-        const glm::dvec3 c((k & 1) ? occluders.hi.x : occluders.lo.x, (k & 2) ? occluders.hi.y : occluders.lo.y,
-                           (k & 4) ? occluders.hi.z : occluders.lo.z);
-        zNear = std::min(zNear, (fit.clip * glm::dvec4(c, 1.0)).z);
-    }
-    zNear = std::clamp(zNear - 1.0 / 65535.0, 0.0, 1.0);
-    g.penumbra = glm::vec4(float(range * std::tan(angularRadius)), float(zNear), 0.0f, 0.0f);
+    // Where PCSS's search starts (shade.frag visibility), less a step of the 16-bit map: no
+    // blocker lies nearer, so the search need only cover the penumbra of a blocker there.
+    g.penumbra = glm::vec4(float(range * std::tan(angularRadius)), float(std::max(nearDepth - 1.0 / 65535.0, 0.0)), 0.0f, 0.0f);
     // Receiver slope per texel: dot(n, axisU) tu / (n.l range), and axisU = row0 * (extentU / 2).
     g.texel = glm::vec4(float(tu), float(tv), float(0.5 * fit.extentU * tu / range), float(0.5 * fit.extentV * tv / range));
     g.range = glm::uvec4(0, 0, layer, 0);
@@ -299,7 +292,7 @@ void RasterRenderer::Impl::uploadLights() {
         // shading alone.
         const ShadowFit fit = fitShadow(G.direction, shadowBox.area, shadowBox.depth, penumbraPad(shadowBox.area, a));
         shadowClips[i] = glm::mat4(fit.clip);
-        gpu[i] = shadowRecord(fit, G.direction, a, shadowRes, uint32_t(i), skipGround[i] ? shadowBox.area : shadowBox.depth);
+        gpu[i] = shadowRecord(fit, G.direction, a, shadowRes, uint32_t(i), skipGround[i] ? fit.areaNearDepth : 0.0);
         gpu[i].range.x = uint32_t(gpuLights.size() - G.members.size());
         gpu[i].range.y = uint32_t(G.members.size());
         // The concentrated part's maps: the penumbra of L_hi alone (the sun's, not its region's),
@@ -346,8 +339,7 @@ void RasterRenderer::Impl::uploadLights() {
             const ShadowFit fit = fitShadow(src.direction, shadowBox.area, shadowBox.depth,
                                             penumbraPad(shadowBox.area, src.angularRadius));
             sunClips.push_back(glm::mat4(fit.clip));
-            r = shadowRecord(fit, src.direction, src.angularRadius, sunRes, uint32_t(s),
-                             skipGround[g] ? shadowBox.area : shadowBox.depth);
+            r = shadowRecord(fit, src.direction, src.angularRadius, sunRes, uint32_t(s), skipGround[g] ? fit.areaNearDepth : 0.0);
             r.range.x = gpu[g].range.x, r.range.y = gpu[g].range.y;
         }
         gpu.push_back(r);
@@ -363,7 +355,7 @@ void RasterRenderer::Impl::uploadLights() {
         if (!b->buffer || b->size < bytes) {
             vkDeviceWaitIdle(ctx.device);
             b.reset();
-            b = OwnedBuffer(ctx, createTexelBuffer(ctx, bytes, VK_FORMAT_R32G32B32A32_UINT, 16, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+            b = OwnedBuffer(ctx, createTexelBuffer(ctx, bytes, VK_FORMAT_R32G32B32A32_UINT, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                                                    MemoryUse::Device));
             descriptorsDirty = true;
         }

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cstring>
+#include <stdexcept>
+#include <string>
 
 #include "gpu/vk_check.h"
 
@@ -108,14 +110,22 @@ Buffer createBuffer(Context& ctx, VkDeviceSize size, VkBufferUsageFlags usage, M
     return b;
 }
 
-Buffer createTexelBuffer(Context& ctx, VkDeviceSize size, VkFormat format, uint32_t texelBytes, VkBufferUsageFlags usage,
-                         MemoryUse use) {
-    const VkDeviceSize texels = (std::max<VkDeviceSize>(size, 16) + texelBytes - 1) / texelBytes;
+uint32_t texelBytes(VkFormat format) {
+    switch (format) {
+    case VK_FORMAT_R32_UINT: return 4;
+    case VK_FORMAT_R32G32B32A32_UINT: return 16;
+    default: throw std::logic_error("createTexelBuffer: unsupported texel format " + std::to_string(int(format)));
+    }
+}
+
+Buffer createTexelBuffer(Context& ctx, VkDeviceSize size, VkFormat format, VkBufferUsageFlags usage, MemoryUse use) {
+    const VkDeviceSize bytes = texelBytes(format);
+    const VkDeviceSize texels = (std::max<VkDeviceSize>(size, 16) + bytes - 1) / bytes;
     if (texels > ctx.props.limits.maxTexelBufferElements)
         throw VulkanError("texel buffer of " + std::to_string(texels) + " texels exceeds the device's maxTexelBufferElements (" +
                               std::to_string(ctx.props.limits.maxTexelBufferElements) + ")",
                           VK_ERROR_OUT_OF_DEVICE_MEMORY);
-    Buffer b = createBuffer(ctx, texels * texelBytes, usage | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT, use);
+    Buffer b = createBuffer(ctx, texels * bytes, usage | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT, use);
     b.size = size;
     VkBufferViewCreateInfo vi{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
     vi.buffer = b.buffer;

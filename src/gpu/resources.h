@@ -31,14 +31,15 @@ struct Buffer {
 Buffer createBuffer(Context& ctx, VkDeviceSize size, VkBufferUsageFlags usage, MemoryUse use);
 void destroyBuffer(Context& ctx, Buffer& b);
 
-// A buffer that shaders read as one uniform texel buffer of `format` (texelBytes per texel):
+// A buffer that shaders read as one uniform texel buffer of `format` (32-bit unsigned, 1 or 4
+// channels: texelBytes):
 // createBuffer with VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT added, and Buffer::view over all of
 // it (destroyBuffer frees both). Why: Mesa 22.3's llvmpipe loads a storage buffer at an index
 // it cannot prove uniform with a loop over the vector's lanes that inserts each lane's value
 // through the stack (a failed store-to-load forward per lane and component), where a texel
 // fetch gathers; see shaders/shade.frag. Throws VulkanError past maxTexelBufferElements.
-Buffer createTexelBuffer(Context& ctx, VkDeviceSize size, VkFormat format, uint32_t texelBytes, VkBufferUsageFlags usage,
-                         MemoryUse use);
+Buffer createTexelBuffer(Context& ctx, VkDeviceSize size, VkFormat format, VkBufferUsageFlags usage, MemoryUse use);
+uint32_t texelBytes(VkFormat format);
 
 // Bytes still available in the heap a Device buffer would come from, under our budget.
 VkDeviceSize deviceBudgetLeft(const Context& ctx);

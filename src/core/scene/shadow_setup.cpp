@@ -19,7 +19,7 @@ ShadowFit fitShadow(const glm::dvec3& towardLight, const Aabb& area, const Aabb&
     f.axisU = glm::normalize(glm::cross(helper, l));
     f.axisV = glm::cross(l, f.axisU);
 
-    double u0 = INFINITY, u1 = -INFINITY, v0 = INFINITY, v1 = -INFINITY, h0 = INFINITY, h1 = -INFINITY;
+    double u0 = INFINITY, u1 = -INFINITY, v0 = INFINITY, v1 = -INFINITY, h0 = INFINITY, h1 = -INFINITY, areaH = -INFINITY;
     auto corners = [](const Aabb& b, auto&& visit) {
         const double pad = std::max(1e-4 * glm::length(b.hi - b.lo), 1e-6);
         const glm::dvec3 lo = b.lo - pad, hi = b.hi + pad;
@@ -29,6 +29,7 @@ ShadowFit fitShadow(const glm::dvec3& towardLight, const Aabb& area, const Aabb&
         const double u = glm::dot(p, f.axisU), v = glm::dot(p, f.axisV);
         u0 = std::min(u0, u), u1 = std::max(u1, u);
         v0 = std::min(v0, v), v1 = std::max(v1, v);
+        areaH = std::max(areaH, glm::dot(p, l));
     });
     corners(depth, [&](const glm::dvec3& p) {
         const double h = glm::dot(p, l);
@@ -51,6 +52,7 @@ ShadowFit fitShadow(const glm::dvec3& towardLight, const Aabb& area, const Aabb&
     m[3][2] = h1 / f.depthRange;
     m[3][3] = 1.0;
     f.clip = m;
+    f.areaNearDepth = std::clamp((h1 - areaH) / f.depthRange, 0.0, 1.0);
     return f;
 }
 

@@ -25,6 +25,10 @@ struct ShadowFit {
     glm::dvec3 axisU{1, 0, 0}, axisV{0, 1, 0};  // unit, perpendicular to the light direction
     double extentU = 0, extentV = 0;            // world size the map covers along axisU, axisV
     double depthRange = 0;                      // world length of z in [0, 1]
+    // z of the (padded) `area` box's corner nearest the light: no part of `area` lies nearer.
+    // Where only area's meshes are drawn into the map (the ground left out), PCSS's blocker
+    // search starts here (shade.frag visibility).
+    double areaNearDepth = 0;
 };
 struct Aabb {
     glm::dvec3 lo{0.0}, hi{0.0};

@@ -46,6 +46,24 @@ TEST(ShadowSetup, fitMapsTheBoxCornersIntoTheClipVolumeTouchingEveryFace) {
     }
 }
 
+// areaNearDepth is the least depth of the area box (within its pad), whatever the depth box adds
+// nearer the light; with area = depth it is the map's near plane.
+TEST(ShadowSetup, areaNearDepthIsTheLeastDepthOfTheAreaBox) {
+    const Aabb area{{-0.5, 0, -0.5}, {0.5, 1, 0.5}}, ground{{-10, -0.01, -10}, {10, 1, 10}};
+    for (const glm::dvec3 dir : {glm::dvec3(0, 1, 0), glm::dvec3(0.8, 0.45, 0.3), glm::dvec3(1, 0.05, 0)}) {
+        const ShadowFit f = fitShadow(dir, area, ground);
+        double least = INFINITY;
+        for (int c = 0; c < 8; ++c)
+            least = std::min(least, apply(f.clip, glm::dvec3((c & 1) ? area.hi.x : area.lo.x, (c & 2) ? area.hi.y : area.lo.y,
+                                                             (c & 4) ? area.hi.z : area.lo.z)).z);
+        EXPECT_LE(f.areaNearDepth, least);
+        EXPECT_GT(f.areaNearDepth, least - 1e-3);
+        EXPECT_EQ(fitShadow(dir, area, area).areaNearDepth, 0.0);
+    }
+    // A low light over the wide ground: the area lies far behind the map's near plane.
+    EXPECT_GT(fitShadow({1, 0.05, 0}, area, ground).areaNearDepth, 0.4);
+}
+
 TEST(ShadowSetup, penumbraPadWidensTheRectangleAndLeavesTheDepthRangeAlone) {
     const Aabb box{{-1, 0, -1}, {1, 2, 1}};
     const ShadowFit a = fitShadow({0, 1, 0}, box, box), b = fitShadow({0, 1, 0}, box, box, 0.5);
