@@ -36,7 +36,15 @@ uint chunkLane() { return gl_SubgroupInvocationID & (SAT_CHUNK - 1u); }
 
 // Inclusive prefix over each aligned group of SAT_CHUNK lanes. Every lane must be active.
 double chunkScan(double x) {
-    if (CHUNK_IS_SUBGROUP != 0u) return subgroupInclusiveAdd(x);
+    if (CHUNK_IS_SUBGROUP != 0u) {
+        const uint lane = chunkLane();
+        double s = 0.0lf;
+        [[unroll]] for (uint i = 0u; i < SAT_CHUNK; ++i) {
+            const double y = subgroupShuffle(x, i);
+            if (i <= lane) s += y;
+        }
+        return s;
+    }
     const uint lane = chunkLane();
     [[unroll]] for (uint off = 1u; off < SAT_CHUNK; off <<= 1u) {
         double y = subgroupShuffleUp(x, off);
@@ -47,9 +55,19 @@ double chunkScan(double x) {
 
 // Sum over each aligned group of SAT_CHUNK lanes, in every lane of the group.
 double chunkSum(double x) {
-    if (CHUNK_IS_SUBGROUP != 0u) return subgroupAdd(x);
+    if (CHUNK_IS_SUBGROUP != 0u) {
+        double s = 0.0lf;
+        [[unroll]] for (uint i = 0u; i < SAT_CHUNK; ++i) s += subgroupShuffle(x, i);
+        return s;
+    }
     [[unroll]] for (uint m = 1u; m < SAT_CHUNK; m <<= 1u) x += subgroupShuffleXor(x, m);
     return x;
+}
+
+// Lane k's x of this lane's chunk (k = 0..SAT_CHUNK-1, constant after unrolling).
+double chunkBroadcast(double x, uint k) {
+    if (CHUNK_IS_SUBGROUP != 0u) return subgroupShuffle(x, k);
+    return subgroupShuffle(x, (gl_SubgroupInvocationID & ~(SAT_CHUNK - 1u)) | k);
 }
 
 // Per-lane column factors, loaded once per invocation (they do not change down a column).
@@ -71,6 +89,11 @@ Column loadColumn(uint u) {
 struct Row {
     double dw, theta, theta2, sinTheta, cosTheta;
 };
+
+Row broadcastRow(Row r, uint k) {
+    return Row(chunkBroadcast(r.dw, k), chunkBroadcast(r.theta, k), chunkBroadcast(r.theta2, k),
+               chunkBroadcast(r.sinTheta, k), chunkBroadcast(r.cosTheta, k));
+}
 
 Row loadRow(Doubles rowTab, uint v) {
     const uint i = v * SAT_ROW_STRIDE;

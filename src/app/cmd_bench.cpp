@@ -122,6 +122,8 @@ int runSatBench(const SatBenchOptions& o, GlobalOptions& g) {
         std::printf("%-10s %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f %9.1f %5.2f | %8.2f %8.2f %8.2f\n", s.c_str(),
                     vs.satKernelMs, best.wallMs, vs.copyMs, refMs, fastMs, memcpyMs, mb, load,
                     vs.satKernelMs / vs.copyMs, fastMs / vs.satKernelMs, refMs > 0 ? refMs / fastMs : 0.0);
+        std::printf("%-10s passes: chunk sums %.2f, chunk scan %.2f, band totals %.2f, band scan %.2f, write %.2f ms\n", "",
+                    vs.passMs[0], vs.passMs[1], vs.passMs[2], vs.passMs[3], vs.passMs[4]);
         std::fflush(stdout);
         out["results"].push_back({{"size", s},
                                   {"width", W},
@@ -132,6 +134,7 @@ int runSatBench(const SatBenchOptions& o, GlobalOptions& g) {
                                   {"gpu_wall_ms", best.wallMs},
                                   {"gpu_channel_groups", vs.groups},
                                   {"copy_shader_ms", vs.copyMs},
+                                  {"gpu_pass_ms", std::vector<double>(std::begin(vs.passMs), std::end(vs.passMs))},
                                   {"load_average_1min", load},
                                   {"cpu_reference_ms", refMs},
                                   {"cpu_fast_ms", fastMs},

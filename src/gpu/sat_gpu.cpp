@@ -310,10 +310,14 @@ GpuSatVsCopy GpuSatBuilder::compareWithCopyFloor(const EnvMap& map, ChannelMask 
         const Group g = allocateGroup(in, group, sat);
         Pipelines& p = pipelinesFor(group);
         GpuTimer timer(ctx_, 6);
+        double passMs[5];
+        std::fill(std::begin(passMs), std::end(passMs), std::numeric_limits<double>::infinity());
         auto run = [&](bool copyOnly) {
             VkCommandBuffer cmd = beginOneShot(ctx_);
             record(cmd, p, g, timer, copyOnly);
             submitAndWait(ctx_, cmd);
+            if (!copyOnly)
+                for (uint32_t i = 0; i < 5; ++i) passMs[i] = std::min(passMs[i], timer.elapsedNs(i, i + 1) * 1e-6);
             return timer.elapsedNs(0, copyOnly ? 1 : 5) * 1e-6;
         };
         run(true);  // touches every page of the tables, so neither side pays first-touch faults
@@ -324,6 +328,7 @@ GpuSatVsCopy GpuSatBuilder::compareWithCopyFloor(const EnvMap& map, ChannelMask 
         }
         r.satKernelMs += satMs;
         r.copyMs += copyMs;
+        for (int i = 0; i < 5; ++i) r.passMs[i] += passMs[i];
         r.groups += 1;
     }
     return r;

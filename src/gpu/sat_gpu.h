@@ -51,6 +51,7 @@ struct GpuSatTiming {
 struct GpuSatVsCopy {
     double satKernelMs = 0;
     double copyMs = 0;
+    double passMs[5] = {};  // each pass's minimum over the repeats, summed over groups
     int groups = 0;
 };
 
