@@ -1,8 +1,8 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
 // Pass 1 (reads the map): per row, the weight sum of every chunk of SAT_CHUNK columns of each
-// scanned channel, and per column, the weight sum over each band of SAT_BAND_ROWS rows of each
-// built channel. Grid: x = column blocks of SAT_WG, y = bands.
+// scanned channel; per column, the weight sum over each band of SAT_BAND_ROWS rows of each
+// built channel, and per chunk the sum of those. Grid: x = column blocks of SAT_WG, y = bands.
 #include "sat_common.glsl"
 
 void main() {
@@ -40,6 +40,12 @@ void main() {
         if (vk < v1 && c < pc.chunks)
             [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch)
                 if (scanned(ch)) chunk[ch].d[c * pc.height + vk] = sumK[ch];
+    }
+    // Every lane takes part in the chunk sums of the band column sums (lanes past the map hold 0).
+    [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch) {
+        if (!hasChannel(ch)) continue;
+        const double s = chunkSum(acc[ch]);
+        if (chunkLane() == 0u && c < pc.chunks) t.bandChunk[ch].d[c * pc.bands + b] = s;
     }
     if (u >= pc.width) return;
     [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch)

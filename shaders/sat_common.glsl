@@ -19,10 +19,11 @@ layout(push_constant) uniform PushBlock { SatPush pc; };
 // from those (sat_gpu.cpp, satScanBasis).
 layout(constant_id = 0) const uint CHANNEL_MASK = 0x7FFu;
 layout(constant_id = 1) const uint SCAN_MASK = 0x7FFu;
-// 1: a subgroup is exactly one chunk (8 lanes), so the subgroup operations are the chunk's; on
-// lavapipe they are unrolled lane moves, where its shuffles by a computed lane are a loop per
-// lane. 0: shuffles within each aligned group of 8 lanes, for any subgroup size that is a
-// multiple of 8 (selectable on lavapipe too, so that its tests cover this path).
+// 1: a subgroup is exactly one chunk (8 lanes), so chunk lane k is subgroup lane k: shuffles
+// at a constant lane, which lavapipe turns into register moves (its subgroupAdd and
+// subgroupInclusiveAdd, and shuffles by a computed lane, are loops over the lanes). 0: shuffles
+// within each aligned group of 8 lanes, for any subgroup size that is a multiple of 8
+// (selectable on lavapipe too, so that its tests cover this path).
 layout(constant_id = 2) const uint CHUNK_IS_SUBGROUP = 0u;
 
 bool hasChannel(uint c) { return ((CHANNEL_MASK >> c) & 1u) != 0u; }
@@ -34,7 +35,8 @@ bool derived(uint c) { return hasChannel(c) && !scanned(c); }
 uint laneColumn() { return gl_WorkGroupID.x * SAT_WG + gl_SubgroupID * gl_SubgroupSize + gl_SubgroupInvocationID; }
 uint chunkLane() { return gl_SubgroupInvocationID & (SAT_CHUNK - 1u); }
 
-// Inclusive prefix over each aligned group of SAT_CHUNK lanes. Every lane must be active.
+// Inclusive prefix over each aligned group of SAT_CHUNK lanes, summed in lane order. Every
+// lane must be active.
 double chunkScan(double x) {
     if (CHUNK_IS_SUBGROUP != 0u) {
         const uint lane = chunkLane();

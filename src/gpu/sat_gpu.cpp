@@ -34,7 +34,8 @@ bool subgroupIsOneChunk(const Context& ctx) {
 // Bytes of one group's device buffers: planes and band tables of the built channels, chunk
 // tables of the scanned ones.
 VkDeviceSize groupBytes(int W, int H, ChannelMask group) {
-    const VkDeviceSize plane = VkDeviceSize(W) * H * 8 + VkDeviceSize(divUp(H, SAT_BAND_ROWS)) * W * 8 + 4096;
+    const VkDeviceSize bands = divUp(H, SAT_BAND_ROWS);
+    const VkDeviceSize plane = VkDeviceSize(W) * H * 8 + bands * W * 8 + 4096 + bands * divUp(W, SAT_CHUNK) * 8 + 4096;
     const VkDeviceSize chunk = VkDeviceSize(divUp(W, SAT_CHUNK)) * H * 8 + 4096;
     return plane * std::popcount(group) + chunk * std::popcount(satScanBasis(group)) + 4096;
 }
@@ -105,7 +106,7 @@ GpuSatBuilder::Inputs GpuSatBuilder::uploadInputs(const EnvMap& map, Weighting w
     if (map.pixelCount() * 3 >= (uint64_t(1) << 32))
         throw VulkanError("map of " + std::to_string(map.pixelCount()) + " pixels is too large for the GPU SAT");
     if (divUp(map.width, SAT_WG) > maxGroups(ctx_, 0) || divUp(map.height, SAT_BAND_ROWS) > maxGroups(ctx_, 1) ||
-        divUp(map.height, SAT_WG) > maxGroups(ctx_, 0))
+        divUp(SAT_CHANNEL_COUNT * (uint64_t(map.height) + divUp(map.height, SAT_BAND_ROWS)), SAT_WG) > maxGroups(ctx_, 0))
         throw VulkanError("map exceeds maxComputeWorkGroupCount for the GPU SAT");
     const auto t0 = Clock::now();
     Inputs in;
@@ -137,8 +138,9 @@ GpuSatBuilder::Inputs GpuSatBuilder::uploadInputs(const EnvMap& map, Weighting w
 // One channel group's device buffers besides its planes (which the caller owns: they may stay
 // resident): the chunk and band tables of the scan and the address table.
 struct GpuSatBuilder::Group {
-    OwnedBuffer chunk[SAT_CHANNEL_COUNT], band[SAT_CHANNEL_COUNT], table;
+    OwnedBuffer chunk[SAT_CHANNEL_COUNT], band[SAT_CHANNEL_COUNT], bandChunk[SAT_CHANNEL_COUNT], table;
     SatPush push{};
+    uint64_t chunkScanItems = 0;  // pass 2's invocations: (scanned channel, row) and (built channel, band)
 };
 
 GpuSatBuilder::Group GpuSatBuilder::allocateGroup(const Inputs& in, ChannelMask mask,
@@ -158,18 +160,21 @@ GpuSatBuilder::Group GpuSatBuilder::allocateGroup(const Inputs& in, ChannelMask 
         if (!((mask >> c) & 1u)) continue;
         g.band[c] = OwnedBuffer(ctx_, createBuffer(ctx_, in.bands * W * 8, kStorage, MemoryUse::Device));
         tables.band[c] = g.band[c]->address;
+        g.bandChunk[c] = OwnedBuffer(ctx_, createBuffer(ctx_, uint64_t(in.chunks) * in.bands * 8, kStorage, MemoryUse::Device));
+        tables.bandChunk[c] = g.bandChunk[c]->address;
         sat[c] = OwnedBuffer(ctx_, createBuffer(ctx_, W * H * 8, kStorage, MemoryUse::Device));
         tables.sat[c] = sat[c]->address;
     }
     g.table = OwnedBuffer(ctx_, createBuffer(ctx_, sizeof(tables), kStorage, MemoryUse::Device));
     uploadToBuffer(ctx_, g.table.get(), &tables, sizeof(tables));
     g.push = SatPush{g.table->address, uint32_t(W), uint32_t(H), in.chunks, in.bands};
+    g.chunkScanItems = std::popcount(scan) * H + std::popcount(mask) * uint64_t(in.bands);
     return g;
 }
 
 // Records the five scan passes (stamps 0..5) or the copy floor alone (stamps 0..1).
 void GpuSatBuilder::record(VkCommandBuffer cmd, Pipelines& p, const Group& g, GpuTimer& timer, bool copyOnly) {
-    const uint32_t W = g.push.width, H = g.push.height, chunks = g.push.chunks, bands = g.push.bands;
+    const uint32_t W = g.push.width, chunks = g.push.chunks, bands = g.push.bands;
     timer.reset(cmd);
     timer.stamp(cmd, 0, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT);
     uint32_t stampIndex = 1;
@@ -186,7 +191,7 @@ void GpuSatBuilder::record(VkCommandBuffer cmd, Pipelines& p, const Group& g, Gp
         return;
     }
     dispatch(p.chunks, colGroups, bands);
-    dispatch(p.chunkScan, divUp(H, SAT_WG), SAT_CHANNEL_COUNT);
+    dispatch(p.chunkScan, divUp(g.chunkScanItems, SAT_WG), 1);
     dispatch(p.bands, divUp(chunks, SAT_WG), bands);
     dispatch(p.bandScan, colGroups, SAT_CHANNEL_COUNT);
     dispatch(p.write, colGroups, bands);

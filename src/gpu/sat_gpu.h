@@ -9,22 +9,27 @@
 // buildSatFast on the CPU and say so.
 //
 // Scan structure (no shared memory, no barrier() anywhere; see shaders/sat_layout.h):
-//   1 sums          per row, sums of SAT_CHUNK columns (subgroup sum); per column,
-//                   sums over bands of SAT_BAND_ROWS rows                       [reads the map]
-//   2 chunk scan    exclusive prefix of the chunk sums along each row             [light]
-//   3 band totals   band sums of the row prefix, from the tables of pass 1 and 2  [light]
+//   1 sums          per row, sums of SAT_CHUNK columns; per column, sums over bands of
+//                   SAT_BAND_ROWS rows, and per chunk the sum of those            [reads the map]
+//   2 chunk scan    exclusive prefix of both kinds of chunk sums along each row and band [light]
+//   3 band totals   band sums of the row prefix: chunk offset + in-chunk prefix of the
+//                   band column sums                                            [light]
 //   4 band scan     exclusive prefix of the band totals down each column          [light]
 //   5 write         S = band offset + running sum within the band of the row
-//                   prefix (chunk offset + subgroup inclusive scan)              [reads the map]
+//                   prefix (chunk offset + in-chunk scan)                        [reads the map]
 // Only the channels of satScanBasis() are scanned along rows (7 of 11: L, L theta', L theta'^2
 // and L y are derived from R, G, B and from theta, constant along a row); every built channel
-// still gets its band sums and its plane. On lavapipe a subgroup is one chunk and the chunk
-// scans are its own subgroup operations (unrolled lane moves); shuffles by a computed lane, as
-// the other path uses, are a loop over the lanes there.
+// still gets its band sums and its plane. Passes 1 and 5 walk rows in blocks of SAT_CHUNK:
+// lane k of a chunk loads row k's factors and chunk offsets (and stores its chunk sums) and
+// the chunk shares them by shuffles. On lavapipe, where every load or store at a per-lane
+// address is a loop over the lanes, that takes 12 such accesses per pixel down to 1.5; its
+// shuffles at a constant lane are register moves, so the in-chunk sums and scans are sums of
+// those (its subgroupAdd/InclusiveAdd and shuffles by a computed lane are loops over the lanes).
 // Bytes moved: the map is read twice (24 B/pixel) and each channel written once (8 B/pixel),
 // plus tables of 1/SAT_CHUNK and 1/SAT_BAND_ROWS of the output. Every invocation walks at most
 // SAT_BAND_ROWS rows or W/SAT_CHUNK chunks, far below lavapipe's 65535-iteration cap, and all
-// workgroups of a pass do the same work, so lavapipe's contiguous hand-out of IDs is balanced.
+// workgroups of a pass do about the same work, so lavapipe's contiguous split of a dispatch's
+// workgroups between its threads is balanced (pass 2 puts channels and rows in one range).
 #pragma once
 
 #include <map>

@@ -68,6 +68,7 @@ struct SatTables {
     SAT_ADDR(Doubles) colTab;
     SAT_ADDR(Doubles) chunk[SAT_CHANNEL_COUNT];  // [ch][c * H + v]: row-chunk sums, then offsets
     SAT_ADDR(Doubles) band[SAT_CHANNEL_COUNT];   // [ch][b * W + u]: band column totals, then offsets
+    SAT_ADDR(Doubles) bandChunk[SAT_CHANNEL_COUNT];  // [ch][c * bands + b]: chunk sums of those, then offsets
     SAT_ADDR(Doubles) sat[SAT_CHANNEL_COUNT];    // [ch][v * W + u]: the inclusive SAT
 };
 
@@ -80,7 +81,7 @@ struct SatPush {
 };
 
 #ifdef __cplusplus
-static_assert(sizeof(SatTables) == 8 * (3 + 3 * SAT_CHANNEL_COUNT), "SatTables layout");
+static_assert(sizeof(SatTables) == 8 * (3 + 4 * SAT_CHANNEL_COUNT), "SatTables layout");
 static_assert(sizeof(SatPush) == 24, "SatPush layout");
 }  // namespace envlight::gpu
 #endif
