@@ -2,38 +2,52 @@
 #extension GL_GOOGLE_include_directive : require
 // Pass 1 (reads the map): per row, the weight sum of every chunk of SAT_CHUNK columns of each
 // scanned channel; per column, the weight sum over each band of SAT_BAND_ROWS rows of each
-// built channel, and per chunk the sum of those. Grid: x = column blocks of SAT_WG, y = bands.
+// built channel, and per chunk the sum of those. Grid: x = blocks of SAT_WG lanes, each
+// SAT_LANE_COLUMNS columns (sat_common.glsl laneColumn), y = bands.
 #include "sat_common.glsl"
 
 void main() {
-    const uint u = laneColumn();
-    const uint c = u / SAT_CHUNK;
+    const uint c = laneChunk();
     const uint b = gl_WorkGroupID.y;
     const uint v0 = b * SAT_BAND_ROWS;
     const uint v1 = min(v0 + SAT_BAND_ROWS, pc.height);
     SatTables t = pc.tables;
     Floats rgb = t.rgb;
     Doubles rowTab = t.rowTab;
-    const Column col = loadColumn(u);
+    uint u[SAT_LANE_COLUMNS];
+    Column col[SAT_LANE_COLUMNS];
+    double acc[SAT_LANE_COLUMNS][SAT_CHANNEL_COUNT];
+    [[unroll]] for (uint m = 0; m < SAT_LANE_COLUMNS; ++m) {
+        u[m] = laneColumn(m);
+        col[m] = loadColumn(u[m]);
+        [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch) acc[m][ch] = 0.0lf;
+    }
     Doubles chunk[SAT_CHANNEL_COUNT];
-    double acc[SAT_CHANNEL_COUNT];
-    [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch) chunk[ch] = t.chunk[ch], acc[ch] = 0.0lf;
-    // Rows in blocks of SAT_CHUNK, as in pass 5: lane k of a chunk loads row (vb + k)'s factors
-    // for the chunk and stores row (vb + k)'s chunk sums, one store per chunk and row.
-    for (uint vb = v0; vb < v1; vb += SAT_CHUNK) {
+    [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch) chunk[ch] = t.chunk[ch];
+    // Rows in blocks of SAT_CHUNK_LANES, as in pass 5: lane k of a chunk loads row (vb + k)'s
+    // factors for the chunk and stores row (vb + k)'s chunk sums, one store per chunk and row.
+    for (uint vb = v0; vb < v1; vb += SAT_CHUNK_LANES) {
         const uint vk = vb + chunkLane();
         const Row rowK = vk < v1 ? loadRow(rowTab, vk) : Row(0.0lf, 0.0lf, 0.0lf, 0.0lf, 0.0lf);
         double sumK[SAT_CHANNEL_COUNT];
         [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch) sumK[ch] = 0.0lf;
-        [[unroll]] for (uint k = 0; k < SAT_CHUNK; ++k) {
+        [[unroll]] for (uint k = 0; k < SAT_CHUNK_LANES; ++k) {
             const uint v = vb + k;
             if (v >= v1) break;
-            double w[SAT_CHANNEL_COUNT];
-            pixelWeights(rgb, broadcastRow(rowK, k), col, u, v, w);
+            const Row row = broadcastRow(rowK, k);
+            double lane[SAT_CHANNEL_COUNT];  // this lane's share of the chunk sum
+            [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch) lane[ch] = 0.0lf;
+            [[unroll]] for (uint m = 0; m < SAT_LANE_COLUMNS; ++m) {
+                double w[SAT_CHANNEL_COUNT];
+                pixelWeights(rgb, row, col[m], u[m], v, w);
+                [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch) {
+                    if (hasChannel(ch)) acc[m][ch] += w[ch];
+                    if (scanned(ch)) lane[ch] += w[ch];
+                }
+            }
             [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch) {
-                if (hasChannel(ch)) acc[ch] += w[ch];
                 if (!scanned(ch)) continue;
-                const double s = chunkSum(w[ch]);
+                const double s = chunkSum(lane[ch]);
                 if (chunkLane() == k) sumK[ch] = s;
             }
         }
@@ -41,13 +55,17 @@ void main() {
             [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch)
                 if (scanned(ch)) chunk[ch].d[c * pc.height + vk] = sumK[ch];
     }
-    // Every lane takes part in the chunk sums of the band column sums (lanes past the map hold 0).
+    // Every lane takes part in the chunk sums of the band column sums (columns past the map hold 0).
     [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch) {
         if (!hasChannel(ch)) continue;
-        const double s = chunkSum(acc[ch]);
+        double a = 0.0lf;
+        [[unroll]] for (uint m = 0; m < SAT_LANE_COLUMNS; ++m) a += acc[m][ch];
+        const double s = chunkSum(a);
         if (chunkLane() == 0u && c < pc.chunks) t.bandChunk[ch].d[c * pc.bands + b] = s;
     }
-    if (u >= pc.width) return;
-    [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch)
-        if (hasChannel(ch)) t.band[ch].d[b * pc.width + u] = acc[ch];
+    [[unroll]] for (uint m = 0; m < SAT_LANE_COLUMNS; ++m) {
+        if (u[m] >= pc.width) continue;
+        [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch)
+            if (hasChannel(ch)) t.band[ch].d[b * pc.width + u[m]] = acc[m][ch];
+    }
 }

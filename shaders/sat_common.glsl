@@ -30,46 +30,49 @@ bool hasChannel(uint c) { return ((CHANNEL_MASK >> c) & 1u) != 0u; }
 bool scanned(uint c) { return ((SCAN_MASK >> c) & 1u) != 0u; }
 bool derived(uint c) { return hasChannel(c) && !scanned(c); }
 
-// Column of this lane: consecutive subgroup lanes take consecutive columns, so every aligned
-// group of SAT_CHUNK lanes is one row chunk (needs a subgroup size that is a multiple of 8).
-uint laneColumn() { return gl_WorkGroupID.x * SAT_WG + gl_SubgroupID * gl_SubgroupSize + gl_SubgroupInvocationID; }
-uint chunkLane() { return gl_SubgroupInvocationID & (SAT_CHUNK - 1u); }
+// Chunk of this lane and its column m (0 <= m < SAT_LANE_COLUMNS): consecutive subgroup lanes
+// take consecutive columns, so every aligned group of SAT_CHUNK_LANES lanes is one row chunk
+// (needs a subgroup size that is a multiple of 8), whose lane j takes columns j, j + 8, ...
+uint laneChunk() {
+    return (gl_WorkGroupID.x * SAT_WG + gl_SubgroupID * gl_SubgroupSize + gl_SubgroupInvocationID) / SAT_CHUNK_LANES;
+}
+uint chunkLane() { return gl_SubgroupInvocationID & (SAT_CHUNK_LANES - 1u); }
+uint laneColumn(uint m) { return laneChunk() * SAT_CHUNK + m * SAT_CHUNK_LANES + chunkLane(); }
 
-// Inclusive prefix over each aligned group of SAT_CHUNK lanes, summed in lane order. Every
-// lane must be active.
+// Lane k's x of this lane's chunk (k = 0..SAT_CHUNK_LANES-1, constant after unrolling).
+double chunkBroadcast(double x, uint k) {
+    if (CHUNK_IS_SUBGROUP != 0u) return subgroupShuffle(x, k);
+    return subgroupShuffle(x, (gl_SubgroupInvocationID & ~(SAT_CHUNK_LANES - 1u)) | k);
+}
+
+// Inclusive prefix over each aligned group of SAT_CHUNK_LANES lanes. Every lane must be active.
 double chunkScan(double x) {
+    const uint lane = chunkLane();
     if (CHUNK_IS_SUBGROUP != 0u) {
-        const uint lane = chunkLane();
+        // In lane order, from lanes at constant indices.
         double s = 0.0lf;
-        [[unroll]] for (uint i = 0u; i < SAT_CHUNK; ++i) {
+        [[unroll]] for (uint i = 0u; i < SAT_CHUNK_LANES; ++i) {
             const double y = subgroupShuffle(x, i);
             if (i <= lane) s += y;
         }
         return s;
     }
-    const uint lane = chunkLane();
-    [[unroll]] for (uint off = 1u; off < SAT_CHUNK; off <<= 1u) {
+    [[unroll]] for (uint off = 1u; off < SAT_CHUNK_LANES; off <<= 1u) {
         double y = subgroupShuffleUp(x, off);
         if (lane >= off) x += y;
     }
     return x;
 }
 
-// Sum over each aligned group of SAT_CHUNK lanes, in every lane of the group.
+// Sum over each aligned group of SAT_CHUNK_LANES lanes, in every lane of the group.
 double chunkSum(double x) {
     if (CHUNK_IS_SUBGROUP != 0u) {
         double s = 0.0lf;
-        [[unroll]] for (uint i = 0u; i < SAT_CHUNK; ++i) s += subgroupShuffle(x, i);
+        [[unroll]] for (uint i = 0u; i < SAT_CHUNK_LANES; ++i) s += subgroupShuffle(x, i);
         return s;
     }
-    [[unroll]] for (uint m = 1u; m < SAT_CHUNK; m <<= 1u) x += subgroupShuffleXor(x, m);
+    [[unroll]] for (uint m = 1u; m < SAT_CHUNK_LANES; m <<= 1u) x += subgroupShuffleXor(x, m);
     return x;
-}
-
-// Lane k's x of this lane's chunk (k = 0..SAT_CHUNK-1, constant after unrolling).
-double chunkBroadcast(double x, uint k) {
-    if (CHUNK_IS_SUBGROUP != 0u) return subgroupShuffle(x, k);
-    return subgroupShuffle(x, (gl_SubgroupInvocationID & ~(SAT_CHUNK - 1u)) | k);
 }
 
 // Per-lane column factors, loaded once per invocation (they do not change down a column).

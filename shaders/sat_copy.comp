@@ -1,22 +1,25 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
 // The floor for the SAT kernels: the same bytes with no scan. Reads each pixel's RGB once and
-// writes one double per built channel per pixel, like pass 5 does, on the same grid.
+// writes one double per built channel per pixel, like pass 5 does, on the same grid and in the
+// same order (rows, then the lane's columns).
 #include "sat_common.glsl"
 
 void main() {
-    const uint u = laneColumn();
     const uint v0 = gl_WorkGroupID.y * SAT_BAND_ROWS;
     const uint v1 = min(v0 + SAT_BAND_ROWS, pc.height);
-    if (u >= pc.width) return;
     SatTables t = pc.tables;
     Floats rgb = t.rgb;
     Doubles sat[SAT_CHANNEL_COUNT];
     [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch) sat[ch] = t.sat[ch];
     for (uint v = v0; v < v1; ++v) {
-        const uint i = (v * pc.width + u) * 3u;
-        const double x = double(rgb.f[i]) + double(rgb.f[i + 1]) + double(rgb.f[i + 2]);
-        [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch)
-            if (hasChannel(ch)) sat[ch].d[v * pc.width + u] = x;
+        [[unroll]] for (uint m = 0; m < SAT_LANE_COLUMNS; ++m) {
+            const uint u = laneColumn(m);
+            if (u >= pc.width) continue;
+            const uint i = (v * pc.width + u) * 3u;
+            const double x = double(rgb.f[i]) + double(rgb.f[i + 1]) + double(rgb.f[i + 2]);
+            [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch)
+                if (hasChannel(ch)) sat[ch].d[v * pc.width + u] = x;
+        }
     }
 }

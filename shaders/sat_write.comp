@@ -7,27 +7,30 @@
 #include "sat_common.glsl"
 
 void main() {
-    const uint u = laneColumn();
-    const uint c = min(u / SAT_CHUNK, pc.chunks - 1u);
+    const uint c = min(laneChunk(), pc.chunks - 1u);
     const uint b = gl_WorkGroupID.y;
     const uint v0 = b * SAT_BAND_ROWS;
     const uint v1 = min(v0 + SAT_BAND_ROWS, pc.height);
-    const bool inside = u < pc.width;
     SatTables t = pc.tables;
     Floats rgb = t.rgb;
     Doubles rowTab = t.rowTab;
-    const Column col = loadColumn(u);
     Doubles chunk[SAT_CHANNEL_COUNT], sat[SAT_CHANNEL_COUNT];
-    double acc[SAT_CHANNEL_COUNT];
-    [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch) {
-        chunk[ch] = t.chunk[ch];
-        sat[ch] = t.sat[ch];
-        acc[ch] = (hasChannel(ch) && inside) ? t.band[ch].d[b * pc.width + u] : 0.0lf;
+    [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch) chunk[ch] = t.chunk[ch], sat[ch] = t.sat[ch];
+    uint u[SAT_LANE_COLUMNS];
+    bool inside[SAT_LANE_COLUMNS];
+    Column col[SAT_LANE_COLUMNS];
+    double acc[SAT_LANE_COLUMNS][SAT_CHANNEL_COUNT];
+    [[unroll]] for (uint m = 0; m < SAT_LANE_COLUMNS; ++m) {
+        u[m] = laneColumn(m);
+        inside[m] = u[m] < pc.width;
+        col[m] = loadColumn(u[m]);
+        [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch)
+            acc[m][ch] = (hasChannel(ch) && inside[m]) ? t.band[ch].d[b * pc.width + u[m]] : 0.0lf;
     }
-    // Rows in blocks of SAT_CHUNK: lane k of a chunk loads row (vb + k)'s factors and chunk
-    // offsets, and the chunk's lanes share them by shuffles, so each is loaded once per chunk
-    // instead of once per lane (every lane is a loop on lavapipe).
-    for (uint vb = v0; vb < v1; vb += SAT_CHUNK) {
+    // Rows in blocks of SAT_CHUNK_LANES: lane k of a chunk loads row (vb + k)'s factors and
+    // chunk offsets, and the chunk's lanes share them by shuffles, so each is loaded once per
+    // chunk instead of once per lane (every lane is a loop on lavapipe).
+    for (uint vb = v0; vb < v1; vb += SAT_CHUNK_LANES) {
         const uint vk = vb + chunkLane();
         Row rowK = Row(0.0lf, 0.0lf, 0.0lf, 0.0lf, 0.0lf);
         double offK[SAT_CHANNEL_COUNT];
@@ -37,20 +40,32 @@ void main() {
             [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch)
                 if (scanned(ch)) offK[ch] = chunk[ch].d[c * pc.height + vk];
         }
-        [[unroll]] for (uint k = 0; k < SAT_CHUNK; ++k) {
+        [[unroll]] for (uint k = 0; k < SAT_CHUNK_LANES; ++k) {
             const uint v = vb + k;
             if (v >= v1) break;
             const Row row = broadcastRow(rowK, k);
-            double w[SAT_CHANNEL_COUNT];
-            pixelWeights(rgb, row, col, u, v, w);
-            double p[SAT_CHANNEL_COUNT];
+            // Row prefix left of column m's group of lanes: the chunk offset, then plus the
+            // in-chunk totals of the groups before it.
+            double left[SAT_CHANNEL_COUNT];
             [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch)
-                p[ch] = scanned(ch) ? chunkBroadcast(offK[ch], k) + chunkScan(w[ch]) : 0.0lf;
-            deriveRowPrefix(p, row);
-            [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch) {
-                if (!hasChannel(ch)) continue;
-                acc[ch] += p[ch];
-                if (inside) sat[ch].d[v * pc.width + u] = acc[ch];
+                left[ch] = scanned(ch) ? chunkBroadcast(offK[ch], k) : 0.0lf;
+            [[unroll]] for (uint m = 0; m < SAT_LANE_COLUMNS; ++m) {
+                double w[SAT_CHANNEL_COUNT];
+                pixelWeights(rgb, row, col[m], u[m], v, w);
+                double p[SAT_CHANNEL_COUNT];
+                [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch) {
+                    p[ch] = 0.0lf;
+                    if (!scanned(ch)) continue;
+                    const double s = chunkScan(w[ch]);
+                    p[ch] = left[ch] + s;
+                    if (m + 1u < SAT_LANE_COLUMNS) left[ch] += chunkBroadcast(s, SAT_CHUNK_LANES - 1u);
+                }
+                deriveRowPrefix(p, row);
+                [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch) {
+                    if (!hasChannel(ch)) continue;
+                    acc[m][ch] += p[ch];
+                    if (inside[m]) sat[ch].d[v * pc.width + u[m]] = acc[m][ch];
+                }
             }
         }
     }

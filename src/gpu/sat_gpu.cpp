@@ -21,14 +21,14 @@ uint32_t divUp(uint64_t a, uint64_t b) { return uint32_t((a + b - 1) / b); }
 // Whether every compute subgroup is exactly one chunk: the size is 8 and cannot vary between
 // pipelines (VK_EXT_subgroup_size_control reports the range it may take).
 bool subgroupIsOneChunk(const Context& ctx) {
-    if (ctx.subgroupSize != SAT_CHUNK) return false;
+    if (ctx.subgroupSize != SAT_CHUNK_LANES) return false;
     VkPhysicalDeviceSubgroupSizeControlPropertiesEXT ssc{
         VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_SIZE_CONTROL_PROPERTIES_EXT};
     VkPhysicalDeviceProperties2 p2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
     const bool ext = ctx.info.apiVersion >= VK_API_VERSION_1_3 || ctx.subgroupSizeControl;
     if (ext) p2.pNext = &ssc;
     vkGetPhysicalDeviceProperties2(ctx.physical, &p2);
-    return !ext || (ssc.minSubgroupSize == SAT_CHUNK && ssc.maxSubgroupSize == SAT_CHUNK);
+    return !ext || (ssc.minSubgroupSize == SAT_CHUNK_LANES && ssc.maxSubgroupSize == SAT_CHUNK_LANES);
 }
 
 // Bytes of one group's device buffers: planes and band tables of the built channels, chunk
@@ -67,7 +67,7 @@ GpuSatBuilder::~GpuSatBuilder() {
 
 std::string GpuSatBuilder::unsupportedReason(const Context& ctx) {
     if (!ctx.float64) return "device " + ctx.info.name + " lacks shaderFloat64/shaderInt64/bufferDeviceAddress";
-    if (ctx.subgroupSize < SAT_CHUNK || ctx.subgroupSize % SAT_CHUNK || ctx.subgroupSize > SAT_WG)
+    if (ctx.subgroupSize < SAT_CHUNK_LANES || ctx.subgroupSize % SAT_CHUNK_LANES || ctx.subgroupSize > SAT_WG)
         return "device " + ctx.info.name + " has compute subgroups of " + std::to_string(ctx.subgroupSize) +
                " lanes; the SAT kernels need a multiple of 8 up to 64";
     const VkSubgroupFeatureFlags need = VK_SUBGROUP_FEATURE_BASIC_BIT | VK_SUBGROUP_FEATURE_ARITHMETIC_BIT |
@@ -185,16 +185,16 @@ void GpuSatBuilder::record(VkCommandBuffer cmd, Pipelines& p, const Group& g, Gp
         computeBarrier(cmd);
         timer.stamp(cmd, stampIndex++, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT);
     };
-    const uint32_t colGroups = divUp(W, SAT_WG);
+    const uint32_t colGroups = divUp(W, SAT_WG), laneGroups = divUp(W, SAT_WG * SAT_LANE_COLUMNS);
     if (copyOnly) {
-        dispatch(p.copy, colGroups, bands);
+        dispatch(p.copy, laneGroups, bands);
         return;
     }
-    dispatch(p.chunks, colGroups, bands);
+    dispatch(p.chunks, laneGroups, bands);
     dispatch(p.chunkScan, divUp(g.chunkScanItems, SAT_WG), 1);
     dispatch(p.bands, divUp(chunks, SAT_WG), bands);
     dispatch(p.bandScan, colGroups, SAT_CHANNEL_COUNT);
-    dispatch(p.write, colGroups, bands);
+    dispatch(p.write, laneGroups, bands);
 }
 
 void GpuSatBuilder::runGroup(Inputs& in, ChannelMask mask, OwnedBuffer (&sat)[SAT_CHANNEL_COUNT], GpuSatTiming* timing) {

@@ -19,10 +19,13 @@
 #define SAT_LZ 10
 #define SAT_CHANNEL_COUNT 11
 
-// Columns per row chunk of the GPU scan: the inclusive row prefix inside a chunk is a
-// subgroup shuffle-up scan over SAT_CHUNK lanes, so a device needs subgroups of >= 8 lanes.
-#define SAT_CHUNK 8
-#define SAT_CHUNK_LOG2 3
+// Row chunks of the GPU scan: SAT_CHUNK_LANES subgroup lanes (the in-chunk prefix is a
+// shuffle scan over them, so a device needs subgroups of >= 8 lanes), each taking
+// SAT_LANE_COLUMNS columns SAT_CHUNK_LANES apart, so a chunk spans SAT_CHUNK columns. More
+// columns per lane divide the chunk tables and the loads of the row factors by as much.
+#define SAT_CHUNK_LANES 8
+#define SAT_LANE_COLUMNS 4
+#define SAT_CHUNK (SAT_CHUNK_LANES * SAT_LANE_COLUMNS)
 // Threads per workgroup of the SAT kernels (a multiple of every subgroup size >= 8 up to 64).
 #define SAT_WG 64
 // Rows that one invocation walks in the column pass, in one loop. lavapipe stops a loop after

@@ -101,14 +101,16 @@ double SummedAreaTable::boxSum(int c, const Box& b) const {
 
 int64_t SummedAreaTable::pathLength() const {
     // Reference and threaded build: (W-1) row additions + (H-1) column additions. GPU (chunks of
-    // 8 columns, bands of B = SAT_BAND_ROWS rows): the longest path is that of a weight in a band
-    // above the entry's, through its band column sum (B), that chunk's sum of those (8), the
-    // chunk offsets along the band (W/8), the in-chunk prefix (8), the band offsets down the
-    // column (H/B), then B rows of the running sum in the entry's band, + 2: W/8 + H/B + 2B + 18;
-    // the path within the entry's band, through a row's chunk sum (8), the chunk offsets along the
-    // row (W/8) and the in-chunk scan (8), is shorter. Derived channels add 8 (sat.h).
-    // W + H + 2B + 26 covers all of them.
-    return int64_t(width_) + int64_t(height_) + 2 * SAT_BAND_ROWS + 26;
+    // C = SAT_CHUNK columns, each lane taking SAT_LANE_COLUMNS of them, bands of B =
+    // SAT_BAND_ROWS rows): the longest path is that of a weight in a band above the entry's,
+    // through its band column sum (B), the lane's sum over its columns (2), the chunk's sum of
+    // those (8), the chunk offsets along the band (W/C), the in-chunk prefix (C), the band offsets
+    // down the column (H/B), then B rows of the running sum in the entry's band, + 2:
+    // W/C + H/B + 2B + C + 12; the path within the entry's band, through a row's chunk sum (10),
+    // the chunk offsets along the row (W/C) and the in-chunk scan (8 per column group, plus the
+    // groups' totals), is shorter. Derived channels add 8 (sat.h). W + H + 2B + C + 20 covers all
+    // of them.
+    return int64_t(width_) + int64_t(height_) + 2 * SAT_BAND_ROWS + SAT_CHUNK + 20;
 }
 
 double SummedAreaTable::boxSumErrorBound(int c) const {
