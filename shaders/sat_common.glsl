@@ -30,14 +30,15 @@ bool hasChannel(uint c) { return ((CHANNEL_MASK >> c) & 1u) != 0u; }
 bool scanned(uint c) { return ((SCAN_MASK >> c) & 1u) != 0u; }
 bool derived(uint c) { return hasChannel(c) && !scanned(c); }
 
-// Chunk of this lane and its column m (0 <= m < SAT_LANE_COLUMNS): consecutive subgroup lanes
-// take consecutive columns, so every aligned group of SAT_CHUNK_LANES lanes is one row chunk
-// (needs a subgroup size that is a multiple of 8), whose lane j takes columns j, j + 8, ...
+// Chunk of this lane and its column m (0 <= m < SAT_LANE_COLUMNS): every aligned group of
+// SAT_CHUNK_LANES subgroup lanes is one row chunk (needs a subgroup size that is a multiple of
+// 8), whose lane j takes SAT_LANE_COLUMNS consecutive columns from j * SAT_LANE_COLUMNS, so
+// that the in-chunk prefix is a prefix within the lane plus one scan over the lanes per row.
 uint laneChunk() {
     return (gl_WorkGroupID.x * SAT_WG + gl_SubgroupID * gl_SubgroupSize + gl_SubgroupInvocationID) / SAT_CHUNK_LANES;
 }
 uint chunkLane() { return gl_SubgroupInvocationID & (SAT_CHUNK_LANES - 1u); }
-uint laneColumn(uint m) { return laneChunk() * SAT_CHUNK + m * SAT_CHUNK_LANES + chunkLane(); }
+uint laneColumn(uint m) { return laneChunk() * SAT_CHUNK + chunkLane() * SAT_LANE_COLUMNS + m; }
 
 // Lane k's x of this lane's chunk (k = 0..SAT_CHUNK_LANES-1, constant after unrolling).
 double chunkBroadcast(double x, uint k) {
@@ -45,18 +46,21 @@ double chunkBroadcast(double x, uint k) {
     return subgroupShuffle(x, (gl_SubgroupInvocationID & ~(SAT_CHUNK_LANES - 1u)) | k);
 }
 
-// Inclusive prefix over each aligned group of SAT_CHUNK_LANES lanes. Every lane must be active.
-double chunkScan(double x) {
+// Exclusive prefix over each aligned group of SAT_CHUNK_LANES lanes (0 in the first). Every
+// lane must be active.
+double chunkExclusiveScan(double x) {
     const uint lane = chunkLane();
     if (CHUNK_IS_SUBGROUP != 0u) {
         // In lane order, from lanes at constant indices.
         double s = 0.0lf;
-        [[unroll]] for (uint i = 0u; i < SAT_CHUNK_LANES; ++i) {
+        [[unroll]] for (uint i = 0u; i + 1u < SAT_CHUNK_LANES; ++i) {
             const double y = subgroupShuffle(x, i);
-            if (i <= lane) s += y;
+            if (i < lane) s += y;
         }
         return s;
     }
+    x = subgroupShuffleUp(x, 1u);
+    if (lane == 0u) x = 0.0lf;
     [[unroll]] for (uint off = 1u; off < SAT_CHUNK_LANES; off <<= 1u) {
         double y = subgroupShuffleUp(x, off);
         if (lane >= off) x += y;

@@ -1,8 +1,10 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
 // The floor for the SAT kernels: the same bytes with no scan. Reads each pixel's RGB once and
-// writes one double per built channel per pixel, like pass 5 does, on the same grid and in the
-// same order (rows, then the lane's columns).
+// writes one double per built channel per pixel, like pass 5 does, on the same grid (rows,
+// then SAT_LANE_COLUMNS columns per lane), but with each lane's columns SAT_CHUNK_LANES apart
+// instead of consecutive: measured 5-10 % faster on lavapipe (consecutive lanes write
+// consecutive words), so the floor is the faster of the two orders.
 #include "sat_common.glsl"
 
 void main() {
@@ -14,7 +16,7 @@ void main() {
     [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch) sat[ch] = t.sat[ch];
     for (uint v = v0; v < v1; ++v) {
         [[unroll]] for (uint m = 0; m < SAT_LANE_COLUMNS; ++m) {
-            const uint u = laneColumn(m);
+            const uint u = laneChunk() * SAT_CHUNK + m * SAT_CHUNK_LANES + chunkLane();
             if (u >= pc.width) continue;
             const uint i = (v * pc.width + u) * 3u;
             const double x = double(rgb.f[i]) + double(rgb.f[i + 1]) + double(rgb.f[i + 2]);

@@ -44,21 +44,25 @@ void main() {
             const uint v = vb + k;
             if (v >= v1) break;
             const Row row = broadcastRow(rowK, k);
-            // Row prefix left of column m's group of lanes: the chunk offset, then plus the
-            // in-chunk totals of the groups before it.
+            // Row prefix left of this lane's columns: the chunk offset plus the exclusive scan of
+            // the lanes' sums; then the prefix within the lane.
+            double w[SAT_LANE_COLUMNS][SAT_CHANNEL_COUNT];
             double left[SAT_CHANNEL_COUNT];
-            [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch)
-                left[ch] = scanned(ch) ? chunkBroadcast(offK[ch], k) : 0.0lf;
+            [[unroll]] for (uint m = 0; m < SAT_LANE_COLUMNS; ++m) pixelWeights(rgb, row, col[m], u[m], v, w[m]);
+            [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch) {
+                left[ch] = 0.0lf;
+                if (!scanned(ch)) continue;
+                double laneSum = 0.0lf;
+                [[unroll]] for (uint m = 0; m < SAT_LANE_COLUMNS; ++m) laneSum += w[m][ch];
+                left[ch] = chunkBroadcast(offK[ch], k) + chunkExclusiveScan(laneSum);
+            }
             [[unroll]] for (uint m = 0; m < SAT_LANE_COLUMNS; ++m) {
-                double w[SAT_CHANNEL_COUNT];
-                pixelWeights(rgb, row, col[m], u[m], v, w);
                 double p[SAT_CHANNEL_COUNT];
                 [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch) {
                     p[ch] = 0.0lf;
                     if (!scanned(ch)) continue;
-                    const double s = chunkScan(w[ch]);
-                    p[ch] = left[ch] + s;
-                    if (m + 1u < SAT_LANE_COLUMNS) left[ch] += chunkBroadcast(s, SAT_CHUNK_LANES - 1u);
+                    left[ch] += w[m][ch];
+                    p[ch] = left[ch];
                 }
                 deriveRowPrefix(p, row);
                 [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch) {

@@ -9,7 +9,7 @@
 // buildSatFast on the CPU and say so.
 //
 // Scan structure (no shared memory, no barrier() anywhere; see shaders/sat_layout.h):
-//   1 sums          per row, sums of SAT_CHUNK columns; per column, sums over bands of
+//   1 sums          per row, sums of SAT_CHUNK (32) columns; per column, sums over bands of
 //                   SAT_BAND_ROWS rows, and per chunk the sum of those            [reads the map]
 //   2 chunk scan    exclusive prefix of both kinds of chunk sums along each row and band [light]
 //   3 band totals   band sums of the row prefix: chunk offset + in-chunk prefix of the
@@ -19,12 +19,15 @@
 //                   prefix (chunk offset + in-chunk scan)                        [reads the map]
 // Only the channels of satScanBasis() are scanned along rows (7 of 11: L, L theta', L theta'^2
 // and L y are derived from R, G, B and from theta, constant along a row); every built channel
-// still gets its band sums and its plane. Passes 1 and 5 walk rows in blocks of SAT_CHUNK:
-// lane k of a chunk loads row k's factors and chunk offsets (and stores its chunk sums) and
-// the chunk shares them by shuffles. On lavapipe, where every load or store at a per-lane
-// address is a loop over the lanes, that takes 12 such accesses per pixel down to 1.5; its
-// shuffles at a constant lane are register moves, so the in-chunk sums and scans are sums of
-// those (its subgroupAdd/InclusiveAdd and shuffles by a computed lane are loops over the lanes).
+// still gets its band sums and its plane. A chunk is SAT_CHUNK_LANES = 8 lanes, each taking
+// SAT_LANE_COLUMNS = 4 consecutive columns, so the in-chunk prefix is a prefix within the lane
+// plus one exclusive scan of the lanes' sums per row. Passes 1 and 5 walk rows in blocks of 8:
+// lane k of a chunk loads row k's factors and chunk offsets (and stores its chunk sums) and the
+// chunk shares them by shuffles. Why, on lavapipe: every load or store at a per-lane address
+// is a loop over the lanes there, and shuffles at a constant lane are register moves (its
+// subgroupAdd/InclusiveAdd and shuffles by a computed lane are loops over the lanes); so each
+// access to a chunk table or a row factor serves 32 pixels, and a scan over the lanes 4. Against the first design (1 column per lane, a row's factors and
+// offsets loaded by every lane, subgroupInclusiveAdd): 2048x1024 kernels 376 -> 136-144 ms.
 // Bytes moved: the map is read twice (24 B/pixel) and each channel written once (8 B/pixel),
 // plus tables of 1/SAT_CHUNK and 1/SAT_BAND_ROWS of the output. Every invocation walks at most
 // SAT_BAND_ROWS rows or W/SAT_CHUNK chunks, far below lavapipe's 65535-iteration cap, and all
