@@ -13,7 +13,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-TEST(BenchSatCli, reportsKernelCopyFloorRatioAndLoadPerSize) {
+TEST(BenchSatCli, reportsKernelCopyFloorRatioLoadAndPassTimesPerSize) {
     const fs::path dir = fs::temp_directory_path() / "envlight_bench_sat_cli_test";
     fs::remove_all(dir);
     fs::create_directories(dir);
@@ -21,6 +21,7 @@ TEST(BenchSatCli, reportsKernelCopyFloorRatioAndLoadPerSize) {
     const auto r = envlight::testing::runCli("bench sat --sizes 64x32,100x37 --repeat 2 --json " + json.string());
     ASSERT_EQ(r.code, 0) << r.out;
     EXPECT_NE(r.out.find("kern/cpy"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("passes: chunk sums"), std::string::npos) << r.out;
     std::ifstream in(json);
     const nlohmann::json j = nlohmann::json::parse(in);
     ASSERT_EQ(j["results"].size(), 2u);
@@ -31,6 +32,17 @@ TEST(BenchSatCli, reportsKernelCopyFloorRatioAndLoadPerSize) {
         if (copy > 0) {  // 0 where the device has no timestamps
             EXPECT_GT(kern, 0.0);
             EXPECT_DOUBLE_EQ(row["ratio_sat_over_copy_shader"].get<double>(), kern / copy);
+            // Each pass's minimum over the runs: together no more than the fastest whole run,
+            // whose passes they bound one by one (the stamps between passes are contiguous).
+            const auto passes = row["gpu_pass_ms"].get<std::vector<double>>();
+            ASSERT_EQ(passes.size(), 5u);
+            double sum = 0;
+            for (double ms : passes) {
+                EXPECT_GE(ms, 0.0);
+                sum += ms;
+            }
+            EXPECT_GT(sum, 0.0);
+            EXPECT_LE(sum, kern * (1 + 1e-9));
         }
     }
     fs::remove_all(dir);

@@ -73,9 +73,9 @@ struct GpuSatTables {
 
 class GpuSatBuilder {
 public:
-    // Auto: where a subgroup is exactly one chunk of 8 lanes (lavapipe), the chunk scans are the
-    // subgroup's own inclusive scan and sum; elsewhere, and with Shuffles, shuffles within each
-    // aligned group of 8 lanes (any subgroup size that is a multiple of 8).
+    // Auto: where a subgroup is exactly one chunk of 8 lanes (lavapipe), the chunk scans and sums
+    // add up shuffles at constant lanes; elsewhere, and with Shuffles, log-step shuffles within
+    // each aligned group of 8 lanes (any subgroup size that is a multiple of 8).
     enum class ScanPath { Auto, Shuffles };
     explicit GpuSatBuilder(Context& ctx, ScanPath path = ScanPath::Auto);
     ~GpuSatBuilder();

@@ -21,8 +21,8 @@
 
 // Row chunks of the GPU scan: SAT_CHUNK_LANES subgroup lanes (the in-chunk prefix is a
 // shuffle scan over them, so a device needs subgroups of >= 8 lanes), each taking
-// SAT_LANE_COLUMNS columns SAT_CHUNK_LANES apart, so a chunk spans SAT_CHUNK columns. More
-// columns per lane divide the chunk tables and the loads of the row factors by as much.
+// SAT_LANE_COLUMNS consecutive columns, so a chunk spans SAT_CHUNK columns. More columns per
+// lane divide the chunk tables, the loads of the row factors and the scans over lanes by as much.
 #define SAT_CHUNK_LANES 8
 #define SAT_LANE_COLUMNS 4
 #define SAT_CHUNK (SAT_CHUNK_LANES * SAT_LANE_COLUMNS)
