@@ -28,7 +28,7 @@ void main() {
     // factors for the chunk and stores row (vb + k)'s chunk sums, one store per chunk and row.
     for (uint vb = v0; vb < v1; vb += SAT_CHUNK_LANES) {
         const uint vk = vb + chunkLane();
-        const Row rowK = vk < v1 ? loadRow(rowTab, vk) : Row(0.0lf, 0.0lf, 0.0lf, 0.0lf, 0.0lf);
+        const Row rowK = loadRowBlock(rowTab, vb, v1);
         double sumK[SAT_CHANNEL_COUNT];
         [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch) sumK[ch] = 0.0lf;
         [[unroll]] for (uint k = 0; k < SAT_CHUNK_LANES; ++k) {

@@ -39,8 +39,11 @@ uint laneChunk() {
 }
 uint chunkLane() { return gl_SubgroupInvocationID & (SAT_CHUNK_LANES - 1u); }
 uint laneColumn(uint m) { return laneChunk() * SAT_CHUNK + chunkLane() * SAT_LANE_COLUMNS + m; }
+// The same columns with a lane's SAT_CHUNK_LANES apart (the copy floor's order, sat_copy.comp).
+uint laneColumnStrided(uint m) { return laneChunk() * SAT_CHUNK + m * SAT_CHUNK_LANES + chunkLane(); }
 
-// Lane k's x of this lane's chunk (k = 0..SAT_CHUNK_LANES-1, constant after unrolling).
+// Lane k's x of this lane's chunk (k = 0..SAT_CHUNK_LANES-1, constant after unrolling: on
+// lavapipe a register move where a subgroup is one chunk).
 double chunkBroadcast(double x, uint k) {
     if (CHUNK_IS_SUBGROUP != 0u) return subgroupShuffle(x, k);
     return subgroupShuffle(x, (gl_SubgroupInvocationID & ~(SAT_CHUNK_LANES - 1u)) | k);
@@ -54,7 +57,7 @@ double chunkExclusiveScan(double x) {
         // In lane order, from lanes at constant indices.
         double s = 0.0lf;
         [[unroll]] for (uint i = 0u; i + 1u < SAT_CHUNK_LANES; ++i) {
-            const double y = subgroupShuffle(x, i);
+            const double y = chunkBroadcast(x, i);
             if (i < lane) s += y;
         }
         return s;
@@ -72,7 +75,7 @@ double chunkExclusiveScan(double x) {
 double chunkSum(double x) {
     if (CHUNK_IS_SUBGROUP != 0u) {
         double s = 0.0lf;
-        [[unroll]] for (uint i = 0u; i < SAT_CHUNK_LANES; ++i) s += subgroupShuffle(x, i);
+        [[unroll]] for (uint i = 0u; i < SAT_CHUNK_LANES; ++i) s += chunkBroadcast(x, i);
         return s;
     }
     [[unroll]] for (uint m = 1u; m < SAT_CHUNK_LANES; m <<= 1u) x += subgroupShuffleXor(x, m);
@@ -110,6 +113,15 @@ Row loadRow(Doubles rowTab, uint v) {
                hasChannel(SAT_LTHETA2) ? rowTab.d[i + 2] : 0.0lf,
                (scanned(SAT_LX) || scanned(SAT_LZ)) ? rowTab.d[i + 3] : 0.0lf,
                hasChannel(SAT_LY) ? rowTab.d[i + 4] : 0.0lf);
+}
+
+// Row (vb + chunk lane)'s factors for a block of SAT_CHUNK_LANES rows from vb (zero past v1):
+// each lane loads one row, and broadcastRow(., k) hands row vb + k to the whole chunk.
+Row loadRowBlock(Doubles rowTab, uint vb, uint v1) {
+    const uint v = vb + chunkLane();
+    Row r = Row(0.0lf, 0.0lf, 0.0lf, 0.0lf, 0.0lf);
+    if (v < v1) r = loadRow(rowTab, v);  // a branch, not a select: no load past the table
+    return r;
 }
 
 // The buffer references are passed in, not re-read from the address table: a store through

@@ -16,7 +16,7 @@ void main() {
     [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch) sat[ch] = t.sat[ch];
     for (uint v = v0; v < v1; ++v) {
         [[unroll]] for (uint m = 0; m < SAT_LANE_COLUMNS; ++m) {
-            const uint u = laneChunk() * SAT_CHUNK + m * SAT_CHUNK_LANES + chunkLane();
+            const uint u = laneColumnStrided(m);
             if (u >= pc.width) continue;
             const uint i = (v * pc.width + u) * 3u;
             const double x = double(rgb.f[i]) + double(rgb.f[i + 1]) + double(rgb.f[i + 2]);

@@ -32,14 +32,12 @@ void main() {
     // chunk instead of once per lane (every lane is a loop on lavapipe).
     for (uint vb = v0; vb < v1; vb += SAT_CHUNK_LANES) {
         const uint vk = vb + chunkLane();
-        Row rowK = Row(0.0lf, 0.0lf, 0.0lf, 0.0lf, 0.0lf);
+        const Row rowK = loadRowBlock(rowTab, vb, v1);
         double offK[SAT_CHANNEL_COUNT];
         [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch) offK[ch] = 0.0lf;
-        if (vk < v1) {
-            rowK = loadRow(rowTab, vk);
+        if (vk < v1)
             [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch)
                 if (scanned(ch)) offK[ch] = chunk[ch].d[c * pc.height + vk];
-        }
         [[unroll]] for (uint k = 0; k < SAT_CHUNK_LANES; ++k) {
             const uint v = vb + k;
             if (v >= v1) break;

@@ -136,7 +136,7 @@ GpuSatBuilder::Inputs GpuSatBuilder::uploadInputs(const EnvMap& map, Weighting w
 }
 
 // One channel group's device buffers besides its planes (which the caller owns: they may stay
-// resident): the chunk and band tables of the scan and the address table.
+// resident): the chunk, band and band-chunk tables of the scan and the address table.
 struct GpuSatBuilder::Group {
     OwnedBuffer chunk[SAT_CHANNEL_COUNT], band[SAT_CHANNEL_COUNT], bandChunk[SAT_CHANNEL_COUNT], table;
     SatPush push{};
