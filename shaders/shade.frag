@@ -279,9 +279,11 @@ struct Sums {
 // for all of them, from map record rec (g, or for the concentrated loop its record in the sun
 // array). lookup false: the map is known to leave this pixel unshadowed (a lit ground tile), so
 // no lookup. soft: the concentrated loop's maps: PCSS even in a hard pipeline, from the finer
-// sun array, and their lights' L_hi over its ellipse (discTaps, addLightTerms). cs rotates the
-// pixel's tap disks for this map.
-void addMap(uint g, uint rec, bool lookup, bool soft, Lobe lobe, vec3 ns, vec3 ng, vec3 v, bool shadows, vec2 cs,
+// sun array, and their lights' L_hi over its ellipse (discTaps, addLightTerms). pcss: in the
+// soft pipeline, PCSS for this map; false: one tap, as in the hard pipeline (the lists' one-tap
+// maps; a constant at every call, so that no pipeline runs both). cs rotates the pixel's tap
+// disks for this map.
+void addMap(uint g, uint rec, bool lookup, bool soft, bool pcss, Lobe lobe, vec3 ns, vec3 ng, vec3 v, bool shadows, vec2 cs,
             inout Sums s) {
     vec3 irr = vec3(0.0), hi = vec3(0.0), lo = vec3(0.0);
     const int discTaps = soft ? int(material.metallic.z) : 0;
@@ -300,7 +302,8 @@ void addMap(uint g, uint rec, bool lookup, bool soft, Lobe lobe, vec3 ns, vec3 n
     // ground's horizon): a choice of the variant, not of a branch, whose both sides llvmpipe
     // would run.
     float vis = 1.0;
-    if (kGroundDraw && !soft && !kSoftShadows) {
+    const bool oneTap = !soft && !(kSoftShadows && pcss);
+    if (kGroundDraw && oneTap) {
         if (lookup && shadows && d > 0.0) vis = groundVisibility(g);
     } else {
         // The map's own direction sets the normal offset and the receiver slope (for one light,
@@ -310,9 +313,9 @@ void addMap(uint g, uint rec, bool lookup, bool soft, Lobe lobe, vec3 ns, vec3 n
         // in its map: those lights graze it (small n.l) and count as unshadowed.
         const float nlg = dot(ng, shadowDirection(soft ? rec : g).xyz);
         if (lookup && shadows && nlg > 0.0 && d > 0.0)
-            vis = soft ? visibility(true, rec, worldPos, ng, nlg, cs, int(frame.counts.y), int(frame.counts.z))
-                  : kSoftShadows ? visibility(false, g, worldPos, ng, nlg, cs, int(frame.counts.y), int(frame.counts.z))
-                                 : hardVisibility(g, worldPos, ng, nlg);
+            vis = soft     ? visibility(true, rec, worldPos, ng, nlg, cs, int(frame.counts.y), int(frame.counts.z))
+                  : !oneTap ? visibility(false, g, worldPos, ng, nlg, cs, int(frame.counts.y), int(frame.counts.z))
+                            : hardVisibility(g, worldPos, ng, nlg);
     }
     s.color += irr * vis;
     s.specHi += hi * vis;
@@ -372,6 +375,12 @@ void main() {
     // The ground with its table: no loop over its lit maps (below).
     const bool groundTable = kGroundDraw && material.maps.y == 2u;
     const uint lookups = mapList(at), lit = kGroundDraw && !groundTable ? mapList(at + 1u) : 0u;
+    // The first `pcss` lookups get PCSS, the rest one tap (the host's oneTap maps: those whose
+    // lights carry a tiny share of the light, RasterOptions::pcssMinShare); in the hard
+    // pipelines none. Two loops of each kind rather than a branch, whose both sides llvmpipe
+    // would run.
+    const uint pcss = kSoftShadows ? mapList(at + 2u) : 0u;
+    const uint first = at + 3u;  // the block's maps
     Sums sums = Sums(vec3(0.0), vec3(0.0), vec3(0.0), vec3(0.0), vec3(0.0), vec3(0.0));
     // The tap disks turn by the golden angle from one looked-up map to the next, so that the
     // maps' sampling patterns do not line up. A rotation carried along the loop: computing each
@@ -386,29 +395,41 @@ void main() {
     // times as the 4x2 pixels of one llvmpipe vector need, which on curved objects is about half
     // the list (a light below either horizon adds nothing, addLightTerms, and a branch around its
     // lookup would still run it). Measured, viewer 64 lights hard at 1/2, A/B alternating: shading
-    // 101 -> 89 ms. Positions past 64 go through the plain loop after it; so does the ground,
+    // 101 -> 89 ms. Positions past 64 go through the plain loops after it; so does the ground,
     // whose tiles already left out the lights below its horizon.
     const bool cull = kOneLightPerMap && !kGroundDraw;
     uint b0 = 0u, b1 = 0u;
     const uint nc = cull ? min(lookups, 64u) : 0u;
     for (uint k = 0u; k < nc; ++k) {
-        const vec3 l = lightDirection(mapList(at + 2u + k)).xyz;
+        const vec3 l = lightDirection(mapList(first + k)).xyz;
         const uint bit = dot(ng, l) > 0.0 && dot(ns, l) > 0.0 ? 1u : 0u;
         b0 |= k < 32u ? bit << k : 0u;
         b1 |= k >= 32u ? bit << (k - 32u) : 0u;
     }
+    // The PCSS positions' bits apart (below pcss).
+    const uvec2 pm = uvec2(pcss >= 32u ? ~0u : (1u << pcss) - 1u, pcss >= 64u ? ~0u : pcss > 32u ? (1u << (pcss - 32u)) - 1u : 0u);
+    uint p0 = b0 & pm.x, p1 = b1 & pm.y;
+    b0 &= ~pm.x;
+    b1 &= ~pm.y;
+    while ((p0 | p1) != 0u) {
+        const uint k = p0 != 0u ? uint(findLSB(p0)) : 32u + uint(findLSB(p1));
+        if (p0 != 0u) p0 &= p0 - 1u; else p1 &= p1 - 1u;
+        cs = rotated(cs, golden);
+        addMap(mapList(first + k), mapList(first + k), true, false, true, lobe, ns, ng, v, shadows, cs, sums);
+    }
     while ((b0 | b1) != 0u) {
         const uint k = b0 != 0u ? uint(findLSB(b0)) : 32u + uint(findLSB(b1));
         if (b0 != 0u) b0 &= b0 - 1u; else b1 &= b1 - 1u;
-        cs = rotated(cs, golden);
-        addMap(mapList(at + 2u + k), mapList(at + 2u + k), true, false, lobe, ns, ng, v, shadows, cs, sums);
+        addMap(mapList(first + k), mapList(first + k), true, false, false, lobe, ns, ng, v, shadows, cs, sums);
     }
-    for (uint k = nc; k < lookups; ++k) {
+    for (uint k = nc; k < pcss; ++k) {
         cs = rotated(cs, golden);
-        addMap(mapList(at + 2u + k), mapList(at + 2u + k), true, false, lobe, ns, ng, v, shadows, cs, sums);
+        addMap(mapList(first + k), mapList(first + k), true, false, true, lobe, ns, ng, v, shadows, cs, sums);
     }
+    for (uint k = max(nc, pcss); k < lookups; ++k)
+        addMap(mapList(first + k), mapList(first + k), true, false, false, lobe, ns, ng, v, shadows, cs, sums);
     for (uint k = 0u; k < lit; ++k)
-        addMap(mapList(at + 2u + lookups + k), 0u, false, false, lobe, ns, ng, v, shadows, cs0, sums);
+        addMap(mapList(first + lookups + k), 0u, false, false, false, lobe, ns, ng, v, shadows, cs0, sums);
     // The lit maps' terms as the table's sum over the lit and looked-up maps less the looked-up
     // maps' unshadowed terms (all that the sums hold so far); clamped at 0 against the
     // cancellation's rounding.
@@ -437,7 +458,7 @@ void main() {
         vec2 r = rotated(cs0, halfStep);
         for (uint s = 0u; s < frame.concentrated[0].x; ++s) {
             r = rotated(r, golden);
-            addMap(frame.concentrated[(s + 1u) / 4u][(s + 1u) % 4u], frame.counts.x + s, true, true, lobe, ns, ng, v, shadows,
+            addMap(frame.concentrated[(s + 1u) / 4u][(s + 1u) % 4u], frame.counts.x + s, true, true, true, lobe, ns, ng, v, shadows,
                    r, sums);
         }
     }

@@ -126,4 +126,12 @@ CLI::Option* addNoSoftSunOption(CLI::App* cmd, bool& noSoftSun) {
                   "the sun's penumbra becomes a step, its glint a point)");
 }
 
+CLI::Option* addPcssMinShareOption(CLI::App* cmd, double& share) {
+    return cmd->add_option("--pcss-min-share", share,
+                           "With soft shadows: the shadow maps whose lights carry less than this share of the light get "
+                           "one 2x2 PCF tap instead of PCSS (their shadow is that faint; 0: PCSS for every map)")
+        ->check(CLI::Range(0.0, 1.0))
+        ->capture_default_str();
+}
+
 }  // namespace envlight::app

@@ -59,6 +59,10 @@ void addSpecularOption(CLI::App* cmd, std::string& specular);
 // maps get one tap too (gpu::RasterOptions::softConcentrated false).
 CLI::Option* addNoSoftSunOption(CLI::App* cmd, bool& noSoftSun);
 
+// --pcss-min-share of render, bench render and view: with soft shadows, the maps whose lights
+// carry less than this share of the light get one tap (gpu::RasterOptions::pcssMinShare).
+CLI::Option* addPcssMinShareOption(CLI::App* cmd, double& share);
+
 // CLI11 check: a finite number (CLI::Range lets NaN through, and inf where the range is open).
 const CLI::Validator& finiteNumber();
 

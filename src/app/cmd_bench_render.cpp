@@ -67,6 +67,7 @@ struct BenchRenderOptions {
     bool noSearch = false;
     bool soft = false, hard = false;  // neither: the renderer's default for the device (cmd_render.cpp)
     bool noSoftSun = false;
+    double pcssMinShare = kDefaultPcssMinShare;
     int shadowRes = 0;                // 0: the renderer's (autoShadowResolution)
     std::string specular = "both";    // split-sum, lights or both (rows for each)
 };
@@ -353,6 +354,7 @@ int runBenchRender(const BenchRenderOptions& o, GlobalOptions& g) {
     gpu::RasterOptions ro;
     ro.softShadows = o.soft || (!o.hard && context(g).info.type != VK_PHYSICAL_DEVICE_TYPE_CPU);
     ro.softConcentrated = !o.noSoftSun;
+    ro.pcssMinShare = o.pcssMinShare;
     ro.shadowResolution = o.shadowRes;
     gpu::RasterRenderer raster(context(g), ro);
     const std::string device = context(g).info.name;
@@ -479,6 +481,7 @@ void addBenchRenderCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
     auto* soft = cmd->add_flag("--soft", o.soft, "Raster with soft shadows (default on GPUs)");
     cmd->add_flag("--hard", o.hard, "Raster with hard shadows, PCSS for the sun's maps (default on CPU devices)")->excludes(soft);
     addNoSoftSunOption(cmd, o.noSoftSun);
+    addPcssMinShareOption(cmd, o.pcssMinShare);
     cmd->add_option("--specular", o.specular,
                     "Raster specular: split-sum (the renderer's default), lights (the report's method) or both (rows for each)")
         ->check(CLI::IsMember({"split-sum", "lights", "both"}))

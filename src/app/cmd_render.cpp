@@ -34,9 +34,17 @@ struct RenderCliOptions {
     std::string exposure = "auto";
     int msaa = 1;
     int tapBudget = 0;
+    double pcssMinShare = kDefaultPcssMinShare;
     std::string specular = "split-sum";
     std::string output;
 };
+
+// 0.002 -> "0.2 %".
+std::string formatShare(double share) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g %%", share * 100.0);
+    return buf;
+}
 
 int runRender(const RenderCliOptions& o, GlobalOptions& g) {
     // Everything that can be checked cheaply is checked before the work starts.
@@ -73,6 +81,7 @@ int runRender(const RenderCliOptions& o, GlobalOptions& g) {
     ro.softConcentrated = !o.noSoftSun;
     ro.samples = o.msaa;
     ro.tapBudget = o.tapBudget;
+    ro.pcssMinShare = o.pcssMinShare;
     ro.splitSum = o.specular == "split-sum";
     gpu::RasterRenderer renderer(context(g), ro);
     renderer.setScene(scene);
@@ -100,7 +109,11 @@ int runRender(const RenderCliOptions& o, GlobalOptions& g) {
                 st.shadowMs, size_t(st.shadowMaps), st.shadowResolution, st.shadowResolution, sunMaps.c_str(),
                 st.shadowBytes / 1048576.0, st.shadingMs,
                 st.soft ? ("soft: " + std::to_string(st.blockerTaps) + " blocker + " + std::to_string(st.filterTaps) +
-                           " filter taps per shadow map").c_str()
+                           " filter taps per shadow map" +
+                           (st.oneTapMaps ? ", one 2x2 PCF tap for the " + std::to_string(st.oneTapMaps) + " under " +
+                                                formatShare(o.pcssMinShare) + " of the light"
+                                          : std::string()))
+                              .c_str()
                         : st.concentratedSoftMaps
                         ? ("hard: one 2x2 PCF tap per shadow map, PCSS for the " + std::to_string(st.concentratedSoftMaps) +
                            " of the map's concentrated part").c_str()
@@ -144,6 +157,7 @@ void addRenderCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
         ->capture_default_str();
     cmd->add_option("--tap-budget", o.tapBudget, "Soft-shadow taps per pixel over all lights (default 1024)")
         ->check(CLI::Range(1, 1 << 20));
+    addPcssMinShareOption(cmd, o.pcssMinShare);
     addSpecularOption(cmd, o.specular);
     cmd->add_option("-o,--output", o.output, "Output .exr (linear RGBA) or .png (tone-mapped)")->required();
     cmd->callback([&g, &exitCode] { exitCode = runRender(o, g); });

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <numeric>
 #include <stdexcept>
 
 #include <glm/ext/matrix_clip_space.hpp>
@@ -149,18 +150,41 @@ static_assert(kGroundTile == int(RASTER_GROUND_TILE), "shade.frag's ground tiles
 
 // Block 0: every map, for every draw but the ground; then, with a ground and
 // RasterOptions::groundTiles, one block per tile for the ground's draw. Without the maps in
-// `apart` (the concentrated part's, which shade.frag's own loop gives PCSS).
-void RasterRenderer::Impl::uploadMapLists(double reachTexels, const std::vector<uint32_t>& apart) {
+// `apart` (the concentrated part's, which shade.frag's own loop gives PCSS). pcss: the frame's
+// shadows are soft; then the lookups of the maps with PCSS come first in each block (their
+// count is its third entry), those of the maps with one tap (oneTap) after them, and only the
+// former reach beyond their footprint (the ground tiles' margin). Hard frames: no PCSS lookups.
+void RasterRenderer::Impl::uploadMapLists(bool pcss, const std::vector<uint32_t>& apart) {
     // The most bytes one texel buffer of the lists (R32_UINT) may span.
     const uint64_t listLimit = uint64_t(ctx.props.limits.maxTexelBufferElements) * texelBytes(VK_FORMAT_R32_UINT);
-    const uint32_t maps = uint32_t(groups.size()), stride = maps + 2;
+    const uint32_t maps = uint32_t(groups.size()), stride = maps + 3;
     std::vector<char> listed(maps, 1);
     for (uint32_t g : apart) listed[g] = 0;
-    std::vector<uint32_t> data(stride);
-    for (uint32_t g = 0; g < maps; ++g)
-        if (listed[g]) data[2 + data[0]++] = g;
+    std::vector<uint32_t> data;
+    // One block from a list in classifyGroundTiles' form ([lookups, lit, lookup maps, lit maps]):
+    // [lookups, lit, PCSS lookups, the PCSS lookup maps, the one-tap lookup maps, the lit maps],
+    // the unlisted maps left out.
+    auto appendBlock = [&](const uint32_t* b) {
+        const size_t at = data.size();
+        data.resize(at + stride, 0);
+        uint32_t* o = &data[at];
+        uint32_t n = 3;
+        for (const bool first : {true, false})
+            for (uint32_t k = 0; k < b[0]; ++k)
+                if (const uint32_t g = b[2 + k]; listed[g] && (pcss && !oneTap[g]) == first) {
+                    o[n++] = g;
+                    ++o[0];
+                    if (first) ++o[2];
+                }
+        for (uint32_t k = 0; k < b[1]; ++k)
+            if (const uint32_t g = b[2 + b[0] + k]; listed[g]) o[n++] = g, ++o[1];
+    };
+    std::vector<uint32_t> every(maps + 2, 0);
+    every[0] = maps;
+    std::iota(every.begin() + 2, every.end(), 0u);
+    appendBlock(every.data());
     groundTiles = GroundTiles{};
-    // Bounded: the lists take tiles x (maps + 2) entries and the host tests tiles x maps x
+    // Bounded: the lists take tiles x (maps + 3) entries and the host tests tiles x maps x
     // casters boxes, so a huge image with many maps (16384^2 and 1024 maps: 4 GiB of lists)
     // renders without the tiles instead (10-100 ns of host time per box test here).
     const uint64_t tileCount = uint64_t((camera.width + kGroundTile - 1) / kGroundTile) *
@@ -172,18 +196,12 @@ void RasterRenderer::Impl::uploadMapLists(double reachTexels, const std::vector<
                        tests <= 20'000'000;
     if (tiles) {
         groundInput.camera = camera;
-        groundInput.reachTexels = reachTexels;
+        // PCSS reads up to the largest search radius around a lookup (frameConstants: shadow.y).
+        for (uint32_t g = 0; g < maps; ++g)
+            groundInput.maps[g].reachTexels = pcss && !oneTap[g] ? pcssSearchCapTexels(shadowRes) : 0.0;
         groundTiles = classifyGroundTiles(groundInput);
-        if (!apart.empty())
-            for (size_t at = 0; at < groundTiles.lists.size(); at += stride) {
-                uint32_t* b = &groundTiles.lists[at];
-                uint32_t kept[2] = {0, 0}, n = 0;
-                for (uint32_t part = 0, k = 0; part < 2; ++part)
-                    for (uint32_t end = k + b[part]; k < end; ++k)
-                        if (listed[b[2 + k]]) b[2 + n++] = b[2 + k], ++kept[part];
-                b[0] = kept[0], b[1] = kept[1];
-            }
-        data.insert(data.end(), groundTiles.lists.begin(), groundTiles.lists.end());
+        data.reserve(data.size() + size_t(tileCount) * stride);
+        for (size_t at = 0; at < groundTiles.lists.size(); at += groundTiles.stride) appendBlock(&groundTiles.lists[at]);
     }
     // The ground's normal on the camera's side (as the shader flips it; classifyGroundTiles
     // skips by the same side) for its records, and for its table, which covers every map its
@@ -472,8 +490,7 @@ RasterImage RasterRenderer::render() {
     // The concentrated loop's finer maps, drawn once per set of lights (and shadow pass).
     const bool sunNow = loop && m.sunRes && !m.sunDrawn;
     if (sunNow) m.prepareSunShadows(m.sunRes);
-    // PCSS reads up to the largest search radius around a lookup (frameConstants: shadow.y).
-    m.uploadMapLists(taps.soft ? pcssSearchCapTexels(m.shadowRes) : 0.0, loop ? m.concentratedMaps : std::vector<uint32_t>{});
+    m.uploadMapLists(taps.soft, loop ? m.concentratedMaps : std::vector<uint32_t>{});
     m.updateDescriptors();
 
     const RasterFrame frame = m.frameConstants(taps);
@@ -520,6 +537,10 @@ RasterImage RasterRenderer::render() {
     stats_.filterTaps = taps.filter;
     stats_.soft = taps.soft;
     stats_.concentratedSoftMaps = mode == kShadeHardConcentratedSoft ? int(m.concentratedMaps.size()) : 0;
+    stats_.oneTapMaps = 0;
+    if (taps.soft)
+        for (size_t g = 0; g < m.oneTap.size(); ++g)
+            stats_.oneTapMaps += m.oneTap[g] && !(loop && std::count(m.concentratedMaps.begin(), m.concentratedMaps.end(), uint32_t(g)));
     stats_.shadowBytes = size_t(m.shadow->allocSize) + (m.sunShadow ? size_t(m.sunShadow->allocSize) : 0);
     stats_.groundLookups = m.groundTiles.lookups;
     stats_.groundLit = m.groundTiles.lit;

@@ -26,6 +26,7 @@
 #include "core/envmap.h"
 #include "core/lights/lights.h"
 #include "core/scene/scene.h"
+#include "core/scene/shadow_setup.h"
 #include "gpu/device.h"
 
 namespace envlight::gpu {
@@ -49,6 +50,12 @@ struct RasterOptions {
     bool splitSum = true;
     int samples = 1;           // MSAA: 1 (pixel centres, like the reference renderer) or 4
     int tapBudget = 0;         // soft-shadow taps per pixel over all lights; 0: kDefaultTapBudget
+    // Soft shadows: a shadow map whose lights carry less than this share of the set's light
+    // (luminance, Light::luminance) gets one PCF tap instead of PCSS, and reaches no further than
+    // a hard tap (the ground tiles). Its shadow is at most that share of the unshadowed light deep,
+    // so its penumbra's shape hardly shows, while PCSS's reach made most of the soft frame's
+    // lookups. 0: PCSS for every map.
+    double pcssMinShare = kDefaultPcssMinShare;
     // Keep shadow maps across setLights(): a layer is redrawn only when its light's shadow
     // frustum changed (or the geometry or resolution did), and the layer array grows in powers
     // of two instead of following the count exactly. For the viewer's slider, whose nested light
@@ -85,6 +92,7 @@ struct RasterStats {
     int blockerTaps = 0, filterTaps = 0;
     bool soft = false;      // PCSS in use (soft requested and the tap budget allows it)
     int concentratedSoftMaps = 0;  // hard shadows: maps that still got PCSS (softConcentrated)
+    int oneTapMaps = 0;            // soft shadows: maps with one tap instead (RasterOptions::pcssMinShare)
     int sunMapsDrawn = 0;          // the concentrated part's finer maps drawn by the last render
     int sunResolution = 0;         // their resolution, where the last render read them (0: it did not)
     size_t shadowBytes = 0;

@@ -71,6 +71,7 @@ struct RasterRenderer::Impl {
     std::vector<ShadowGroup> groups;     // per shadow map: its lights (core/scene/shadow_groups.h)
     std::vector<glm::mat4> shadowClips;  // per shadow map, for the shadow pass
     std::vector<char> skipGround;        // per shadow map: groundCannotOcclude for every member
+    std::vector<char> oneTap;            // per shadow map: one PCF tap even with PCSS (RasterOptions::pcssMinShare)
     OwnedBuffer lightBuffer, shadowBuffer;
     // Per draw, the shadow maps its pixels loop over (RasterMaterial::maps): block 0 every map,
     // then the ground's tiles (core/scene/ground_tiles.h). Rebuilt every render (the camera).
@@ -176,7 +177,7 @@ struct RasterRenderer::Impl {
     // slider step redraws the maps of the lights that changed, not a regrouped set.
     void groupLights();
     void uploadLights();
-    void uploadMapLists(double reachTexels, const std::vector<uint32_t>& apart);
+    void uploadMapLists(bool pcss, const std::vector<uint32_t>& apart);
     // The ground's table (core/scene/ground_lit.h, RasterOptions::groundTable) for the maps in
     // `maps`, the ground seen from `facing`: rebuilt when either or the lights change; false where
     // the ground cannot use one (its lobe narrower than kGroundLitMinAlpha, tilted normals).

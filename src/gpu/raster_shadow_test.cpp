@@ -1,6 +1,6 @@
 // The raster renderer's shadows against what geometry says: shadows exactly where occluders are,
-// penumbrae sized by the light's region, every light of a thousand contributing, shadow maps
-// kept across camera moves.
+// penumbrae sized by the light's region, faint lights' one tap beside bright lights' PCSS, every
+// light of a thousand contributing, shadow maps kept across camera moves.
 
 #include <ImfRgbaFile.h>
 #include <gtest/gtest.h>
@@ -166,6 +166,57 @@ TEST_F(Render, areaLightShadowHasAnUmbraAPenumbraOfTheRegionsWidthAndFullLightOu
         ASSERT_GT(binCount[k], 0);
         EXPECT_GE(binSum[k] / binCount[k], binSum[k - 1] / binCount[k - 1] - 0.03) << "bin " << k;
     }
+}
+
+// ---------------------------------------------------------------------------------------------
+// RasterOptions::pcssMinShare: with soft shadows a light under the share gets the hard pipeline's
+// one tap, the others keep PCSS. The renderer is linear in its lights and fits each map to its
+// own light, so the image of a bright area light A and a faint one B (0.5 % of the light) with
+// the share at 1 % is A's soft image plus B's hard image, each rendered alone; and it differs
+// from the all-PCSS image (share 0) only in B's penumbra, by less than B's light.
+TEST_F(Render, aLightUnderThePcssShareGetsTheHardTapAndTheOthersKeepPcss) {
+    const double a = 0.15;
+    const Light A = pointLight({0.2, 1, 0.1}, kPi, kTwoPi * (1 - std::cos(a)));
+    const Light B = pointLight({-0.5, 1, 0.3}, 0.005 * kPi / 0.995, kTwoPi * (1 - std::cos(a)));
+    const Scene scene = sceneOf({square({0, 0, 0}, {0, 1, 0}, 4.0f), box({-1, 0.5f, -1}, {1, 1.5f, 1})});
+    const Camera cam = lookAt({5, 4, 0.3}, {0.2, 0, 0.2}, 160, 120, 45);
+    const EnvMap map = constantMap(64, 32, 0.0f);
+    RasterOptions ro;
+    ro.specular = false;
+    ro.splitSum = false;
+    ro.shadowResolution = 512;
+    ro.pcssMinShare = 0.01;
+    RasterStats st;
+    const RasterImage mixed = renderWith(ctx(), ro, scene, map, {A, B}, cam, &st);
+    ASSERT_TRUE(st.soft);
+    EXPECT_EQ(st.oneTapMaps, 1);
+    const RasterImage softA = renderWith(ctx(), ro, scene, map, {A}, cam, &st);
+    EXPECT_EQ(st.oneTapMaps, 0);
+    RasterOptions hard = ro;
+    hard.softShadows = false;
+    const RasterImage hardB = renderWith(ctx(), hard, scene, map, {B}, cam);
+    RasterOptions all = ro;
+    all.pcssMinShare = 0;
+    const RasterImage pcss = renderWith(ctx(), all, scene, map, {A, B}, cam, &st);
+    EXPECT_EQ(st.oneTapMaps, 0);
+    const double bLight = B.rgb[0] / kPi;  // B's radiance on a white floor facing it, at most
+    double sumErr = 0, maxFromPcss = 0;
+    int geometry = 0;
+    for (size_t k = 0; k < mixed.alpha.size(); ++k) {
+        if (mixed.alpha[k] < 0.5f) continue;
+        ++geometry;
+        const double m = mixed.rgb.rgb[3 * k], want = softA.rgb.rgb[3 * k] + hardB.rgb.rgb[3 * k];
+        ASSERT_NEAR(m, want, 1e-5) << "pixel " << k;
+        sumErr += std::abs(m - want);
+        const double fromPcss = std::abs(m - pcss.rgb.rgb[3 * k]);
+        ASSERT_LE(fromPcss, bLight + 1e-5) << "pixel " << k;
+        maxFromPcss = std::max(maxFromPcss, fromPcss);
+    }
+    ASSERT_GT(geometry, 10000);
+    // B's hard edge against its PCSS penumbra: a real difference, of B's order.
+    EXPECT_GT(maxFromPcss, 0.2 * bLight);
+    std::printf("one-tap share: mean |mixed - (soft A + hard B)| %.2e, max |mixed - all PCSS| %.4f of B's light\n",
+                sumErr / geometry, maxFromPcss / bLight);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -272,7 +272,10 @@ void RasterRenderer::Impl::uploadLights() {
     std::vector<CombinedSource> hiSource(groups.size());
     shadowClips.resize(groups.size());
     skipGround.assign(groups.size(), 1);
+    oneTap.assign(groups.size(), 0);
     groundInput.maps.assign(groups.size(), GroundTileMap{});
+    double totalLuminance = 0;
+    for (const Light& L : lights) totalLuminance += std::max(L.luminance, 0.0);
     for (size_t i = 0; i < groups.size(); ++i) {
         const ShadowGroup& G = groups[i];
         for (int k : G.members) {
@@ -295,6 +298,11 @@ void RasterRenderer::Impl::uploadLights() {
         gpu[i] = shadowRecord(fit, G.direction, a, shadowRes, uint32_t(i), skipGround[i] ? fit.areaNearDepth : 0.0);
         gpu[i].range.x = uint32_t(gpuLights.size() - G.members.size());
         gpu[i].range.y = uint32_t(G.members.size());
+        // RasterOptions::pcssMinShare (the map lists put such a map with the one-tap lookups:
+        // uploadMapLists).
+        double share = 0;
+        for (int k : G.members) share += std::max(lights[size_t(k)].luminance, 0.0);
+        oneTap[i] = share < opt.pcssMinShare * totalLuminance;
         // The concentrated part's maps: the penumbra of L_hi alone (the sun's, not its region's),
         // its members' L_hi taken together. A group holding several pieces of the sun (beyond 64
         // lights) spreads their L_hi over their offsets as well as their own radii: with the

@@ -29,6 +29,7 @@ struct ViewCliOptions {
     std::string split = "greedy";
     std::string refit = app::kDefaultRefit;
     bool hard = false, soft = false, softSun = false, noSoftSun = false;
+    double pcssMinShare = kDefaultPcssMinShare;
     std::string specular = "split-sum";
     int shadowRes = 512;
     std::string exposure = "auto";
@@ -85,6 +86,7 @@ int runView(const ViewCliOptions& o, GlobalOptions& g) {
     }
     if (o.hard || o.soft) v.soft = o.soft;
     if (o.softSun || o.noSoftSun) v.softSun = o.softSun;
+    v.pcssMinShare = o.pcssMinShare;
     v.splitSum = o.specular == "split-sum";
     v.shadowResolution = o.shadowRes;
     v.autoExposure = !parseExposure(o.exposure, 12, v.exposureEv);
@@ -136,6 +138,7 @@ void addViewCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
                                   "With hard shadows: PCSS for the maps of the map's concentrated part (the sun), from "
                                   "finer maps of their own, and its glint over its disc (default except on CPU devices)");
     addNoSoftSunOption(cmd, o.noSoftSun)->excludes(softSun);
+    addPcssMinShareOption(cmd, o.pcssMinShare);
     app::addSpecularOption(cmd, o.specular);
     cmd->add_option("--shadow-res", o.shadowRes, "Shadow map resolution; 0: automatic (the renderer's)")
         ->check(CLI::Range(0, 16384))

@@ -9,6 +9,7 @@
 #include "core/lights/refit.h"
 #include "core/image/tonemap.h"
 #include "core/scene/scene.h"
+#include "core/scene/shadow_setup.h"
 
 namespace envlight::view {
 
@@ -28,6 +29,7 @@ struct ViewOptions {
     // lavapipe the sun's PCSS (32 taps for each of up to 3 maps) costs 2-3x a 64-light hard
     // frame, so the interactive resolution would drop to 1/6 for it.
     std::optional<bool> softSun;
+    double pcssMinShare = kDefaultPcssMinShare;  // --pcss-min-share: gpu::RasterOptions::pcssMinShare
     bool splitSum = true;  // --specular: gpu::RasterOptions::splitSum
     int shadowResolution = 512;  // 0: automatic
     bool autoExposure = true;

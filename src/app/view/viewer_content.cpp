@@ -196,6 +196,7 @@ void Viewer::makeRenderer() {
     ro.shadowResolution = ui_.shadowResolution;
     ro.softShadows = ui_.soft;
     ro.softConcentrated = opt_.softSun.value_or(ctx_->info.type != VK_PHYSICAL_DEVICE_TYPE_CPU);
+    ro.pcssMinShare = opt_.pcssMinShare;
     ro.splitSum = opt_.splitSum;
     ro.incrementalShadows = true;  // slider steps redraw only the changed slots' maps
     renderer_.reset();  // its shadow maps go first: the new one may need the memory

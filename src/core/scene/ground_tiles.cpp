@@ -126,10 +126,10 @@ GroundTiles classifyGroundTiles(const GroundTilesInput& in) {
         const GroundTileMap& m = in.maps[g];
         const glm::dvec3 d = glm::normalize(m.direction);
         const double nd = glm::dot(n, d);
-        if (m.groundDrawn || std::abs(nd) < 1e-3 || !(m.texel > 0) || !(in.reachTexels >= 0)) continue;
+        if (m.groundDrawn || std::abs(nd) < 1e-3 || !(m.texel > 0) || !(m.reachTexels >= 0)) continue;
         canBeLit[g] = 1;
         stretch[g] = 1.0 + 1.0 / std::abs(nd);
-        const double r = (4.0 + in.reachTexels) * m.texel;
+        const double r = (4.0 + m.reachTexels) * m.texel;
         for (const Aabb& c : casters) {
             Polygon corners;
             for (int k = 0; k < 8; ++k) {

@@ -20,7 +20,7 @@
 // direction onto the ground plane (the hull of its 8 corners' projections) then contains every
 // point of the plane whose lookup could read the occluder. The tile's patch of ground (the
 // plane seen through the tile's extreme pixel centres) is lit when it misses all those hulls.
-// The margin used is 4 texels (above r) plus a PCSS search's reach (GroundTilesInput::reachTexels:
+// The margin used is 4 texels (above r) plus a PCSS search's reach (GroundTileMap::reachTexels:
 // where no texel within it holds an occluder the search finds no blocker and the centre tap, 1,
 // decides), and the separation must exceed a gap for what the shader's positions may be off by:
 // 32 single-precision steps of the largest coordinate involved, and the ground's own deviation
@@ -44,6 +44,10 @@ struct GroundTileMap {
     std::vector<glm::dvec3> lights;  // its lights' unit directions
     double texel = 0;                // world size of one texel (the larger of the two axes)
     bool groundDrawn = true;         // the ground is in this map (it may shadow itself there)
+    // How far beyond its bilinear footprint a lookup of this map reads, in texels: 0 for one PCF
+    // tap; for PCSS the largest blocker-search radius (its filter runs only where the search
+    // found a blocker, and a texel of the cleared depth 1 is never one: shade.frag).
+    double reachTexels = 0;
 };
 
 struct GroundTilesInput {
@@ -58,10 +62,6 @@ struct GroundTilesInput {
     double normalTilt = 0;
     std::vector<Aabb> casters;   // the bounds of every other mesh
     std::vector<GroundTileMap> maps;
-    // How far beyond its bilinear footprint a lookup reads, in texels: 0 for one PCF tap; for
-    // PCSS the largest blocker-search radius (its filter runs only where the search found a
-    // blocker, and a texel of the cleared depth 1 is never one: shade.frag).
-    double reachTexels = 0;
 };
 
 struct GroundTiles {

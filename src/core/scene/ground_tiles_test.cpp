@@ -92,7 +92,9 @@ TEST(GroundTiles, litTilesHaveNoOccluderWithinTheLookupReachOfAnyPixel) {
     int64_t lit = 0, lookups = 0, checked = 0;
     for (int trial = 0; trial < 12; ++trial) {
         Case c = randomCase(rng, trial % 3 == 2 ? 60 : 1 + trial % 6);  // 60: merged boxes
-        c.in.reachTexels = trial % 2 ? 0.0 : 2.0 * trial;                  // one PCF tap, or PCSS
+        // One PCF tap, or PCSS; in some trials a mix of both, map by map.
+        for (size_t g = 0; g < c.in.maps.size(); ++g)
+            c.in.maps[g].reachTexels = trial % 2 || (trial % 4 == 2 && g % 2) ? 0.0 : 2.0 * trial;
         const GroundTiles t = classifyGroundTiles(c.in);
         lit += t.lit;
         lookups += t.lookups;
@@ -102,7 +104,7 @@ TEST(GroundTiles, litTilesHaveNoOccluderWithinTheLookupReachOfAnyPixel) {
                 const uint32_t* list = &t.lists[(size_t(ty) * t.tilesX + tx) * t.stride];
                 for (uint32_t k = 0; k < list[1]; ++k) {
                     const GroundTileMap& m = c.in.maps[list[2 + list[0] + k]];
-                    const double reach = (1.0 + std::sqrt(2.0) + c.in.reachTexels) * m.texel;  // ground_tiles.h
+                    const double reach = (1.0 + std::sqrt(2.0) + m.reachTexels) * m.texel;  // ground_tiles.h
                     for (int y = ty * kGroundTile; y < std::min((ty + 1) * kGroundTile, cam.height); y += 3)
                         for (int x = tx * kGroundTile; x < std::min((tx + 1) * kGroundTile, cam.width); x += 3) {
                             const glm::dvec3 dir = cameraRayDirection(cam, x + 0.5, y + 0.5);
@@ -169,7 +171,7 @@ TEST(GroundTiles, nothingIsSkippedWithoutExactNormalsAndAWiderReachLightsFewerTi
     EXPECT_EQ(classifyGroundTiles(c.in).skipped, 0);
     c.in.exactNormals = true;
     const GroundTiles hard = classifyGroundTiles(c.in);
-    c.in.reachTexels = 40;
+    for (GroundTileMap& m : c.in.maps) m.reachTexels = 40;
     const GroundTiles pcss = classifyGroundTiles(c.in);
     EXPECT_LT(pcss.lit, hard.lit);
     EXPECT_GT(pcss.lit, 0);

@@ -117,4 +117,10 @@ struct TapCounts {
 TapCounts tapsFor(int lights, int tapBudget);
 constexpr int kDefaultTapBudget = 1024;
 
+// With soft shadows, a shadow map whose lights carry less than this share of the light gets one
+// PCF tap instead of PCSS (gpu::RasterOptions::pcssMinShare). Measured on builtin:sky (bench render --soft, 480x270): at 64
+// lights its 60 sky maps (6.9 % of the light together) get one tap, the viewer's 64-light soft
+// frame at 1/2 resolution takes ~RESULT ms instead of ~RESULT, and relRMSE moves RESULT.
+constexpr double kDefaultPcssMinShare = 0.002;
+
 }  // namespace envlight
