@@ -23,11 +23,12 @@ struct ViewOptions {
     Split split = Split::Greedy;
     Refit refit = Refit::Irradiance;  // app/lightset.h kDefaultRefit; applied to every count
     // Soft (PCSS) or hard shadows; unset: hard on CPU devices (lavapipe), where soft shadows cost
-    // about 3x per frame (see README "Viewer"), soft elsewhere.
+    // about 1.5x per frame at 64 lights (4x with --pcss-min-share 0; README "Viewer"), so the
+    // interactive resolution would drop from 1/2 to 1/3 for them; soft elsewhere.
     std::optional<bool> soft;
     // --soft-sun / --no-soft-sun (gpu::RasterOptions::softConcentrated); unset: on GPUs only. On
-    // lavapipe the sun's PCSS (32 taps for each of up to 3 maps) costs 2-3x a 64-light hard
-    // frame, so the interactive resolution would drop to 1/6 for it.
+    // lavapipe the sun's PCSS (32 taps for each of up to 3 maps) costs about 1.5x a 64-light hard
+    // frame (README "Viewer"), so the interactive resolution would drop to 1/3 for it.
     std::optional<bool> softSun;
     double pcssMinShare = kDefaultPcssMinShare;  // --pcss-min-share: gpu::RasterOptions::pcssMinShare
     bool splitSum = true;  // --specular: gpu::RasterOptions::splitSum

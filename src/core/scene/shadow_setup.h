@@ -118,9 +118,12 @@ TapCounts tapsFor(int lights, int tapBudget);
 constexpr int kDefaultTapBudget = 1024;
 
 // With soft shadows, a shadow map whose lights carry less than this share of the light gets one
-// PCF tap instead of PCSS (gpu::RasterOptions::pcssMinShare). Measured on builtin:sky (bench render --soft, 480x270): at 64
-// lights its 60 sky maps (6.9 % of the light together) get one tap, the viewer's 64-light soft
-// frame at 1/2 resolution takes ~RESULT ms instead of ~RESULT, and relRMSE moves RESULT.
+// PCF tap instead of PCSS (gpu::RasterOptions::pcssMinShare). Measured on builtin:sky (`bench
+// render --soft`, 480x270, against share 0): at 64 lights 60 sky maps (6.9 % of the light
+// together) get one tap, the default scene's shading pass takes 93 instead of 226 ms for relRMSE
+// 0.00424 instead of 0.00412, and Monte Carlo's time at that error over the raster's rises from
+// 16.0x to 19.9x; at 16 lights no map is that faint. 0.2 %: the knee on that map (0.5 % made the
+// 16-light relRMSE 0.00681 instead of 0.00655 and gained nothing at 64).
 constexpr double kDefaultPcssMinShare = 0.002;
 
 }  // namespace envlight
