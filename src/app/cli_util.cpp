@@ -130,6 +130,7 @@ CLI::Option* addPcssMinShareOption(CLI::App* cmd, double& share) {
     return cmd->add_option("--pcss-min-share", share,
                            "With soft shadows: the shadow maps whose lights carry less than this share of the light get "
                            "one 2x2 PCF tap instead of PCSS (their shadow is that faint; 0: PCSS for every map)")
+        ->check(finiteNumber())
         ->check(CLI::Range(0.0, 1.0))
         ->capture_default_str();
 }

@@ -95,6 +95,8 @@ TEST(RenderCli, badInputsFailWithOneLineTheDocumentedCodeAndNoOutputFile) {
         {"--count 0", 2, "count"},
         {"--exposure bright", 2, "exposure"},
         {"--soft --hard", 2, "excludes"},
+        {"--pcss-min-share 1.5", 2, "pcss-min-share"},
+        {"--pcss-min-share nan", 2, "pcss-min-share"},
     };
     for (const Case& c : cases) {
         const CliRun r = runCli(std::string("render ") + kSmall + " " + c.args + " -o " + out);
@@ -164,6 +166,27 @@ TEST(RenderCli, specularOptionChoosesSplitSumOrTheLightsLobes) {
     const CliRun bad = runCli(std::string("render ") + kSmall + " --specular mirror -o " + dir.file("bad.exr"));
     EXPECT_EQ(bad.code, 2) << bad.out;
     EXPECT_FALSE(fs::exists(dir.file("bad.exr")));
+}
+
+// --pcss-min-share: with soft shadows the render says how many maps got one tap; share 0 gives
+// every map PCSS, share 1 one tap to all 8 but the sun's (the concentrated part's map keeps its
+// own PCSS loop), and the images differ; hard shadows ignore it.
+TEST(RenderCli, pcssMinShareSaysWhichMapsGetOneTapAndChangesOnlySoftImages) {
+    TempDir dir;
+    const std::string base = std::string("render ") + kSmall + " --soft";
+    const CliRun none = runCli(base + " --pcss-min-share 0 -o " + dir.file("none.exr"));
+    const CliRun all = runCli(base + " --pcss-min-share 1 -o " + dir.file("all.exr"));
+    ASSERT_EQ(none.code, 0) << none.out;
+    ASSERT_EQ(all.code, 0) << all.out;
+    EXPECT_NE(none.out.find("soft: "), std::string::npos) << none.out;
+    EXPECT_EQ(none.out.find("one 2x2 PCF tap for the"), std::string::npos) << none.out;
+    EXPECT_NE(all.out.find("one 2x2 PCF tap for the 7 under 100 % of the light"), std::string::npos) << all.out;
+    EXPECT_NE(envlight::readExrRgba(dir.file("none.exr")).rgb.rgb, envlight::readExrRgba(dir.file("all.exr")).rgb.rgb);
+    const CliRun h0 = runCli(std::string("render ") + kSmall + " --hard --pcss-min-share 0 -o " + dir.file("h0.exr"));
+    const CliRun h1 = runCli(std::string("render ") + kSmall + " --hard --pcss-min-share 1 -o " + dir.file("h1.exr"));
+    ASSERT_EQ(h0.code, 0) << h0.out;
+    ASSERT_EQ(h1.code, 0) << h1.out;
+    EXPECT_EQ(envlight::readExrRgba(dir.file("h0.exr")).rgb.rgb, envlight::readExrRgba(dir.file("h1.exr")).rgb.rgb);
 }
 
 }  // namespace
