@@ -14,8 +14,8 @@
 // core/scene/shadow_setup.h), and the light count is at most maxImageArrayLayers.
 layout(set = 0, binding = 0, std140) uniform FrameBlock { RasterFrame frame; };
 // The light records (RasterLight), the shadow records (RasterShadow) and, per draw, the maps to
-// loop over (RasterMaterial.maps: blocks of [lookups, lit, indices...]; the ground's draw has one
-// block per tile, core/scene/ground_tiles.h), as uniform texel buffers of 32-bit unsigned texels,
+// loop over (RasterMaterial.maps: blocks of [lookups, lit, PCSS lookups, indices...]; the ground's
+// draw has one block per tile, core/scene/ground_tiles.h), as uniform texel buffers of 32-bit unsigned texels,
 // floats as their bits: field f of record r is texel r * RASTER_*_TEXELS + f (raster_layout.h).
 // Not storage buffers: Mesa 22.3's llvmpipe loads one at an index it cannot prove uniform (a loop
 // counter, or anything loaded) with a loop over the vector's 8 lanes that inserts each lane's
@@ -407,7 +407,8 @@ void main() {
         b1 |= k >= 32u ? bit << (k - 32u) : 0u;
     }
     // The PCSS positions' bits apart (below pcss).
-    const uvec2 pm = uvec2(pcss >= 32u ? ~0u : (1u << pcss) - 1u, pcss >= 64u ? ~0u : pcss > 32u ? (1u << (pcss - 32u)) - 1u : 0u);
+    const uvec2 pm = uvec2(pcss >= 32u ? ~0u : (1u << pcss) - 1u,
+                           pcss >= 64u ? ~0u : pcss > 32u ? (1u << (pcss - 32u)) - 1u : 0u);
     uint p0 = b0 & pm.x, p1 = b1 & pm.y;
     b0 &= ~pm.x;
     b1 &= ~pm.y;
@@ -458,8 +459,8 @@ void main() {
         vec2 r = rotated(cs0, halfStep);
         for (uint s = 0u; s < frame.concentrated[0].x; ++s) {
             r = rotated(r, golden);
-            addMap(frame.concentrated[(s + 1u) / 4u][(s + 1u) % 4u], frame.counts.x + s, true, true, true, lobe, ns, ng, v, shadows,
-                   r, sums);
+            addMap(frame.concentrated[(s + 1u) / 4u][(s + 1u) % 4u], frame.counts.x + s, true, true, true, lobe, ns, ng, v,
+                   shadows, r, sums);
         }
     }
     vec3 color = sums.color, specHi = sums.specHi, specLo = sums.specLo;

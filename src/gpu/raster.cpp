@@ -537,10 +537,12 @@ RasterImage RasterRenderer::render() {
     stats_.filterTaps = taps.filter;
     stats_.soft = taps.soft;
     stats_.concentratedSoftMaps = mode == kShadeHardConcentratedSoft ? int(m.concentratedMaps.size()) : 0;
+    // The maps listed with one tap (uploadMapLists: not those of the concentrated loop).
     stats_.oneTapMaps = 0;
-    if (taps.soft)
-        for (size_t g = 0; g < m.oneTap.size(); ++g)
-            stats_.oneTapMaps += m.oneTap[g] && !(loop && std::count(m.concentratedMaps.begin(), m.concentratedMaps.end(), uint32_t(g)));
+    for (size_t g = 0; taps.soft && g < m.oneTap.size(); ++g) {
+        const bool apart = loop && std::count(m.concentratedMaps.begin(), m.concentratedMaps.end(), uint32_t(g));
+        stats_.oneTapMaps += m.oneTap[g] && !apart;
+    }
     stats_.shadowBytes = size_t(m.shadow->allocSize) + (m.sunShadow ? size_t(m.sunShadow->allocSize) : 0);
     stats_.groundLookups = m.groundTiles.lookups;
     stats_.groundLit = m.groundTiles.lit;

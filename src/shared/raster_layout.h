@@ -107,7 +107,8 @@ struct RasterShadow {
 
 // Push constants of the shading pass: the material of the current draw, and where its list of
 // shadow maps starts in the map-list buffer (shade.frag's MapLists; core/scene/ground_tiles.h):
-// a block of x: lookup maps, y: lit maps, then their indices.
+// a block of x: lookup maps, y: lit maps, z: how many of the lookups (the first) get PCSS (soft
+// frames; gpu/raster.cpp uploadMapLists), then their indices.
 struct RasterMaterial {
     vec4 baseColorRoughness;  // rgb: baseColor, a: perceptual roughness
     vec4 metallic;            // x: metallic, y: specular weight (Material::specular; 0 + metallic 0: Lambert),
