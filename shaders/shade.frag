@@ -14,8 +14,8 @@
 // core/scene/shadow_setup.h), and the light count is at most maxImageArrayLayers.
 layout(set = 0, binding = 0, std140) uniform FrameBlock { RasterFrame frame; };
 // The light records (RasterLight), the shadow records (RasterShadow) and, per draw, the maps to
-// loop over (RasterMaterial.maps: blocks of [lookups, lit, PCSS lookups, indices...]; the ground's
-// draw has one block per tile, core/scene/ground_tiles.h), as uniform texel buffers of 32-bit unsigned texels,
+// loop over (RasterMaterial.maps: blocks of [lookups, lit, PCSS lookups, indices...], gpu/raster.cpp
+// uploadMapLists; the ground's draw has one block per tile, core/scene/ground_tiles.h), as uniform texel buffers of 32-bit unsigned texels,
 // floats as their bits: field f of record r is texel r * RASTER_*_TEXELS + f (raster_layout.h).
 // Not storage buffers: Mesa 22.3's llvmpipe loads one at an index it cannot prove uniform (a loop
 // counter, or anything loaded) with a loop over the vector's 8 lanes that inserts each lane's

@@ -490,7 +490,9 @@ RasterImage RasterRenderer::render() {
     // The concentrated loop's finer maps, drawn once per set of lights (and shadow pass).
     const bool sunNow = loop && m.sunRes && !m.sunDrawn;
     if (sunNow) m.prepareSunShadows(m.sunRes);
-    m.uploadMapLists(taps.soft, loop ? m.concentratedMaps : std::vector<uint32_t>{});
+    // The soft pipeline runs where there are shadows to soften.
+    const bool pcss = taps.soft && m.opt.shadows;
+    m.uploadMapLists(pcss, loop ? m.concentratedMaps : std::vector<uint32_t>{});
     m.updateDescriptors();
 
     const RasterFrame frame = m.frameConstants(taps);
@@ -505,9 +507,9 @@ RasterImage RasterRenderer::render() {
         m.timer.stamp(cmd, kTsShadow1, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT);
     }
     m.timer.stamp(cmd, kTsShade0, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT);
-    const uint32_t mode = taps.soft && m.opt.shadows ? (loop ? kShadeSoftConcentrated : kShadeSoft)
-                          : loop                     ? kShadeHardConcentratedSoft
-                                                     : kShadeHard;
+    const uint32_t mode = pcss ? (loop ? kShadeSoftConcentrated : kShadeSoft)
+                          : loop ? kShadeHardConcentratedSoft
+                                 : kShadeHard;
     m.setDiscTaps(loop);
     m.recordShadingPass(cmd, mode);
     m.timer.stamp(cmd, kTsShade1, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT);
@@ -539,7 +541,7 @@ RasterImage RasterRenderer::render() {
     stats_.concentratedSoftMaps = mode == kShadeHardConcentratedSoft ? int(m.concentratedMaps.size()) : 0;
     // The maps listed with one tap (uploadMapLists: not those of the concentrated loop).
     stats_.oneTapMaps = 0;
-    for (size_t g = 0; taps.soft && g < m.oneTap.size(); ++g) {
+    for (size_t g = 0; pcss && g < m.oneTap.size(); ++g) {
         const bool apart = loop && std::count(m.concentratedMaps.begin(), m.concentratedMaps.end(), uint32_t(g));
         stats_.oneTapMaps += m.oneTap[g] && !apart;
     }

@@ -43,6 +43,7 @@ RasterOptions hard512() {
 struct Mode {
     const char* name;
     bool soft, softSun;
+    double pcssMinShare = kDefaultPcssMinShare;  // 0: PCSS's reach for every map
 };
 
 // Summing 64 terms in another order moves a float result by a few ulps per term: 1e-5 of the
@@ -65,17 +66,20 @@ TEST_F(GroundTilesRender, defaultSceneRendersTheSameWithGroundTilesInEveryShadow
     const EnvMap sky = makeDefaultSky(256, 128);
     const Scene scene = makeDefaultScene();
     const std::vector<Light> lights = lightsOf(sky, 64);
-    for (const Mode mode : {Mode{"hard", false, false}, Mode{"hard, soft sun", false, true}, Mode{"soft", true, false}}) {
+    for (const Mode mode : {Mode{"hard", false, false}, Mode{"hard, soft sun", false, true}, Mode{"soft", true, false},
+                            Mode{"soft, PCSS for every map", true, false, 0.0}}) {
         RasterOptions ro = hard512();
         ro.softShadows = mode.soft;
         ro.softConcentrated = mode.softSun;
+        ro.pcssMinShare = mode.pcssMinShare;
         const Camera cam = defaultCamera(scene, 240, 136);
         RasterStats s;
         const RasterImage with = renderOnce(ctx(), ro, true, scene, sky, lights, cam, &s);
         const RasterImage without = renderOnce(ctx(), ro, false, scene, sky, lights, cam);
         if (mode.soft) {
-            // Another noise pattern of the same 12 filter taps: measured relRMSE 3.5e-3, bias
-            // 0 to within the noise.
+            // Another noise pattern of the same 12 filter taps (the tap disks turn once per map
+            // looked up): measured relRMSE 3e-4 with PCSS for every map, 1e-8 with the default
+            // share (4 maps with PCSS); bias 0 to within the noise.
             const ImageMetrics m = compareImages(without.rgb, with.rgb);
             std::printf("%s: relRMSE %.2e, bias %.2e\n", mode.name, m.relRmse, m.bias);
             EXPECT_LT(m.relRmse, 1e-2);
@@ -85,7 +89,7 @@ TEST_F(GroundTilesRender, defaultSceneRendersTheSameWithGroundTilesInEveryShadow
             expectSameImage(with, without, mode.name);
         }
         std::printf("  ground tile-map pairs: %lld looked up, %lld lit, %lld skipped; %d maps with PCSS\n", (long long)s.groundLookups,
-                    (long long)s.groundLit, (long long)s.groundSkipped, s.soft ? s.shadowMaps : s.concentratedSoftMaps);
+                    (long long)s.groundLit, (long long)s.groundSkipped, s.soft ? s.shadowMaps - s.oneTapMaps : s.concentratedSoftMaps);
         EXPECT_GT(s.groundSkipped, 0) << mode.name;  // the sky map has lights below the horizon
         if (mode.softSun) {
             EXPECT_GT(s.concentratedSoftMaps, 0);  // the sun's PCSS loop ran beside the lists

@@ -219,6 +219,65 @@ TEST_F(Render, aLightUnderThePcssShareGetsTheHardTapAndTheOthersKeepPcss) {
                 sumErr / geometry, maxFromPcss / bLight);
 }
 
+// The same with many maps, where the shader's lists split PCSS and one-tap lookups at every
+// position class: within the first word of cull bits, exactly at 32, in the second word, at 64
+// and past it (the plain loops). 100 lights, one map each (shadowGroups 128), the first K bright
+// and the rest faint by the share (Light::luminance) but not by their light (rgb): the image is
+// the bright lights' image with PCSS for every map plus the faint lights' hard image, each
+// rendered with the other set's rgb at 0 (which adds nothing and looks nothing up).
+TEST_F(Render, manyMapsSplitIntoPcssAndOneTapAtEveryListPosition) {
+    const double a = 0.12;
+    std::vector<Light> lights;
+    for (int i = 0; i < 100; ++i) {
+        const double phi = i * 2.39996322972865332, elevation = 0.45 + 0.9 * (i % 10) / 10.0;
+        lights.push_back(pointLight({std::cos(phi) * std::cos(elevation), std::sin(elevation), std::sin(phi) * std::cos(elevation)},
+                                    0.05, kTwoPi * (1 - std::cos(a))));
+    }
+    const Scene scene = sceneOf({square({0, 0, 0}, {0, 1, 0}, 4.0f), box({-1, 0.5f, -1}, {1, 1.5f, 1})});
+    const Camera cam = lookAt({5, 4, 0.3}, {0.2, 0, 0.2}, 128, 96, 45);
+    const EnvMap map = constantMap(64, 32, 0.0f);
+    RasterOptions ro;
+    ro.specular = false;
+    ro.splitSum = false;
+    ro.shadowResolution = 128;
+    ro.shadowGroups = 128;
+    ro.groundTable = false;  // its interpolation would differ with the lists
+    ro.pcssMinShare = 1e-3;
+    RasterOptions all = ro;
+    all.pcssMinShare = 0;
+    RasterOptions hard = ro;
+    hard.softShadows = false;
+    for (const int K : {20, 32, 40, 64, 70}) {
+        std::vector<Light> mixed = lights, bright = lights, faint = lights;
+        for (int i = 0; i < 100; ++i) {
+            const double lum = i < K ? 1.0 : 1e-6;
+            mixed[size_t(i)].luminance = bright[size_t(i)].luminance = faint[size_t(i)].luminance = lum;
+            for (double& c : (i < K ? faint : bright)[size_t(i)].rgb) c = 0;
+        }
+        RasterStats st;
+        const RasterImage img = renderWith(ctx(), ro, scene, map, mixed, cam, &st);
+        ASSERT_TRUE(st.soft);
+        ASSERT_EQ(st.shadowMaps, 100);
+        EXPECT_EQ(st.oneTapMaps, 100 - K);
+        const RasterImage b = renderWith(ctx(), all, scene, map, bright, cam, &st);
+        EXPECT_EQ(st.oneTapMaps, 0);
+        const RasterImage f = renderWith(ctx(), hard, scene, map, faint, cam);
+        double worst = 0, scale = 0;
+        int shadowedByBoth = 0;
+        for (size_t k = 0; k < img.alpha.size(); ++k) {
+            if (img.alpha[k] < 0.5f) continue;
+            const double m = img.rgb.rgb[3 * k], want = b.rgb.rgb[3 * k] + f.rgb.rgb[3 * k];
+            worst = std::max(worst, std::abs(m - want));
+            scale = std::max(scale, m);
+            shadowedByBoth += b.rgb.rgb[3 * k] < 0.95 * K * 0.05 / kPi && f.rgb.rgb[3 * k] < 0.95 * (100 - K) * 0.05 / kPi;
+        }
+        EXPECT_LT(worst, 1e-5 * scale) << "K = " << K;
+        EXPECT_GT(shadowedByBoth, 50) << "K = " << K;  // both sets cast shadows into the image
+        std::printf("K = %d PCSS maps of 100: max |mixed - (PCSS bright + hard faint)| %.2e of the brightest pixel\n", K,
+                    worst / scale);
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 TEST_F(Render, shadowMapsAreRebuiltForNewLightsOrGeometryButNotForCameraMoves) {
     const Scene scene = sceneOf({square({0, 0, 0}, {0, 1, 0}, 4.0f), box({-1, 1, -1}, {1, 2, 1})});
