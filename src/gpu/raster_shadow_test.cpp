@@ -219,62 +219,63 @@ TEST_F(Render, aLightUnderThePcssShareGetsTheHardTapAndTheOthersKeepPcss) {
                 sumErr / geometry, maxFromPcss / bLight);
 }
 
-// The same with many maps, where the shader's lists split PCSS and one-tap lookups at every
-// position class: within the first word of cull bits, exactly at 32, in the second word, at 64
-// and past it (the plain loops). 100 lights, one map each (shadowGroups 128), the first K bright
-// and the rest faint by the share (Light::luminance) but not by their light (rgb): the image is
-// the bright lights' image with PCSS for every map plus the faint lights' hard image, each
-// rendered with the other set's rgb at 0 (which adds nothing and looks nothing up).
-TEST_F(Render, manyMapsSplitIntoPcssAndOneTapAtEveryListPosition) {
+// The same split with many maps, at every class of list position the shader treats apart:
+// within the first word of cull bits, at 32, in the second word, at 64 and past it (the plain
+// loops). 100 lights, one map each (shadowGroups 128), the first K with PCSS by their share
+// (Light::luminance) and the rest with one tap; only light q has any light (rgb), so the
+// others add nothing and look nothing up. Then light q's image is its hard image exactly where
+// q >= K, and differs from it (PCSS's penumbra) where q < K. Judged on a second floor drawn as
+// an ordinary mesh, whose pixels take the cull-bit loops (the ground's take its tiles' lists).
+// (The hard image is the reference: a soft render at another share would run the same masks.)
+TEST_F(Render, aMapsPcssOrOneTapFollowsItsShareAtEveryListPosition) {
     const double a = 0.12;
     std::vector<Light> lights;
     for (int i = 0; i < 100; ++i) {
-        const double phi = i * 2.39996322972865332, elevation = 0.45 + 0.9 * (i % 10) / 10.0;
+        const double phi = i * 2.39996322972865332, elevation = 0.7 + 0.6 * (i % 10) / 10.0;
         lights.push_back(pointLight({std::cos(phi) * std::cos(elevation), std::sin(elevation), std::sin(phi) * std::cos(elevation)},
-                                    0.05, kTwoPi * (1 - std::cos(a))));
+                                    0.0, kTwoPi * (1 - std::cos(a))));
     }
-    const Scene scene = sceneOf({square({0, 0, 0}, {0, 1, 0}, 4.0f), box({-1, 0.5f, -1}, {1, 1.5f, 1})});
+    const glm::dvec3 lo(-1, 0.5, -1), hi(1, 1.5, 1);
+    const Scene scene = sceneOf({square({0, 0, 0}, {0, 1, 0}, 4.0f), box(glm::vec3(lo), glm::vec3(hi)),
+                                 square({0, 0.01f, 0}, {0, 1, 0}, 2.5f)});
     const Camera cam = lookAt({5, 4, 0.3}, {0.2, 0, 0.2}, 128, 96, 45);
     const EnvMap map = constantMap(64, 32, 0.0f);
     RasterOptions ro;
     ro.specular = false;
     ro.splitSum = false;
-    ro.shadowResolution = 128;
+    ro.shadowResolution = 256;
     ro.shadowGroups = 128;
-    ro.groundTable = false;  // its interpolation would differ with the lists
     ro.pcssMinShare = 1e-3;
-    RasterOptions all = ro;
-    all.pcssMinShare = 0;
     RasterOptions hard = ro;
     hard.softShadows = false;
-    for (const int K : {20, 32, 40, 64, 70}) {
-        std::vector<Light> mixed = lights, bright = lights, faint = lights;
-        for (int i = 0; i < 100; ++i) {
-            const double lum = i < K ? 1.0 : 1e-6;
-            mixed[size_t(i)].luminance = bright[size_t(i)].luminance = faint[size_t(i)].luminance = lum;
-            for (double& c : (i < K ? faint : bright)[size_t(i)].rgb) c = 0;
-        }
+    const std::pair<int, int> cases[] = {{10, 20}, {31, 32}, {32, 40}, {45, 64}, {63, 64}, {64, 70}, {69, 70},  // PCSS
+                                         {25, 20}, {40, 32}, {50, 40}, {66, 64}, {80, 70}};                  // one tap
+    for (const auto& [q, K] : cases) {
+        std::vector<Light> set = lights;
+        for (int i = 0; i < 100; ++i) set[size_t(i)].luminance = i < K ? 1.0 : 1e-6;
+        for (double& c : set[size_t(q)].rgb) c = 1.0;
         RasterStats st;
-        const RasterImage img = renderWith(ctx(), ro, scene, map, mixed, cam, &st);
+        const RasterImage soft = renderWith(ctx(), ro, scene, map, set, cam, &st);
         ASSERT_TRUE(st.soft);
         ASSERT_EQ(st.shadowMaps, 100);
         EXPECT_EQ(st.oneTapMaps, 100 - K);
-        const RasterImage b = renderWith(ctx(), all, scene, map, bright, cam, &st);
-        EXPECT_EQ(st.oneTapMaps, 0);
-        const RasterImage f = renderWith(ctx(), hard, scene, map, faint, cam);
-        double worst = 0, scale = 0;
-        int shadowedByBoth = 0;
-        for (size_t k = 0; k < img.alpha.size(); ++k) {
-            if (img.alpha[k] < 0.5f) continue;
-            const double m = img.rgb.rgb[3 * k], want = b.rgb.rgb[3 * k] + f.rgb.rgb[3 * k];
-            worst = std::max(worst, std::abs(m - want));
-            scale = std::max(scale, m);
-            shadowedByBoth += b.rgb.rgb[3 * k] < 0.95 * K * 0.05 / kPi && f.rgb.rgb[3 * k] < 0.95 * (100 - K) * 0.05 / kPi;
-        }
-        EXPECT_LT(worst, 1e-5 * scale) << "K = " << K;
-        EXPECT_GT(shadowedByBoth, 50) << "K = " << K;  // both sets cast shadows into the image
-        std::printf("K = %d PCSS maps of 100: max |mixed - (PCSS bright + hard faint)| %.2e of the brightest pixel\n", K,
-                    worst / scale);
+        const RasterImage h = renderWith(ctx(), hard, scene, map, set, cam);
+        double worst = 0;
+        int floor = 0;
+        for (int y = 0; y < cam.height; ++y)
+            for (int x = 0; x < cam.width; ++x) {
+                const std::optional<glm::dvec3> p = groundPointSeen(cam, x, y, lo, hi, 0);
+                if (!p || std::abs(p->x) > 2.4 || std::abs(p->z) > 2.4) continue;  // not the second floor
+                ++floor;
+                const size_t k = size_t(y) * size_t(cam.width) + size_t(x);
+                worst = std::max(worst, std::abs(double(soft.rgb.rgb[3 * k]) - h.rgb.rgb[3 * k]));
+            }
+        ASSERT_GT(floor, 1000);
+        std::printf("light at list position %d, %d maps with PCSS: max |soft - hard| on the floor %.2e\n", q, K, worst);
+        if (q < K)
+            EXPECT_GT(worst, 0.02) << "position " << q << " of " << K << " PCSS maps should have PCSS";
+        else
+            EXPECT_LT(worst, 1e-5) << "position " << q << " past " << K << " PCSS maps should have one tap";
     }
 }
 
