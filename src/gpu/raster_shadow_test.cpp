@@ -169,6 +169,17 @@ TEST_F(Render, areaLightShadowHasAnUmbraAPenumbraOfTheRegionsWidthAndFullLightOu
 }
 
 // ---------------------------------------------------------------------------------------------
+// Soft shadows with the given share, diffuse only and no split-sum (so no concentrated loop):
+// the image is a sum over the lights' shadowed irradiance.
+RasterOptions diffuseSoft(int shadowRes, double pcssMinShare) {
+    RasterOptions ro;
+    ro.specular = false;
+    ro.splitSum = false;
+    ro.shadowResolution = shadowRes;
+    ro.pcssMinShare = pcssMinShare;
+    return ro;
+}
+
 // RasterOptions::pcssMinShare: with soft shadows a light under the share gets the hard pipeline's
 // one tap, the others keep PCSS. The renderer is linear in its lights and fits each map to its
 // own light, so the image of a bright area light A and a faint one B (0.5 % of the light) with
@@ -181,11 +192,7 @@ TEST_F(Render, aLightUnderThePcssShareGetsTheHardTapAndTheOthersKeepPcss) {
     const Scene scene = sceneOf({square({0, 0, 0}, {0, 1, 0}, 4.0f), box({-1, 0.5f, -1}, {1, 1.5f, 1})});
     const Camera cam = lookAt({5, 4, 0.3}, {0.2, 0, 0.2}, 160, 120, 45);
     const EnvMap map = constantMap(64, 32, 0.0f);
-    RasterOptions ro;
-    ro.specular = false;
-    ro.splitSum = false;
-    ro.shadowResolution = 512;
-    ro.pcssMinShare = 0.01;
+    const RasterOptions ro = diffuseSoft(512, 0.01);
     RasterStats st;
     const RasterImage mixed = renderWith(ctx(), ro, scene, map, {A, B}, cam, &st);
     ASSERT_TRUE(st.soft);
@@ -240,12 +247,8 @@ TEST_F(Render, aMapsPcssOrOneTapFollowsItsShareAtEveryListPosition) {
                                  square({0, 0.01f, 0}, {0, 1, 0}, 2.5f)});
     const Camera cam = lookAt({5, 4, 0.3}, {0.2, 0, 0.2}, 128, 96, 45);
     const EnvMap map = constantMap(64, 32, 0.0f);
-    RasterOptions ro;
-    ro.specular = false;
-    ro.splitSum = false;
-    ro.shadowResolution = 256;
+    RasterOptions ro = diffuseSoft(256, 1e-3);
     ro.shadowGroups = 128;
-    ro.pcssMinShare = 1e-3;
     RasterOptions hard = ro;
     hard.softShadows = false;
     const std::pair<int, int> cases[] = {{10, 20}, {31, 32}, {32, 40}, {45, 64}, {63, 64}, {64, 70}, {69, 70},  // PCSS
