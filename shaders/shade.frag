@@ -14,9 +14,10 @@
 // core/scene/shadow_setup.h), and the light count is at most maxImageArrayLayers.
 layout(set = 0, binding = 0, std140) uniform FrameBlock { RasterFrame frame; };
 // The light records (RasterLight), the shadow records (RasterShadow) and, per draw, the maps to
-// loop over (RasterMaterial.maps: blocks of [lookups, lit, PCSS lookups, indices...], gpu/raster.cpp
-// uploadMapLists; the ground's draw has one block per tile, core/scene/ground_tiles.h), as uniform texel buffers of 32-bit unsigned texels,
-// floats as their bits: field f of record r is texel r * RASTER_*_TEXELS + f (raster_layout.h).
+// loop over (RasterMaterial.maps: blocks of [lookups, lit, PCSS lookups, indices...],
+// gpu/raster.cpp uploadMapLists; the ground's draw has one block per tile, core/scene/
+// ground_tiles.h), as uniform texel buffers of 32-bit unsigned texels, floats as their bits:
+// field f of record r is texel r * RASTER_*_TEXELS + f (raster_layout.h).
 // Not storage buffers: Mesa 22.3's llvmpipe loads one at an index it cannot prove uniform (a loop
 // counter, or anything loaded) with a loop over the vector's 8 lanes that inserts each lane's
 // value through the stack, a failed store-to-load forward per lane and component (77 % of the
@@ -322,6 +323,13 @@ void addMap(uint g, uint rec, bool lookup, bool soft, bool pcss, Lobe lobe, vec3
     s.specLo += lo * vis;
 }
 
+// The lowest set position of the 64 bits (lo, hi), cleared from them (some bit must be set).
+uint takeLowestBit(inout uint lo, inout uint hi) {
+    const uint k = lo != 0u ? uint(findLSB(lo)) : 32u + uint(findLSB(hi));
+    if (lo != 0u) lo &= lo - 1u; else hi &= hi - 1u;
+    return k;
+}
+
 // Where the view direction v falls in the ground's table: core/scene/ground_lit.cpp
 // groundLitUv, hemi-octahedral, the square's radius r stored at 1 - sqrt(1 - r).
 vec2 groundLitUv(vec3 v) {
@@ -413,14 +421,12 @@ void main() {
     b0 &= ~pm.x;
     b1 &= ~pm.y;
     while ((p0 | p1) != 0u) {
-        const uint k = p0 != 0u ? uint(findLSB(p0)) : 32u + uint(findLSB(p1));
-        if (p0 != 0u) p0 &= p0 - 1u; else p1 &= p1 - 1u;
+        const uint k = takeLowestBit(p0, p1);
         cs = rotated(cs, golden);
         addMap(mapList(first + k), mapList(first + k), true, false, true, lobe, ns, ng, v, shadows, cs, sums);
     }
     while ((b0 | b1) != 0u) {
-        const uint k = b0 != 0u ? uint(findLSB(b0)) : 32u + uint(findLSB(b1));
-        if (b0 != 0u) b0 &= b0 - 1u; else b1 &= b1 - 1u;
+        const uint k = takeLowestBit(b0, b1);
         addMap(mapList(first + k), mapList(first + k), true, false, false, lobe, ns, ng, v, shadows, cs, sums);
     }
     for (uint k = nc; k < pcss; ++k) {

@@ -160,6 +160,7 @@ void RasterRenderer::Impl::uploadMapLists(bool pcss, const std::vector<uint32_t>
     const uint32_t maps = uint32_t(groups.size()), stride = maps + 3;
     std::vector<char> listed(maps, 1);
     for (uint32_t g : apart) listed[g] = 0;
+    auto withPcss = [&](uint32_t g) { return pcss && !oneTap[g]; };
     std::vector<uint32_t> data;
     // One block from a list in classifyGroundTiles' form ([lookups, lit, lookup maps, lit maps]):
     // [lookups, lit, PCSS lookups, the PCSS lookup maps, the one-tap lookup maps, the lit maps],
@@ -171,7 +172,7 @@ void RasterRenderer::Impl::uploadMapLists(bool pcss, const std::vector<uint32_t>
         uint32_t n = 3;
         for (const bool first : {true, false})
             for (uint32_t k = 0; k < b[0]; ++k)
-                if (const uint32_t g = b[2 + k]; listed[g] && (pcss && !oneTap[g]) == first) {
+                if (const uint32_t g = b[2 + k]; listed[g] && withPcss(g) == first) {
                     o[n++] = g;
                     ++o[0];
                     if (first) ++o[2];
@@ -183,6 +184,7 @@ void RasterRenderer::Impl::uploadMapLists(bool pcss, const std::vector<uint32_t>
     every[0] = maps;
     std::iota(every.begin() + 2, every.end(), 0u);
     appendBlock(every.data());
+    oneTapListed = int(data[0] - data[2]);  // block 0 looks up every listed map
     groundTiles = GroundTiles{};
     // Bounded: the lists take tiles x (maps + 3) entries and the host tests tiles x maps x
     // casters boxes, so a huge image with many maps (16384^2 and 1024 maps: 4 GiB of lists)
@@ -198,7 +200,7 @@ void RasterRenderer::Impl::uploadMapLists(bool pcss, const std::vector<uint32_t>
         groundInput.camera = camera;
         // PCSS reads up to the largest search radius around a lookup (frameConstants: shadow.y).
         for (uint32_t g = 0; g < maps; ++g)
-            groundInput.maps[g].reachTexels = pcss && !oneTap[g] ? pcssSearchCapTexels(shadowRes) : 0.0;
+            groundInput.maps[g].reachTexels = withPcss(g) ? pcssSearchCapTexels(shadowRes) : 0.0;
         groundTiles = classifyGroundTiles(groundInput);
         data.reserve(data.size() + size_t(tileCount) * stride);
         for (size_t at = 0; at < groundTiles.lists.size(); at += groundTiles.stride) appendBlock(&groundTiles.lists[at]);
@@ -539,12 +541,7 @@ RasterImage RasterRenderer::render() {
     stats_.filterTaps = taps.filter;
     stats_.soft = taps.soft;
     stats_.concentratedSoftMaps = mode == kShadeHardConcentratedSoft ? int(m.concentratedMaps.size()) : 0;
-    // The maps listed with one tap (uploadMapLists: not those of the concentrated loop).
-    stats_.oneTapMaps = 0;
-    for (size_t g = 0; pcss && g < m.oneTap.size(); ++g) {
-        const bool apart = loop && std::count(m.concentratedMaps.begin(), m.concentratedMaps.end(), uint32_t(g));
-        stats_.oneTapMaps += m.oneTap[g] && !apart;
-    }
+    stats_.oneTapMaps = pcss ? m.oneTapListed : 0;
     stats_.shadowBytes = size_t(m.shadow->allocSize) + (m.sunShadow ? size_t(m.sunShadow->allocSize) : 0);
     stats_.groundLookups = m.groundTiles.lookups;
     stats_.groundLit = m.groundTiles.lit;

@@ -72,6 +72,7 @@ struct RasterRenderer::Impl {
     std::vector<glm::mat4> shadowClips;  // per shadow map, for the shadow pass
     std::vector<char> skipGround;        // per shadow map: groundCannotOcclude for every member
     std::vector<char> oneTap;            // per shadow map: one PCF tap even with PCSS (RasterOptions::pcssMinShare)
+    int oneTapListed = 0;                // of those, the maps the lists look up with one tap (uploadMapLists)
     OwnedBuffer lightBuffer, shadowBuffer;
     // Per draw, the shadow maps its pixels loop over (RasterMaterial::maps): block 0 every map,
     // then the ground's tiles (core/scene/ground_tiles.h). Rebuilt every render (the camera).
