@@ -79,17 +79,19 @@ TEST_F(GroundTilesRender, defaultSceneRendersTheSameWithGroundTilesInEveryShadow
         if (mode.soft) {
             // Another noise pattern of the same 12 filter taps (the tap disks turn once per map
             // looked up): measured relRMSE 3e-4 with PCSS for every map, 1e-8 with the default
-            // share (4 maps with PCSS); bias 0 to within the noise.
+            // share (4 maps with PCSS); bias 0 to within the noise (5e-7). Bounds with a margin
+            // of 7x and 200x.
             const ImageMetrics m = compareImages(without.rgb, with.rgb);
             std::printf("%s: relRMSE %.2e, bias %.2e\n", mode.name, m.relRmse, m.bias);
-            EXPECT_LT(m.relRmse, 1e-2);
-            EXPECT_LT(std::abs(m.bias), 1e-3);
+            EXPECT_LT(m.relRmse, 2e-3);
+            EXPECT_LT(std::abs(m.bias), 1e-4);
             EXPECT_EQ(with.alpha, without.alpha);
         } else {
             expectSameImage(with, without, mode.name);
         }
         std::printf("  ground tile-map pairs: %lld looked up, %lld lit, %lld skipped; %d maps with PCSS\n", (long long)s.groundLookups,
-                    (long long)s.groundLit, (long long)s.groundSkipped, s.soft ? s.shadowMaps - s.oneTapMaps : s.concentratedSoftMaps);
+                    (long long)s.groundLit, (long long)s.groundSkipped,
+                    s.soft ? s.shadowMaps - s.oneTapMaps : s.concentratedSoftMaps);
         EXPECT_GT(s.groundSkipped, 0) << mode.name;  // the sky map has lights below the horizon
         if (mode.softSun) {
             EXPECT_GT(s.concentratedSoftMaps, 0);  // the sun's PCSS loop ran beside the lists

@@ -239,8 +239,8 @@ TEST_F(Render, aMapsPcssOrOneTapFollowsItsShareAtEveryListPosition) {
     std::vector<Light> lights;
     for (int i = 0; i < 100; ++i) {
         const double phi = i * 2.39996322972865332, elevation = 0.7 + 0.6 * (i % 10) / 10.0;
-        lights.push_back(pointLight({std::cos(phi) * std::cos(elevation), std::sin(elevation), std::sin(phi) * std::cos(elevation)},
-                                    0.0, kTwoPi * (1 - std::cos(a))));
+        const glm::dvec3 d(std::cos(phi) * std::cos(elevation), std::sin(elevation), std::sin(phi) * std::cos(elevation));
+        lights.push_back(pointLight(d, 0.0, kTwoPi * (1 - std::cos(a))));
     }
     const glm::dvec3 lo(-1, 0.5, -1), hi(1, 1.5, 1);
     const Scene scene = sceneOf({square({0, 0, 0}, {0, 1, 0}, 4.0f), box(glm::vec3(lo), glm::vec3(hi)),
