@@ -169,7 +169,15 @@ struct RasterRenderer::Impl {
                          kConcentratedFilterTaps = RASTER_HI_POINTS;
     bool splitSumOn() const { return opt.splitSum && prefilteredLevels > 0 && lightsConsistent; }
     void uploadScene(const Scene& scene);
-    // Resolution wanted, then lowered (by halving) until the array fits half of the memory left.
+    // Resolution wanted, then lowered (by halving) until an array of n maps fits half of the
+    // memory left (fits false: not even at 16^2). chooseShadowResolution: the same, with a note
+    // where it was lowered; throws where it does not fit.
+    struct ShadowResolution {
+        int wanted = 0, res = 0;
+        bool fits = false;
+        double bytes = 0;
+    };
+    ShadowResolution shadowResolutionFor(int n) const;
     int chooseShadowResolution(int n);
     void prepareShadows();
     void copyShadowLayers(const Image& from);

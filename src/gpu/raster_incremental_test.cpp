@@ -2,6 +2,8 @@
 // their maps, and the image is exactly what a renderer drawing every map gives.
 #include <gtest/gtest.h>
 
+#include <memory>
+
 #include "core/lights/light_slots.h"
 #include "core/lights/cuts.h"
 #include "core/lights/lights.h"
@@ -82,6 +84,58 @@ TEST_F(RasterIncremental, RedrawsOnlyChangedMapsAndMatchesAFullRedraw) {
     inc.render();
     EXPECT_EQ(inc.stats().shadowMapsDrawn, 12);
     EXPECT_GT(inc.stats().sunMapsDrawn, 0);  // the sun maps as well
+}
+
+// A new array for a power-of-two count (the viewer starts at 64) has room for the next step up,
+// so that step draws its two maps instead of copying every layer into a larger array; but not
+// where the larger array would get coarser maps (automatic resolution: 1024^2 up to 64 maps, 640^2
+// for 128).
+TEST_F(RasterIncremental, aPowerOfTwoCountGetsRoomForTheNextStepUnlessThatCoarsensTheMaps) {
+    const EnvMap map = makeDefaultSky(256, 128);
+    const SummedAreaTable sat = buildSatFast(map, kAllChannels, Weighting::Exact);
+    PartitionOptions po;
+    po.method = Method::Variance;
+    po.split = Split::Greedy;
+    po.count = 64;
+    const Partition p = partitionMap(sat, po);
+    const Scene scene = makeDefaultScene();
+    auto lightsAt = [&](int n) { return computeLights(sat, slotRegions(p, n)); };
+    auto renderer = [&](int res) {
+        RasterOptions ro;
+        ro.shadowResolution = res;
+        ro.incrementalShadows = true;
+        ro.softShadows = false;  // and no PCSS for the sun: no concentrated loop, whose maps
+        ro.softConcentrated = false;  // are 512^2 whatever the count
+        auto r = std::make_unique<RasterRenderer>(ctx(), ro);
+        r->setScene(scene);
+        r->setEnvironment(map);
+        r->setCamera(defaultCamera(scene, 16, 16));
+        return r;
+    };
+    auto layers = [](const RasterStats& s) { return double(s.shadowBytes) / (2.0 * s.shadowResolution * s.shadowResolution); };
+
+    std::unique_ptr<RasterRenderer> fixed = renderer(128);
+    fixed->setLights(lightsAt(8));
+    fixed->render();
+    const size_t bytes8 = fixed->stats().shadowBytes;
+    EXPECT_GE(layers(fixed->stats()), 16.0);
+    fixed->setLights(lightsAt(9));
+    fixed->render();
+    EXPECT_EQ(fixed->stats().shadowMapsDrawn, 2);
+    EXPECT_EQ(fixed->stats().shadowBytes, bytes8);  // the same array: nothing copied
+
+    std::unique_ptr<RasterRenderer> six = renderer(128);  // not a power of two: 8 layers are room
+    six->setLights(lightsAt(6));
+    six->render();
+    EXPECT_GE(layers(six->stats()), 8.0);
+    EXPECT_LT(layers(six->stats()), 9.0);
+
+    std::unique_ptr<RasterRenderer> automatic = renderer(0);
+    automatic->setLights(lightsAt(64));
+    automatic->render();
+    EXPECT_EQ(automatic->stats().shadowResolution, 1024);
+    EXPECT_GE(layers(automatic->stats()), 64.0);
+    EXPECT_LT(layers(automatic->stats()), 65.0);  // exactly 64: 128 would be 640^2
 }
 
 }  // namespace

@@ -68,37 +68,55 @@ void RasterRenderer::Impl::destroySunTargets() {
 }
 
     // Resolution wanted, then lowered (by halving) until the array fits half of the memory left.
-int RasterRenderer::Impl::chooseShadowResolution(int n) {
+RasterRenderer::Impl::ShadowResolution RasterRenderer::Impl::shadowResolutionFor(int n) const {
     // With the concentrated loop the sun's shadow comes from its own maps (sunResolution), and the
     // ordinary maps hold only the rest of the sky: kSunLoopMapResolution does for them (bench
     // render, 64 and 256 lights, 480x270: the same relRMSE to 0.2 % as 1024^2, in half the shadow
     // pass; at 960x540 the image differs from one with 2048^2 maps by relRMSE 5e-4).
-    const int wanted = opt.shadowResolution > 0 ? opt.shadowResolution
-                       : concentratedLoop       ? std::min(kSunLoopMapResolution, autoShadowResolution(n))
-                                                : autoShadowResolution(n);
-    int r = std::min<int>(wanted, int(ctx.props.limits.maxImageDimension2D));
+    ShadowResolution s;
+    s.wanted = opt.shadowResolution > 0 ? opt.shadowResolution
+               : concentratedLoop       ? std::min(kSunLoopMapResolution, autoShadowResolution(n))
+                                        : autoShadowResolution(n);
+    int r = std::min<int>(s.wanted, int(ctx.props.limits.maxImageDimension2D));
     const double avail = 0.5 * double(deviceBudgetLeft(ctx) + (shadow ? shadow->allocSize : 0));
     const double maxAlloc = ctx.maxAllocation ? double(ctx.maxAllocation) : INFINITY;
     auto bytes = [&](int res) { return double(res) * res * 2.0 * n * 1.02; };  // D16, + driver padding
     while (r > 16 && (bytes(r) > avail || bytes(r) > maxAlloc)) r /= 2;
-    if (bytes(r) > avail || bytes(r) > maxAlloc)
+    s.fits = !(bytes(r) > avail || bytes(r) > maxAlloc);
+    s.res = r;
+    s.bytes = bytes(r);
+    return s;
+}
+
+int RasterRenderer::Impl::chooseShadowResolution(int n) {
+    const ShadowResolution s = shadowResolutionFor(n);
+    if (!s.fits)
         throw VulkanError("out of device memory: " + std::to_string(n) + " shadow maps do not fit even at " +
-                              std::to_string(r) + "x" + std::to_string(r),
+                              std::to_string(s.res) + "x" + std::to_string(s.res),
                           VK_ERROR_OUT_OF_DEVICE_MEMORY);
-    if (r != wanted)
-        notes.push_back("shadow maps lowered from " + std::to_string(wanted) + " to " + std::to_string(r) +
-                        " texels to fit device memory (" + std::to_string(n) + " maps, " + mib(bytes(r)) + ")");
-    return r;
+    if (s.res != s.wanted)
+        notes.push_back("shadow maps lowered from " + std::to_string(s.wanted) + " to " + std::to_string(s.res) +
+                        " texels to fit device memory (" + std::to_string(n) + " maps, " + mib(s.bytes) + ")");
+    return s.res;
 }
 
 void RasterRenderer::Impl::prepareShadows() {
     int n = int(groups.size());
-    // Incremental: room for the next power of two, so a growing count keeps its maps.
+    // Incremental: room up to the next power of two above n, so a growing count keeps its maps,
+    // and a new array has room for at least one more (the slider's next step up from the count it
+    // starts at, a power of two by default, would otherwise copy every layer: 64 maps of 512^2
+    // took 29-38 ms of a 130 ms slider step on lavapipe). Not where the larger array would have
+    // to be coarser (automatic resolution, memory): then exactly the next power of two.
     int layers = n;
     if (opt.incrementalShadows) {
         layers = 1;
         while (layers < n) layers *= 2;
-        if (shadow && shadow->desc.layers >= uint32_t(n)) layers = int(shadow->desc.layers);
+        if (shadow && shadow->desc.layers >= uint32_t(n)) {
+            layers = int(shadow->desc.layers);
+        } else if (layers == n) {
+            const ShadowResolution exact = shadowResolutionFor(n), roomy = shadowResolutionFor(2 * n);
+            if (roomy.fits && roomy.res == exact.res && 2 * n <= int(ctx.props.limits.maxImageArrayLayers)) layers = 2 * n;
+        }
     }
     const int r = chooseShadowResolution(layers);
     if (!shadow || r != shadowRes || (opt.incrementalShadows ? shadow->desc.layers < uint32_t(n)

@@ -10,6 +10,7 @@
 #include <glm/vector_relational.hpp>
 
 #include "core/lights/light_slots.h"
+#include "core/parallel.h"
 #include "app/view/viewer_impl.h"
 #include "core/image/filmic.h"
 #include "core/image/preview.h"
@@ -386,12 +387,16 @@ void Viewer::toneMapScene(FrameTiming& t) {
     if (toneBackground_ != ui_.background) toneBackground_ = ui_.background, toneDirty_ = true;
     if (!toneDirty_) return;
     const auto t0 = Clock::now();
-    const size_t px = hdr_.rgb.pixelCount();
+    const size_t w = size_t(hdr_.rgb.width);
     uint8_t* dst = display_->quads().stage(sceneTexture_, hdr_.rgb.width, hdr_.rgb.height);
-    toneMap_->toRgba8(hdr_.rgb.rgb.data(), px, dst);
-    if (!ui_.background)
-        for (size_t k = 0; k < px; ++k)
-            if (!(hdr_.alpha[k] > 0.5f)) std::copy(kNoBackground, kNoBackground + 3, dst + 4 * k);
+    // Rows on every thread: on a CPU device the frame's host work runs while the device idles.
+    parallelRows(hdr_.rgb.height, [&](int y) {
+        const size_t at = size_t(y) * w;
+        toneMap_->toRgba8(hdr_.rgb.rgb.data() + 3 * at, w, dst + 4 * at);
+        if (!ui_.background)
+            for (size_t k = at; k < at + w; ++k)
+                if (!(hdr_.alpha[k] > 0.5f)) std::copy(kNoBackground, kNoBackground + 3, dst + 4 * k);
+    });
     t.tonemapMs = msSince(t0);
     toneDirty_ = false;
 }

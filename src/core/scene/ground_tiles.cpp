@@ -6,6 +6,8 @@
 #include <glm/geometric.hpp>
 #include <glm/vec2.hpp>
 
+#include "core/parallel.h"
+
 namespace envlight {
 
 namespace {
@@ -141,7 +143,11 @@ GroundTiles classifyGroundTiles(const GroundTilesInput& in) {
         }
     }
 
-    for (int ty = 0; ty < out.tilesY; ++ty)
+    // Rows of tiles on every thread (the viewer classifies before each frame's draw, while the
+    // device waits: 3 ms of a 640x360 frame with 64 maps on one thread of this machine).
+    std::vector<int64_t> rowLookups(size_t(out.tilesY), 0), rowLit(size_t(out.tilesY), 0), rowSkipped(size_t(out.tilesY), 0);
+    parallelRows(out.tilesY, [&](int ty) {
+        std::vector<uint32_t> lookup, lit;
         for (int tx = 0; tx < out.tilesX; ++tx) {
             // The tile's extreme pixel centres; their rays' hits bound every ground pixel's.
             const double x0 = tx * kGroundTile + 0.5, x1 = std::min((tx + 1) * kGroundTile, cam.width) - 0.5;
@@ -168,10 +174,11 @@ GroundTiles classifyGroundTiles(const GroundTilesInput& in) {
             const double offPlane = in.planeDeviation / std::max(rayCos, 1e-9);
             const double floatGap = 32.0 * kFloatStep * std::max(reach, scale);
             uint32_t* list = &out.lists[(size_t(ty) * size_t(out.tilesX) + size_t(tx)) * out.stride];
-            std::vector<uint32_t> lookup, lit;
+            lookup.clear();
+            lit.clear();
             for (size_t g = 0; g < nMaps; ++g) {
                 if (below[g]) {
-                    ++out.skipped;
+                    ++rowSkipped[size_t(ty)];
                     continue;
                 }
                 bool isLit = canBeLit[g] && patch.size() == 4;
@@ -184,13 +191,16 @@ GroundTiles classifyGroundTiles(const GroundTilesInput& in) {
                 }
                 (isLit ? lit : lookup).push_back(uint32_t(g));
             }
-            out.lookups += int64_t(lookup.size());
-            out.lit += int64_t(lit.size());
+            rowLookups[size_t(ty)] += int64_t(lookup.size());
+            rowLit[size_t(ty)] += int64_t(lit.size());
             list[0] = uint32_t(lookup.size());
             list[1] = uint32_t(lit.size());
             std::copy(lookup.begin(), lookup.end(), list + 2);
             std::copy(lit.begin(), lit.end(), list + 2 + lookup.size());
         }
+    });
+    for (int ty = 0; ty < out.tilesY; ++ty)
+        out.lookups += rowLookups[size_t(ty)], out.lit += rowLit[size_t(ty)], out.skipped += rowSkipped[size_t(ty)];
     return out;
 }
 
