@@ -46,9 +46,9 @@ QuadRenderer::QuadRenderer(gpu::Context& ctx, VkRenderPass pass) : ctx_(ctx) {
     d.pass = pass;
     d.shaders = {{VK_SHADER_STAGE_VERTEX_BIT, "view_quad.vert"}, {VK_SHADER_STAGE_FRAGMENT_BIT, "view_quad.frag"}};
     pipeline_ = gpu::createGraphicsPipeline(ctx, d);
-    // Linear: the scene is drawn 1:1 (texel centres on pixel centres, so filtering changes
-    // nothing) and the thumbnail may be scaled to fit the panel.
-    sampler_ = gpu::createSampler(ctx, VK_FILTER_LINEAR, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE,
+    linear_ = gpu::createSampler(ctx, VK_FILTER_LINEAR, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE,
+                                 VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE);
+    nearest_ = gpu::createSampler(ctx, VK_FILTER_NEAREST, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE,
                                   VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE);
     textures_.reserve(kMaxTextures);
 }
@@ -56,16 +56,18 @@ QuadRenderer::QuadRenderer(gpu::Context& ctx, VkRenderPass pass) : ctx_(ctx) {
 QuadRenderer::~QuadRenderer() {
     vkDeviceWaitIdle(ctx_.device);
     textures_.clear();
-    vkDestroySampler(ctx_.device, sampler_, nullptr);
+    vkDestroySampler(ctx_.device, linear_, nullptr);
+    vkDestroySampler(ctx_.device, nearest_, nullptr);
     vkDestroyPipeline(ctx_.device, pipeline_, nullptr);
     vkDestroyPipelineLayout(ctx_.device, layout_, nullptr);
     vkDestroyDescriptorPool(ctx_.device, pool_, nullptr);
     vkDestroyDescriptorSetLayout(ctx_.device, setLayout_, nullptr);
 }
 
-int QuadRenderer::createTexture() {
+int QuadRenderer::createTexture(bool nearest) {
     if (textures_.size() >= size_t(kMaxTextures)) throw std::logic_error("QuadRenderer: too many textures");
     Texture t;
+    t.sampler = nearest ? nearest_ : linear_;
     VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
     ai.descriptorPool = pool_;
     ai.descriptorSetCount = 1;
@@ -90,7 +92,7 @@ uint8_t* QuadRenderer::stage(int id, int width, int height) {
         t.staging = gpu::OwnedBuffer(ctx_, gpu::createBuffer(ctx_, VkDeviceSize(width) * VkDeviceSize(height) * 4,
                                                               VK_BUFFER_USAGE_TRANSFER_SRC_BIT, gpu::MemoryUse::Upload));
         if (!t.staging->mapped) throw gpu::VulkanError("staging buffer is not host-visible");
-        VkDescriptorImageInfo ii{sampler_, t.image->view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+        VkDescriptorImageInfo ii{t.sampler, t.image->view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
         VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
         w.dstSet = t.set;
         w.dstBinding = 0;

@@ -25,7 +25,11 @@ public:
     QuadRenderer(const QuadRenderer&) = delete;
     QuadRenderer& operator=(const QuadRenderer&) = delete;
 
-    int createTexture();
+    // nearest: texels by the nearest pixel centre, for an image drawn at 1:1 or an integer
+    // multiple (the scene at 1/D resolution: its pixels doubled, as a viewport's pixel size
+    // shows them, instead of filtered; on lavapipe a bilinear full-window draw took 4.6 ms of
+    // each frame, a nearest one 2.2 ms); else bilinear (the thumbnail, scaled to fit).
+    int createTexture(bool nearest);
     // Where to write width x height RGBA8 pixels (row-major, row 0 at the top) for texture id;
     // the copy is recorded by the next recordUploads(). (Re)allocates for a new size, so call it
     // only when the previous frame has completed (the viewer keeps one frame in flight).
@@ -49,6 +53,7 @@ private:
         gpu::OwnedImage image;
         gpu::OwnedBuffer staging;
         VkDescriptorSet set = VK_NULL_HANDLE;
+        VkSampler sampler = VK_NULL_HANDLE;
         int width = 0, height = 0;
         bool pending = false, uploaded = false;
     };
@@ -65,7 +70,7 @@ private:
     VkDescriptorPool pool_ = VK_NULL_HANDLE;
     VkPipelineLayout layout_ = VK_NULL_HANDLE;
     VkPipeline pipeline_ = VK_NULL_HANDLE;
-    VkSampler sampler_ = VK_NULL_HANDLE;
+    VkSampler linear_ = VK_NULL_HANDLE, nearest_ = VK_NULL_HANDLE;
     std::vector<Texture> textures_;
     std::deque<Draw> draws_;  // stable addresses: ImGui keeps pointers until the frame is drawn
     VkCommandBuffer cmd_ = VK_NULL_HANDLE;

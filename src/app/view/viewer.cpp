@@ -42,8 +42,8 @@ Viewer::Viewer(const ViewOptions& o, app::GlobalOptions& g) : opt_(o), g_(g) {
     }
     ui_.soft = o.soft.value_or(ctx_->info.type != VK_PHYSICAL_DEVICE_TYPE_CPU);
     display_ = std::make_unique<Display>(*ctx_, *window_);
-    sceneTexture_ = display_->quads().createTexture();
-    thumbTexture_ = display_->quads().createTexture();
+    sceneTexture_ = display_->quads().createTexture(true);
+    thumbTexture_ = display_->quads().createTexture(false);
     if (!display_->prepare()) {
         // Not yet mapped (or started minimised): the orbit still needs an aspect ratio.
     }
