@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "app/lightset.h"
+#include "app/view/thumbnail.h"
 #include "core/lights/irradiance.h"
 
 namespace envlight::view {
@@ -28,6 +29,7 @@ struct MapData {
     std::unique_ptr<IrradianceReference> irradiance;
     std::unique_ptr<IrradianceRefit> refit;  // when the viewer refits (ViewOptions::refit)
     double loadMs = 0, satMs = 0, irradianceMs = 0;
+    ThumbnailCache thumbnail;  // worker thread only
 
     // One kMaxLights partition per (method, split), made on first use (worker thread only).
     std::shared_ptr<const Partition> partition(Method method, Split split, double* ms = nullptr);

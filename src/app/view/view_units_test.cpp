@@ -10,12 +10,42 @@
 
 #include "app/view/orbit_camera.h"
 #include "app/view/panel.h"
+#include "app/view/thumbnail.h"
 #include "app/view/view_options.h"
 #include "app/view/worker.h"
 #include "core/lights/cuts.h"
+#include "core/lights/light_slots.h"
+#include "core/lights/lights.h"
+#include "core/lights/sat.h"
+#include "core/sky.h"
 
 namespace envlight::view {
 namespace {
+
+// The thumbnail's map part is made once and each light set is drawn onto a copy: every set's
+// thumbnail is the one renderPreview makes for it alone, whichever sets came before.
+TEST(ThumbnailCache, eachLightSetGetsItsOwnPreviewOnTheSharedBase) {
+    const EnvMap map = makeDefaultSky(256, 128);
+    ThumbnailCache cache;
+    const SummedAreaTable sat = buildSatFast(map, kAllChannels, Weighting::Exact);
+    PartitionOptions po;
+    po.method = Method::Variance;
+    po.split = Split::Greedy;
+    po.count = 16;
+    const Partition p = partitionMap(sat, po);
+    PreviewOptions opt;
+    opt.maxWidth = 100;  // reduced by 3: the regions' lines and markers land on reduced pixels
+    opt.markerRadius = 2;
+    for (int n : {16, 4, 9, 16}) {
+        const std::vector<Light> lights = computeLights(sat, slotRegions(p, n));
+        const Rgb8Image want = renderPreview(map, lights, opt);
+        const Rgb8Image got = cache.draw(map, lights, opt);
+        ASSERT_EQ(got.width, want.width);
+        EXPECT_EQ(got.pixels, want.pixels) << n << " lights";
+    }
+    const Rgb8Image none = cache.draw(map, {}, opt);
+    EXPECT_EQ(none.pixels, previewBase(map, opt).pixels);  // no set left its lines behind
+}
 
 TEST(Panel, SnapCount) {
     EXPECT_EQ(snapCount(5, Split::Greedy, 1024), 5);

@@ -173,7 +173,7 @@ void Viewer::requestAnalysis() {
         PreviewOptions po;
         po.maxWidth = kThumbnailWidth;
         po.markerRadius = 2;
-        auto thumb = std::make_shared<const Rgb8Image>(renderPreview(d->map, *lights, po));
+        auto thumb = std::make_shared<const Rgb8Image>(d->thumbnail.draw(d->map, *lights, po));
         worker_->toMain([this, ticket, err, thumb] {
             if (ticket != analysisTicket_.load()) return;
             irradiance_ = err.summary();

@@ -32,14 +32,18 @@ double autoExposure(const EnvMap& map, double percentile, double target) {
     return ref > 0 && std::isfinite(ref) ? target / ref : 1.0;
 }
 
-Rgb8Image renderPreview(const EnvMap& map, const std::vector<Light>& lights, const PreviewOptions& opt) {
+// The box filter's factor: larger maps are reduced by an integer factor to at most maxWidth.
+static int previewFactor(const EnvMap& map, const PreviewOptions& opt) {
+    return opt.maxWidth > 0 ? std::max(1, (map.width + opt.maxWidth - 1) / opt.maxWidth) : 1;
+}
+
+Rgb8Image previewBase(const EnvMap& map, const PreviewOptions& opt) {
     if (map.width <= 0 || map.height <= 0 || map.rgb.size() != map.pixelCount() * 3)
         throw std::logic_error("preview of an empty or inconsistent map");
-    const int f = opt.maxWidth > 0 ? std::max(1, (map.width + opt.maxWidth - 1) / opt.maxWidth) : 1;
+    const int f = previewFactor(map, opt);
     const int W = (map.width + f - 1) / f, H = (map.height + f - 1) / f;
     const double exposure = opt.exposure > 0 ? opt.exposure : autoExposure(map, opt.percentile, opt.target);
     Rgb8Image img(W, H);
-
     for (int y = 0; y < H; ++y)
         for (int x = 0; x < W; ++x) {
             double acc[3] = {0, 0, 0};
@@ -50,7 +54,13 @@ Rgb8Image renderPreview(const EnvMap& map, const std::vector<Light>& lights, con
             uint8_t* p = img.at(x, y);
             for (int c = 0; c < 3; ++c) p[c] = encodeSrgb(acc[c] / n * exposure);
         }
+    return img;
+}
 
+void drawPreviewLights(Rgb8Image& img, const EnvMap& map, const std::vector<Light>& lights, const PreviewOptions& opt) {
+    const int f = previewFactor(map, opt);
+    const int W = (map.width + f - 1) / f, H = (map.height + f - 1) / f;
+    if (img.width != W || img.height != H) throw std::logic_error("drawPreviewLights: not this map's preview");
     if (opt.drawRegions) {
         const uint8_t* c = opt.regionColor;
         for (const Light& l : lights) {
@@ -79,6 +89,11 @@ Rgb8Image renderPreview(const EnvMap& map, const std::vector<Light>& lights, con
             }
         }
     }
+}
+
+Rgb8Image renderPreview(const EnvMap& map, const std::vector<Light>& lights, const PreviewOptions& opt) {
+    Rgb8Image img = previewBase(map, opt);
+    drawPreviewLights(img, map, lights, opt);
     return img;
 }
 

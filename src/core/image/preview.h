@@ -33,5 +33,11 @@ double autoExposure(const EnvMap& map, double percentile = 0.95, double target =
 // on the map's border, so each shared boundary is exactly one pixel wide; light markers are
 // drawn last, at the light's (theta, phi), wrapping around the phi seam.
 Rgb8Image renderPreview(const EnvMap& map, const std::vector<Light>& lights, const PreviewOptions& options = {});
+// renderPreview in two parts: the tone-mapped map, which does not depend on the lights (the
+// viewer makes it once per map: the exposure's percentile over every pixel and the box filter
+// took 21-56 ms of each slider step's analysis), and the regions and markers drawn onto it
+// (`base` from previewBase of the same map and options).
+Rgb8Image previewBase(const EnvMap& map, const PreviewOptions& options = {});
+void drawPreviewLights(Rgb8Image& base, const EnvMap& map, const std::vector<Light>& lights, const PreviewOptions& options = {});
 
 }  // namespace envlight

@@ -1,0 +1,14 @@
+#include "app/view/thumbnail.h"
+
+namespace envlight::view {
+
+Rgb8Image ThumbnailCache::draw(const EnvMap& map, const std::vector<Light>& lights, const PreviewOptions& options) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    if (!base_) base_ = std::make_unique<const Rgb8Image>(previewBase(map, options));
+    Rgb8Image img = *base_;
+    lock.unlock();
+    drawPreviewLights(img, map, lights, options);
+    return img;
+}
+
+}  // namespace envlight::view

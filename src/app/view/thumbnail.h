@@ -1,0 +1,25 @@
+// The panel's map thumbnail for each light set: the map part (core/image/preview.h previewBase)
+// made once per map, each set's regions and markers drawn onto a copy. Why: the exposure's
+// percentile over every pixel and the box filter took 21-56 ms of each slider step's analysis on
+// the worker thread, which on a 2-core CPU device shares the cores with the step's render.
+#pragma once
+
+#include <memory>
+#include <mutex>
+#include <vector>
+
+#include "core/image/preview.h"
+
+namespace envlight::view {
+
+class ThumbnailCache {
+public:
+    // renderPreview(map, lights, options); map and options the same at every call.
+    Rgb8Image draw(const EnvMap& map, const std::vector<Light>& lights, const PreviewOptions& options);
+
+private:
+    std::mutex mutex_;
+    std::unique_ptr<const Rgb8Image> base_;
+};
+
+}  // namespace envlight::view
