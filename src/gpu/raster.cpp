@@ -282,7 +282,7 @@ bool RasterRenderer::Impl::prepareGroundLit(const std::vector<uint32_t>& maps, c
             const RasterLight& L = hostLights[k];
             ls.push_back({glm::dvec3(glm::vec3(L.direction)), glm::dvec3(glm::vec3(L.rgb)), double(L.rgb.w)});
         }
-    groundTable = buildGroundLitTable(p, opt.specular, facing, ls, kGroundLitRes);
+    groundTable = buildGroundLitTable(p, opt.specular, facing, ls, kGroundLitRes, &groundLitCache);
     vkDeviceWaitIdle(ctx.device);  // the old table's last frame
     groundLit = uploadTexture({&groundTable.hi, &groundTable.lo}, true);
     descriptorsDirty = true;

@@ -193,6 +193,7 @@ struct RasterRenderer::Impl {
     bool prepareGroundLit(const std::vector<uint32_t>& maps, const glm::dvec3& facing);
     OwnedImage groundLit;         // 2 layers: L_hi's part, L_lo's part (1x1 black: none)
     GroundLitTable groundTable;   // the frame constants of the current one
+    GroundLitCache groundLitCache;  // its lights' terms, kept across light sets
     std::vector<uint32_t> groundLitSet;
     bool groundLitValid = false;  // groundTable matches the lights, the set and the side
     // At 64^2 texels the lookup's worst error, relative to the largest sum, is 7e-3 at alpha 1,

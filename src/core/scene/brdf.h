@@ -90,6 +90,23 @@ inline double smithVisCorrelated(double nl, double nv, double alpha) {
     return 0.5 / (gv + gl);
 }
 
+// brdfCos's GGX term in the parts that do not depend on the material's colours: the term is
+// F D V n.l with F = f0 + (f90 - f0) fw; returns D V and sets fw = (1 - v.h)^5 (both 0 where
+// v + l = 0). nl = n.l > 0.
+inline double ggxParts(const ShadingParams& p, const glm::dvec3& n, const glm::dvec3& v, const glm::dvec3& l, double nl,
+                       double* fw) {
+    const double nv = std::max(glm::dot(n, v), kMinCos);
+    glm::dvec3 h = v + l;
+    const double hl = glm::length(h);
+    *fw = 0;
+    if (!(hl > 0.0)) return 0.0;
+    h /= hl;
+    const double nh = std::max(glm::dot(n, h), 0.0);
+    const double vh = std::clamp(glm::dot(v, h), 0.0, 1.0);
+    *fw = pow5(1.0 - vh);
+    return ggxD(nh, p.alpha) * smithVisCorrelated(nl, nv, p.alpha);
+}
+
 // f(l, v) * max(n.l, 0) for unit n, v, l with n.v >= 0 (flipped by the caller); 0 below the
 // horizon of n.
 inline glm::dvec3 brdfCos(const ShadingParams& p, const glm::dvec3& n, const glm::dvec3& v, const glm::dvec3& l,
@@ -99,17 +116,10 @@ inline glm::dvec3 brdfCos(const ShadingParams& p, const glm::dvec3& n, const glm
     glm::dvec3 f(0.0);
     if (terms.diffuse) f += p.diffuse * (1.0 / kPi);
     if (terms.specular && hasSpecularLobe(p)) {
-        const double nv = std::max(glm::dot(n, v), kMinCos);
-        glm::dvec3 h = v + l;
-        const double hl = glm::length(h);
-        if (hl > 0.0) {
-            h /= hl;
-            const double nh = std::max(glm::dot(n, h), 0.0);
-            const double vh = std::clamp(glm::dot(v, h), 0.0, 1.0);
-            const double fw = pow5(1.0 - vh);
-            const glm::dvec3 F = p.f0 + (glm::dvec3(p.f90) - p.f0) * fw;
-            f += F * (ggxD(nh, p.alpha) * smithVisCorrelated(nl, nv, p.alpha));
-        }
+        double fw = 0;
+        const double dv = ggxParts(p, n, v, l, nl, &fw);
+        const glm::dvec3 F = p.f0 + (glm::dvec3(p.f90) - p.f0) * fw;
+        f += F * dv;
     }
     return f * nl;
 }

@@ -24,6 +24,8 @@
 // sampler with clamp-to-edge reads it (lookupGroundLit is that sampler's C++ reference).
 #pragma once
 
+#include <array>
+#include <map>
 #include <vector>
 
 #include <glm/vec2.hpp>
@@ -49,10 +51,24 @@ struct GroundLitTable {
     glm::dvec3 irradiance{0.0};  // sum of n.l E over the set's lights above the horizon
 };
 
+// Per light direction, its GGX term over the table's texel centres in the two parts that do
+// not depend on its intensity (brdf.h ggxParts: a = D V n.l and b = a fw, so that the term is
+// (f0 a + (f90 - f0) b) E), for one roughness, normal and resolution: a new set that keeps most
+// directions (a viewer slider step: one light split in two, every intensity refit) then costs
+// a pass over the texels per new direction and a sum (5.7 -> ~1.5 ms of the step, 64 lights).
+struct GroundLitCache {
+    double alpha = -1;
+    glm::dvec3 normal{0.0};
+    int res = 0;
+    std::map<std::array<double, 3>, std::vector<float>> parts;  // res^2 a, then res^2 b (floats, as the table)
+};
+
 // The table of `lights` seen from the side of the plane `normal` points to (unit), for the
 // material p (specular false: the furnace tests' Lambert only, the table's GGX parts are 0).
+// cache: kept across calls (any table's: one with another roughness, normal or size starts
+// afresh); none: a fresh one.
 GroundLitTable buildGroundLitTable(const ShadingParams& p, bool specular, const glm::dvec3& normal,
-                                   const std::vector<GroundLitLight>& lights, int res);
+                                   const std::vector<GroundLitLight>& lights, int res, GroundLitCache* cache = nullptr);
 
 glm::dvec2 groundLitUv(const GroundLitTable& t, const glm::dvec3& v);          // v unit, any side
 glm::dvec3 groundLitDirection(const GroundLitTable& t, const glm::dvec2& uv);  // unit, n.v >= 0

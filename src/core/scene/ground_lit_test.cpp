@@ -77,6 +77,33 @@ TEST(GroundLit, texelCentresHoldTheExactSumsAndTheIrradianceIsTheLightsAboveTheH
     EXPECT_EQ(*std::max_element(lambert.lo.rgb.begin(), lambert.lo.rgb.end()), 0.0f);
 }
 
+// A cache carried across light sets gives each set the table a fresh build gives it, bit for bit:
+// kept directions with new intensities (the slider's refit), new directions, and a material,
+// normal or size of its own (which must not reuse the terms of another).
+TEST(GroundLit, aTableFromTheCacheIsTheFreshTableOfItsOwnSet) {
+    std::mt19937 rng(4);
+    std::vector<GroundLitLight> lights = randomLights(rng, 24);
+    Material rough, glossy;
+    rough.roughness = 0.9f;
+    glossy.roughness = 0.75f;
+    const glm::dvec3 n(0, 1, 0), tilted = glm::normalize(glm::dvec3(0.2, 1, 0));
+    GroundLitCache cache;
+    auto same = [](const GroundLitTable& a, const GroundLitTable& b) { return a.hi.rgb == b.hi.rgb && a.lo.rgb == b.lo.rgb; };
+    buildGroundLitTable(shadingParams(rough), true, n, lights, 16, &cache);
+    for (GroundLitLight& L : lights) L.rgb *= 1.3, L.hiShare = 0.5 * L.hiShare;  // refit: same directions
+    const std::vector<GroundLitLight> more = randomLights(rng, 3);
+    lights.insert(lights.end(), more.begin(), more.end());
+    EXPECT_TRUE(same(buildGroundLitTable(shadingParams(rough), true, n, lights, 16, &cache),
+                     buildGroundLitTable(shadingParams(rough), true, n, lights, 16)));
+    EXPECT_EQ(cache.parts.size(), 27u);
+    EXPECT_TRUE(same(buildGroundLitTable(shadingParams(glossy), true, n, lights, 16, &cache),
+                     buildGroundLitTable(shadingParams(glossy), true, n, lights, 16)));
+    EXPECT_TRUE(same(buildGroundLitTable(shadingParams(glossy), true, tilted, lights, 16, &cache),
+                     buildGroundLitTable(shadingParams(glossy), true, tilted, lights, 16)));
+    EXPECT_TRUE(same(buildGroundLitTable(shadingParams(glossy), true, tilted, lights, 8, &cache),
+                     buildGroundLitTable(shadingParams(glossy), true, tilted, lights, 8)));
+}
+
 // The lookup's worst error at random views against the exact sum, relative to the sum's largest
 // value over the views, for the table size and the roughnesses the renderer uses (kGroundLitRes,
 // kGroundLitMinAlpha: alpha >= 0.5). Measured, 64^2 texels, 48 random lights, specular 1: 7.0e-3
