@@ -4,11 +4,7 @@
 
 #include <memory>
 
-#include "core/lights/light_slots.h"
-#include "core/lights/cuts.h"
-#include "core/lights/lights.h"
-#include "core/lights/sat.h"
-#include "core/sky.h"
+#include "core/lights/light_test_util.h"
 #include "gpu/raster.h"
 #include "gpu/test_context.h"
 
@@ -18,15 +14,10 @@ namespace {
 class RasterIncremental : public GpuTest {};
 
 TEST_F(RasterIncremental, RedrawsOnlyChangedMapsAndMatchesAFullRedraw) {
-    const EnvMap map = makeDefaultSky(256, 128);
-    const SummedAreaTable sat = buildSatFast(map, kAllChannels, Weighting::Exact);
-    PartitionOptions po;
-    po.method = Method::Variance;
-    po.split = Split::Greedy;
-    po.count = 32;
-    const Partition p = partitionMap(sat, po);
+    const testutil::NestedSkySets sets(32);
+    const EnvMap& map = sets.map;
     const Scene scene = makeDefaultScene();
-    auto lightsAt = [&](int n) { return computeLights(sat, slotRegions(p, n)); };
+    auto lightsAt = [&](int n) { return sets.at(n); };
 
     RasterOptions ro;
     ro.shadowResolution = 128;
@@ -91,15 +82,10 @@ TEST_F(RasterIncremental, RedrawsOnlyChangedMapsAndMatchesAFullRedraw) {
 // where the larger array would get coarser maps (automatic resolution: 1024^2 up to 64 maps, 640^2
 // for 128).
 TEST_F(RasterIncremental, aPowerOfTwoCountGetsRoomForTheNextStepUnlessThatCoarsensTheMaps) {
-    const EnvMap map = makeDefaultSky(256, 128);
-    const SummedAreaTable sat = buildSatFast(map, kAllChannels, Weighting::Exact);
-    PartitionOptions po;
-    po.method = Method::Variance;
-    po.split = Split::Greedy;
-    po.count = 64;
-    const Partition p = partitionMap(sat, po);
+    const testutil::NestedSkySets sets(64);
+    const EnvMap& map = sets.map;
     const Scene scene = makeDefaultScene();
-    auto lightsAt = [&](int n) { return computeLights(sat, slotRegions(p, n)); };
+    auto lightsAt = [&](int n) { return sets.at(n); };
     auto renderer = [&](int res) {
         RasterOptions ro;
         ro.shadowResolution = res;

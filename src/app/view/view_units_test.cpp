@@ -14,10 +14,7 @@
 #include "app/view/view_options.h"
 #include "app/view/worker.h"
 #include "core/lights/cuts.h"
-#include "core/lights/light_slots.h"
-#include "core/lights/lights.h"
-#include "core/lights/sat.h"
-#include "core/sky.h"
+#include "core/lights/light_test_util.h"
 
 namespace envlight::view {
 namespace {
@@ -25,19 +22,14 @@ namespace {
 // The thumbnail's map part is made once and each light set is drawn onto a copy: every set's
 // thumbnail is the one renderPreview makes for it alone, whichever sets came before.
 TEST(ThumbnailCache, eachLightSetGetsItsOwnPreviewOnTheSharedBase) {
-    const EnvMap map = makeDefaultSky(256, 128);
+    const testutil::NestedSkySets sets(16);
+    const EnvMap& map = sets.map;
     ThumbnailCache cache;
-    const SummedAreaTable sat = buildSatFast(map, kAllChannels, Weighting::Exact);
-    PartitionOptions po;
-    po.method = Method::Variance;
-    po.split = Split::Greedy;
-    po.count = 16;
-    const Partition p = partitionMap(sat, po);
     PreviewOptions opt;
     opt.maxWidth = 100;  // reduced by 3: the regions' lines and markers land on reduced pixels
     opt.markerRadius = 2;
     for (int n : {16, 4, 9, 16}) {
-        const std::vector<Light> lights = computeLights(sat, slotRegions(p, n));
+        const std::vector<Light> lights = sets.at(n);
         const Rgb8Image want = renderPreview(map, lights, opt);
         const Rgb8Image got = cache.draw(map, lights, opt);
         ASSERT_EQ(got.width, want.width);

@@ -10,7 +10,10 @@
 
 #include "core/envmap.h"
 #include "core/lights/cuts.h"
+#include "core/lights/light_slots.h"
+#include "core/lights/lights.h"
 #include "core/lights/sat.h"
+#include "core/sky.h"
 
 namespace envlight::testutil {
 
@@ -83,6 +86,19 @@ inline PartitionOptions partitionOptions(Method method, Split split, int count) 
     o.count = count;
     return o;
 }
+
+// The viewer slider's nested sets (core/lights/light_slots.h) on the default sky: one greedy
+// variance partition of maxCount lights, and the first n regions in their slots.
+struct NestedSkySets {
+    EnvMap map;
+    SummedAreaTable sat;
+    Partition partition;
+    explicit NestedSkySets(int maxCount, int w = 256, int h = 128)
+        : map(makeDefaultSky(w, h)),
+          sat(buildSatFast(map, kAllChannels, Weighting::Exact)),
+          partition(partitionMap(sat, partitionOptions(Method::Variance, Split::Greedy, maxCount))) {}
+    std::vector<Light> at(int n) const { return computeLights(sat, slotRegions(partition, n)); }
+};
 
 inline std::string boxString(const Box& b) {
     return std::to_string(b.x0) + "," + std::to_string(b.y0) + "-" + std::to_string(b.x1) + "," + std::to_string(b.y1);
