@@ -1,5 +1,6 @@
 // Rows of an image computed on every hardware thread (row y on thread y mod threads): for the
-// host-side tables whose rows are independent (split_sum.cpp, scene/ground_lit.cpp).
+// host-side work whose rows are independent (split_sum.cpp, scene/ground_lit.cpp, the ground
+// tiles' rows, the viewer's tone mapping).
 #pragma once
 
 #include <algorithm>

@@ -537,6 +537,7 @@ RasterImage RasterRenderer::render() {
     stats_.shadingMs = m.timer.elapsedNs(kTsShade0, kTsShade1) * 1e-6;
     stats_.shadowResolution = m.shadowRes;
     stats_.shadowMaps = int(m.groups.size());
+    stats_.shadowLayers = int(m.shadow->desc.layers);
     stats_.blockerTaps = taps.blocker;
     stats_.filterTaps = taps.filter;
     stats_.soft = taps.soft;

@@ -61,6 +61,9 @@ struct RasterOptions {
     // of two instead of following the count exactly. For the viewer's slider, whose nested light
     // sets keep each light at its index (core/lights/light_slots.h): N -> N+1 redraws two maps.
     bool incrementalShadows = false;
+    // With incrementalShadows: the most lights a later set will have (the viewer's slider
+    // maximum), so that no room for more maps is made past it; 0: not known.
+    int maxIncrementalLights = 0;
     // Shadow maps at most (core/scene/shadow_groups.h): past this many lights, lights with nearby
     // directions share one map (and one visibility lookup per pixel); 0: kDefaultShadowGroups
     // (64). Not with incrementalShadows, which keeps one map per light.
@@ -89,6 +92,7 @@ struct RasterStats {
     int shadowMapsDrawn = 0;     // layers that pass redrew (all lights, unless incrementalShadows)
     int shadowResolution = 0;
     int shadowMaps = 0;          // one per light, or per group of lights past RasterOptions::shadowGroups
+    int shadowLayers = 0;        // of the ordinary maps' array: shadowMaps, or more (incrementalShadows' room)
     int blockerTaps = 0, filterTaps = 0;
     bool soft = false;      // PCSS in use (soft requested and the tap budget allows it)
     int concentratedSoftMaps = 0;  // hard shadows: maps that still got PCSS (softConcentrated)

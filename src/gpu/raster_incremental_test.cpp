@@ -86,10 +86,11 @@ TEST_F(RasterIncremental, aPowerOfTwoCountGetsRoomForTheNextStepUnlessThatCoarse
     const EnvMap& map = sets.map;
     const Scene scene = makeDefaultScene();
     auto lightsAt = [&](int n) { return sets.at(n); };
-    auto renderer = [&](int res) {
+    auto renderer = [&](int res, int maxLights = 0) {
         RasterOptions ro;
         ro.shadowResolution = res;
         ro.incrementalShadows = true;
+        ro.maxIncrementalLights = maxLights;
         ro.softShadows = false;  // and no PCSS for the sun: no concentrated loop, whose maps
         ro.softConcentrated = false;  // are 512^2 whatever the count
         auto r = std::make_unique<RasterRenderer>(ctx(), ro);
@@ -98,30 +99,33 @@ TEST_F(RasterIncremental, aPowerOfTwoCountGetsRoomForTheNextStepUnlessThatCoarse
         r->setCamera(defaultCamera(scene, 16, 16));
         return r;
     };
-    auto layers = [](const RasterStats& s) { return double(s.shadowBytes) / (2.0 * s.shadowResolution * s.shadowResolution); };
 
     std::unique_ptr<RasterRenderer> fixed = renderer(128);
     fixed->setLights(lightsAt(8));
     fixed->render();
+    EXPECT_EQ(fixed->stats().shadowLayers, 16);
     const size_t bytes8 = fixed->stats().shadowBytes;
-    EXPECT_GE(layers(fixed->stats()), 16.0);
     fixed->setLights(lightsAt(9));
     fixed->render();
     EXPECT_EQ(fixed->stats().shadowMapsDrawn, 2);
+    EXPECT_EQ(fixed->stats().shadowLayers, 16);
     EXPECT_EQ(fixed->stats().shadowBytes, bytes8);  // the same array: nothing copied
+
+    std::unique_ptr<RasterRenderer> capped = renderer(128, 8);  // no room past the caller's most lights
+    capped->setLights(lightsAt(8));
+    capped->render();
+    EXPECT_EQ(capped->stats().shadowLayers, 8);
 
     std::unique_ptr<RasterRenderer> six = renderer(128);  // not a power of two: 8 layers are room
     six->setLights(lightsAt(6));
     six->render();
-    EXPECT_GE(layers(six->stats()), 8.0);
-    EXPECT_LT(layers(six->stats()), 9.0);
+    EXPECT_EQ(six->stats().shadowLayers, 8);
 
     std::unique_ptr<RasterRenderer> automatic = renderer(0);
     automatic->setLights(lightsAt(64));
     automatic->render();
     EXPECT_EQ(automatic->stats().shadowResolution, 1024);
-    EXPECT_GE(layers(automatic->stats()), 64.0);
-    EXPECT_LT(layers(automatic->stats()), 65.0);  // exactly 64: 128 would be 640^2
+    EXPECT_EQ(automatic->stats().shadowLayers, 64);  // exactly: 128 would be 640^2
 }
 
 }  // namespace

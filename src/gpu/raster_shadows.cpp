@@ -67,7 +67,6 @@ void RasterRenderer::Impl::destroySunTargets() {
     sunDrawn = false;
 }
 
-    // Resolution wanted, then lowered (by halving) until the array fits half of the memory left.
 RasterRenderer::Impl::ShadowResolution RasterRenderer::Impl::shadowResolutionFor(int n) const {
     // With the concentrated loop the sun's shadow comes from its own maps (sunResolution), and the
     // ordinary maps hold only the rest of the sky: kSunLoopMapResolution does for them (bench
@@ -102,20 +101,28 @@ int RasterRenderer::Impl::chooseShadowResolution(int n) {
 
 void RasterRenderer::Impl::prepareShadows() {
     int n = int(groups.size());
-    // Incremental: room up to the next power of two above n, so a growing count keeps its maps,
-    // and a new array has room for at least one more (the slider's next step up from the count it
-    // starts at, a power of two by default, would otherwise copy every layer: 64 maps of 512^2
-    // took 29-38 ms of a 130 ms slider step on lavapipe). Not where the larger array would have
-    // to be coarser (automatic resolution, memory): then exactly the next power of two.
+    // Incremental: room up to the next power of two p >= n, so a growing count keeps its maps. A
+    // new array for n = p (the viewer starts at 64) gets room for 2p, so that the slider's next
+    // step up need not move every layer into a larger array (the copy, a device wait and new
+    // framebuffers: 29-38 ms of a 130 ms slider step on lavapipe), up to the caller's most
+    // lights (RasterOptions::maxIncrementalLights) and only where the larger array's maps are not
+    // coarser (automatic resolution, memory). An array kept from before keeps its size on the same
+    // terms.
     int layers = n;
     if (opt.incrementalShadows) {
-        layers = 1;
-        while (layers < n) layers *= 2;
+        int p = 1;
+        while (p < n) p *= 2;
+        auto noCoarser = [&](int more) {
+            const ShadowResolution exact = shadowResolutionFor(p), roomy = shadowResolutionFor(more);
+            return roomy.fits && roomy.res == exact.res;
+        };
+        layers = p;
         if (shadow && shadow->desc.layers >= uint32_t(n)) {
-            layers = int(shadow->desc.layers);
-        } else if (layers == n) {
-            const ShadowResolution exact = shadowResolutionFor(n), roomy = shadowResolutionFor(2 * n);
-            if (roomy.fits && roomy.res == exact.res && 2 * n <= int(ctx.props.limits.maxImageArrayLayers)) layers = 2 * n;
+            const int kept = int(shadow->desc.layers);
+            if (kept == p || noCoarser(kept)) layers = kept;
+        } else if (p == n && (opt.maxIncrementalLights <= 0 || 2 * n <= opt.maxIncrementalLights) &&
+                   2 * n <= int(ctx.props.limits.maxImageArrayLayers) && noCoarser(2 * n)) {
+            layers = 2 * n;
         }
     }
     const int r = chooseShadowResolution(layers);

@@ -200,6 +200,7 @@ void Viewer::makeRenderer() {
     ro.pcssMinShare = opt_.pcssMinShare;
     ro.splitSum = opt_.splitSum;
     ro.incrementalShadows = true;  // slider steps redraw only the changed slots' maps
+    ro.maxIncrementalLights = kMaxLights;
     renderer_.reset();  // its shadow maps go first: the new one may need the memory
     renderer_ = std::make_unique<gpu::RasterRenderer>(*ctx_, ro);
     renderer_->setScene(scene_);

@@ -21,6 +21,54 @@ void sumGroundLit(const ShadingParams& p, bool specular, const glm::dvec3& norma
     }
 }
 
+// The GGX parts of t's table for `lights`: each new direction's (brdf.h ggxParts) into the cache,
+// then the sum over the set.
+static void fillGroundLit(GroundLitTable& t, const ShadingParams& p, const std::vector<GroundLitLight>& lights, GroundLitCache& c) {
+    const size_t texels = size_t(t.res) * size_t(t.res);
+    auto key = [](const GroundLitLight& L) { return std::array<double, 3>{L.direction.x, L.direction.y, L.direction.z}; };
+    std::vector<std::pair<std::vector<float>*, glm::dvec3>> fresh;  // the new directions' parts
+    for (const GroundLitLight& L : lights)
+        if (auto [it, added] = c.parts.try_emplace(key(L)); added) {
+            it->second.assign(2 * texels, 0.0f);
+            fresh.push_back({&it->second, L.direction});
+        }
+    parallelRows(t.res, [&](int j) {
+        for (int i = 0; i < t.res; ++i) {
+            const size_t at = size_t(j) * size_t(t.res) + size_t(i);
+            const glm::dvec3 v = groundLitDirection(t, glm::dvec2((i + 0.5) / t.res, (j + 0.5) / t.res));
+            for (auto& [out, l] : fresh) {
+                const double nl = glm::dot(t.normal, l);
+                if (!(nl > 0.0)) continue;  // brdfCos: 0 below the horizon
+                double fw = 0;
+                const double a = ggxParts(p, t.normal, v, l, nl, &fw) * nl;
+                (*out)[at] = float(a);
+                (*out)[texels + at] = float(a * fw);
+            }
+        }
+    });
+    std::vector<const std::vector<float>*> parts;
+    for (const GroundLitLight& L : lights) parts.push_back(&c.parts[key(L)]);
+    // Only this set's directions stay: the next set (a slider step) shares most of them, and the
+    // cache stays the size of one set.
+    std::vector<const std::vector<float>*> used = parts;
+    std::sort(used.begin(), used.end());
+    for (auto it = c.parts.begin(); it != c.parts.end();)
+        it = std::binary_search(used.begin(), used.end(), &it->second) ? std::next(it) : c.parts.erase(it);
+    const glm::dvec3 df = glm::dvec3(p.f90) - p.f0;
+    parallelRows(t.res, [&](int j) {
+        for (int i = 0; i < t.res; ++i) {
+            const size_t at = size_t(j) * size_t(t.res) + size_t(i);
+            glm::dvec3 h(0.0), l(0.0);
+            for (size_t k = 0; k < lights.size(); ++k) {
+                const glm::dvec3 s = (p.f0 * double((*parts[k])[at]) + df * double((*parts[k])[texels + at])) * lights[k].rgb;
+                h += s * lights[k].hiShare;
+                l += s * (1.0 - lights[k].hiShare);
+            }
+            for (int ch = 0; ch < 3; ++ch) t.hi.pixel(i, j)[ch] = float(h[ch]), t.lo.pixel(i, j)[ch] = float(l[ch]);
+        }
+    });
+}
+
 GroundLitTable buildGroundLitTable(const ShadingParams& p, bool specular, const glm::dvec3& normal,
                                    const std::vector<GroundLitLight>& lights, int res, GroundLitCache* cache) {
     GroundLitTable t;
@@ -36,48 +84,16 @@ GroundLitTable buildGroundLitTable(const ShadingParams& p, bool specular, const 
 
     GroundLitCache local;
     GroundLitCache& c = cache ? *cache : local;
-    // Bounded: a long session of many sets starts afresh (1024 directions: 32 MiB at 64^2).
-    if (c.alpha != p.alpha || c.normal != t.normal || c.res != res || c.parts.size() > 1024) {
+    if (c.alpha != p.alpha || c.normal != t.normal || c.res != res) {
         c.parts.clear();
         c.alpha = p.alpha, c.normal = t.normal, c.res = res;
     }
-    const size_t texels = size_t(res) * size_t(res);
-    auto key = [](const GroundLitLight& L) { return std::array<double, 3>{L.direction.x, L.direction.y, L.direction.z}; };
-    std::vector<std::pair<std::vector<float>*, glm::dvec3>> fresh;  // the new directions' parts
-    for (const GroundLitLight& L : lights)
-        if (auto [it, added] = c.parts.try_emplace(key(L)); added) {
-            it->second.assign(2 * texels, 0.0f);
-            fresh.push_back({&it->second, L.direction});
-        }
-    parallelRows(res, [&](int j) {
-        for (int i = 0; i < res; ++i) {
-            const size_t at = size_t(j) * size_t(res) + size_t(i);
-            const glm::dvec3 v = groundLitDirection(t, glm::dvec2((i + 0.5) / res, (j + 0.5) / res));
-            for (auto& [out, l] : fresh) {
-                const double nl = glm::dot(t.normal, l);
-                if (!(nl > 0.0)) continue;  // brdfCos: 0 below the horizon
-                double fw = 0;
-                const double a = ggxParts(p, t.normal, v, l, nl, &fw) * nl;
-                (*out)[at] = float(a);
-                (*out)[texels + at] = float(a * fw);
-            }
-        }
-    });
-    std::vector<const std::vector<float>*> parts;
-    for (const GroundLitLight& L : lights) parts.push_back(&c.parts[key(L)]);
-    const glm::dvec3 df = glm::dvec3(p.f90) - p.f0;
-    parallelRows(res, [&](int j) {
-        for (int i = 0; i < res; ++i) {
-            const size_t at = size_t(j) * size_t(res) + size_t(i);
-            glm::dvec3 h(0.0), l(0.0);
-            for (size_t k = 0; k < lights.size(); ++k) {
-                const glm::dvec3 s = (p.f0 * double((*parts[k])[at]) + df * double((*parts[k])[texels + at])) * lights[k].rgb;
-                h += s * lights[k].hiShare;
-                l += s * (1.0 - lights[k].hiShare);
-            }
-            for (int ch = 0; ch < 3; ++ch) t.hi.pixel(i, j)[ch] = float(h[ch]), t.lo.pixel(i, j)[ch] = float(l[ch]);
-        }
-    });
+    try {
+        fillGroundLit(t, p, lights, c);
+    } catch (...) {
+        c.parts.clear();  // no half-made entry stays for a later call
+        throw;
+    }
     return t;
 }
 

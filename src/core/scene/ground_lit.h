@@ -55,7 +55,7 @@ struct GroundLitTable {
 // not depend on its intensity (brdf.h ggxParts: a = D V n.l and b = a fw, so that the term is
 // (f0 a + (f90 - f0) b) E), for one roughness, normal and resolution: a new set that keeps most
 // directions (a viewer slider step: one light split in two, every intensity refit) then costs
-// a pass over the texels per new direction and a sum (5.7 -> ~1.5 ms of the step, 64 lights).
+// a pass over the texels per new direction and a sum. It holds the last set's directions only.
 struct GroundLitCache {
     double alpha = -1;
     glm::dvec3 normal{0.0};
@@ -65,8 +65,8 @@ struct GroundLitCache {
 
 // The table of `lights` seen from the side of the plane `normal` points to (unit), for the
 // material p (specular false: the furnace tests' Lambert only, the table's GGX parts are 0).
-// cache: kept across calls (any table's: one with another roughness, normal or size starts
-// afresh); none: a fresh one.
+// cache: kept across calls (a table of another roughness, normal or size starts it afresh);
+// none: a fresh one.
 GroundLitTable buildGroundLitTable(const ShadingParams& p, bool specular, const glm::dvec3& normal,
                                    const std::vector<GroundLitLight>& lights, int res, GroundLitCache* cache = nullptr);
 

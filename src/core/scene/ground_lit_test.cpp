@@ -96,6 +96,10 @@ TEST(GroundLit, aTableFromTheCacheIsTheFreshTableOfItsOwnSet) {
     EXPECT_TRUE(same(buildGroundLitTable(shadingParams(rough), true, n, lights, 16, &cache),
                      buildGroundLitTable(shadingParams(rough), true, n, lights, 16)));
     EXPECT_EQ(cache.parts.size(), 27u);
+    lights.resize(20);  // fewer: only the set's own directions stay
+    EXPECT_TRUE(same(buildGroundLitTable(shadingParams(rough), true, n, lights, 16, &cache),
+                     buildGroundLitTable(shadingParams(rough), true, n, lights, 16)));
+    EXPECT_EQ(cache.parts.size(), 20u);
     EXPECT_TRUE(same(buildGroundLitTable(shadingParams(glossy), true, n, lights, 16, &cache),
                      buildGroundLitTable(shadingParams(glossy), true, n, lights, 16)));
     EXPECT_TRUE(same(buildGroundLitTable(shadingParams(glossy), true, tilted, lights, 16, &cache),
