@@ -145,7 +145,6 @@ GroundTiles classifyGroundTiles(const GroundTilesInput& in) {
 
     // Rows of tiles on every thread (the viewer classifies before each frame's draw, while the
     // device waits: 3 ms of a 640x360 frame with 64 maps on one thread of this machine).
-    std::vector<int64_t> rowLookups(size_t(out.tilesY), 0), rowLit(size_t(out.tilesY), 0), rowSkipped(size_t(out.tilesY), 0);
     parallelRows(out.tilesY, [&](int ty) {
         std::vector<uint32_t> lookup, lit;
         for (int tx = 0; tx < out.tilesX; ++tx) {
@@ -177,10 +176,7 @@ GroundTiles classifyGroundTiles(const GroundTilesInput& in) {
             lookup.clear();
             lit.clear();
             for (size_t g = 0; g < nMaps; ++g) {
-                if (below[g]) {
-                    ++rowSkipped[size_t(ty)];
-                    continue;
-                }
+                if (below[g]) continue;
                 bool isLit = canBeLit[g] && patch.size() == 4;
                 const double tileGap = gap + floatGap + offPlane * stretch[g];
                 for (size_t c = 0; isLit && c < hulls[g].size(); ++c) {
@@ -191,16 +187,16 @@ GroundTiles classifyGroundTiles(const GroundTilesInput& in) {
                 }
                 (isLit ? lit : lookup).push_back(uint32_t(g));
             }
-            rowLookups[size_t(ty)] += int64_t(lookup.size());
-            rowLit[size_t(ty)] += int64_t(lit.size());
             list[0] = uint32_t(lookup.size());
             list[1] = uint32_t(lit.size());
             std::copy(lookup.begin(), lookup.end(), list + 2);
             std::copy(lit.begin(), lit.end(), list + 2 + lookup.size());
         }
     });
-    for (int ty = 0; ty < out.tilesY; ++ty)
-        out.lookups += rowLookups[size_t(ty)], out.lit += rowLit[size_t(ty)], out.skipped += rowSkipped[size_t(ty)];
+    // The totals from the lists; a skipped map is skipped in every tile.
+    const int64_t tiles = int64_t(out.tilesX) * int64_t(out.tilesY);
+    for (int64_t t = 0; t < tiles; ++t) out.lookups += out.lists[size_t(t) * out.stride], out.lit += out.lists[size_t(t) * out.stride + 1];
+    out.skipped = tiles * int64_t(std::count(below.begin(), below.end(), char(1)));
     return out;
 }
 
