@@ -14,12 +14,20 @@ namespace envlight::view {
 
 class ThumbnailCache {
 public:
-    // renderPreview(map, lights, options); map and options the same at every call.
+    // renderPreview(map, lights, options), for one map (the cache belongs to it). The base is
+    // made again where the options it depends on (exposure, its percentile and target, the
+    // reduction) differ from those it was made with.
     Rgb8Image draw(const EnvMap& map, const std::vector<Light>& lights, const PreviewOptions& options);
 
 private:
+    struct Key {
+        double exposure, percentile, target;
+        int maxWidth, width, height;
+        bool operator==(const Key&) const = default;
+    };
     std::mutex mutex_;
     std::unique_ptr<const Rgb8Image> base_;
+    Key key_{};
 };
 
 }  // namespace envlight::view

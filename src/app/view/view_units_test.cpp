@@ -39,6 +39,25 @@ TEST(ThumbnailCache, eachLightSetGetsItsOwnPreviewOnTheSharedBase) {
     EXPECT_EQ(none.pixels, previewBase(map, opt).pixels);  // no set left its lines behind
 }
 
+// The base follows the options it is made from: another exposure (the panel's, once a user
+// sets one) or reduction gives the thumbnail renderPreview makes with them, not the old base.
+TEST(ThumbnailCache, anotherExposureOrReductionMakesItsOwnBase) {
+    const testutil::NestedSkySets sets(9);
+    const std::vector<Light> lights = sets.at(9);
+    ThumbnailCache cache;
+    PreviewOptions opt;
+    opt.maxWidth = 100;
+    (void)cache.draw(sets.map, lights, opt);
+    for (const auto& [exposure, maxWidth] : {std::pair{4.0, 100}, std::pair{4.0, 60}, std::pair{0.0, 100}}) {
+        opt.exposure = exposure;
+        opt.maxWidth = maxWidth;
+        const Rgb8Image want = renderPreview(sets.map, lights, opt);
+        const Rgb8Image got = cache.draw(sets.map, lights, opt);
+        ASSERT_EQ(got.width, want.width) << exposure << " " << maxWidth;
+        EXPECT_EQ(got.pixels, want.pixels) << exposure << " " << maxWidth;
+    }
+}
+
 TEST(Panel, SnapCount) {
     EXPECT_EQ(snapCount(5, Split::Greedy, 1024), 5);
     EXPECT_EQ(snapCount(0, Split::Greedy, 1024), 1);
