@@ -12,7 +12,7 @@ void main() {
     const uint v0 = b * SAT_BAND_ROWS;
     const uint v1 = min(v0 + SAT_BAND_ROWS, pc.height);
     SatTables t = pc.tables;
-    Floats rgb = t.rgb;
+    Words rgb = t.rgb;
     Doubles rowTab = t.rowTab;
     uint u[SAT_LANE_COLUMNS];
     Column col[SAT_LANE_COLUMNS];
@@ -37,9 +37,11 @@ void main() {
             const Row row = broadcastRow(rowK, k);
             double lane[SAT_CHANNEL_COUNT];  // this lane's share of the chunk sum
             [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch) lane[ch] = 0.0lf;
+            vec3 px[SAT_LANE_COLUMNS];
+            lanePixels(rgb, u[0], v, px);
             [[unroll]] for (uint m = 0; m < SAT_LANE_COLUMNS; ++m) {
                 double w[SAT_CHANNEL_COUNT];
-                pixelWeights(rgb, row, col[m], u[m], v, w);
+                pixelWeights(px[m], row, col[m], u[m], w);
                 [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch) {
                     if (hasChannel(ch)) acc[m][ch] += w[ch];
                     if (scanned(ch)) lane[ch] += w[ch];

@@ -39,8 +39,6 @@ uint laneChunk() {
 }
 uint chunkLane() { return gl_SubgroupInvocationID & (SAT_CHUNK_LANES - 1u); }
 uint laneColumn(uint m) { return laneChunk() * SAT_CHUNK + chunkLane() * SAT_LANE_COLUMNS + m; }
-// The same columns with a lane's SAT_CHUNK_LANES apart (the copy floor's order, sat_copy.comp).
-uint laneColumnStrided(uint m) { return laneChunk() * SAT_CHUNK + m * SAT_CHUNK_LANES + chunkLane(); }
 
 // Lane k's x of this lane's chunk (k = 0..SAT_CHUNK_LANES-1, constant after unrolling: on
 // lavapipe a register move where a subgroup is one chunk).
@@ -124,15 +122,32 @@ Row loadRowBlock(Doubles rowTab, uint vb, uint v1) {
     return r;
 }
 
-// The buffer references are passed in, not re-read from the address table: a store through
-// one reference may alias the table as far as the compiler knows, so it would reload them.
-void pixelWeights(Floats rgb, Row row, Column col, uint u, uint v, out double w[SAT_CHANNEL_COUNT]) {
+// A lane's SAT_LANE_COLUMNS pixels of row v from column u0 (a multiple of SAT_LANE_COLUMNS), as
+// 64-bit words: 3 * SAT_LANE_COLUMNS floats from an even float index (the rows' stride is
+// even). Why words: llvmpipe loads through a buffer reference at a per-lane address lane by
+// lane and component by component, and a float, a vec4 or a 64-bit word each cost about the
+// same per component. Measured at 2048x1024 (bench sat, 2026-12-24): three floats per pixel
+// took pass 1 34 ms and pass 5 85 ms, a vec4 per 4 floats the same, these words 24 and 73 ms.
+// Pixels past the map's right edge hold whatever the buffer holds there (the next row, or the
+// zeros after the last row); pixelWeights drops them.
+void lanePixels(Words rgb, uint u0, uint v, out vec3 px[SAT_LANE_COLUMNS]) {
+    const uint first = (v * pc.rgbStride + u0) * 3u / 2u;
+    float f[3 * SAT_LANE_COLUMNS];
+    [[unroll]] for (uint k = 0; k < 3u * SAT_LANE_COLUMNS / 2u; ++k) {
+        const uint64_t x = rgb.w[first + k];
+        f[2 * k] = uintBitsToFloat(uint(x & 0xFFFFFFFFul));
+        f[2 * k + 1] = uintBitsToFloat(uint(x >> 32));
+    }
+    [[unroll]] for (uint m = 0; m < SAT_LANE_COLUMNS; ++m) px[m] = vec3(f[3 * m], f[3 * m + 1], f[3 * m + 2]);
+}
+
+// Pixel (u, v)'s weights from its RGB px (zero past the map's right edge).
+void pixelWeights(vec3 px, Row row, Column col, uint u, out double w[SAT_CHANNEL_COUNT]) {
     [[unroll]] for (uint c = 0; c < SAT_CHANNEL_COUNT; ++c) w[c] = 0.0lf;
     if (u >= pc.width) return;
-    const uint i = (v * pc.width + u) * 3u;
-    precise double r = double(rgb.f[i + 0]) * row.dw;
-    precise double g = double(rgb.f[i + 1]) * row.dw;
-    precise double b = double(rgb.f[i + 2]) * row.dw;
+    precise double r = double(px.r) * row.dw;
+    precise double g = double(px.g) * row.dw;
+    precise double b = double(px.b) * row.dw;
     precise double L = 0.2126lf * r + 0.7152lf * g + 0.0722lf * b;
     w[SAT_L] = L;
     if (hasChannel(SAT_LTHETA)) w[SAT_LTHETA] = L * row.theta;

@@ -1,25 +1,31 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
-// The floor for the SAT kernels: the same bytes with no scan. Reads each pixel's RGB once and
-// writes one double per built channel per pixel, like pass 5 does, on the same grid (rows,
-// then SAT_LANE_COLUMNS columns per lane), but with each lane's columns SAT_CHUNK_LANES apart
-// instead of consecutive: measured 5-10 % faster on lavapipe (consecutive lanes write
-// consecutive words), so the floor is the faster of the two orders.
+// The floor for the SAT kernels: the same bytes with no scan. Reads each pixel's RGB once, by
+// the same loads as passes 1 and 5 (lanePixels), and writes one double per built channel per
+// pixel, like pass 5 does, on the same grid and in the same column order. Measured at
+// 2048x1024 (2026-12-24), floors that load each pixel's RGB: this one 54-56 ms; three floats
+// per pixel with each lane's columns SAT_CHUNK_LANES apart (consecutive lanes write
+// consecutive words: the floor before these loads) 59-60 ms; that order with two words per
+// pixel 58-61 ms. A copy that ignores pixels (lanes loading consecutive words, each writing
+// sums of three floats that straddle pixels) took 48-52 ms: the README gives the ratio
+// against it too.
 #include "sat_common.glsl"
 
 void main() {
     const uint v0 = gl_WorkGroupID.y * SAT_BAND_ROWS;
     const uint v1 = min(v0 + SAT_BAND_ROWS, pc.height);
     SatTables t = pc.tables;
-    Floats rgb = t.rgb;
+    Words rgb = t.rgb;
     Doubles sat[SAT_CHANNEL_COUNT];
     [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch) sat[ch] = t.sat[ch];
+    const uint u0 = laneColumn(0);
     for (uint v = v0; v < v1; ++v) {
+        vec3 px[SAT_LANE_COLUMNS];
+        lanePixels(rgb, u0, v, px);
         [[unroll]] for (uint m = 0; m < SAT_LANE_COLUMNS; ++m) {
-            const uint u = laneColumnStrided(m);
+            const uint u = u0 + m;
             if (u >= pc.width) continue;
-            const uint i = (v * pc.width + u) * 3u;
-            const double x = double(rgb.f[i]) + double(rgb.f[i + 1]) + double(rgb.f[i + 2]);
+            const double x = double(px[m].r) + double(px[m].g) + double(px[m].b);
             [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch)
                 if (hasChannel(ch)) sat[ch].d[v * pc.width + u] = x;
         }

@@ -12,7 +12,7 @@ void main() {
     const uint v0 = b * SAT_BAND_ROWS;
     const uint v1 = min(v0 + SAT_BAND_ROWS, pc.height);
     SatTables t = pc.tables;
-    Floats rgb = t.rgb;
+    Words rgb = t.rgb;
     Doubles rowTab = t.rowTab;
     Doubles chunk[SAT_CHANNEL_COUNT], sat[SAT_CHANNEL_COUNT];
     [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch) chunk[ch] = t.chunk[ch], sat[ch] = t.sat[ch];
@@ -46,7 +46,9 @@ void main() {
             // the lanes' sums; then the prefix within the lane.
             double w[SAT_LANE_COLUMNS][SAT_CHANNEL_COUNT];
             double left[SAT_CHANNEL_COUNT];
-            [[unroll]] for (uint m = 0; m < SAT_LANE_COLUMNS; ++m) pixelWeights(rgb, row, col[m], u[m], v, w[m]);
+            vec3 px[SAT_LANE_COLUMNS];
+            lanePixels(rgb, u[0], v, px);
+            [[unroll]] for (uint m = 0; m < SAT_LANE_COLUMNS; ++m) pixelWeights(px[m], row, col[m], u[m], w[m]);
             [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch) {
                 left[ch] = 0.0lf;
                 if (!scanned(ch)) continue;

@@ -49,7 +49,7 @@ struct GpuSatBuilder::Inputs {
     int width = 0, height = 0;
     Weighting weighting = Weighting::Exact;
     OwnedBuffer rgb, rowTab, colTab;
-    uint32_t chunks = 0, bands = 0;
+    uint32_t chunks = 0, bands = 0, rgbStride = 0;
 };
 
 GpuSatBuilder::GpuSatBuilder(Context& ctx, ScanPath path) : ctx_(ctx) {
@@ -102,8 +102,9 @@ GpuSatBuilder::Pipelines& GpuSatBuilder::pipelinesFor(ChannelMask mask) {
 GpuSatBuilder::Inputs GpuSatBuilder::uploadInputs(const EnvMap& map, Weighting weighting, GpuSatTiming* timing) {
     if (map.width <= 0 || map.height <= 0 || map.rgb.size() != map.pixelCount() * 3)
         throw VulkanError("GPU SAT of an empty or inconsistent map");
-    // 32-bit indices in the kernels: (v * W + u) * 3 must fit.
-    if (map.pixelCount() * 3 >= (uint64_t(1) << 32))
+    // 32-bit indices in the kernels: (v * stride + u) * 3 must fit, u up to a workgroup past W.
+    const uint64_t stride = uint64_t(map.width) + (map.width & 1), tail = SAT_WG * SAT_LANE_COLUMNS;
+    if ((stride * uint64_t(map.height) + tail) * 3 >= (uint64_t(1) << 32))
         throw VulkanError("map of " + std::to_string(map.pixelCount()) + " pixels is too large for the GPU SAT");
     if (divUp(map.width, SAT_WG) > maxGroups(ctx_, 0) || divUp(map.height, SAT_BAND_ROWS) > maxGroups(ctx_, 1) ||
         divUp(SAT_CHANNEL_COUNT * (uint64_t(map.height) + divUp(map.height, SAT_BAND_ROWS)), SAT_WG) > maxGroups(ctx_, 0))
@@ -125,10 +126,22 @@ GpuSatBuilder::Inputs GpuSatBuilder::uploadInputs(const EnvMap& map, Weighting w
         double* c = &cols[size_t(u) * SAT_COL_STRIDE];
         c[0] = wt.phi[u], c[1] = wt.phi2[u], c[2] = wt.sinPhi[u], c[3] = wt.cosPhi[u];
     }
-    in.rgb = OwnedBuffer(ctx_, createBuffer(ctx_, map.rgb.size() * sizeof(float), kStorage, MemoryUse::Device));
+    in.rgbStride = uint32_t(stride);
+    const uint64_t rgbFloats = (stride * uint64_t(map.height) + tail) * 3;
+    in.rgb = OwnedBuffer(ctx_, createBuffer(ctx_, rgbFloats * sizeof(float), kStorage, MemoryUse::Device));
     in.rowTab = OwnedBuffer(ctx_, createBuffer(ctx_, rows.size() * sizeof(double), kStorage, MemoryUse::Device));
     in.colTab = OwnedBuffer(ctx_, createBuffer(ctx_, cols.size() * sizeof(double), kStorage, MemoryUse::Device));
-    uploadToBuffer(ctx_, in.rgb.get(), map.rgb.data(), map.rgb.size() * sizeof(float));
+    // The kernels' layout (sat_layout.h SatTables::rgb): rows padded to an even width, zeros after.
+    if (stride == uint64_t(map.width)) {
+        uploadToBuffer(ctx_, in.rgb.get(), map.rgb.data(), map.rgb.size() * sizeof(float));
+        const std::vector<float> zeros(tail * 3, 0.0f);
+        uploadToBuffer(ctx_, in.rgb.get(), zeros.data(), zeros.size() * sizeof(float), map.rgb.size() * sizeof(float));
+    } else {
+        std::vector<float> padded(rgbFloats, 0.0f);
+        for (int v = 0; v < map.height; ++v)
+            std::copy_n(&map.rgb[size_t(v) * map.width * 3], size_t(map.width) * 3, &padded[size_t(v) * stride * 3]);
+        uploadToBuffer(ctx_, in.rgb.get(), padded.data(), padded.size() * sizeof(float));
+    }
     uploadToBuffer(ctx_, in.rowTab.get(), rows.data(), rows.size() * sizeof(double));
     uploadToBuffer(ctx_, in.colTab.get(), cols.data(), cols.size() * sizeof(double));
     if (timing) timing->uploadMs += msSince(t0);
@@ -167,7 +180,7 @@ GpuSatBuilder::Group GpuSatBuilder::allocateGroup(const Inputs& in, ChannelMask 
     }
     g.table = OwnedBuffer(ctx_, createBuffer(ctx_, sizeof(tables), kStorage, MemoryUse::Device));
     uploadToBuffer(ctx_, g.table.get(), &tables, sizeof(tables));
-    g.push = SatPush{g.table->address, uint32_t(W), uint32_t(H), in.chunks, in.bands};
+    g.push = SatPush{g.table->address, uint32_t(W), uint32_t(H), in.chunks, in.bands, in.rgbStride, 0};
     g.chunkScanItems = std::popcount(scan) * H + std::popcount(mask) * uint64_t(in.bands);
     return g;
 }

@@ -70,7 +70,10 @@ void expectEveryEntryAgrees(GpuSatBuilder& builder, const std::vector<std::pair<
 
 TEST_F(GpuSat, matchesReferenceOnRandomMapsOfAwkwardSizes) {
     GpuSatBuilder builder(ctx());
-    expectEveryEntryAgrees(builder, {{1, 1}, {2, 1}, {1, 7}, {13, 1}, {7, 5}, {64, 32}, {65, 129}, {300, 257}, {1000, 3}},
+    // Odd widths (rows padded for lanePixels' words), even ones that end a lane's 4 columns
+    // early (38, 130), several workgroups (300, 1000), several bands (129, 257).
+    expectEveryEntryAgrees(builder,
+                           {{1, 1}, {2, 1}, {1, 7}, {13, 1}, {7, 5}, {38, 9}, {64, 32}, {65, 129}, {130, 3}, {300, 257}, {1000, 3}},
                            1);
 }
 

@@ -61,12 +61,16 @@ using uint = uint32_t;
 
 #ifndef __cplusplus
 layout(buffer_reference, std430, buffer_reference_align = 8) buffer Doubles { double d[]; };
-layout(buffer_reference, std430, buffer_reference_align = 4) readonly buffer Floats { float f[]; };
+layout(buffer_reference, std430, buffer_reference_align = 8) readonly buffer Words { uint64_t w[]; };
 layout(buffer_reference, std430, buffer_reference_align = 8) readonly buffer SatTables {
 #else
 struct SatTables {
 #endif
-    SAT_ADDR(Floats) rgb;       // interleaved RGB float, W*H*3
+    // Interleaved RGB float, read as 64-bit words (sat_common.glsl lanePixels): rows of
+    // SatPush.rgbStride pixels (W rounded up to even, so that every lane's first float is at an
+    // even index), then SAT_WG * SAT_LANE_COLUMNS pixels (a workgroup's columns) of zeros, so
+    // that the lanes past the map's right edge read inside the buffer.
+    SAT_ADDR(Words) rgb;
     SAT_ADDR(Doubles) rowTab;
     SAT_ADDR(Doubles) colTab;
     SAT_ADDR(Doubles) chunk[SAT_CHANNEL_COUNT];  // [ch][c * H + v]: row-chunk sums, then offsets
@@ -81,11 +85,13 @@ struct SatPush {
     uint height;
     uint chunks;  // ceil(W / SAT_CHUNK)
     uint bands;   // ceil(H / SAT_BAND_ROWS)
+    uint rgbStride;  // pixels per row of the rgb buffer: W rounded up to even
+    uint pad;
 };
 
 #ifdef __cplusplus
 static_assert(sizeof(SatTables) == 8 * (3 + 4 * SAT_CHANNEL_COUNT), "SatTables layout");
-static_assert(sizeof(SatPush) == 24, "SatPush layout");
+static_assert(sizeof(SatPush) == 32, "SatPush layout");
 }  // namespace envlight::gpu
 #endif
 #undef SAT_ADDR
