@@ -141,13 +141,15 @@ void lanePixels(Words rgb, uint u0, uint v, out vec3 px[SAT_LANE_COLUMNS]) {
     [[unroll]] for (uint m = 0; m < SAT_LANE_COLUMNS; ++m) px[m] = vec3(f[3 * m], f[3 * m + 1], f[3 * m + 2]);
 }
 
-// Pixel (u, v)'s weights from its RGB px (zero past the map's right edge).
+// Pixel (u, v)'s weights from its RGB px; zero past the map's right edge, by a select on px
+// (whatever the buffer holds there) rather than a branch: llvmpipe runs a branch on a per-lane
+// condition as masked code, every write after it a blend (pass 1 21 against 24 ms at 2048x1024).
 void pixelWeights(vec3 px, Row row, Column col, uint u, out double w[SAT_CHANNEL_COUNT]) {
     [[unroll]] for (uint c = 0; c < SAT_CHANNEL_COUNT; ++c) w[c] = 0.0lf;
-    if (u >= pc.width) return;
-    precise double r = double(px.r) * row.dw;
-    precise double g = double(px.g) * row.dw;
-    precise double b = double(px.b) * row.dw;
+    const vec3 x = u < pc.width ? px : vec3(0.0);
+    precise double r = double(x.r) * row.dw;
+    precise double g = double(x.g) * row.dw;
+    precise double b = double(x.b) * row.dw;
     precise double L = 0.2126lf * r + 0.7152lf * g + 0.0722lf * b;
     w[SAT_L] = L;
     if (hasChannel(SAT_LTHETA)) w[SAT_LTHETA] = L * row.theta;
