@@ -24,7 +24,7 @@ void main() {
     }
     Doubles chunk[SAT_CHANNEL_COUNT];
     [[unroll]] for (uint ch = 0; ch < SAT_CHANNEL_COUNT; ++ch) chunk[ch] = t.chunk[ch];
-    // Rows in blocks of SAT_CHUNK_LANES, as in pass 5: lane k of a chunk loads row (vb + k)'s
+    // Rows in blocks of SAT_CHUNK_LANES, as in pass 4: lane k of a chunk loads row (vb + k)'s
     // factors for the chunk and stores row (vb + k)'s chunk sums, one store per chunk and row.
     for (uint vb = v0; vb < v1; vb += SAT_CHUNK_LANES) {
         const uint vk = vb + chunkLane();

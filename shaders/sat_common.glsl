@@ -127,7 +127,7 @@ Row loadRowBlock(Doubles rowTab, uint vb, uint v1) {
 // even). Why words: llvmpipe loads through a buffer reference at a per-lane address lane by
 // lane and component by component, and a float, a vec4 or a 64-bit word each cost about the
 // same per component. Measured at 2048x1024 (bench sat, 2026-12-24): three floats per pixel
-// took pass 1 34 ms and pass 5 85 ms, a vec4 per 4 floats the same, these words 24 and 73 ms.
+// took pass 1 34 ms and the write pass 85 ms, a vec4 per 4 floats the same, these words 24 and 73 ms.
 // Pixels past the map's right edge hold whatever the buffer holds there (the next row, or the
 // zeros after the last row); pixelWeights drops them.
 void lanePixels(Words rgb, uint u0, uint v, out vec3 px[SAT_LANE_COLUMNS]) {

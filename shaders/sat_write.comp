@@ -1,6 +1,6 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
-// Pass 5: S(u, v) = band offset + running sum of R(u, v') over the band's rows up to v, where
+// Pass 4: S(u, v) = band offset + running sum of R(u, v') over the band's rows up to v, where
 // the row prefix R is chunk offset + in-chunk scan for a scanned channel and derived from those
 // for the others. Same grid as pass 1. Reads the map a second time but writes each table entry
 // exactly once.

@@ -122,8 +122,7 @@ int runSatBench(const SatBenchOptions& o, GlobalOptions& g) {
         std::printf("%-10s %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f %9.1f %5.2f | %8.2f %8.2f %8.2f\n", s.c_str(),
                     vs.satKernelMs, best.wallMs, vs.copyMs, refMs, fastMs, memcpyMs, mb, load,
                     vs.satKernelMs / vs.copyMs, fastMs / vs.satKernelMs, refMs > 0 ? refMs / fastMs : 0.0);
-        std::printf("%-10s passes: chunk sums %.2f, chunk scan %.2f, band totals %.2f, band scan %.2f, write %.2f ms\n", "",
-                    vs.passMs[0], vs.passMs[1], vs.passMs[2], vs.passMs[3], vs.passMs[4]);
+        std::printf("%-10s passes: %s\n", "", gpu::formatSatPasses(vs.passMs).c_str());
         std::fflush(stdout);
         out["results"].push_back({{"size", s},
                                   {"width", W},

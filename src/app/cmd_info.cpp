@@ -65,9 +65,7 @@ int runInfo(const std::vector<std::string>& maps, GlobalOptions& g) {
                               t.groups == 1 ? "" : "s");
                 how = buf;
                 gpuBuilt = true;
-                std::snprintf(buf, sizeof buf, "passes     chunk sums %.2f, chunk scan %.2f, band totals %.2f, band scan %.2f, write %.2f ms\n",
-                              t.passMs[0], t.passMs[1], t.passMs[2], t.passMs[3], t.passMs[4]);
-                passes = buf;
+                passes = "passes     " + gpu::formatSatPasses(t.passMs) + "\n";
             } else {
                 std::fprintf(stderr, "envlight: %s; building the SAT on the CPU\n", why.c_str());
             }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <vector>
@@ -41,8 +42,18 @@ VkDeviceSize groupBytes(int W, int H, ChannelMask group) {
 }
 }  // namespace
 
+std::string formatSatPasses(const double (&passMs)[kSatPasses]) {
+    std::string out;
+    char buf[64];
+    for (int i = 0; i < kSatPasses; ++i) {
+        std::snprintf(buf, sizeof buf, "%s%s %.2f", i ? ", " : "", kSatPassNames[i], passMs[i]);
+        out += buf;
+    }
+    return out + " ms";
+}
+
 struct GpuSatBuilder::Pipelines {
-    ComputePipeline chunks, chunkScan, bands, bandScan, write, copy;
+    ComputePipeline chunks, chunkScan, bands, write, copy;
 };
 
 struct GpuSatBuilder::Inputs {
@@ -60,7 +71,7 @@ GpuSatBuilder::GpuSatBuilder(Context& ctx, ScanPath path) : ctx_(ctx) {
 
 GpuSatBuilder::~GpuSatBuilder() {
     for (auto& [mask, p] : pipelines_) {
-        for (ComputePipeline* cp : {&p->chunks, &p->chunkScan, &p->bands, &p->bandScan, &p->write, &p->copy})
+        for (ComputePipeline* cp : {&p->chunks, &p->chunkScan, &p->bands, &p->write, &p->copy})
             destroyComputePipeline(ctx_, *cp);
     }
 }
@@ -92,7 +103,6 @@ GpuSatBuilder::Pipelines& GpuSatBuilder::pipelinesFor(ChannelMask mask) {
         slot->chunks = make("sat_chunks.comp", true);
         slot->chunkScan = make("sat_chunk_scan.comp", false);
         slot->bands = make("sat_bands.comp", false);
-        slot->bandScan = make("sat_band_scan.comp", false);
         slot->write = make("sat_write.comp", true);
         slot->copy = make("sat_copy.comp", false);
     }
@@ -185,7 +195,7 @@ GpuSatBuilder::Group GpuSatBuilder::allocateGroup(const Inputs& in, ChannelMask 
     return g;
 }
 
-// Records the five scan passes (stamps 0..5) or the copy floor alone (stamps 0..1).
+// Records the four scan passes (stamps 0..4) or the copy floor alone (stamps 0..1).
 void GpuSatBuilder::record(VkCommandBuffer cmd, Pipelines& p, const Group& g, GpuTimer& timer, bool copyOnly) {
     const uint32_t W = g.push.width, chunks = g.push.chunks, bands = g.push.bands;
     timer.reset(cmd);
@@ -198,27 +208,26 @@ void GpuSatBuilder::record(VkCommandBuffer cmd, Pipelines& p, const Group& g, Gp
         computeBarrier(cmd);
         timer.stamp(cmd, stampIndex++, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT);
     };
-    const uint32_t colGroups = divUp(W, SAT_WG), laneGroups = divUp(W, SAT_WG * SAT_LANE_COLUMNS);
+    const uint32_t laneGroups = divUp(W, SAT_WG * SAT_LANE_COLUMNS);
     if (copyOnly) {
         dispatch(p.copy, laneGroups, bands);
         return;
     }
     dispatch(p.chunks, laneGroups, bands);
     dispatch(p.chunkScan, divUp(g.chunkScanItems, SAT_WG), 1);
-    dispatch(p.bands, divUp(chunks, SAT_WG), bands);
-    dispatch(p.bandScan, colGroups, SAT_CHANNEL_COUNT);
+    dispatch(p.bands, divUp(chunks, SAT_WG), SAT_CHANNEL_COUNT);
     dispatch(p.write, laneGroups, bands);
 }
 
 void GpuSatBuilder::runGroup(Inputs& in, ChannelMask mask, OwnedBuffer (&sat)[SAT_CHANNEL_COUNT], GpuSatTiming* timing) {
     const Group g = allocateGroup(in, mask, sat);
-    GpuTimer timer(ctx_, 6);
+    GpuTimer timer(ctx_, kSatPasses + 1);
     VkCommandBuffer cmd = beginOneShot(ctx_);
     record(cmd, pipelinesFor(mask), g, timer, false);
     submitAndWait(ctx_, cmd);
     if (timing) {
-        timing->kernelMs += timer.elapsedNs(0, 5) * 1e-6;
-        for (int i = 0; i < 5; ++i) timing->passMs[i] += timer.elapsedNs(uint32_t(i), uint32_t(i + 1)) * 1e-6;
+        timing->kernelMs += timer.elapsedNs(0, kSatPasses) * 1e-6;
+        for (int i = 0; i < kSatPasses; ++i) timing->passMs[i] += timer.elapsedNs(uint32_t(i), uint32_t(i + 1)) * 1e-6;
         timing->groups += 1;
     }
 }
@@ -327,16 +336,16 @@ GpuSatVsCopy GpuSatBuilder::compareWithCopyFloor(const EnvMap& map, ChannelMask 
         OwnedBuffer sat[SAT_CHANNEL_COUNT];
         const Group g = allocateGroup(in, group, sat);
         Pipelines& p = pipelinesFor(group);
-        GpuTimer timer(ctx_, 6);
-        double passMs[5];
+        GpuTimer timer(ctx_, kSatPasses + 1);
+        double passMs[kSatPasses];
         std::fill(std::begin(passMs), std::end(passMs), std::numeric_limits<double>::infinity());
         auto run = [&](bool copyOnly) {
             VkCommandBuffer cmd = beginOneShot(ctx_);
             record(cmd, p, g, timer, copyOnly);
             submitAndWait(ctx_, cmd);
             if (!copyOnly)
-                for (uint32_t i = 0; i < 5; ++i) passMs[i] = std::min(passMs[i], timer.elapsedNs(i, i + 1) * 1e-6);
-            return timer.elapsedNs(0, copyOnly ? 1 : 5) * 1e-6;
+                for (uint32_t i = 0; i < kSatPasses; ++i) passMs[i] = std::min(passMs[i], timer.elapsedNs(i, i + 1) * 1e-6);
+            return timer.elapsedNs(0, copyOnly ? 1 : kSatPasses) * 1e-6;
         };
         run(true);  // touches every page of the tables, so neither side pays first-touch faults
         double satMs = std::numeric_limits<double>::infinity(), copyMs = satMs;
@@ -346,7 +355,7 @@ GpuSatVsCopy GpuSatBuilder::compareWithCopyFloor(const EnvMap& map, ChannelMask 
         }
         r.satKernelMs += satMs;
         r.copyMs += copyMs;
-        for (int i = 0; i < 5; ++i) r.passMs[i] += passMs[i];
+        for (int i = 0; i < kSatPasses; ++i) r.passMs[i] += passMs[i];
         r.groups += 1;
     }
     return r;

@@ -12,16 +12,15 @@
 //   1 sums          per row, sums of SAT_CHUNK (32) columns; per column, sums over bands of
 //                   SAT_BAND_ROWS rows, and per chunk the sum of those            [reads the map]
 //   2 chunk scan    exclusive prefix of both kinds of chunk sums along each row and band [light]
-//   3 band totals   band sums of the row prefix: chunk offset + in-chunk prefix of the
-//                   band column sums                                            [light]
-//   4 band scan     exclusive prefix of the band totals down each column          [light]
-//   5 write         S = band offset + running sum within the band of the row
+//   3 band offsets  band totals of the row prefix (chunk offset + in-chunk prefix of the
+//                   band column sums), then their exclusive prefix down each column [light]
+//   4 write         S = band offset + running sum within the band of the row
 //                   prefix (chunk offset + in-chunk scan)                        [reads the map]
 // Only the channels of satScanBasis() are scanned along rows (7 of 11: L, L theta', L theta'^2
 // and L y are derived from R, G, B and from theta, constant along a row); every built channel
 // still gets its band sums and its plane. A chunk is SAT_CHUNK_LANES = 8 lanes, each taking
 // SAT_LANE_COLUMNS = 4 consecutive columns, so the in-chunk prefix is a prefix within the lane
-// plus one exclusive scan of the lanes' sums per row. Passes 1 and 5 walk rows in blocks of 8:
+// plus one exclusive scan of the lanes' sums per row. Passes 1 and 4 walk rows in blocks of 8:
 // lane k of a chunk loads row k's factors and chunk offsets (and stores its chunk sums) and the
 // chunk shares them by shuffles. Why, on lavapipe: every load or store at a per-lane address
 // is a loop over the lanes there, and shuffles at a constant lane are register moves (its
@@ -29,9 +28,9 @@
 // access to a chunk table or a row factor serves 32 pixels, and a scan over the lanes 4.
 // Against the first design (1 column per lane, a row's factors and offsets loaded by every
 // lane, subgroupInclusiveAdd): 2048x1024 kernels 376 -> 136-144 ms.
-// Bytes moved: the map is read twice (24 B/pixel) and each channel written once (8 B/pixel),
+// Bytes moved: the map is read twice (24 B/pixel, as 64-bit words: sat_common.glsl lanePixels) and each channel written once (8 B/pixel),
 // plus tables of 1/SAT_CHUNK and 1/SAT_BAND_ROWS of the output. Every invocation walks at most
-// SAT_BAND_ROWS rows or W/SAT_CHUNK chunks, far below lavapipe's 65535-iteration cap, and all
+// SAT_BAND_ROWS rows, W/SAT_CHUNK chunks or H/SAT_BAND_ROWS bands, far below lavapipe's 65535-iteration cap, and all
 // workgroups of a pass do about the same work, so lavapipe's contiguous split of a dispatch's
 // workgroups between its threads is balanced (pass 2 puts channels and rows in one range).
 #pragma once
@@ -46,13 +45,18 @@
 
 namespace envlight::gpu {
 
+inline constexpr int kSatPasses = 4;
+inline constexpr const char* kSatPassNames[kSatPasses] = {"chunk sums", "chunk scan", "band offsets", "write"};
+// "chunk sums 1.00, chunk scan 0.10, band offsets 0.05, write 2.00 ms"
+std::string formatSatPasses(const double (&passMs)[kSatPasses]);
+
 struct GpuSatTiming {
-    double kernelMs = 0;    // timestamps around the five passes, summed over channel groups
+    double kernelMs = 0;    // timestamps around the four passes, summed over channel groups
     double uploadMs = 0;    // host -> device of the map and weight tables
     double readbackMs = 0;  // device -> host of the tables
     double wallMs = 0;      // everything above plus allocation and submission
     int groups = 0;         // channel groups the build was split into to fit the heap
-    double passMs[5] = {};  // per pass (chunk sums, chunk scan, band totals, band scan, write)
+    double passMs[kSatPasses] = {};  // per pass (kSatPassNames)
 };
 
 // Kernel milliseconds of the scan passes and of the copy-shader floor, from timestamps, summed
@@ -60,7 +64,7 @@ struct GpuSatTiming {
 struct GpuSatVsCopy {
     double satKernelMs = 0;
     double copyMs = 0;
-    double passMs[5] = {};  // each pass's minimum over the repeats, summed over groups
+    double passMs[kSatPasses] = {};  // each pass's minimum over the repeats, summed over groups
     int groups = 0;
 };
 
@@ -100,7 +104,7 @@ public:
                                GpuSatTiming* timing = nullptr);
 
     // The floor against which the kernels are measured: the copy shader moves the same bytes as
-    // pass 5 (reads the map once, writes each channel once) with no scan, on the same grid. Per
+    // pass 4 (reads the map once, writes each channel once) with no scan, on the same grid. Per
     // channel group, one upload and one allocation; the two alternate `repeat` times on the
     // same buffers after one untimed copy (first-touch page faults), and the minima are summed.
     GpuSatVsCopy compareWithCopyFloor(const EnvMap& map, ChannelMask channels, int repeat);
