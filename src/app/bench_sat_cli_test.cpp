@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "app/cli_test_util.h"
+#include "gpu/sat_gpu.h"
 
 namespace {
 
@@ -35,7 +36,7 @@ TEST(BenchSatCli, reportsKernelCopyFloorRatioLoadAndPassTimesPerSize) {
             // Each pass's minimum over the runs: together no more than the fastest whole run,
             // whose passes they bound one by one (the stamps between passes are contiguous).
             const auto passes = row["gpu_pass_ms"].get<std::vector<double>>();
-            ASSERT_EQ(passes.size(), 5u);
+            ASSERT_EQ(passes.size(), size_t(envlight::gpu::kSatPasses));
             double sum = 0;
             for (double ms : passes) {
                 EXPECT_GE(ms, 0.0);
