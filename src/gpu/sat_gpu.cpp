@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <stdexcept>
 #include <vector>
 
 #include "core/timing.h"
@@ -139,6 +140,7 @@ GpuSatBuilder::Inputs GpuSatBuilder::uploadInputs(const EnvMap& map, Weighting w
     in.rgbStride = uint32_t(stride);
     const uint64_t rgbFloats = (stride * uint64_t(map.height) + tail) * 3;
     in.rgb = OwnedBuffer(ctx_, createBuffer(ctx_, rgbFloats * sizeof(float), kStorage, MemoryUse::Device));
+    if (in.rgb->address % 8 != 0) throw std::logic_error("GPU SAT: the map's buffer address is not 8-byte aligned");
     in.rowTab = OwnedBuffer(ctx_, createBuffer(ctx_, rows.size() * sizeof(double), kStorage, MemoryUse::Device));
     in.colTab = OwnedBuffer(ctx_, createBuffer(ctx_, cols.size() * sizeof(double), kStorage, MemoryUse::Device));
     // The kernels' layout (sat_layout.h SatTables::rgb): rows padded to an even width, zeros after.
