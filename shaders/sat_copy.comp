@@ -1,7 +1,7 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
 // The floor for the SAT kernels: the same bytes with no scan. Reads each pixel's RGB once, by
-// the same loads as passes 1 and 5 (lanePixels), and writes one double per built channel per
+// the same loads as passes 1 and 4 (lanePixels), and writes one double per built channel per
 // pixel, like pass 4 does, on the same grid and in the same column order. Measured at
 // 2048x1024 (2026-12-24), floors that load each pixel's RGB: this one 54-56 ms; three floats
 // per pixel with each lane's columns SAT_CHUNK_LANES apart (consecutive lanes write

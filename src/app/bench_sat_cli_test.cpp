@@ -8,7 +8,6 @@
 #include <fstream>
 
 #include "app/cli_test_util.h"
-#include "gpu/sat_gpu.h"
 
 namespace {
 
@@ -23,6 +22,7 @@ TEST(BenchSatCli, reportsKernelCopyFloorRatioLoadAndPassTimesPerSize) {
     ASSERT_EQ(r.code, 0) << r.out;
     EXPECT_NE(r.out.find("kern/cpy"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("passes: chunk sums"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find(", band offsets "), std::string::npos) << r.out;
     std::ifstream in(json);
     const nlohmann::json j = nlohmann::json::parse(in);
     ASSERT_EQ(j["results"].size(), 2u);
@@ -36,7 +36,7 @@ TEST(BenchSatCli, reportsKernelCopyFloorRatioLoadAndPassTimesPerSize) {
             // Each pass's minimum over the runs: together no more than the fastest whole run,
             // whose passes they bound one by one (the stamps between passes are contiguous).
             const auto passes = row["gpu_pass_ms"].get<std::vector<double>>();
-            ASSERT_EQ(passes.size(), size_t(envlight::gpu::kSatPasses));
+            ASSERT_EQ(passes.size(), 4u);  // chunk sums, chunk scan, band offsets, write
             double sum = 0;
             for (double ms : passes) {
                 EXPECT_GE(ms, 0.0);

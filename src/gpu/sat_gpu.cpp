@@ -105,7 +105,7 @@ GpuSatBuilder::Pipelines& GpuSatBuilder::pipelinesFor(ChannelMask mask) {
         slot->chunkScan = make("sat_chunk_scan.comp", false);
         slot->bands = make("sat_bands.comp", false);
         slot->write = make("sat_write.comp", true);
-        slot->copy = make("sat_copy.comp", false);
+        slot->copy = make("sat_copy.comp", true);  // laneColumn: full subgroups, as pass 4
     }
     return *slot;
 }

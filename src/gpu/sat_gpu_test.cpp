@@ -70,17 +70,18 @@ void expectEveryEntryAgrees(GpuSatBuilder& builder, const std::vector<std::pair<
 
 TEST_F(GpuSat, matchesReferenceOnRandomMapsOfAwkwardSizes) {
     GpuSatBuilder builder(ctx());
-    // Odd widths (rows padded for lanePixels' words), even ones that end a lane's 4 columns
-    // early (38, 130), several workgroups (300, 1000), several bands (129, 257).
+    // Odd widths (rows padded for lanePixels' words; 301 over two workgroups), even ones that end
+    // a lane's 4 columns early (38, 130), several workgroups (300, 301, 1000), several bands (129, 257).
     expectEveryEntryAgrees(builder,
-                           {{1, 1}, {2, 1}, {1, 7}, {13, 1}, {7, 5}, {38, 9}, {64, 32}, {65, 129}, {130, 3}, {300, 257}, {1000, 3}},
+                           {{1, 1}, {2, 1}, {1, 7}, {13, 1}, {7, 5}, {38, 9}, {64, 32}, {65, 129}, {130, 3}, {300, 257},
+                            {301, 130}, {1000, 3}},
                            1);
 }
 
 // The shuffle path that devices with wider subgroups take, run on this device's subgroups.
 TEST_F(GpuSat, shuffleScanPathMatchesReference) {
     GpuSatBuilder builder(ctx(), GpuSatBuilder::ScanPath::Shuffles);
-    expectEveryEntryAgrees(builder, {{1, 1}, {13, 1}, {65, 129}, {300, 257}}, 41);
+    expectEveryEntryAgrees(builder, {{1, 1}, {13, 1}, {38, 9}, {65, 129}, {130, 3}, {300, 257}}, 41);
 }
 
 // Which channels the GPU build derives, and that the tables say so (their bounds depend on it).
