@@ -9,12 +9,12 @@
 #include <glm/common.hpp>
 #include <glm/vector_relational.hpp>
 
-#include "core/lights/light_slots.h"
-#include "core/parallel.h"
 #include "app/view/viewer_impl.h"
 #include "core/image/filmic.h"
 #include "core/image/preview.h"
 #include "core/io/file_read.h"
+#include "core/lights/light_slots.h"
+#include "core/parallel.h"
 
 namespace envlight::view {
 

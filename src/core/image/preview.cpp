@@ -32,16 +32,22 @@ double autoExposure(const EnvMap& map, double percentile, double target) {
     return ref > 0 && std::isfinite(ref) ? target / ref : 1.0;
 }
 
-// The box filter's factor: larger maps are reduced by an integer factor to at most maxWidth.
-static int previewFactor(const EnvMap& map, const PreviewOptions& opt) {
-    return opt.maxWidth > 0 ? std::max(1, (map.width + opt.maxWidth - 1) / opt.maxWidth) : 1;
+// The box filter's factor f (larger maps are reduced by an integer factor to at most maxWidth)
+// and the preview's size.
+namespace {
+struct PreviewSize {
+    int f, W, H;
+};
+PreviewSize previewSize(const EnvMap& map, const PreviewOptions& opt) {
+    const int f = opt.maxWidth > 0 ? std::max(1, (map.width + opt.maxWidth - 1) / opt.maxWidth) : 1;
+    return {f, (map.width + f - 1) / f, (map.height + f - 1) / f};
 }
+}  // namespace
 
 Rgb8Image previewBase(const EnvMap& map, const PreviewOptions& opt) {
     if (map.width <= 0 || map.height <= 0 || map.rgb.size() != map.pixelCount() * 3)
         throw std::logic_error("preview of an empty or inconsistent map");
-    const int f = previewFactor(map, opt);
-    const int W = (map.width + f - 1) / f, H = (map.height + f - 1) / f;
+    const auto [f, W, H] = previewSize(map, opt);
     const double exposure = opt.exposure > 0 ? opt.exposure : autoExposure(map, opt.percentile, opt.target);
     Rgb8Image img(W, H);
     for (int y = 0; y < H; ++y)
@@ -58,8 +64,7 @@ Rgb8Image previewBase(const EnvMap& map, const PreviewOptions& opt) {
 }
 
 void drawPreviewLights(Rgb8Image& img, const EnvMap& map, const std::vector<Light>& lights, const PreviewOptions& opt) {
-    const int f = previewFactor(map, opt);
-    const int W = (map.width + f - 1) / f, H = (map.height + f - 1) / f;
+    const auto [f, W, H] = previewSize(map, opt);
     if (img.width != W || img.height != H) throw std::logic_error("drawPreviewLights: not this map's preview");
     if (opt.drawRegions) {
         const uint8_t* c = opt.regionColor;
