@@ -159,12 +159,13 @@ int64_t intArg(nb::handle value, const char* name, int64_t lo, int64_t hi) {
     int overflow = 0;
     const long long x = PyLong_AsLongLongAndOverflow(index.ptr(), &overflow);
     const std::string got = nb::str(index).c_str();
-    if (overflow || x < lo || x > hi)
-        throw nb::value_error((std::string(name) + " must be " +
-                               (hi == INT32_MAX ? ">= " + std::to_string(lo)
-                                                : "in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]") +
-                               " (got " + got + ")")
-                                  .c_str());
+    const bool low = overflow < 0 || (!overflow && x < lo), high = overflow > 0 || (!overflow && x > hi);
+    if (low || high) {
+        const bool open = hi == INT32_MAX || hi == INT64_MAX;  // "no bound but the type's"
+        const std::string want = open ? (low ? ">= " + std::to_string(lo) : "<= " + std::to_string(hi))
+                                      : "in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+        throw nb::value_error((std::string(name) + " must be " + want + " (got " + got + ")").c_str());
+    }
     return x;
 }
 

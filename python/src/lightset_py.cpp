@@ -7,10 +7,12 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 
 #include "convert.h"
 #include "core/image/preview.h"
 #include "core/lights/irradiance.h"
+#include "core/lights/light_set.h"
 #include "core/lights/sat.h"
 #include "docs.h"
 #include "output.h"
@@ -20,6 +22,7 @@ namespace envlight::py {
 ExportInfo PyLightSet::info() const {
     ExportInfo i = tree->info;
     i.countRequested = countRequested;
+    i.angularRadii = angularRadii;
     return i;
 }
 
@@ -41,48 +44,42 @@ PyLightSet PyLightSet::atCount(int n) const {
             throw std::logic_error("at_count: a leaf is not a node of the split tree");
         s.lights.push_back(tree->nodeLights[size_t(it->second)]);
     }
-    if (tree->refit) s.lights = tree->refit->apply(s.lights);
+    if (tree->refit && n <= kMaxRefitLights) s.lights = tree->refit->apply(s.lights);
     return s;
 }
 
-PyLightSet makeLightSet(const EnvMap& map, const std::string& source, Method method, Split split, int count,
-                        Centroid centroid, Weighting weighting, Refit refit, const ExportInfo::SourceLayout& layout) {
-    // The CLI's CPU path (app/lightset.cpp, LightGenerator on a CPU device or with --cpu):
-    // threaded double SAT, CPU cut evaluator, computeLights. Same results bit for bit.
-    const SummedAreaTable sat = buildSatFast(map, kAllChannels, weighting);
-    PartitionOptions po;
-    po.method = method;
-    po.split = split;
-    po.count = count;
+PyLightSet makeLightSet(const EnvMap& map, const std::string& source, const LightSetOptions& o, Weighting weighting,
+                        const ExportInfo::SourceLayout& layout, std::vector<std::string>& warnings) {
+    CpuTableBuilder cpu;
+    LightGenerator gen(map, weighting, cpu);
+    LightSetOptions with = o;
+    with.angularRadii = true;
+    LightSet ls = gen.generate(with);
+    warnings = ls.warnings;
     auto tree = std::make_shared<SplitTree>();
-    tree->partition = partitionMap(sat, po);
+    tree->partition = std::move(ls.partition);
     std::vector<Box> boxes;
     boxes.reserve(tree->partition.nodes.size());
     for (const PartitionNode& n : tree->partition.nodes) boxes.push_back(n.box);
-    tree->nodeLights = computeLights(sat, boxes, centroid);
+    tree->nodeLights = computeLights(gen.sat(), boxes, o.centroid);
     for (size_t i = 0; i < boxes.size(); ++i)
         if (!tree->nodeOfBox.emplace(boxes[i], int(i)).second)
             throw std::logic_error("split tree: two nodes share a box");
+    if (ls.refitted) tree->refit = gen.refit();
     ExportInfo& info = tree->info;
     info.source = source;
     info.width = map.width;
     info.height = map.height;
-    info.method = method;
-    info.split = split;
-    info.centroid = centroid;
+    info.method = o.method;
+    info.split = o.split;
+    info.centroid = o.centroid;
     info.weighting = weighting;
-    info.refit = refit;
+    info.refit = ls.refitted ? Refit::Irradiance : Refit::None;
     info.layout = layout;
     PyLightSet s;
-    s.lights = computeLights(sat, tree->partition.leaves, centroid);
-    if (refit == Refit::Irradiance) {
-        // As the CLI (app/lightset.cpp): the papers' lights, then one scale per light.
-        RefitOptions ro;
-        ro.weighting = weighting;
-        tree->refit = std::make_shared<const IrradianceRefit>(map, ro);
-        s.lights = tree->refit->apply(s.lights);
-    }
-    s.countRequested = count;
+    s.lights = std::move(ls.lights);
+    s.angularRadii = std::move(ls.angularRadii);
+    s.countRequested = o.count;
     s.tree = std::move(tree);
     return s;
 }
@@ -233,19 +230,17 @@ void bindLightSet(nb::module_& m) {
                  po.maxWidth = int(intArg(maxWidth, "max_width", 0, INT32_MAX));
                  const InvalidPolicy policy = invalidArg(invalid);
                  RepairReport rep;
-                 auto* img = new Rgb8Image();
-                 try {
+                 auto img = std::make_unique<Rgb8Image>();
+                 {
                      nb::gil_scoped_release unlocked;
                      const EnvMap map = toEnvMap(v, policy, rep);
                      *img = renderPreview(map, s.lights, po);
-                 } catch (...) {
-                     delete img;
-                     throw;
                  }
-                 nb::capsule owner(img, [](void* p) noexcept { delete static_cast<Rgb8Image*>(p); });
+                 nb::capsule owner(img.get(), [](void* p) noexcept { delete static_cast<Rgb8Image*>(p); });
+                 Rgb8Image* const kept = img.release();  // the capsule owns it now
                  if (rep.any()) warn("image: " + rep.summary());
-                 return nb::ndarray<nb::numpy, uint8_t>(img->pixels.data(),
-                                                        {size_t(img->height), size_t(img->width), 3}, owner);
+                 return nb::ndarray<nb::numpy, uint8_t>(kept->pixels.data(),
+                                                        {size_t(kept->height), size_t(kept->width), 3}, owner);
              },
              nb::arg("image").none(), nb::arg("exposure").none() = nb::none(), nb::arg("max_width").none() = 0, nb::arg("invalid").none() = "raise",
              nb::sig("def preview(self, image: numpy.typing.ArrayLike, exposure: float | None = None, "

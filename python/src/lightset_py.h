@@ -40,16 +40,20 @@ struct SplitTree {
 struct PyLightSet {
     std::shared_ptr<const SplitTree> tree;
     std::vector<Light> lights;
-    int countRequested = 0;
+    // Each light's energy angular radius (USD's angle), for the set lights() made; at_count
+    // sets export their regions' disks, as they have no map to measure.
+    std::vector<double> angularRadii;
+    int64_t countRequested = 0;
 
     ExportInfo info() const;
     PyLightSet atCount(int n) const;
 };
 
-// Runs the core (the CLI's CPU path: threaded SAT, CPU cut search, lights) on `map`.
-// `layout`: how the map was read (its source layout), for the exports.
-PyLightSet makeLightSet(const EnvMap& map, const std::string& source, Method method, Split split, int count,
-                        Centroid centroid, Weighting weighting, Refit refit, const ExportInfo::SourceLayout& layout);
+// The core's pipeline (core/lights/light_set.h) on the CPU, as the CLI's CPU path, plus the
+// split tree's node lights for at_count. `layout`: how the map was read, for the exports.
+// Throws std::invalid_argument for options lightSetProblem refuses. `warnings`: the pipeline's.
+PyLightSet makeLightSet(const EnvMap& map, const std::string& source, const LightSetOptions& options,
+                        Weighting weighting, const ExportInfo::SourceLayout& layout, std::vector<std::string>& warnings);
 
 void bindLightSet(nb::module_& m);
 

@@ -13,6 +13,7 @@
 #include "core/io/image_io.h"
 #include "core/lights/export.h"
 #include "core/lights/irradiance.h"
+#include "core/lights/light_set.h"
 #include "core/layout/probe_io.h"
 #include "docs.h"
 #include "lightset_py.h"
@@ -126,28 +127,29 @@ PyLightSet lights(nb::handle image, nb::handle method, nb::handle count, nb::han
     const ImageView v = viewImage(image);
     const ProbeOptions po = probeArgs(projection, rotate);
     const Method m = methodArg(method);
-    const int n = int(intArg(count, "count", 1, INT32_MAX));
-    const Split s = splitArg(split);
-    const Centroid c = centroidArg(centroid);
+    LightSetOptions o;
+    o.method = methodArg(method);
+    o.count = intArg(count, "count", 1, INT64_MAX);
+    o.split = splitArg(split);
+    o.centroid = centroidArg(centroid);
     const Weighting w = weightingArg(weighting);
     const std::string refitText = stringArg(refit, "refit");
     const std::optional<Refit> r = parseRefit(refitText);
     if (!r) throw nb::value_error(("refit must be 'irradiance' or 'none', got '" + refitText + "'").c_str());
+    o.refit = *r;
     const InvalidPolicy policy = invalidArg(invalid);
     const std::string src = source.is_none() ? "array" : stringArg(source, "source");
-    if (s == Split::Dfs && (n & (n - 1)))
-        throw nb::value_error(("split='dfs' gives 2^k lights; count=" + std::to_string(n) +
-                               " is not a power of two (use split='greedy' for any count)")
-                                  .c_str());
+    if (const std::string why = lightSetProblem(o); !why.empty()) throw nb::value_error(why.c_str());
     RepairReport rep;
     PyLightSet set;
+    std::vector<std::string> warnings;
     {
         nb::gil_scoped_release unlocked;
         const LoadedProbe probe = arrayProbe(toEnvMap(v, policy, rep), po);
-        set = makeLightSet(probe.map, src, m, s, n, c, w, *r, sourceLayout(probe.probe));
+        set = makeLightSet(probe.map, src, o, w, sourceLayout(probe.probe), warnings);
     }
     if (rep.any()) warn("image: " + rep.summary());
-    if (set.tree->partition.clamped) warn(set.tree->partition.warning);
+    for (const std::string& line : warnings) warn(line);
     return set;
 }
 
@@ -357,16 +359,20 @@ NB_MODULE(_envlight, m) {
                   "clamp_inf: bool = False, return_info: bool = False) "
                   "-> numpy.typing.NDArray[numpy.float32] | tuple[numpy.typing.NDArray[numpy.float32], dict[str, object]]"),
           doc::kLoadMap);
-    m.def("lights", &lights, nb::arg("image").none(), nb::arg("method").none() = "variance", nb::arg("count").none() = 64,
-          nb::arg("split").none() = "greedy", nb::arg("centroid").none() = "sphere", nb::kw_only(),
-          nb::arg("refit").none() = "irradiance",  // the CLI's default (app/lightset.h kDefaultRefit)
-          nb::arg("weighting").none() = "exact",
+    // The defaults are the core's (core/lights/light_set.h), as the CLI's.
+    static const LightSetOptions kDefaults;
+    static const std::string kLightsSig =
+        std::string("def lights(image: numpy.typing.ArrayLike, method: str = '") + methodName(kDefaults.method) +
+        "', count: int = " + std::to_string(kDefaults.count) + ", split: str = '" + splitName(kDefaults.split) +
+        "', centroid: str = '" + centroidName(kDefaults.centroid) + "', *, refit: str = '" + refitName(kDefaults.refit) +
+        "', weighting: str = 'exact', invalid: str = 'raise', source: str | None = None, "
+        "projection: str | None = None, rotate: float = 0.0) -> LightSet";
+    m.def("lights", &lights, nb::arg("image").none(), nb::arg("method").none() = methodName(kDefaults.method),
+          nb::arg("count").none() = kDefaults.count, nb::arg("split").none() = splitName(kDefaults.split),
+          nb::arg("centroid").none() = centroidName(kDefaults.centroid), nb::kw_only(),
+          nb::arg("refit").none() = refitName(kDefaults.refit), nb::arg("weighting").none() = "exact",
           nb::arg("invalid").none() = "raise", nb::arg("source").none() = nb::none(),
-          nb::arg("projection").none() = nb::none(), nb::arg("rotate").none() = 0.0,
-          nb::sig("def lights(image: numpy.typing.ArrayLike, method: str = 'variance', count: int = 64, "
-                  "split: str = 'greedy', centroid: str = 'sphere', *, refit: str = 'irradiance', weighting: str = 'exact', "
-                  "invalid: str = 'raise', source: str | None = None, projection: str | None = None, "
-                  "rotate: float = 0.0) -> LightSet"),
+          nb::arg("projection").none() = nb::none(), nb::arg("rotate").none() = 0.0, nb::sig(kLightsSig.c_str()),
           doc::kLights);
     m.def("convert", &convertImage, nb::arg("image").none(), nb::arg("to").none() = "latlong", nb::kw_only(),
           nb::arg("projection").none() = nb::none(), nb::arg("rotate").none() = 0.0, nb::arg("size").none() = 0,

@@ -70,21 +70,8 @@ def test_save_writes_the_cli_export_of_every_format(cli, tmp_path, fmt, ext):
     inferred = tmp_path / f"py_inferred{ext}"
     ls.save(str(inferred), lux_per_unit=683)
     assert explicit.read_bytes() == inferred.read_bytes()
-    if fmt == "usda":
-        # The CLI knows the map and writes each light's soft-shadow radius (its energy spread,
-        # shadow_setup.h) as inputs:angle; LightSet.save has no map and writes the region's disk,
-        # the upper bound of that radius. Everything else is byte for byte.
-        def split(text):
-            angles = [float(l.split("=")[1]) for l in text.splitlines() if "inputs:angle" in l]
-            rest = [l for l in text.splitlines() if "inputs:angle" not in l]
-            return angles, rest
-        cli_angles, cli_rest = split(out.read_text())
-        py_angles, py_rest = split(explicit.read_text())
-        assert py_rest == cli_rest
-        assert len(cli_angles) == len(py_angles) == 24
-        assert all(0 < c <= p * (1 + 1e-9) for c, p in zip(cli_angles, py_angles))
-    else:
-        assert explicit.read_bytes() == out.read_bytes()
+    # usda too: both measure each light's energy radius (its inputs:angle) in the one pipeline.
+    assert explicit.read_bytes() == out.read_bytes()
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted([out.name, explicit.name, inferred.name])
 
 
@@ -134,3 +121,29 @@ def test_clamped_count_warns_with_the_core_message():
     with pytest.warns(envlight.EnvlightWarning, match="requested 100 lights, the map yields at most 32"):
         ls = envlight.lights(image, count=100)
     assert len(ls) == 32
+
+
+@pytest.mark.parametrize("count", [10**9, 2**31, 2**62])
+def test_huge_counts_are_capped_with_a_warning_as_on_the_command_line(cli, tmp_path, count):
+    import numpy as np
+
+    image = np.ones((16, 32, 3), np.float32)
+    with pytest.warns(envlight.EnvlightWarning, match=f"requested {count} lights, the map yields at most 512"):
+        ls = envlight.lights(image, count=count)
+    assert len(ls) == 512 and ls.count_requested == count
+    path = tmp_path / "flat.exr"
+    cli("convert", "builtin:sky:32x16", "-o", path)
+    r = cli("--cpu", "lights", path, "--count", count, "-o", tmp_path / "x.json")
+    assert f"requested {count} lights, the map yields at most 512" in r.stderr
+
+
+def test_a_black_map_warns_on_both_front_ends(cli, tmp_path):
+    import numpy as np
+
+    with pytest.warns(envlight.EnvlightWarning, match="the map is black"):
+        ls = envlight.lights(np.zeros((16, 32, 3), np.float32), count=8)
+    assert len(ls) == 8 and float(ls.rgb.sum()) == 0.0
+    path = tmp_path / "black.pfm"  # PFM: a header and the floats, written here without the package
+    path.write_bytes(b"PF\n32 16\n-1.0\n" + np.zeros((16, 32, 3), "<f4").tobytes())
+    r = cli("--cpu", "lights", path, "--count", 8, "-o", tmp_path / "x.json")
+    assert "the map is black (no positive radiance): every light has zero power" in r.stderr

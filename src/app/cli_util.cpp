@@ -102,16 +102,6 @@ const CLI::Validator& finiteNumber() {
     return v;
 }
 
-void addLightSetOptions(CLI::App* cmd, std::string& method, std::string& split, std::string& refit) {
-    cmd->add_option("--method", method, "median (Debevec 2005) or variance (Viriyothai & Debevec 2009)")
-        ->check(CLI::IsMember({"median", "variance"}))
-        ->capture_default_str();
-    cmd->add_option("--split", split, "greedy (any count, nested sets) or dfs (2^k, the papers' recursion)")
-        ->check(CLI::IsMember({"dfs", "greedy"}))
-        ->capture_default_str();
-    cmd->add_option("--refit", refit, kRefitHelp)->check(CLI::IsMember({"none", "irradiance"}))->capture_default_str();
-}
-
 void addSpecularOption(CLI::App* cmd, std::string& specular) {
     cmd->add_option("--specular", specular,
                     "split-sum (the lights' specular for the map's concentrated part, a prefiltered map for the "

@@ -50,9 +50,6 @@ void checkImageExtension(const std::string& path);
 double writeRenderImage(const std::string& path, const EnvMap& rgb, const std::vector<float>& alpha, bool autoExposure,
                         double exposureEv);
 
-// --method, --split and --refit, as lights, render and view spell them.
-void addLightSetOptions(CLI::App* cmd, std::string& method, std::string& split, std::string& refit);
-
 // --specular of render, bench render and view: split-sum (gpu::RasterOptions::splitSum) or lights.
 void addSpecularOption(CLI::App* cmd, std::string& specular);
 

@@ -25,8 +25,8 @@
 #include "core/io/output_file.h"
 #include "core/sky.h"
 #include "core/timing.h"
-#include "gpu/sat_gpu.h"
-#include "gpu/vk_check.h"
+#include "gpu/lights/sat_gpu.h"
+#include "gpu/vk/vk_check.h"
 
 namespace envlight::app {
 
@@ -166,8 +166,10 @@ int runLightsBench(const LightsBenchOptions& o, GlobalOptions& g) {
         // Compile the GPU pipelines before anything is timed (their first use compiles them, which
         // on lavapipe takes longer than the work).
         const EnvMap warm = makeDefaultSky(64, 32);
-        LightGenerator gen(warm, Weighting::Exact, cliLightDevice(g));
-        (void)gen.generate(LightSetOptions{});
+        LightGenerator gen(warm, Weighting::Exact, *cliTableBuilder(g));
+        LightSetOptions warmUp;
+        warmUp.refit = Refit::None;  // the cut and light kernels are what is timed
+        (void)gen.generate(warmUp);
     }
     // A private folder (mkdtemp: a new, unpredictable name) for the maps this benchmark loads.
     std::string tmpTemplate = (std::filesystem::temp_directory_path() / "envlight-bench-XXXXXX").string();
@@ -191,7 +193,7 @@ int runLightsBench(const LightsBenchOptions& o, GlobalOptions& g) {
             const auto t0 = Clock::now();
             LoadedMap lm = loadEnvMap(file);
             const double loadMs = msSince(t0);
-            LightGenerator gen(lm.map, Weighting::Exact, cliLightDevice(gg));
+            LightGenerator gen(lm.map, Weighting::Exact, *cliTableBuilder(gg));
             const char* path = cpu ? "cpu" : "gpu";
             for (Method method : {Method::MedianCut, Method::Variance})
                 for (int n : o.counts) {
@@ -200,6 +202,7 @@ int runLightsBench(const LightsBenchOptions& o, GlobalOptions& g) {
                     lo.method = method;
                     lo.split = split;
                     lo.count = n;
+                    lo.refit = Refit::None;  // timed: the cuts and the lights
                     double cutsMs = 1e300, lightsMs = 1e300;
                     int produced = 0;
                     for (int r = 0; r < o.repeat; ++r) {

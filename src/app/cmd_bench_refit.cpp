@@ -43,7 +43,7 @@ int runRefitBench(const RefitBenchOptions& o, GlobalOptions& g) {
     std::printf("|---|---|---:|---:|---:|---:|---:|---:|---|---:|---:|\n");
     for (const std::string& path : o.maps) {
         LoadedMap lm = loadMapArg(path, g);
-        LightGenerator gen(lm.map, weighting, cliLightDevice(g));
+        LightGenerator gen(lm.map, weighting, *cliTableBuilder(g));
         IrradianceOptions io;
         io.normals = o.normals;
         io.weighting = weighting;

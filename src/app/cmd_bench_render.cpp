@@ -45,7 +45,7 @@
 #include "core/io/output_file.h"
 #include "core/timing.h"
 #include "core/reference/reference.h"
-#include "gpu/raster.h"
+#include "gpu/raster/raster.h"
 
 namespace envlight::app {
 
@@ -62,7 +62,7 @@ struct BenchRenderOptions {
     int repeat = 3;
     int maxSpp = 1 << 16;
     std::string estimator = "mis";
-    std::string refit = kDefaultRefit;
+    std::string refit = refitName(LightSetOptions{}.refit);
     std::string outDir = "bench_render";
     bool noSearch = false;
     bool soft = false, hard = false;  // neither: the renderer's default for the device (cmd_render.cpp)
@@ -350,7 +350,7 @@ int runBenchRender(const BenchRenderOptions& o, GlobalOptions& g) {
     fs::create_directories(o.outDir, ec);
     if (!fs::is_directory(o.outDir)) throw InputError(o.outDir + ": cannot create the output folder");
     const LoadedMap lm = loadMapArg(o.map, g);
-    LightGenerator gen(lm.map, parseWeighting(g.weighting), cliLightDevice(g));
+    LightGenerator gen(lm.map, parseWeighting(g.weighting), *cliTableBuilder(g));
     gpu::RasterOptions ro;
     ro.softShadows = o.soft || (!o.hard && context(g).info.type != VK_PHYSICAL_DEVICE_TYPE_CPU);
     ro.softConcentrated = !o.noSoftSun;

@@ -8,9 +8,9 @@
 #include "app/cli_util.h"
 #include "app/commands.h"
 #include "core/frame.h"
-#include "gpu/sat_gpu.h"
+#include "gpu/lights/sat_gpu.h"
 #include "core/timing.h"
-#include "gpu/vk_check.h"
+#include "gpu/vk/vk_check.h"
 
 namespace envlight::app {
 

@@ -17,9 +17,8 @@
 #include "core/io/image_io.h"
 #include "core/io/output_file.h"
 #include "core/lights/irradiance.h"
-#include "core/scene/shadow_setup.h"
 #include "core/image/preview.h"
-#include "gpu/vk_check.h"
+#include "gpu/vk/vk_check.h"
 
 namespace envlight::app {
 
@@ -28,17 +27,13 @@ namespace fs = std::filesystem;
 
 struct LightsCliOptions {
     std::vector<std::string> inputs;
-    std::string method = "variance";
-    std::string split = "greedy";
-    std::string centroid = "sphere";
-    std::string refit = kDefaultRefit;
+    LightSetArgs set;
     std::string format = "json";
     std::string output;  // single map: file or "-" (default "-")
     std::string outDir;  // batch
     std::string preview;
     bool previews = false;  // batch: DIR/STEM.preview.png
     bool report = false;
-    int count = 64;  // as render's, view's and Python's: one default everywhere
     int normals = 4096;
     double luxPerUnit = 1.0;
 };
@@ -117,15 +112,11 @@ int runOne(const std::string& input, const LightsCliOptions& o, GlobalOptions& g
     checkOutputs({outPath, previewPath}, {input});
     const Weighting weighting = parseWeighting(g.weighting);
     LoadedProbe lm = loadMapArg(input, g);
-    LightGenerator gen(lm.map, weighting, cliLightDevice(g));
-    LightSetOptions lo;
-    lo.method = *parseMethod(o.method);
-    lo.split = *parseSplit(o.split);
-    lo.centroid = *parseCentroid(o.centroid);
-    lo.count = o.count;
-    lo.refit = *parseRefit(o.refit);
+    LightGenerator gen(lm.map, weighting, *cliTableBuilder(g));
+    LightSetOptions lo = o.set.options();
+    lo.angularRadii = o.format == "usda";  // USD writes each light's size: the radius its soft shadow uses
     LightSet ls = gen.generate(lo);
-    if (ls.partition.clamped) std::cerr << "envlight: " << input << ": " << ls.partition.warning << "\n";
+    for (const std::string& w : ls.warnings) std::cerr << "envlight: " << printable(input) << ": " << w << "\n";
 
     ExportInfo info;
     info.source = lm.map.source;
@@ -141,10 +132,9 @@ int runOne(const std::string& input, const LightsCliOptions& o, GlobalOptions& g
     info.split = lo.split;
     info.centroid = lo.centroid;
     info.weighting = weighting;
-    info.countRequested = o.count;
-    info.refit = lo.refit;
-    // USD writes each light's size: the radius its soft shadow uses (one pass over the map).
-    if (o.format == "usda") info.angularRadii = energyAngularRadii(lm.map, ls.lights);
+    info.countRequested = o.set.count;
+    info.refit = ls.refitted ? Refit::Irradiance : Refit::None;
+    info.angularRadii = ls.angularRadii;
     writeOutputFile(outPath, exportLights(o.format, info, ls.lights, GltfOptions{o.luxPerUnit}));
     if (!previewPath.empty()) writePng(previewPath, renderPreview(lm.map, ls.lights));
 
@@ -162,7 +152,7 @@ int runOne(const std::string& input, const LightsCliOptions& o, GlobalOptions& g
         io.weighting = weighting;
         const IrradianceReference ref(lm.map, io);
         const IrradianceError e = ref.evaluate(ls.lights);
-        if (lo.refit != Refit::None) {
+        if (ls.refitted) {
             const IrradianceError before = ref.evaluate(ls.unrefit);
             std::fprintf(rep, "%s: %s; setup and solve %.1f ms\n", printable(input).c_str(), ls.refitStats.summary().c_str(),
                          ls.refitMs);
@@ -178,7 +168,7 @@ int runOne(const std::string& input, const LightsCliOptions& o, GlobalOptions& g
 }
 
 int runLights(const LightsCliOptions& o, GlobalOptions& g) {
-    checkLightCount(o.count, *parseSplit(o.split));
+    (void)o.set.options();  // a usage error before any map is read
     const std::vector<std::string> inputs = groupFaceSets(expandInputs(o.inputs), g);
     const bool batch = inputs.size() > 1 || !o.outDir.empty();
     if (batch && !o.output.empty()) throw std::invalid_argument("-o names one file; with several maps use --out-dir DIR");
@@ -224,11 +214,7 @@ void addLightsCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
     auto* cmd = app.add_subcommand("lights", "Turn maps into directional lights (JSON, glTF, pbrt-v4, Mitsuba 3, USD)");
     addMapLayoutOptions(cmd, g);
     cmd->add_option("maps", o.inputs, "Map files or folders of maps (.exr, .hdr, .pfm, any layout: --projection; six face files count as one map), or builtin:sky[:WxH]")->required();
-    addLightSetOptions(cmd, o.method, o.split, o.refit);
-    cmd->add_option("--count,-n", o.count, "Number of lights (dfs: a power of two)")->capture_default_str();
-    cmd->add_option("--centroid", o.centroid, "sphere (energy-weighted mean direction) or thetaphi (the report's)")
-        ->check(CLI::IsMember({"sphere", "thetaphi"}))
-        ->capture_default_str();
+    addLightSetOptions(cmd, o.set, true, true);
     cmd->add_option("--format,-f", o.format, "json, gltf, pbrt, mitsuba or usda")
         ->check(CLI::IsMember(exportFormatNames()))
         ->capture_default_str();

@@ -15,8 +15,8 @@
 #include "app/lightset.h"
 #include "core/io/file_read.h"
 #include "core/timing.h"
-#include "gpu/raster.h"
-#include "gpu/vk_check.h"
+#include "gpu/raster/raster.h"
+#include "gpu/vk/vk_check.h"
 
 namespace envlight::app {
 
@@ -24,10 +24,7 @@ namespace {
 
 struct RenderCliOptions {
     std::string map;
-    std::string method = "variance";
-    std::string split = "greedy";
-    std::string refit = kDefaultRefit;
-    int count = 64;
+    LightSetArgs set;
     CameraArgs camera;
     int shadowRes = 0;
     bool soft = false, hard = false, noSoftSun = false;
@@ -49,7 +46,7 @@ std::string formatShare(double share) {
 int runRender(const RenderCliOptions& o, GlobalOptions& g) {
     // Everything that can be checked cheaply is checked before the work starts.
     checkImageExtension(o.output);
-    checkLightCount(o.count, *parseSplit(o.split));
+    const LightSetOptions lo = o.set.options();
     double exposureEv = 0;
     const bool autoExposure = !parseExposure(o.exposure, 64, exposureEv);
     checkRenderOutput(o.output, o.map, o.camera.scene);
@@ -62,15 +59,10 @@ int runRender(const RenderCliOptions& o, GlobalOptions& g) {
 
     // Lights: SAT, cuts, lights (app/lightset.h).
     const auto t0 = Clock::now();
-    LightGenerator gen(lm.map, parseWeighting(g.weighting), cliLightDevice(g));
-    LightSetOptions lo;
-    lo.method = *parseMethod(o.method);
-    lo.split = *parseSplit(o.split);
-    lo.count = o.count;
-    lo.refit = *parseRefit(o.refit);
+    LightGenerator gen(lm.map, parseWeighting(g.weighting), *cliTableBuilder(g));
     const LightSet ls = gen.generate(lo);
     const double lightsMs = msSince(t0);
-    if (ls.partition.clamped) std::fprintf(stderr, "envlight: %s: %s\n", o.map.c_str(), ls.partition.warning.c_str());
+    for (const std::string& w : ls.warnings) std::fprintf(stderr, "envlight: %s: %s\n", printable(o.map).c_str(), w.c_str());
 
     gpu::RasterOptions ro;
     ro.shadowResolution = o.shadowRes;
@@ -141,8 +133,7 @@ void addRenderCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
     auto* cmd = app.add_subcommand("render", "Render a scene lit by the map's N directional lights, with shadow maps");
     addMapLayoutOptions(cmd, g);
     cmd->add_option("MAP", o.map, "Environment map (.exr, .hdr, .pfm, any layout: --projection), or builtin:sky[:WxH]")->required();
-    addLightSetOptions(cmd, o.method, o.split, o.refit);
-    cmd->add_option("--count,-n", o.count, "Number of lights (dfs: a power of two)")->capture_default_str();
+    addLightSetOptions(cmd, o.set, true, false);
     addSceneCameraOptions(cmd, o.camera);
     cmd->add_option("--shadow-res", o.shadowRes, "Shadow map resolution (default: 1024 up to 64 lights, then ~64 M texels in all)")
         ->check(CLI::Range(16, 16384));

@@ -7,7 +7,7 @@
 
 #include "core/io/file_read.h"
 #include "core/sky.h"
-#include "gpu/sat_gpu.h"
+#include "gpu/lights/sat_gpu.h"
 
 namespace envlight::app {
 

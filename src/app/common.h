@@ -9,7 +9,7 @@
 #include "core/io/envmap_io.h"
 #include "core/layout/probe_io.h"
 #include "core/lights/sat.h"
-#include "gpu/device.h"
+#include "gpu/vk/device.h"
 
 namespace envlight::gpu {
 class GpuSatBuilder;

@@ -14,7 +14,7 @@
 
 #include "app/commands.h"
 #include "core/io/output_file.h"
-#include "gpu/vk_check.h"
+#include "gpu/vk/vk_check.h"
 
 namespace {
 

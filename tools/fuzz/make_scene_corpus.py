@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Writes the seed corpus of tools/fuzz_scene.cpp: small valid scenes of every kind it loads.
+"""Writes the seed corpus of tools/fuzz/fuzz_scene.cpp: small valid scenes of every kind it loads.
 
 Each seed is: one byte for the format (0 OBJ, 1 glTF, 2 GLB), the scene file, and optionally
 "\\n=SIDE=\\n" followed by the file the scene refers to (side.mtl or side.bin).

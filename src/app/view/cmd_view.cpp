@@ -11,6 +11,7 @@
 
 #include "app/camera_options.h"
 #include "app/cli_util.h"
+#include "app/lightset.h"
 #include "app/commands.h"
 #include "app/view/map_data.h"
 #include "app/view/viewer.h"
@@ -24,10 +25,8 @@ struct ViewCliOptions {
     std::string scene;
     SceneLoadOptions sceneOptions;
     std::string size = "1280x720";
-    std::string counts = "64";
-    std::string method = "variance";
-    std::string split = "greedy";
-    std::string refit = app::kDefaultRefit;
+    std::string counts = std::to_string(LightSetOptions{}.count);
+    app::LightSetArgs set;  // --count is a list here: set.count is unused
     bool hard = false, soft = false, softSun = false, noSoftSun = false;
     double pcssMinShare = kDefaultPcssMinShare;
     std::string specular = "split-sum";
@@ -76,9 +75,12 @@ int runView(const ViewCliOptions& o, GlobalOptions& g) {
     v.sceneOptions = o.sceneOptions;
     parseSize(o.size, v.width, v.height);
     v.counts = parseCounts(o.counts);
-    v.method = *parseMethod(o.method);
-    v.split = *parseSplit(o.split);
-    v.refit = *parseRefit(o.refit);
+    app::LightSetArgs first = o.set;
+    first.count = 1;  // the counts are checked below, each
+    const LightSetOptions lo = first.options();
+    v.method = lo.method;
+    v.split = lo.split;
+    v.refit = lo.refit;
     for (int c : v.counts) {
         if (c < 1 || c > view::kMaxLights)
             throw std::invalid_argument("--count: " + std::to_string(c) + " is outside 1.." + std::to_string(view::kMaxLights));
@@ -131,7 +133,7 @@ void addViewCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
     cmd->add_option("--count,-n", o.counts,
                     "Lights (1..1024); a list '1,16,256' or range '64-72' steps through them in the scripted mode")
         ->capture_default_str();
-    app::addLightSetOptions(cmd, o.method, o.split, o.refit);
+    app::addLightSetOptions(cmd, o.set, false, false);
     auto* soft = cmd->add_flag("--soft", o.soft, "Soft shadows (PCSS; default except on CPU devices such as lavapipe)");
     cmd->add_flag("--hard", o.hard, "Hard shadows: one 2x2 PCF tap per light (default on CPU devices; see --soft-sun)")
         ->excludes(soft);

@@ -6,8 +6,8 @@
 #include <imgui_impl_glfw.h>
 #include <imgui_impl_vulkan.h>
 
-#include "gpu/pipelines.h"
-#include "gpu/vk_check.h"
+#include "gpu/vk/pipelines.h"
+#include "gpu/vk/vk_check.h"
 
 namespace envlight::view {
 

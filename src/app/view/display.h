@@ -12,7 +12,7 @@
 #include "app/view/quads.h"
 #include "app/view/window.h"
 #include "core/io/image_io.h"
-#include "gpu/swapchain.h"
+#include "gpu/vk/swapchain.h"
 
 namespace envlight::view {
 

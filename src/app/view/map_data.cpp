@@ -17,10 +17,11 @@ std::shared_ptr<const Partition> MapData::partition(Method method, Split split, 
         }
     }
     const auto t0 = std::chrono::steady_clock::now();
-    app::LightSetOptions o;
+    LightSetOptions o;
     o.method = method;
     o.split = split;
     o.count = kMaxLights;  // a power of two, so valid for dfs as well
+    o.refit = Refit::None;  // only the partition is kept: each count's lights are refit on their own
     auto p = std::make_shared<const Partition>(generator->generate(o).partition);
     if (ms) *ms = msSince(t0);
     std::lock_guard<std::mutex> lock(mutex_);
@@ -28,8 +29,8 @@ std::shared_ptr<const Partition> MapData::partition(Method method, Split split, 
     return p;
 }
 
-std::shared_ptr<MapData> loadMapData(const std::string& arg, const app::GlobalOptions& g,
-                                     const app::LightDevice& device, bool refit) {
+std::shared_ptr<MapData> loadMapData(const std::string& arg, const app::GlobalOptions& g, TableBuilder& tables,
+                                     Refit refit) {
     auto d = std::make_shared<MapData>();
     d->arg = arg;
     d->options = g;
@@ -41,17 +42,14 @@ std::shared_ptr<MapData> loadMapData(const std::string& arg, const app::GlobalOp
     d->label = name + " (" + std::to_string(d->map.width) + "x" + std::to_string(d->map.height) + ")";
     const Weighting w = app::parseWeighting(d->options.weighting);
     t0 = std::chrono::steady_clock::now();
-    d->generator = std::make_unique<app::LightGenerator>(d->map, w, device);
+    d->generator = std::make_unique<LightGenerator>(d->map, w, tables);
     d->satMs = msSince(t0);
     t0 = std::chrono::steady_clock::now();
     IrradianceOptions io;
     io.weighting = w;
     d->irradiance = std::make_unique<IrradianceReference>(d->map, io);
-    if (refit) {
-        RefitOptions ro;
-        ro.weighting = w;
-        d->refit = std::make_unique<IrradianceRefit>(d->map, ro);
-    }
+    d->refit = refit;
+    if (refit == Refit::Irradiance) (void)d->generator->refit();
     d->irradianceMs = msSince(t0);
     return d;
 }

@@ -1,6 +1,7 @@
 // Everything the viewer derives from one environment map, built on the worker thread: the map,
-// its SAT (app/lightset.h's LightGenerator, on the device the viewer gives it: the worker's own
-// Vulkan context on a GPU, the CPU on a CPU device such as lavapipe, as on the command line),
+// its SAT (core/lights/light_set.h's LightGenerator, with the tables the viewer gives it: the
+// worker's own Vulkan context on a GPU, the CPU on a CPU device such as lavapipe, as on the
+// command line),
 // the irradiance reference of core/lights/irradiance.h, and the nested partitions per (method,
 // split).
 #pragma once
@@ -11,7 +12,8 @@
 #include <string>
 #include <utility>
 
-#include "app/lightset.h"
+#include "app/common.h"
+#include "core/lights/light_set.h"
 #include "app/view/thumbnail.h"
 #include "core/lights/irradiance.h"
 
@@ -25,9 +27,9 @@ struct MapData {
     std::string label;           // for the panel: file name and size
     app::GlobalOptions options;  // a copy of the command line's
     EnvMap map;
-    std::unique_ptr<app::LightGenerator> generator;  // references `map`: declared after it
+    std::unique_ptr<LightGenerator> generator;  // references `map`: declared after it
     std::unique_ptr<IrradianceReference> irradiance;
-    std::unique_ptr<IrradianceRefit> refit;  // when the viewer refits (ViewOptions::refit)
+    Refit refit = Refit::None;  // ViewOptions::refit; its fit is built with the map (worker thread)
     double loadMs = 0, satMs = 0, irradianceMs = 0;
     ThumbnailCache thumbnail;  // worker thread only
 
@@ -41,8 +43,8 @@ private:
 
 // Loads `arg` (loadMapArg: files, builtin:sky) and builds the SAT (on `device`) and the
 // irradiance reference. Throws what loading throws (InputError for a bad file) with a one-line
-// message. refit: also the map's fit irradiance of core/lights/refit.h.
-std::shared_ptr<MapData> loadMapData(const std::string& arg, const app::GlobalOptions& g,
-                                     const app::LightDevice& device, bool refit);
+// message. refit Irradiance: also the map's fit irradiance of core/lights/refit.h.
+std::shared_ptr<MapData> loadMapData(const std::string& arg, const app::GlobalOptions& g, TableBuilder& tables,
+                                     Refit refit);
 
 }  // namespace envlight::view

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "gpu/pipelines.h"
-#include "gpu/vk_check.h"
+#include "gpu/vk/pipelines.h"
+#include "gpu/vk/vk_check.h"
 
 namespace envlight::view {
 

@@ -12,8 +12,8 @@
 
 #include <imgui.h>
 
-#include "gpu/images.h"
-#include "gpu/resources.h"
+#include "gpu/vk/images.h"
+#include "gpu/vk/resources.h"
 
 namespace envlight::view {
 

@@ -6,10 +6,11 @@
 #include <vector>
 
 #include "core/lights/cuts.h"
+#include "core/lights/light_set.h"
 #include "core/lights/refit.h"
 #include "core/image/tonemap.h"
 #include "core/scene/scene.h"
-#include "core/scene/shadow_setup.h"
+#include "core/render/shadow_setup.h"
 
 namespace envlight::view {
 
@@ -18,10 +19,11 @@ struct ViewOptions {
     std::string scene;  // empty or builtin:default: the embedded scene
     SceneLoadOptions sceneOptions;  // also for meshes opened later (drop, --script-open)
     int width = 1280, height = 720;
-    std::vector<int> counts = {64};  // the first is the initial slider value; more: scripted steps
-    Method method = Method::Variance;
-    Split split = Split::Greedy;
-    Refit refit = Refit::Irradiance;  // app/lightset.h kDefaultRefit; applied to every count
+    // The light set's defaults are the core's (core/lights/light_set.h), as everywhere.
+    std::vector<int> counts = {int(LightSetOptions{}.count)};  // the first is the slider's start; more: scripted steps
+    Method method = LightSetOptions{}.method;
+    Split split = LightSetOptions{}.split;
+    Refit refit = LightSetOptions{}.refit;  // applied to every count
     // Soft (PCSS) or hard shadows; unset: hard on CPU devices (lavapipe), where soft shadows make
     // a frame markedly dearer (far more with --pcss-min-share 0), so the interactive resolution
     // would drop a step for them; soft elsewhere.

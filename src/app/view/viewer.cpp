@@ -5,10 +5,11 @@
 
 #include "app/camera_options.h"
 #include "core/lights/light_slots.h"
+#include "gpu/lights/gpu_tables.h"
 #include "app/view/viewer_impl.h"
 #include "core/frame.h"
 #include "core/io/image_io.h"
-#include "gpu/vk_check.h"
+#include "gpu/vk/vk_check.h"
 
 namespace envlight::view {
 
@@ -33,12 +34,12 @@ Viewer::Viewer(const ViewOptions& o, app::GlobalOptions& g) : opt_(o), g_(g) {
     co.needGraphics = true;
     co.needSwapchain = true;
     ctx_ = gpu::createContext(co);
-    lightDevice_.cpuWhy = app::cpuPathReason(g, *ctx_);
-    if (lightDevice_.cpuWhy.empty()) {
+    if (const std::string why = app::cpuPathReason(g, *ctx_); !why.empty()) {
+        lightTables_ = std::make_unique<CpuTableBuilder>(why);
+    } else {
         workerCtx_ = gpu::createDeviceContext(*ctx_);
         workerSat_ = std::make_unique<gpu::GpuSatBuilder>(*workerCtx_);
-        lightDevice_.ctx = workerCtx_.get();
-        lightDevice_.satBuilder = workerSat_.get();
+        lightTables_ = std::make_unique<gpu::GpuTableBuilder>(*workerCtx_, *workerSat_);
     }
     ui_.soft = o.soft.value_or(ctx_->info.type != VK_PHYSICAL_DEVICE_TYPE_CPU);
     display_ = std::make_unique<Display>(*ctx_, *window_);

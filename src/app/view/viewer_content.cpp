@@ -46,7 +46,7 @@ void Viewer::requestMap(const std::string& arg, bool dropped) {
     const Method method = ui_.method;
     const Split split = ui_.split;
     const app::GlobalOptions g = g_;
-    const bool refit = opt_.refit == Refit::Irradiance;
+    const Refit refit = opt_.refit;
     worker_->post([this, ticket, arg, method, split, g, refit, dropped] {
         try {
             std::shared_ptr<MapData> d;
@@ -54,12 +54,12 @@ void Viewer::requestMap(const std::string& arg, bool dropped) {
                 app::GlobalOptions detect = g;
                 detect.projection.clear();
                 try {
-                    d = loadMapData(arg, detect, lightDevice_, refit);
+                    d = loadMapData(arg, detect, *lightTables_, refit);
                 } catch (const InputError&) {
-                    d = loadMapData(arg, g, lightDevice_, refit);
+                    d = loadMapData(arg, g, *lightTables_, refit);
                 }
             } else {
-                d = loadMapData(arg, g, lightDevice_, refit);
+                d = loadMapData(arg, g, *lightTables_, refit);
             }
             std::shared_ptr<const Partition> p = d->partition(method, split);
             worker_->toMain([this, ticket, d, p, method, split] {
@@ -246,8 +246,7 @@ void Viewer::updateLights(FrameTiming& t) {
     if (lightsFrom_ == partition_ && n == lightsCount_) return;
     const bool step = lightsFrom_ == partition_;  // same nested sequence: only a few maps change
     const auto t0 = Clock::now();
-    std::vector<Light> lights = computeLights(map_->generator->sat(), slotRegions(*partition_, n));
-    if (map_->refit) lights = map_->refit->apply(lights);
+    std::vector<Light> lights = map_->generator->lightsOf(slotRegions(*partition_, n), Centroid::Sphere, map_->refit);
     renderer_->setLights(lights);
     t.lightsMs = msSince(t0);
     t.lightsChanged = step;

@@ -29,8 +29,8 @@
 #include "core/scene/scene.h"
 #include "core/image/tonemap.h"
 #include "core/timing.h"
-#include "gpu/raster.h"
-#include "gpu/sat_gpu.h"
+#include "gpu/raster/raster.h"
+#include "gpu/lights/sat_gpu.h"
 
 namespace envlight::view {
 
@@ -84,7 +84,7 @@ private:
     // tables live on it.
     std::unique_ptr<gpu::Context> workerCtx_;
     std::unique_ptr<gpu::GpuSatBuilder> workerSat_;
-    app::LightDevice lightDevice_;
+    std::unique_ptr<TableBuilder> lightTables_;  // the worker's: on workerCtx_, or the CPU's
     std::unique_ptr<Display> display_;
     std::unique_ptr<gpu::RasterRenderer> renderer_;
     int sceneTexture_ = -1, thumbTexture_ = -1;

@@ -3,7 +3,7 @@
 #include <string>
 
 #include "app/common.h"
-#include "gpu/vk_check.h"
+#include "gpu/vk/vk_check.h"
 
 namespace envlight::view {
 

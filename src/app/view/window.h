@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "gpu/loader.h"  // vulkan.h before glfw3.h: declares glfwCreateWindowSurface
+#include "gpu/vk/loader.h"  // vulkan.h before glfw3.h: declares glfwCreateWindowSurface
 
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>

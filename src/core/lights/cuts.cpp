@@ -327,13 +327,13 @@ private:
 
 }  // namespace
 
-std::string lightCountProblem(int count, Split split) {
+std::string lightCountProblem(int64_t count, Split split) {
     if (count < 1) return "the light count must be >= 1 (got " + std::to_string(count) + ")";
     if (split == Split::Dfs && (count & (count - 1)) != 0) {
-        int lower = 1;
+        int64_t lower = 1;
         while (lower <= count / 2) lower *= 2;
         return "the dfs split gives 2^k lights; " + std::to_string(count) + " is not a power of two (use " +
-               std::to_string(lower) + " or " + std::to_string(int64_t(lower) * 2) + ", or --split greedy for any count)";
+               std::to_string(lower) + " or " + std::to_string(lower * 2) + ", or the greedy split for any count)";
     }
     return "";
 }

@@ -141,7 +141,7 @@ struct Partition {
 
 // Why `count` lights cannot be asked of `split` (count < 1, or not a power of two for dfs), in
 // one line; "" if they can. The CLI reports it as a usage error; partitionMap as a bug.
-std::string lightCountProblem(int count, Split split);
+std::string lightCountProblem(int64_t count, Split split);
 
 // Splits the map into opt.count regions. The SAT must carry kCutChannels. Throws
 // std::logic_error (a precondition: callers check lightCountProblem first) for a count that

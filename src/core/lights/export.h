@@ -72,6 +72,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -103,7 +104,7 @@ struct ExportInfo {
     Split split = Split::Dfs;
     Centroid centroid = Centroid::Sphere;
     Weighting weighting = Weighting::Exact;
-    int countRequested = 0;
+    int64_t countRequested = 0;
     Refit refit = Refit::None;
     // Per light, the angular radius (radians) its soft shadow uses (shadow_setup.h
     // energyAngularRadii); USD's inputs:angle. Empty: the region's disk (Omega = 2 pi (1 - cos a)).

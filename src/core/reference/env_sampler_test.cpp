@@ -7,7 +7,7 @@
 
 #include "core/frame.h"
 #include "core/lights/light_test_util.h"
-#include "core/reference/rng.h"
+#include "core/rng.h"
 
 namespace envlight {
 namespace {

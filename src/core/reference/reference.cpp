@@ -10,7 +10,7 @@
 
 #include <glm/geometric.hpp>
 
-#include "core/reference/rng.h"
+#include "core/rng.h"
 
 namespace envlight {
 

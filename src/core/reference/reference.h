@@ -25,7 +25,7 @@
 
 #include <glm/vec3.hpp>
 
-#include "core/scene/brdf.h"
+#include "core/render/brdf.h"
 #include "core/reference/env_sampler.h"
 #include "core/envmap.h"
 #include "core/reference/ray_scene.h"

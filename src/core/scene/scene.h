@@ -1,4 +1,4 @@
-// A Vulkan-free scene description shared by the raster renderer (src/gpu/raster.h) and the
+// A Vulkan-free scene description shared by the raster renderer (src/gpu/raster/raster.h) and the
 // Monte Carlo reference renderer: triangle meshes with per-vertex normals, metallic-roughness
 // materials, and a pinhole camera. World frame = the lat-long frame of frame.h (+Y up), so a
 // light's direction and a camera ray index the environment map the same way.

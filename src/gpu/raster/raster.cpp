@@ -1,0 +1,570 @@
+#include "gpu/raster/raster.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <numeric>
+#include <stdexcept>
+
+#include <glm/ext/matrix_clip_space.hpp>
+#include <glm/ext/matrix_transform.hpp>
+#include <glm/geometric.hpp>
+
+#include "core/frame.h"
+#include "core/render/brdf.h"
+#include "gpu/raster/raster_impl.h"
+#include "gpu/vk/shaders.h"
+#include "gpu/vk/vk_check.h"
+
+namespace envlight::gpu {
+
+RasterRenderer::Impl::~Impl() {
+    vkDeviceWaitIdle(ctx.device);
+    destroyShadowTargets();
+    destroySunTargets();
+    if (framebuffer) vkDestroyFramebuffer(ctx.device, framebuffer, nullptr);
+    if (pool) vkDestroyDescriptorPool(ctx.device, pool, nullptr);
+    destroyRasterPipelines(ctx, pipes);
+}
+
+void RasterRenderer::Impl::init() {
+    // A context made with ContextOptions::needGraphics (the CLI's and the viewer's) has a
+    // graphics + compute queue; one made for compute only may not: say so clearly.
+    uint32_t nq = 0;
+    vkGetPhysicalDeviceQueueFamilyProperties(ctx.physical, &nq, nullptr);
+    std::vector<VkQueueFamilyProperties> fams(nq);
+    vkGetPhysicalDeviceQueueFamilyProperties(ctx.physical, &nq, fams.data());
+    if (ctx.queueFamily >= nq || !(fams[ctx.queueFamily].queueFlags & VK_QUEUE_GRAPHICS_BIT))
+        throw VulkanUnavailable("device " + ctx.info.name + ": the queue in use has no graphics support");
+    const VkSampleCountFlagBits samples = VkSampleCountFlagBits(opt.samples);
+    if (opt.samples != 1 && opt.samples != 2 && opt.samples != 4 && opt.samples != 8)
+        throw std::invalid_argument("multisample count must be 1, 2, 4 or 8");
+    pipes = createRasterPipelines(ctx, samples);
+    const VkDescriptorPoolSize sizes[] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1},
+                                          {VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, 3},
+                                          {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 8}};
+    VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    pi.maxSets = 1;
+    pi.poolSizeCount = 3;
+    pi.pPoolSizes = sizes;
+    VK_CHECK(vkCreateDescriptorPool(ctx.device, &pi, nullptr, &pool));
+    VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    ai.descriptorPool = pool;
+    ai.descriptorSetCount = 1;
+    ai.pSetLayouts = &pipes.setLayout;
+    VK_CHECK(vkAllocateDescriptorSets(ctx.device, &ai, &set));
+    frameUbo = OwnedBuffer(ctx, createBuffer(ctx, sizeof(RasterFrame), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryUse::Upload));
+    // A black 1x1 background until setEnvironment(), and a 1x1 BRDF table until split-sum
+    // needs the real one (prepareSplitSum).
+    brdfLut = uploadTexture({&black1x1()});
+    groundLit = uploadTexture({&black1x1(), &black1x1()}, true);
+    uploadEnvironment(black1x1());
+}
+
+void RasterRenderer::Impl::prepareTargets() {
+    if (framebuffer && width == camera.width && height == camera.height) return;
+    vkDeviceWaitIdle(ctx.device);
+    if (framebuffer) vkDestroyFramebuffer(ctx.device, framebuffer, nullptr);
+    framebuffer = VK_NULL_HANDLE;
+    color.reset();
+    depth.reset();
+    resolve.reset();
+    readback.reset();
+    width = camera.width;
+    height = camera.height;
+    const bool msaa = opt.samples > 1;
+    ImageDesc c;
+    c.format = kColorFormat;
+    c.width = uint32_t(width);
+    c.height = uint32_t(height);
+    c.samples = VkSampleCountFlagBits(opt.samples);
+    c.usage = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | (msaa ? 0 : VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
+    color = OwnedImage(ctx, createImage(ctx, c));
+    ImageDesc d = c;
+    d.format = kDepthFormat;
+    d.aspect = VK_IMAGE_ASPECT_DEPTH_BIT;
+    d.usage = VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT;
+    depth = OwnedImage(ctx, createImage(ctx, d));
+    std::vector<VkImageView> views = {color->view, depth->view};
+    if (msaa) {
+        ImageDesc r = c;
+        r.samples = VK_SAMPLE_COUNT_1_BIT;
+        r.usage = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
+        resolve = OwnedImage(ctx, createImage(ctx, r));
+        views.push_back(resolve->view);
+    }
+    VkFramebufferCreateInfo fi{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
+    fi.renderPass = pipes.mainPass;
+    fi.attachmentCount = uint32_t(views.size());
+    fi.pAttachments = views.data();
+    fi.width = uint32_t(width);
+    fi.height = uint32_t(height);
+    fi.layers = 1;
+    VK_CHECK(vkCreateFramebuffer(ctx.device, &fi, nullptr, &framebuffer));
+    readback = OwnedBuffer(ctx, createBuffer(ctx, VkDeviceSize(width) * VkDeviceSize(height) * 16,
+                                             VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::Readback));
+}
+
+void RasterRenderer::Impl::updateDescriptors() {
+    if (!descriptorsDirty) return;
+    VkDescriptorBufferInfo frame{frameUbo->buffer, 0, sizeof(RasterFrame)};
+    VkDescriptorImageInfo raw{pipes.depthRaw, shadow->view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+    VkDescriptorImageInfo cmp{pipes.depthCompare, shadow->view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+    VkDescriptorImageInfo tex{pipes.env, env->view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+    VkDescriptorImageInfo lut{pipes.lut, brdfLut->view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+    VkDescriptorImageInfo pre{pipes.prefiltered, prefiltered->view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+    // Until the sun array exists (or where it does not fit), the ordinary maps stand in.
+    const VkImageView sunView = sunRes && sunShadow ? sunShadow->view : shadow->view;
+    VkDescriptorImageInfo sunRaw{pipes.depthRaw, sunView, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+    VkDescriptorImageInfo sunCmp{pipes.depthCompare, sunView, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+    VkDescriptorImageInfo ground{pipes.lut, groundLit->view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+    VkWriteDescriptorSet w[12];
+    auto write = [&](uint32_t binding, VkDescriptorType type, const VkDescriptorBufferInfo* buffer,
+                     const VkDescriptorImageInfo* image, const VkBufferView* texels = nullptr) {
+        w[binding] = VkWriteDescriptorSet{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+        w[binding].dstSet = set;
+        w[binding].dstBinding = binding;
+        w[binding].descriptorCount = 1;
+        w[binding].descriptorType = type;
+        w[binding].pBufferInfo = buffer;
+        w[binding].pImageInfo = image;
+        w[binding].pTexelBufferView = texels;
+    };
+    write(kBindFrame, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, &frame, nullptr);
+    write(kBindLights, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, nullptr, nullptr, &lightBuffer->view);
+    write(kBindShadowDepth, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, nullptr, &raw);
+    write(kBindShadowCompare, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, nullptr, &cmp);
+    write(kBindEnv, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, nullptr, &tex);
+    write(kBindBrdfLut, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, nullptr, &lut);
+    write(kBindPrefiltered, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, nullptr, &pre);
+    write(kBindShadows, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, nullptr, nullptr, &shadowBuffer->view);
+    write(kBindMapLists, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, nullptr, nullptr, &mapLists->view);
+    write(kBindSunDepth, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, nullptr, &sunRaw);
+    write(kBindSunCompare, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, nullptr, &sunCmp);
+    write(kBindGroundLit, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, nullptr, &ground);
+    vkUpdateDescriptorSets(ctx.device, 12, w, 0, nullptr);
+    descriptorsDirty = false;
+}
+
+static_assert(kGroundTile == int(RASTER_GROUND_TILE), "shade.frag's ground tiles are classifyGroundTiles'");
+
+// Block 0: every map, for every draw but the ground; then, with a ground and
+// RasterOptions::groundTiles, one block per tile for the ground's draw. Without the maps in
+// `apart` (the concentrated part's, which shade.frag's own loop gives PCSS). pcss: the frame's
+// shadows are soft; then the lookups of the maps with PCSS come first in each block (their
+// count is its third entry), those of the maps with one tap (oneTap) after them, and only the
+// former reach beyond their footprint (the ground tiles' margin). Hard frames: no PCSS lookups.
+void RasterRenderer::Impl::uploadMapLists(bool pcss, const std::vector<uint32_t>& apart) {
+    // The most bytes one texel buffer of the lists (R32_UINT) may span.
+    const uint64_t listLimit = uint64_t(ctx.props.limits.maxTexelBufferElements) * texelBytes(VK_FORMAT_R32_UINT);
+    const uint32_t maps = uint32_t(groups.size()), stride = maps + 3;
+    std::vector<char> listed(maps, 1);
+    for (uint32_t g : apart) listed[g] = 0;
+    auto withPcss = [&](uint32_t g) { return pcss && !oneTap[g]; };
+    std::vector<uint32_t> data;
+    // One block from a list in classifyGroundTiles' form ([lookups, lit, lookup maps, lit maps]):
+    // [lookups, lit, PCSS lookups, the PCSS lookup maps, the one-tap lookup maps, the lit maps],
+    // the unlisted maps left out.
+    auto appendBlock = [&](const uint32_t* b) {
+        const size_t at = data.size();
+        data.resize(at + stride, 0);
+        uint32_t* o = &data[at];
+        uint32_t n = 3;
+        for (const bool first : {true, false})
+            for (uint32_t k = 0; k < b[0]; ++k)
+                if (const uint32_t g = b[2 + k]; listed[g] && withPcss(g) == first) {
+                    o[n++] = g;
+                    ++o[0];
+                    if (first) ++o[2];
+                }
+        for (uint32_t k = 0; k < b[1]; ++k)
+            if (const uint32_t g = b[2 + b[0] + k]; listed[g]) o[n++] = g, ++o[1];
+    };
+    std::vector<uint32_t> every(maps + 2, 0);
+    every[0] = maps;
+    std::iota(every.begin() + 2, every.end(), 0u);
+    appendBlock(every.data());
+    oneTapListed = int(data[0] - data[2]);  // block 0 looks up every listed map
+    groundTiles = GroundTiles{};
+    // Bounded: the lists take tiles x (maps + 3) entries and the host tests tiles x maps x
+    // casters boxes, so a huge image with many maps (16384^2 and 1024 maps: 4 GiB of lists)
+    // renders without the tiles instead (10-100 ns of host time per box test here).
+    const uint64_t tileCount = uint64_t((camera.width + kGroundTile - 1) / kGroundTile) *
+                               uint64_t((camera.height + kGroundTile - 1) / kGroundTile);
+    const uint64_t listBytes = (tileCount + 1) * stride * sizeof(uint32_t);
+    const uint64_t tests = tileCount * maps * std::min<uint64_t>(groundInput.casters.size(), kMaxGroundCasters);
+    const bool tiles = opt.groundTiles && groundDraw >= 0 && opt.shadows &&
+                       listBytes <= std::min<uint64_t>(64u << 20, listLimit / 2) &&
+                       tests <= 20'000'000;
+    if (tiles) {
+        groundInput.camera = camera;
+        // PCSS reads up to the largest search radius around a lookup (frameConstants: shadow.y).
+        for (uint32_t g = 0; g < maps; ++g)
+            groundInput.maps[g].reachTexels = withPcss(g) ? pcssSearchCapTexels(shadowRes) : 0.0;
+        groundTiles = classifyGroundTiles(groundInput);
+        data.reserve(data.size() + size_t(tileCount) * stride);
+        for (size_t at = 0; at < groundTiles.lists.size(); at += groundTiles.stride) appendBlock(&groundTiles.lists[at]);
+    }
+    // The ground's normal on the camera's side (as the shader flips it; classifyGroundTiles
+    // skips by the same side) for its records, and for its table, which covers every map its
+    // tiles list (those not skipped in every tile).
+    bool table = false;
+    if (groundDraw >= 0) {
+        const double side = glm::dot(groundInput.normal, camera.eye) - groundInput.offset;
+        const glm::dvec3 facing = side >= 0 ? groundInput.normal : -groundInput.normal;
+        prepareGroundRecords(facing);
+        if (tiles && opt.groundTable && groundTiles.sideKnown) {
+            std::vector<uint32_t> inTable;
+            for (uint32_t g = 0; g < maps; ++g)
+                if (listed[g] && !groundTiles.skippedMaps[g]) inTable.push_back(g);
+            table = prepareGroundLit(inTable, facing);
+        }
+    }
+    for (size_t i = 0; i < draws.size(); ++i) {
+        const bool perTile = tiles && int(i) == groundDraw;
+        draws[i].material.maps = glm::uvec4(perTile ? 1u : 0u, perTile ? (table ? 2u : 1u) : 0u, uint32_t(groundTiles.tilesX), stride);
+    }
+    const size_t bytes = data.size() * sizeof(uint32_t);
+    if (!mapLists->buffer || mapLists->size < bytes) {
+        vkDeviceWaitIdle(ctx.device);
+        mapLists.reset();
+        // Room to grow (a larger window), within what one texel buffer may span.
+        const size_t room = std::min<size_t>(std::max<size_t>(bytes * 2, 4096),
+                                             std::max<size_t>(bytes, listLimit));
+        mapLists = OwnedBuffer(ctx, createTexelBuffer(ctx, room, VK_FORMAT_R32_UINT, 0, MemoryUse::Upload));
+        descriptorsDirty = true;
+    }
+    uploadToBuffer(ctx, mapLists.get(), data.data(), bytes);
+}
+
+// hardVisibility's lookup (shade.frag) for a receiver of geometric normal `facing` (the ground's,
+// flipped toward the camera as the shader flips it), folded into one affine map of the position
+// to (u, v, depth - bias), in the shader's single precision: q = p + n k with the normal offset
+// k = texel sqrt(1 - (n.l)^2), so row . q = row . p + k row.xyz . n.
+void RasterRenderer::Impl::prepareGroundRecords(const glm::dvec3& facing) {
+    if (groundRecordsValid && glm::dot(facing, groundRecordsFacing) > 0) return;
+    const glm::vec3 n(facing);
+    std::vector<RasterShadow> recs(hostShadows.size());
+    for (size_t g = 0; g < hostShadows.size(); ++g) {
+        const RasterShadow& m = hostShadows[g];
+        RasterShadow& r = recs[g];
+        const float nlg = glm::dot(n, glm::vec3(m.direction));
+        if (!(nlg > 0.0f)) {
+            r.clipRow2 = glm::vec4(0, 0, 0, -1);  // depth -1 passes every texel's test: lit
+            continue;
+        }
+        const float k = std::max(m.texel.x, m.texel.y) * std::sqrt(std::max(1.0f - nlg * nlg, 0.0f));
+        const glm::vec2 slope = glm::vec2(glm::dot(n, glm::vec3(m.clipRow0)) * m.texel.z, glm::dot(n, glm::vec3(m.clipRow1)) * m.texel.w) /
+                                std::max(nlg, 0.05f);
+        const float bias = kSlopeBias * (std::abs(slope.x) + std::abs(slope.y)) + m.direction.w;
+        r.clipRow0 = 0.5f * m.clipRow0 + glm::vec4(0, 0, 0, 0.5f * k * glm::dot(glm::vec3(m.clipRow0), n) + 0.5f);
+        r.clipRow1 = 0.5f * m.clipRow1 + glm::vec4(0, 0, 0, 0.5f * k * glm::dot(glm::vec3(m.clipRow1), n) + 0.5f);
+        r.clipRow2 = m.clipRow2 + glm::vec4(0, 0, 0, k * glm::dot(glm::vec3(m.clipRow2), n) - bias);
+    }
+    uploadToBuffer(ctx, shadowBuffer.get(), recs.data(), recs.size() * sizeof(RasterShadow), VkDeviceSize(groundRecordBase) * sizeof(RasterShadow));
+    groundRecordsFacing = facing;
+    groundRecordsValid = true;
+}
+
+bool RasterRenderer::Impl::prepareGroundLit(const std::vector<uint32_t>& maps, const glm::dvec3& facing) {
+    const RasterMaterial& gm = draws[size_t(groundDraw)].material;
+    Material mat;
+    mat.baseColor = glm::vec3(gm.baseColorRoughness);
+    mat.roughness = gm.baseColorRoughness.w;
+    mat.metallic = gm.metallic.x;
+    mat.specular = gm.metallic.y;
+    const ShadingParams p = shadingParams(mat);
+    if (p.alpha < kGroundLitMinAlpha || groundInput.normalTilt > 1e-4) return false;
+    if (groundLitValid && maps == groundLitSet && glm::dot(facing, groundTable.normal) > 0) return true;
+    std::vector<GroundLitLight> ls;
+    for (uint32_t g : maps)
+        for (uint32_t k = hostShadows[g].range.x; k < hostShadows[g].range.x + hostShadows[g].range.y; ++k) {
+            const RasterLight& L = hostLights[k];
+            ls.push_back({glm::dvec3(glm::vec3(L.direction)), glm::dvec3(glm::vec3(L.rgb)), double(L.rgb.w)});
+        }
+    groundTable = buildGroundLitTable(p, opt.specular, facing, ls, kGroundLitRes, &groundLitCache);
+    vkDeviceWaitIdle(ctx.device);  // the old table's last frame
+    groundLit = uploadTexture({&groundTable.hi, &groundTable.lo}, true);
+    descriptorsDirty = true;
+    groundLitSet = maps;
+    groundLitValid = true;
+    return true;
+}
+
+// L_hi over its points (shade.frag discGgx, RASTER_HI_POINTS) for the draws whose GGX
+// lobe is narrow next to the largest semi-axis a: alpha < 4 a. Broader lobes keep the point,
+// whose error against the points falls as (a / alpha)^2.
+void RasterRenderer::Impl::setDiscTaps(bool loop) {
+    for (Draw& d : draws) {
+        const float rough = d.material.baseColorRoughness.w, alpha = std::max(rough * rough, float(kMinAlpha));
+        const bool narrow = loop && hiDiscMax > 0.25f * alpha;
+        d.material.metallic.z = narrow ? float(RASTER_HI_POINTS) : 0.0f;
+    }
+}
+
+// Soft-shadow taps are spent per shadow map (tapsFor).
+TapCounts RasterRenderer::Impl::tapCounts() const {
+    return opt.softShadows ? tapsFor(int(groups.size()), opt.tapBudget > 0 ? opt.tapBudget : kDefaultTapBudget) : TapCounts{};
+}
+
+RasterFrame RasterRenderer::Impl::frameConstants(const TapCounts& taps) const {
+    const Camera& c = camera;
+    const glm::dvec3 f = glm::normalize(c.target - c.eye);
+    const glm::dvec3 r = glm::normalize(glm::cross(f, c.up));
+    const glm::dvec3 u = glm::cross(r, f);
+    const double t = std::tan(0.5 * c.fovYDegrees * kPi / 180.0);
+    const double aspect = double(c.width) / double(c.height);
+    // Depth range from the scene bounds; reversed Z (near -> 1) keeps float depth precise
+    // over a near/far ratio of 1e-5.
+    double farDist = 0;
+    for (int k = 0; k < 8; ++k) {
+        const glm::dvec3 p((k & 1) ? boundsMax.x : boundsMin.x, (k & 2) ? boundsMax.y : boundsMin.y,
+                           (k & 4) ? boundsMax.z : boundsMin.z);
+        farDist = std::max(farDist, glm::length(p - c.eye));
+    }
+    farDist = farDist * 1.01 + 1e-6;
+    const double nearDist = farDist * 1e-5;
+    const glm::dmat4 view = glm::lookAtRH(c.eye, c.target, c.up);
+    glm::dmat4 proj = glm::perspectiveRH_ZO(c.fovYDegrees * kPi / 180.0, aspect, farDist, nearDist);
+    proj[1][1] *= -1.0;  // Vulkan's framebuffer is y-down: row 0 is the top of the image
+
+    RasterFrame fr{};
+    fr.viewProj = glm::mat4(proj * view);
+    fr.eye = glm::vec4(glm::vec3(c.eye), 1);
+    fr.camRight = glm::vec4(glm::vec3(r * (t * aspect)), 0);
+    fr.camUp = glm::vec4(glm::vec3(u * t), 0);
+    fr.camForward = glm::vec4(glm::vec3(f), 0);
+    fr.viewport = glm::vec4(float(c.width), float(c.height), 1.0f / float(c.width), 1.0f / float(c.height));
+    uint32_t flags = 0;
+    if (taps.soft) flags |= RASTER_FLAG_SOFT;
+    if (!opt.shadows) flags |= RASTER_FLAG_NO_SHADOW;
+    if (!opt.specular) flags |= RASTER_FLAG_NO_SPECULAR;
+    // The ground's table (used where its draw says so) and where its records start.
+    const GroundLitTable& gt = groundTable;
+    fr.ground[0] = glm::vec4(glm::vec3(gt.tangent), float(groundRecordBase));
+    fr.ground[1] = glm::vec4(glm::vec3(gt.bitangent), 0);
+    fr.ground[2] = glm::vec4(glm::vec3(gt.normal), 0);
+    fr.ground[3] = glm::vec4(glm::vec3(gt.irradiance), 0);
+    std::copy_n(sunKernel.begin(), std::min(sunKernel.size(), std::size(fr.sunKernel)), fr.sunKernel);
+    // Split-sum weight t = clamp(2 - 4 alpha / spacing) (shade.frag): 1 while the lobe (about
+    // 2 alpha wide around the mirror direction) is at most half the lights' spacing, 0 from a
+    // lobe as wide as the spacing on.
+    fr.splitSum = glm::vec4(splitSumOn() ? float(prefilteredLevels - 1) : 0.0f, 4.0f,
+                            float(std::sqrt(4.0 * kPi / double(std::max<size_t>(lights.size(), 1)))), 2.0f);
+    // The concentrated part's maps, in a loop of their own. Hard pipeline: PCSS for them (the
+    // sun's edge is a penumbra a pixel or two wide that one hard tap renders as a step), with
+    // blocker-search taps of their own; the soft pipeline keeps its counts. Either way their
+    // filter is their kernel's RASTER_HI_POINTS points (shade.frag visibility; counts.z < 2
+    // there: one hard tap).
+    TapCounts tc = taps;
+    if (concentratedLoop) {
+        if (!taps.soft) {
+            tc.blocker = kConcentratedBlockerTaps;
+            tc.filter = kConcentratedFilterTaps;
+        }
+        fr.concentrated[0].x = uint32_t(concentratedMaps.size());
+        for (size_t i = 0; i < concentratedMaps.size(); ++i) fr.concentrated[(i + 1) / 4][int(i + 1) % 4] = concentratedMaps[i];
+    }
+    fr.counts = glm::uvec4(uint32_t(groups.size()), uint32_t(tc.blocker), uint32_t(tc.filter), flags);
+    // Blocker search / penumbra radius capped (pcssSearchCapTexels); slope bias 1 x the
+    // receiver slope (the 2x2 footprint).
+    fr.shadow = glm::vec4(float(shadowRes), float(pcssSearchCapTexels(shadowRes)), kSlopeBias, 1.0f / float(shadowRes));
+    // The sun maps, or where they did not fit the ordinary maps standing in (their records then
+    // name the ordinary layers).
+    const int sr = sunRes ? sunRes : shadowRes;
+    fr.sunShadow = glm::vec4(float(sr), float(pcssSearchCapTexels(sr)), 1.0f, 1.0f / float(sr));
+    // Vogel (sunflower) disks: point k of n at radius sqrt((k + 1/2) / n), angle k x golden angle.
+    auto vogel = [](int k, int n) {
+        const double radius = std::sqrt((k + 0.5) / n), angle = k * 2.39996322972865332;
+        return glm::vec2(float(radius * std::cos(angle)), float(radius * std::sin(angle)));
+    };
+    for (int k = 0; k < RASTER_MAX_TAPS; ++k) {
+        const glm::vec2 blocker = k < tc.blocker ? vogel(k, tc.blocker) : glm::vec2(0.0f);
+        const glm::vec2 filter = k < tc.filter ? vogel(k, tc.filter) : glm::vec2(0.0f);
+        fr.taps[k] = glm::vec4(blocker, filter);
+    }
+    return fr;
+}
+
+void RasterRenderer::Impl::recordShadingPass(VkCommandBuffer cmd, uint32_t mode) {
+    VkClearValue clears[3]{};
+    clears[0].color = {{0, 0, 0, 0}};
+    clears[1].depthStencil = {0.0f, 0};  // reversed Z: 0 is the far plane
+    const VkRect2D area{{0, 0}, {uint32_t(width), uint32_t(height)}};
+    VkRenderPassBeginInfo bi{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
+    bi.renderPass = pipes.mainPass;
+    bi.framebuffer = framebuffer;
+    bi.renderArea = area;
+    bi.clearValueCount = opt.samples > 1 ? 3 : 2;
+    bi.pClearValues = clears;
+    vkCmdBeginRenderPass(cmd, &bi, VK_SUBPASS_CONTENTS_INLINE);
+    const VkViewport vp{0, 0, float(width), float(height), 0, 1};
+    vkCmdSetViewport(cmd, 0, 1, &vp);
+    vkCmdSetScissor(cmd, 0, 1, &area);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipes.shadeLayout, 0, 1, &set, 0, nullptr);
+    const VkBuffer streams[2] = {positions->buffer, normals->buffer};
+    const VkDeviceSize offsets[2] = {0, 0};
+    vkCmdBindVertexBuffers(cmd, 0, 2, streams, offsets);
+    vkCmdBindIndexBuffer(cmd, indices->buffer, 0, VK_INDEX_TYPE_UINT32);
+    // Depth pre-pass: the nearest surface's depth, so the shading draws below run the light
+    // loop once per pixel (EQUAL test) instead of once per covering triangle.
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipes.prepass);
+    for (const Draw& d : draws) vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, 0, 0);
+    const bool single = lights.size() == groups.size();  // groups keep their lights in order
+    int bound = -1;
+    for (size_t i = 0; i < draws.size(); ++i) {
+        const Draw& d = draws[i];
+        const int ground = int(i) == groundDraw ? 1 : 0;
+        if (ground != bound) vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipes.shade[mode][single][ground]);
+        bound = ground;
+        vkCmdPushConstants(cmd, pipes.shadeLayout, VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(RasterMaterial), &d.material);
+        vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, 0, 0);
+    }
+    // Background last: the depth test drops it wherever geometry was drawn.
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipes.background);
+    vkCmdDraw(cmd, 3, 1, 0, 0);
+    vkCmdEndRenderPass(cmd);
+}
+
+
+// ----------------------------------------------------------------------------------------------
+
+RasterRenderer::RasterRenderer(Context& ctx, const RasterOptions& options) : impl_(std::make_unique<Impl>(ctx, options)) {
+    impl_->init();
+}
+
+RasterRenderer::~RasterRenderer() = default;
+
+void RasterRenderer::setScene(const Scene& scene) { impl_->uploadScene(scene); }
+
+void RasterRenderer::setEnvironment(const EnvMap& map) {
+    if (map.width <= 0 || map.height <= 0 || map.rgb.size() != map.pixelCount() * 3)
+        throw std::invalid_argument("environment map has no pixels");
+    impl_->envMap = map;
+    impl_->radiusCache.clear();
+    impl_->uploadEnvironment(map);
+    // The penumbra sizes come from the map's energy, and the shadow rectangles are padded by
+    // them (penumbraPad), so the maps are redrawn too (incremental mode: those whose pad moved).
+    impl_->lightsDirty = impl_->shadowDirty = true;
+}
+
+void RasterRenderer::setLights(const std::vector<Light>& lights) {
+    if (lights.empty()) throw std::invalid_argument("no lights to render with");
+    const uint32_t maxLayers = impl_->ctx.props.limits.maxImageArrayLayers;
+    if (lights.size() > maxLayers)
+        throw std::invalid_argument(std::to_string(lights.size()) + " lights exceed the device's " +
+                                    std::to_string(maxLayers) + " shadow map layers (maxImageArrayLayers)");
+    impl_->lights = lights;
+    impl_->shadowDirty = impl_->lightsDirty = true;
+}
+
+void RasterRenderer::setCamera(const Camera& camera) {
+    const uint32_t maxDim = impl_->ctx.props.limits.maxImageDimension2D;
+    if (camera.width <= 0 || camera.height <= 0 || uint32_t(camera.width) > maxDim || uint32_t(camera.height) > maxDim)
+        throw std::invalid_argument("image size " + std::to_string(camera.width) + "x" + std::to_string(camera.height) +
+                                    " is outside 1.." + std::to_string(maxDim));
+    impl_->camera = camera;
+    impl_->haveCamera = true;
+}
+
+void RasterRenderer::setSoftShadows(bool soft) { impl_->opt.softShadows = soft; }
+void RasterRenderer::setSplitSum(bool on) {
+    if (impl_->opt.splitSum == on) return;
+    impl_->opt.splitSum = on;
+    impl_->lightsDirty = true;  // the lights' L_hi shares (the shadow maps stay)
+    if (on && impl_->splitSumStale && impl_->envMap.width > 0) impl_->prepareSplitSum(impl_->envMap);
+}
+
+const std::vector<std::string>& RasterRenderer::notes() const { return impl_->notes; }
+
+RasterImage RasterRenderer::render() {
+    Impl& m = *impl_;
+    if (!m.haveScene || m.lights.empty() || !m.haveCamera)
+        throw std::logic_error("RasterRenderer::render needs a scene, lights and a camera");
+    // Shadow maps depend on the lights and the geometry only, never on the camera.
+    const bool rebuildNow = m.shadowDirty || !m.shadow;
+    if (m.lightsDirty || rebuildNow) m.groupLights();  // the shadow maps to draw
+    if (rebuildNow) m.prepareShadows();
+    if (m.lightsDirty || rebuildNow) m.uploadLights();
+    m.prepareTargets();
+    const TapCounts taps = m.tapCounts();
+    const bool loop = m.concentratedLoop;
+    // The concentrated loop's finer maps, drawn once per set of lights (and shadow pass).
+    const bool sunNow = loop && m.sunRes && !m.sunDrawn;
+    if (sunNow) m.prepareSunShadows(m.sunRes);
+    // The soft pipeline runs where there are shadows to soften.
+    const bool pcss = taps.soft && m.opt.shadows;
+    m.uploadMapLists(pcss, loop ? m.concentratedMaps : std::vector<uint32_t>{});
+    m.updateDescriptors();
+
+    const RasterFrame frame = m.frameConstants(taps);
+    uploadToBuffer(m.ctx, m.frameUbo.get(), &frame, sizeof frame);
+
+    VkCommandBuffer cmd = beginOneShot(m.ctx);
+    m.timer.reset(cmd);
+    if (rebuildNow || sunNow) {
+        m.timer.stamp(cmd, kTsShadow0, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT);
+        if (rebuildNow) m.recordShadowPass(cmd);
+        if (sunNow) m.recordSunPass(cmd);
+        m.timer.stamp(cmd, kTsShadow1, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT);
+    }
+    m.timer.stamp(cmd, kTsShade0, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT);
+    const uint32_t mode = pcss ? (loop ? kShadeSoftConcentrated : kShadeSoft)
+                          : loop ? kShadeHardConcentratedSoft
+                                 : kShadeHard;
+    m.setDiscTaps(loop);
+    m.recordShadingPass(cmd, mode);
+    m.timer.stamp(cmd, kTsShade1, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT);
+    const Image& result = m.opt.samples > 1 ? m.resolve.get() : m.color.get();
+    VkBufferImageCopy region{};
+    region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    region.imageExtent = {uint32_t(m.width), uint32_t(m.height), 1};
+    vkCmdCopyImageToBuffer(cmd, result.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, m.readback->buffer, 1, &region);
+    VkBufferMemoryBarrier hb{VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER};
+    hb.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+    hb.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+    hb.srcQueueFamilyIndex = hb.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    hb.buffer = m.readback->buffer;
+    hb.size = VK_WHOLE_SIZE;
+    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 0, nullptr, 1, &hb, 0, nullptr);
+    submitAndWait(m.ctx, cmd);
+
+    stats_.shadowRebuilt = rebuildNow;
+    stats_.shadowMapsDrawn = rebuildNow ? m.mapsDrawn : 0;
+    stats_.shadowMs = rebuildNow || sunNow ? m.timer.elapsedNs(kTsShadow0, kTsShadow1) * 1e-6 : 0.0;
+    stats_.sunMapsDrawn = sunNow ? m.sunMapsDrawn : 0;
+    stats_.sunResolution = loop && m.sunRes ? m.sunRes : 0;
+    stats_.shadingMs = m.timer.elapsedNs(kTsShade0, kTsShade1) * 1e-6;
+    stats_.shadowResolution = m.shadowRes;
+    stats_.shadowMaps = int(m.groups.size());
+    stats_.shadowLayers = int(m.shadow->desc.layers);
+    stats_.blockerTaps = taps.blocker;
+    stats_.filterTaps = taps.filter;
+    stats_.soft = taps.soft;
+    stats_.concentratedSoftMaps = mode == kShadeHardConcentratedSoft ? int(m.concentratedMaps.size()) : 0;
+    stats_.oneTapMaps = pcss ? m.oneTapListed : 0;
+    stats_.shadowBytes = size_t(m.shadow->allocSize) + (m.sunShadow ? size_t(m.sunShadow->allocSize) : 0);
+    stats_.groundLookups = m.groundTiles.lookups;
+    stats_.groundLit = m.groundTiles.lit;
+    stats_.groundSkipped = m.groundTiles.skipped;
+    stats_.groundTable = m.groundDraw >= 0 && m.draws[size_t(m.groundDraw)].material.maps.y == 2u;
+    if (rebuildNow) ++shadowPasses_;
+    m.shadowDirty = false;
+
+    RasterImage out;
+    out.rgb.width = m.width;
+    out.rgb.height = m.height;
+    out.rgb.source = "raster";
+    const size_t px = size_t(m.width) * size_t(m.height);
+    std::vector<float> rgba(px * 4);
+    readbackFromBuffer(m.ctx, m.readback.get(), rgba.data(), rgba.size() * sizeof(float));
+    out.rgb.rgb.resize(px * 3);
+    out.alpha.resize(px);
+    for (size_t k = 0; k < px; ++k) {
+        std::memcpy(&out.rgb.rgb[3 * k], &rgba[4 * k], 3 * sizeof(float));
+        out.alpha[k] = rgba[4 * k + 3];
+    }
+    return out;
+}
+
+}  // namespace envlight::gpu
