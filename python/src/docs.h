@@ -66,8 +66,11 @@ Args:
         float32 C-ordered arrays are copied in one block, others converted pixel by pixel
         into the core's float32 map: every layout gives the same lights.
     method: 'variance' (Viriyothai & Debevec 2009, default) or 'median' (Debevec 2005).
-    count: number of lights, >= 1. More than the map can yield gives as many as it yields
-        (one per pixel) with an EnvlightWarning.
+    count: number of lights (default 64), >= 1, any size of int up to 2^63 - 1. More than
+        the map can yield gives as many as it yields (one per pixel) with an EnvlightWarning.
+        A black map gives zero-power lights with an EnvlightWarning; above 4096 lights the
+        refit is skipped (its matrix grows as N^2), with an EnvlightWarning.
+        The defaults are the core pipeline's (core/lights/light_set.h), as the CLI's.
     split: 'greedy' (default: always split the leaf of largest cost; any count; the sets are
         nested, see LightSet.at_count) or 'dfs' (the papers' recursion; count a power of two).
     centroid: 'sphere' (default: energy-weighted mean direction, seam- and pole-safe) or
@@ -202,10 +205,12 @@ inline constexpr const char* kSave = R"(Write the set as one of the CLI's export
 
 Args:
     path: str or os.PathLike.
-    format: 'json', 'gltf' (KHR_lights_punctual), 'pbrt' (pbrt-v4 distant lights) or
-        'mitsuba' (Mitsuba 3 directional emitters); None: from the extension
-        (.json, .gltf, .pbrt, .xml).
-    lux_per_unit: glTF photometric scale (the CLI's --lux-per-unit).
+    format: 'json', 'gltf' (KHR_lights_punctual), 'pbrt' (pbrt-v4 distant lights),
+        'mitsuba' (Mitsuba 3 directional emitters) or 'usda' (USD DistantLights); None: from
+        the extension (.json, .gltf, .pbrt, .xml, .usda).
+    lux_per_unit: glTF and USD photometric scale (the CLI's --lux-per-unit).
+USD's inputs:angle is each light's energy radius, as the CLI writes it, for a set lights()
+made; a set from at_count(n) has no map to measure and writes each region's disk instead.
 Raises InputError if the file cannot be written, ValueError for an unknown format.
 )";
 

@@ -11,6 +11,7 @@
 
 #include "core/lights/cuts.h"
 #include "core/lights/export.h"
+#include "core/lights/light_set.h"
 #include "core/lights/lights.h"
 #include "core/lights/refit.h"
 

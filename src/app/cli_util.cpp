@@ -10,7 +10,6 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include "app/lightset.h"
 #include "core/io/file_read.h"
 #include "core/image/filmic.h"
 #include "core/io/envmap_io.h"
@@ -66,11 +65,6 @@ bool parseExposure(const std::string& s, double limit, double& ev) {
         throw std::invalid_argument("--exposure: '" + s + "' is not 'auto' or a number of EV stops in " + range);
     }
     return true;
-}
-
-bool scanSize(const std::string& s, int& w, int& h) {
-    char x = 0, extra = 0;
-    return std::sscanf(s.c_str(), "%d%c%d%c", &w, &x, &h, &extra) == 3 && x == 'x' && w > 0 && h > 0;
 }
 
 void checkImageExtension(const std::string& path) {

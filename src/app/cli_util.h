@@ -41,8 +41,6 @@ void checkLightCount(int count, Split split);
 // std::invalid_argument naming --exposure.
 bool parseExposure(const std::string& s, double limit, double& ev);
 
-// "WxH" with W, H positive integers and nothing after (the callers bound them and word the error).
-bool scanSize(const std::string& s, int& w, int& h);
 // -o of render and reference: .exr or .png, else std::invalid_argument (usage).
 void checkImageExtension(const std::string& path);
 // .exr: linear float RGBA (A = `alpha`, the geometry mask); .png: exposure (auto: the log-average

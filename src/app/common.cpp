@@ -1,6 +1,5 @@
 #include "app/common.h"
 
-#include "app/cli_util.h"  // scanSize
 
 #include <cstdio>
 #include <iostream>
@@ -10,6 +9,11 @@
 #include "gpu/lights/sat_gpu.h"
 
 namespace envlight::app {
+
+bool scanSize(const std::string& s, int& w, int& h) {
+    char x = 0, extra = 0;
+    return std::sscanf(s.c_str(), "%d%c%d%c", &w, &x, &h, &extra) == 3 && x == 'x' && w > 0 && h > 0;
+}
 
 static std::unique_ptr<gpu::Context> gContext;
 

@@ -28,6 +28,9 @@ enum Exit : int {
     kNoDisplay = 6,     // `view`: no display to open a window on (run it under xvfb-run)
 };
 
+// "WxH" with W, H positive integers and nothing after (the callers bound them and word the error).
+bool scanSize(const std::string& s, int& w, int& h);
+
 // `view` found no display (no DISPLAY / WAYLAND_DISPLAY, or it cannot be opened): exit 6.
 struct NoDisplay : std::runtime_error {
     using std::runtime_error::runtime_error;

@@ -72,18 +72,11 @@ int main(int argc, char** argv) {
                    "Refuse maps with more pixels than this, before reading them (default 2^28 = 16384 x 16384)")
         ->check(CLI::Range(int64_t(1), int64_t(1) << 34));
     int exitCode = kOk;
-    addInfoCommand(app, g, exitCode);
-    addDevicesCommand(app, g, exitCode);
-    addBenchCommand(app, g, exitCode);
-    addCompareCommand(app, g, exitCode);
-    addReferenceCommand(app, g, exitCode);
-    addBenchRenderCommand(app, g, exitCode);
-    addBenchRefitCommand(app, g, exitCode);
-    addBenchIrradianceCommand(app, g, exitCode);
-    addLightsCommand(app, g, exitCode);
-    addRenderCommand(app, g, exitCode);
-    addConvertCommand(app, g, exitCode);
-    addViewCommand(app, g, exitCode);
+    // In this order in --help.
+    for (auto add : {addInfoCommand, addDevicesCommand, addBenchCommand, addCompareCommand, addReferenceCommand,
+                     addBenchRenderCommand, addBenchRefitCommand, addBenchIrradianceCommand, addLightsCommand,
+                     addRenderCommand, addConvertCommand, addViewCommand})
+        add(app, g, exitCode);
     app.footer(
         "With no subcommand, runs the main job on the built-in sky.\n"
         "Exit codes: 0 ok, 1 bad input or output, 2 usage, 3 no Vulkan, 4 Vulkan error, 5 internal error, "

@@ -65,13 +65,13 @@ DisplayToneMap::DisplayToneMap(double exposureEv, ToneCurve curve)
         std::memcpy(&last, &u1, 4);
         if (std::isnan(first)) break;  // 0x7FC0... and above: NaN -> 0 (already)
         if (std::isnan(last)) last = std::numeric_limits<float>::infinity();
-        const int a = search(first, 0), z = search(last, 0);
+        const int a = levelFrom(first, 0), z = levelFrom(last, 0);
         table_[b] = uint16_t(a == z ? a : 256 + a);
     }
     // Negative values (sign bit) and negative NaNs stay 0.
 }
 
-uint8_t DisplayToneMap::search(float v, int from) const {
+uint8_t DisplayToneMap::levelFrom(float v, int from) const {
     // Number of thresholds <= v among levels 1..255, starting at level `from` (known <= level).
     if (std::isnan(v)) return 0;
     const double x = double(v);

@@ -36,7 +36,7 @@ public:
         const uint32_t bucket = bitsOf(linear) >> 16;
         const uint16_t e = table_[bucket];
         if (e < 256) return uint8_t(e);
-        return search(linear, e - 256);  // straddling bucket: levels e-256 or above
+        return levelFrom(linear, e - 256);  // straddling bucket: levels e-256 or above
     }
     // The exact function the table encodes, in double; the definition the tests check against.
     static uint8_t reference(double linear, double exposureEv, ToneCurve curve);
@@ -49,7 +49,7 @@ public:
 
 private:
     static uint32_t bitsOf(float f);
-    uint8_t search(float v, int from) const;
+    uint8_t levelFrom(float v, int from) const;
     double ev_;
     ToneCurve curve_;
     std::array<double, 256> threshold_{};  // threshold_[k]: smallest input of level >= k (k >= 1)

@@ -18,6 +18,14 @@ bool sameLights(const std::vector<Light>& a, const std::vector<Light>& b) {
     return true;
 }
 
+// A map and its generator on the CPU tables.
+struct Sky {
+    explicit Sky(int w, int h) : map(makeDefaultSky(w, h)) {}
+    EnvMap map;
+    CpuTableBuilder cpu{"test"};
+    LightGenerator gen{map, Weighting::Exact, cpu};
+};
+
 bool mentions(const std::vector<std::string>& lines, const std::string& what) {
     for (const std::string& l : lines)
         if (l.find(what) != std::string::npos) return true;
@@ -27,15 +35,13 @@ bool mentions(const std::vector<std::string>& lines, const std::string& what) {
 // The pipeline is partitionMap -> computeLights -> refit, nothing else: the same steps by hand
 // give the same lights bit for bit, and the refit's input is kept.
 TEST(LightSet, generateIsTheCutsThenTheLightsThenTheRefit) {
-    const EnvMap sky = makeDefaultSky(128, 64);
-    CpuTableBuilder cpu("test");
-    LightGenerator gen(sky, Weighting::Exact, cpu);
+    Sky s(128, 64);
     LightSetOptions o;
     o.count = 24;
-    const LightSet ls = gen.generate(o);
+    const LightSet ls = s.gen.generate(o);
     EXPECT_TRUE(ls.warnings.empty());
     ASSERT_TRUE(ls.refitted);
-    const SummedAreaTable sat = buildSatFast(sky, kAllChannels, Weighting::Exact);
+    const SummedAreaTable sat = buildSatFast(s.map, kAllChannels, Weighting::Exact);
     PartitionOptions po;
     po.method = o.method;
     po.split = o.split;
@@ -44,44 +50,40 @@ TEST(LightSet, generateIsTheCutsThenTheLightsThenTheRefit) {
     const std::vector<Light> papers = computeLights(sat, p.leaves, o.centroid);
     EXPECT_TRUE(sameLights(ls.unrefit, papers));
     RefitOptions ro;
-    EXPECT_TRUE(sameLights(ls.lights, IrradianceRefit(sky, ro).apply(papers)));
-    EXPECT_NE(gen.satHow().find("(test)"), std::string::npos);
-    EXPECT_FALSE(gen.gpuCuts());
+    EXPECT_TRUE(sameLights(ls.lights, IrradianceRefit(s.map, ro).apply(papers)));
+    EXPECT_NE(s.gen.satHow().find("(test)"), std::string::npos);
+    EXPECT_FALSE(s.gen.gpuCuts());
 }
 
 // A greedy set is nested: the first n leaves of one large run, through lightsOf, are the set a
 // run of count n gives, refit included (the viewer's slider and Python's at_count rely on it).
 TEST(LightSet, lightsOfANestedPrefixEqualGeneratingThatCount) {
-    const EnvMap sky = makeDefaultSky(128, 64);
-    CpuTableBuilder cpu;
-    LightGenerator gen(sky, Weighting::Exact, cpu);
+    Sky s(128, 64);
     LightSetOptions big;
     big.count = 64;
-    const Partition p = gen.generate(big).partition;
+    const Partition p = s.gen.generate(big).partition;
     for (int n : {1, 7, 32}) {
         LightSetOptions o;
         o.count = n;
-        EXPECT_TRUE(sameLights(gen.lightsOf(p.leavesAtCount(n), o.centroid, o.refit), gen.generate(o).lights)) << n;
+        EXPECT_TRUE(sameLights(s.gen.lightsOf(p.leavesAtCount(n), o.centroid, o.refit), s.gen.generate(o).lights)) << n;
     }
 }
 
 // Counts beyond the pixels are capped before anything is sized by them, with the line a user
 // sees; the dfs split is capped to a power of two. Not an error, not an allocation of 10^9.
 TEST(LightSet, countsBeyondThePixelsAreCappedWithAWarning) {
-    const EnvMap sky = makeDefaultSky(16, 8);
-    CpuTableBuilder cpu;
-    LightGenerator gen(sky, Weighting::Exact, cpu);
+    Sky s(16, 8);
     for (int64_t count : {int64_t(129), int64_t(1000000000), int64_t(1) << 40}) {
         LightSetOptions o;
         o.count = count;
-        const LightSet ls = gen.generate(o);
+        const LightSet ls = s.gen.generate(o);
         EXPECT_EQ(ls.lights.size(), 128u);
         EXPECT_TRUE(mentions(ls.warnings, "requested " + std::to_string(count) + " lights, the map yields at most 128"));
     }
     LightSetOptions dfs;
     dfs.split = Split::Dfs;
     dfs.count = int64_t(1) << 40;
-    const LightSet d = gen.generate(dfs);
+    const LightSet d = s.gen.generate(dfs);
     EXPECT_LE(d.lights.size(), 128u);
     EXPECT_TRUE(mentions(d.warnings, "requested 1099511627776 lights, the dfs split yields " +
                                          std::to_string(d.lights.size())));
@@ -96,14 +98,12 @@ TEST(LightSet, badCountsAreRefusedInOneLine) {
     EXPECT_NE(lightSetProblem(o).find("6 is not a power of two (use 4 or 8"), std::string::npos);
     o.count = 8;
     EXPECT_EQ(lightSetProblem(o), "");
-    const EnvMap sky = makeDefaultSky(16, 8);
-    CpuTableBuilder cpu;
-    LightGenerator gen(sky, Weighting::Exact, cpu);
+    Sky s(16, 8);
     o.count = 6;
-    EXPECT_THROW(gen.generate(o), std::invalid_argument);
+    EXPECT_THROW(s.gen.generate(o), std::invalid_argument);
 }
 
-// A black map still tiles into lights (of zero power) but says so; a lit one says nothing.
+// A black map still tiles into lights (of zero power) but says so (a lit one says nothing: above).
 TEST(LightSet, aBlackMapWarnsThatEveryLightHasZeroPower) {
     EnvMap black;
     black.width = 32, black.height = 16;
@@ -120,28 +120,24 @@ TEST(LightSet, aBlackMapWarnsThatEveryLightHasZeroPower) {
 
 // Above kMaxRefitLights the refit's N^2 matrix is not built: the papers' lights, with a warning.
 TEST(LightSet, theRefitIsSkippedAboveItsLimitWithAWarning) {
-    const EnvMap sky = makeDefaultSky(128, 64);  // 8192 pixels
-    CpuTableBuilder cpu;
-    LightGenerator gen(sky, Weighting::Exact, cpu);
+    Sky s(128, 64);  // 8192 pixels
     LightSetOptions o;
     o.count = kMaxRefitLights + 1;
-    const LightSet ls = gen.generate(o);
+    const LightSet ls = s.gen.generate(o);
     EXPECT_FALSE(ls.refitted);
     EXPECT_TRUE(mentions(ls.warnings, "the refit is skipped above " + std::to_string(kMaxRefitLights) + " lights"));
     o.refit = Refit::None;
-    EXPECT_TRUE(sameLights(ls.lights, gen.generate(o).lights));
+    EXPECT_TRUE(sameLights(ls.lights, s.gen.generate(o).lights));
 }
 
 TEST(LightSet, angularRadiiAreEachLightsEnergyRadiusWhenAskedFor) {
-    const EnvMap sky = makeDefaultSky(128, 64);
-    CpuTableBuilder cpu;
-    LightGenerator gen(sky, Weighting::Exact, cpu);
+    Sky s(128, 64);
     LightSetOptions o;
     o.count = 16;
-    EXPECT_TRUE(gen.generate(o).angularRadii.empty());
+    EXPECT_TRUE(s.gen.generate(o).angularRadii.empty());
     o.angularRadii = true;
-    const LightSet ls = gen.generate(o);
-    EXPECT_EQ(ls.angularRadii, energyAngularRadii(sky, ls.lights));
+    const LightSet ls = s.gen.generate(o);
+    EXPECT_EQ(ls.angularRadii, energyAngularRadii(s.map, ls.lights));
 }
 
 }  // namespace

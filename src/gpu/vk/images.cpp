@@ -102,11 +102,7 @@ Image createImage(Context& ctx, const ImageDesc& desc) {
 void destroyImage(Context& ctx, Image& img) {
     if (img.view) vkDestroyImageView(ctx.device, img.view, nullptr);
     if (img.image) vkDestroyImage(ctx.device, img.image, nullptr);
-    if (img.memory) {
-        vkFreeMemory(ctx.device, img.memory, nullptr);
-        std::lock_guard<std::mutex> lock(ctx.heapMutex);
-        ctx.heapUsed[img.heap] -= img.allocSize;
-    }
+    freeDeviceMemory(ctx, img.memory, img.heap, img.allocSize);
     img = Image{};
 }
 

@@ -142,12 +142,15 @@ Buffer createTexelBuffer(Context& ctx, VkDeviceSize size, VkFormat format, VkBuf
 void destroyBuffer(Context& ctx, Buffer& b) {
     if (b.view) vkDestroyBufferView(ctx.device, b.view, nullptr);
     if (b.buffer) vkDestroyBuffer(ctx.device, b.buffer, nullptr);
-    if (b.memory) {
-        vkFreeMemory(ctx.device, b.memory, nullptr);
-        std::lock_guard<std::mutex> lock(ctx.heapMutex);
-        ctx.heapUsed[b.heap] -= std::min(ctx.heapUsed[b.heap], b.allocSize);
-    }
+    freeDeviceMemory(ctx, b.memory, b.heap, b.allocSize);
     b = Buffer{};
+}
+
+void freeDeviceMemory(Context& ctx, VkDeviceMemory memory, uint32_t heap, VkDeviceSize size) {
+    if (!memory) return;
+    vkFreeMemory(ctx.device, memory, nullptr);
+    std::lock_guard<std::mutex> lock(ctx.heapMutex);
+    ctx.heapUsed[heap] -= std::min(ctx.heapUsed[heap], size);
 }
 
 static constexpr VkDeviceSize kStagingChunk = 64ull << 20;

@@ -30,6 +30,9 @@ struct Buffer {
 // budget (heapBudgetFraction of the heap size) or maxMemoryAllocationSize.
 Buffer createBuffer(Context& ctx, VkDeviceSize size, VkBufferUsageFlags usage, MemoryUse use);
 void destroyBuffer(Context& ctx, Buffer& b);
+// Frees `memory` (if any) and gives its `size` back to heap `heap`'s budget: buffers' and
+// images' memory alike.
+void freeDeviceMemory(Context& ctx, VkDeviceMemory memory, uint32_t heap, VkDeviceSize size);
 
 // A buffer that shaders read as one uniform texel buffer of `format` (32-bit unsigned, 1 or 4
 // channels: texelBytes):
