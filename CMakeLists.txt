@@ -190,6 +190,9 @@ ${ENVLIGHT_EMBED}}
   file(GLOB_RECURSE ENVLIGHT_GPU_TESTS CONFIGURE_DEPENDS src/gpu/*_test.cpp)
   file(GLOB ENVLIGHT_APP_TESTS CONFIGURE_DEPENDS src/app/*_test.cpp src/app/view/*_test.cpp)
   list(APPEND ENVLIGHT_TEST_SOURCES ${ENVLIGHT_GPU_TESTS} ${ENVLIGHT_APP_TESTS})
+  # The CLI's sources go into the envlight binary only; the bench render report's plain
+  # functions are unit-tested (src/app/bench_render_report_test.cpp), so the tests compile them too.
+  list(APPEND ENVLIGHT_TEST_SOURCES src/app/bench_render_report.cpp)
 endif()
 
 # ---------------------------------------------------------------------------------------------

@@ -14,9 +14,10 @@
 // spp^-k, k = 1/2 for independent samples, a little more for stratified ones, so over one
 // doubling a power law fits) and the time linearly in spp (each sample costs the same).
 //
-// Outputs in --out-dir: bench_render.md (tables), bench_render.csv (one row per render),
-// contact_<scene>.png (rows median / variance / Monte Carlo, columns N, last column the
-// reference; one exposure for the whole sheet) and reference_<scene>.exr.
+// Outputs in --out-dir: bench_render.md (tables), bench_render.csv (one row per render), both
+// made by bench_render_report.cpp; contact_<scene>.png (rows median / variance / Monte Carlo,
+// columns N, last column the reference; one exposure for the whole sheet) and
+// reference_<scene>.exr.
 //
 // Timing: raster times are the minimum over --repeat renders (GPU timestamps for the passes,
 // wall for the whole render() including the read-back); each repeat re-uploads the lights so
@@ -32,8 +33,9 @@
 #include <filesystem>
 #include <limits>
 #include <map>
-#include <sstream>
+#include <tuple>
 
+#include "app/bench_render_report.h"
 #include "app/camera_options.h"
 #include "app/cli_util.h"
 #include "app/commands.h"
@@ -52,6 +54,7 @@ namespace envlight::app {
 namespace {
 
 namespace fs = std::filesystem;
+using namespace bench_render;
 
 struct BenchRenderOptions {
     std::string map = "builtin:sky";
@@ -77,28 +80,6 @@ std::vector<std::string> specularModes(const BenchRenderOptions& o) {
     return {o.specular};
 }
 
-// Monte Carlo's time to reach one raster row's error under one metric.
-struct Match {
-    double spp = 0, mcMs = 0;  // interpolated between the ladder's rungs (see the top)
-    bool reached = false;      // false: not within the ladder's cap; spp, mcMs are the cap's
-    bool belowFirst = false;   // already 1 spp is below the target: mcMs is an upper bound
-};
-
-struct Row {
-    std::string scene, method;
-    std::string specular;  // raster rows: split-sum or lights (gpu::RasterOptions::splitSum)
-    int n = 0;
-    double lightsMs = 0;  // cuts + lights (the SAT is per map, reported once)
-    double shadowMs = 0, shadingMs = 0, renderMs = 0;
-    ImageMetrics err, errTrim;  // all geometry pixels; without the reference's brightest 0.1 %
-    int64_t uncovered = 0;      // raster rows: the reference's geometry pixels the raster leaves
-                                // uncovered (coverage ties), out of err and errTrim
-    int shadowRes = 0;
-    Match match, matchTrim;     // raster rows only
-    double speedup() const { return match.mcMs / renderMs; }
-    double speedupTrim() const { return matchTrim.mcMs / renderMs; }
-};
-
 constexpr double kTrimFraction = 0.001;
 
 std::string sceneLabel(const std::string& s) {
@@ -113,12 +94,6 @@ std::vector<uint8_t> maskOf(const std::vector<float>& alpha) {
     return m;
 }
 
-std::string fmt(const char* f, double x) {
-    char b[64];
-    std::snprintf(b, sizeof b, f, x);
-    return b;
-}
-
 std::string referencePath(const BenchRenderOptions& o, const std::string& label) {
     return (fs::path(o.outDir) / ("reference_" + label + ".exr")).string();
 }
@@ -130,9 +105,8 @@ std::string mdPath(const BenchRenderOptions& o) { return (fs::path(o.outDir) / "
 
 class BenchScene {
 public:
-    BenchScene(const BenchRenderOptions& o, const std::string& sceneArg, const LoadedMap& lm, LightGenerator& gen,
-               GlobalOptions& g)
-        : o_(o), label_(sceneLabel(sceneArg)), map_(lm.map), gen_(gen), g_(g), scene_(loadSceneArg(sceneArg)) {
+    BenchScene(const BenchRenderOptions& o, const std::string& sceneArg, const LoadedMap& lm, LightGenerator& gen)
+        : o_(o), label_(sceneLabel(sceneArg)), map_(lm.map), gen_(gen), scene_(loadSceneArg(sceneArg)) {
         CameraArgs ca;
         ca.size = o.size;
         camera_ = resolveCamera(ca, scene_);
@@ -181,7 +155,7 @@ public:
                 std::vector<gpu::RasterImage> img(modes.size());
                 for (size_t j = 0; j < modes.size(); ++j) {
                     row[j].scene = label_;
-                    row[j].method = m == Method::MedianCut ? "median cut" : "variance";
+                    row[j].kind = m == Method::MedianCut ? RowKind::MedianCut : RowKind::Variance;
                     row[j].specular = modes[j];
                     row[j].n = int(ls.lights.size());
                     row[j].lightsMs = ls.cutsMs + ls.lightsMs;
@@ -204,10 +178,10 @@ public:
                     row[j].err = compareImages(ref_.rgb, img[j].rgb, withTestCoverage(mask_, img[j].alpha, &row[j].uncovered));
                     row[j].errTrim = compareImages(ref_.rgb, img[j].rgb, withTestCoverage(maskTrim_, img[j].alpha));
                     std::fprintf(stderr, "bench render: %s: %s %d lights (%s specular): %.1f ms, relRMSE %.4f (%.4f trimmed)\n",
-                                 label_.c_str(), row[j].method.c_str(), row[j].n, modes[j].c_str(), row[j].renderMs,
+                                 label_.c_str(), rowKindName(row[j].kind), row[j].n, modes[j].c_str(), row[j].renderMs,
                                  row[j].err.relRmse, row[j].errTrim.relRmse);
                     byMode[j].push_back(row[j]);
-                    tiles_[{row[j].method + ", " + modes[j], n}] = std::move(img[j].rgb);
+                    tiles_[{row[j].kind, modes[j], n}] = std::move(img[j].rgb);
                 }
             }
         }
@@ -229,7 +203,7 @@ public:
         const ReferenceImage img = mc_->render(camera_, ro);
         mcCache_[spp] = {compareImages(ref_.rgb, img.rgb, mask_), compareImages(ref_.rgb, img.rgb, maskTrim_),
                          img.seconds * 1e3};
-        if (keepImage) tiles_[{"Monte Carlo", n}] = img.rgb;
+        if (keepImage) tiles_[{RowKind::MonteCarlo, "", n}] = img.rgb;
         return mcCache_[spp];
     }
 
@@ -238,7 +212,7 @@ public:
             const McResult& mc = mcAt(n, true, n);
             Row row;
             row.scene = label_;
-            row.method = "Monte Carlo";
+            row.kind = RowKind::MonteCarlo;
             row.n = n;
             row.renderMs = mc.ms;
             row.err = mc.err;
@@ -255,58 +229,34 @@ public:
         const int cap = std::min(o_.maxSpp, o_.refSpp);
         double minErr = INFINITY, minTrim = INFINITY;
         for (const Row& r : rows)
-            if (r.method != "Monte Carlo") minErr = std::min(minErr, r.err.relRmse), minTrim = std::min(minTrim, r.errTrim.relRmse);
-        std::vector<int> ladder;
+            if (r.raster()) minErr = std::min(minErr, r.err.relRmse), minTrim = std::min(minTrim, r.errTrim.relRmse);
+        std::vector<Rung> ladder, ladderTrim;
         for (int spp = 1;; spp = std::min(2 * spp, cap)) {
-            ladder.push_back(spp);
             const McResult& m = mcAt(spp);
+            ladder.push_back({spp, m.err.relRmse, m.ms});
+            ladderTrim.push_back({spp, m.errTrim.relRmse, m.ms});
             if ((m.err.relRmse <= minErr && m.errTrim.relRmse <= minTrim) || spp >= cap) break;
         }
         for (Row& r : rows) {
-            if (r.method == "Monte Carlo") continue;
-            r.match = matchOf(ladder, r.err.relRmse, false);
-            r.matchTrim = matchOf(ladder, r.errTrim.relRmse, true);
+            if (!r.raster()) continue;
+            r.match = matchOf(ladder, r.err.relRmse);
+            r.matchTrim = matchOf(ladderTrim, r.errTrim.relRmse);
             std::fprintf(stderr, "bench render: %s: %s-%d (%s): Monte Carlo reaches relRMSE %.4f at %.0f spp (%.2fx), "
-                         "trimmed %.4f at %.0f spp (%.2fx)\n", label_.c_str(), r.method.c_str(), r.n, r.specular.c_str(), r.err.relRmse,
+                         "trimmed %.4f at %.0f spp (%.2fx)\n", label_.c_str(), rowKindName(r.kind), r.n, r.specular.c_str(), r.err.relRmse,
                          r.match.spp, r.speedup(), r.errTrim.relRmse, r.matchTrim.spp, r.speedupTrim());
         }
     }
 
-    Match matchOf(const std::vector<int>& ladder, double target, bool trimmed) {
-        auto errAt = [&](int spp) { return trimmed ? mcAt(spp).errTrim.relRmse : mcAt(spp).err.relRmse; };
-        Match m;
-        size_t k = 0;
-        while (k < ladder.size() && errAt(ladder[k]) > target) ++k;
-        if (k == ladder.size()) {
-            m.spp = ladder.back();
-            m.mcMs = mcAt(ladder.back()).ms;
-            return m;
-        }
-        m.reached = true;
-        if (k == 0) {
-            m.belowFirst = true;
-            m.spp = ladder[0];
-            m.mcMs = mcAt(ladder[0]).ms;
-            return m;
-        }
-        const double lo = ladder[k - 1], hi = ladder[k], eLo = errAt(ladder[k - 1]), eHi = errAt(ladder[k]);
-        const double t = eLo > eHi ? std::log(eLo / target) / std::log(eLo / eHi) : 1.0;  // in (0, 1]
-        m.spp = lo * std::pow(hi / lo, std::clamp(t, 0.0, 1.0));
-        const double msLo = mcAt(ladder[k - 1]).ms, msHi = mcAt(ladder[k]).ms;
-        m.mcMs = msLo + (msHi - msLo) * (m.spp - lo) / (hi - lo);
-        return m;
-    }
-
     void writeContactSheet() const {
         std::vector<std::vector<const EnvMap*>> grid;
-        std::vector<std::string> kinds;
+        std::vector<std::pair<RowKind, std::string>> kinds;  // with the specular setting
         for (const std::string& spec : specularModes(o_))
-            for (const char* method : {"median cut", "variance"}) kinds.push_back(std::string(method) + ", " + spec);
-        kinds.push_back("Monte Carlo");
-        for (const std::string& kind : kinds) {
+            for (RowKind kind : {RowKind::MedianCut, RowKind::Variance}) kinds.push_back({kind, spec});
+        kinds.push_back({RowKind::MonteCarlo, ""});
+        for (const auto& [kind, spec] : kinds) {
             std::vector<const EnvMap*> row;
             for (int n : o_.counts) {
-                auto it = tiles_.find({kind, n});
+                auto it = tiles_.find({kind, spec, n});
                 row.push_back(it == tiles_.end() ? nullptr : &it->second);
             }
             row.push_back(grid.empty() ? &ref_.rgb : nullptr);
@@ -329,7 +279,6 @@ private:
     std::string label_;
     const EnvMap& map_;
     LightGenerator& gen_;
-    GlobalOptions& g_;
     Scene scene_;
     Camera camera_;
     Estimator estimator_ = Estimator::Mis;
@@ -338,7 +287,7 @@ private:
     std::vector<uint8_t> mask_, maskTrim_;
     double refMs_ = 0, refNoise_ = 0;
     std::map<int, McResult> mcCache_;
-    std::map<std::pair<std::string, int>, EnvMap> tiles_;
+    std::map<std::tuple<RowKind, std::string, int>, EnvMap> tiles_;  // kind, specular ("" for Monte Carlo), N
 };
 
 int runBenchRender(const BenchRenderOptions& o, GlobalOptions& g) {
@@ -363,7 +312,7 @@ int runBenchRender(const BenchRenderOptions& o, GlobalOptions& g) {
     std::vector<std::unique_ptr<BenchScene>> scenes;
     std::vector<std::string> inputs{o.map}, outputs{csvPath(o), mdPath(o)};
     for (const std::string& s : o.scenes) {
-        scenes.push_back(std::make_unique<BenchScene>(o, s, lm, gen, g));
+        scenes.push_back(std::make_unique<BenchScene>(o, s, lm, gen));
         for (const std::string& in : sceneInputs(s, &scenes.back()->scene())) inputs.push_back(in);
         outputs.push_back(referencePath(o, scenes.back()->label()));
         outputs.push_back(contactPath(o, scenes.back()->label()));
@@ -377,77 +326,31 @@ int runBenchRender(const BenchRenderOptions& o, GlobalOptions& g) {
         b->writeContactSheet();
     }
 
-    // CSV: one row per render; the Monte Carlo match columns are empty on Monte Carlo rows.
-    std::ostringstream csv;
-    csv << "scene,method,specular,n,lights_ms,shadow_pass_ms,shading_pass_ms,render_ms,relrmse,relrmse_trimmed,relmse,psnr,"
-           "bias,shadow_res,mc_spp,mc_ms,speedup,mc_spp_trimmed,mc_ms_trimmed,speedup_trimmed,uncovered_px\n";
-    for (const auto& s : scenes)
-        for (const Row& r : s->rows) {
-            csv << r.scene << "," << r.method << "," << r.specular << "," << r.n << "," << r.lightsMs << "," << r.shadowMs << ","
-                << r.shadingMs << "," << r.renderMs << "," << r.err.relRmse << "," << r.errTrim.relRmse << ","
-                << r.err.relMse << "," << r.err.psnr << "," << r.err.bias << "," << r.shadowRes;
-            if (r.method == "Monte Carlo")
-                csv << ",,,,,,,\n";
-            else
-                csv << "," << r.match.spp << "," << r.match.mcMs << "," << r.speedup() << "," << r.matchTrim.spp << ","
-                    << r.matchTrim.mcMs << "," << r.speedupTrim() << "," << r.uncovered << "\n";
-        }
-    writeOutputFile(csvPath(o), csv.str());
+    std::vector<SceneReport> reports;
+    for (const auto& s : scenes) reports.push_back({s->label(), s->scene().triangleCount(), s->refMs(), s->refNoise(), s->rows});
+    writeOutputFile(csvPath(o), csvReport(reports));
 
-    // Markdown: per scene, the raster rows with their speedups, then the Monte Carlo rows.
-    auto speedup = [&o](const Match& m, double x) {
-        if (o.noSearch) return std::string("-");
-        const std::string v = fmt("%.2f", x) + "x";
-        return !m.reached ? "> " + v : m.belowFirst ? "< " + v : v;
-    };
-    std::ostringstream md;
-    md << "# envlight bench render\n\n";
-    md << "Map `" << lm.map.source << "` (" << lm.map.width << "x" << lm.map.height << "), image " << w << "x" << h
-       << ", raster on " << device << " (" << (ro.softShadows ? "soft" : "hard") << " shadows, minimum of "
-       << o.repeat << " renders), Monte Carlo on the CPU ("
-       << estimatorName(o.estimator == "light" ? Estimator::Light : Estimator::Mis)
-       << ", stratified). Error: relRMSE = sqrt(sum (t-r)^2 / sum r^2) over the geometry pixels against a "
-       << o.refSpp << "-spp Monte Carlo reference (`envlight compare --mask geometry`); trimmed: the same without "
-          "the reference's brightest 0.1 % of those pixels (so that one glint cannot decide). Raster rows "
-          "leave out the reference's geometry pixels the raster does not cover (uncovered px: coverage ties, pixel "
-          "centres within the rasterizer's sub-pixel snapping of an edge, where floor meets background). Speedup: Monte "
-          "Carlo's time to reach the row's error (spp interpolated between the 1, 2, 4, ... spp renders, "
-          "log-log) over the raster's time; > marks a Monte Carlo that stayed above the error up to "
-          "--ref-spp. Light generation: SAT "
-       << fmt("%.1f", gen.satMs()) << " ms (" << gen.satHow() << "), cuts " << gen.cutsHow()
-       << ". Specular: split-sum = the lights' GGX lobes for the map's concentrated part (sun, lamps) and a "
-          "GGX-prefiltered map with a BRDF table for the rest (`--specular split-sum`, the renderer's default); "
-          "lights = every light's GGX lobe (`--specular lights`, the report's method).\n\n";
-    for (const auto& s : scenes) {
-        md << "## Scene " << s->label() << " (" << s->scene().triangleCount() << " triangles)\n\n";
-        md << "Reference: " << fmt("%.1f", s->refMs() / 1e3) << " s, its own estimated relRMSE "
-           << fmt("%.2g", s->refNoise()) << ".\n\n";
-        md << "| method | specular | N | raster ms (shadow + shading) | relRMSE | MC spp | speedup | relRMSE trimmed | "
-              "MC spp | speedup trimmed | uncovered px |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
-        for (const Row& r : s->rows) {
-            if (r.method == "Monte Carlo") continue;
-            md << "| " << r.method << " | " << r.specular << " | " << r.n << " | " << fmt("%.1f", r.renderMs) << " (" << fmt("%.1f", r.shadowMs)
-               << " + " << fmt("%.1f", r.shadingMs) << ") | " << fmt("%.4f", r.err.relRmse) << " | "
-               << (o.noSearch ? "-" : fmt("%.0f", r.match.spp)) << " | **" << speedup(r.match, r.speedup()) << "** | "
-               << fmt("%.4f", r.errTrim.relRmse) << " | " << (o.noSearch ? "-" : fmt("%.0f", r.matchTrim.spp)) << " | **"
-               << speedup(r.matchTrim, r.speedupTrim()) << "** | " << r.uncovered << " |\n";
-        }
-        md << "\n| Monte Carlo spp | ms | relRMSE | relRMSE trimmed | relMSE |\n|---|---|---|---|---|\n";
-        for (const Row& r : s->rows)
-            if (r.method == "Monte Carlo")
-                md << "| " << r.n << " | " << fmt("%.1f", r.renderMs) << " | " << fmt("%.4f", r.err.relRmse) << " | "
-                   << fmt("%.4f", r.errTrim.relRmse) << " | " << fmt("%.2e", r.err.relMse) << " |\n";
-        if (o.noSearch) md << "\n(--no-search: no speedups measured.)\n";
-        md << "\n![contact sheet](contact_" << s->label()
-           << ".png)\n\nContact sheet rows: median cut, variance";
-        if (specularModes(o).size() > 1) md << " with split-sum specular, then both with the lights' specular";
-        else md << " (" << o.specular << " specular)";
-        md << ", Monte Carlo; columns: N = ";
-        for (size_t i = 0; i < o.counts.size(); ++i) md << (i ? ", " : "") << o.counts[i];
-        md << "; last column: the reference. One exposure for all tiles.\n\n";
-    }
-    writeOutputFile(mdPath(o), md.str());
-    std::printf("%s", md.str().c_str());
+    ReportSetup setup;
+    setup.mapSource = lm.map.source;
+    setup.mapWidth = lm.map.width;
+    setup.mapHeight = lm.map.height;
+    setup.width = w;
+    setup.height = h;
+    setup.device = device;
+    setup.softShadows = ro.softShadows;
+    setup.repeat = o.repeat;
+    setup.estimator = estimatorName(o.estimator == "light" ? Estimator::Light : Estimator::Mis);
+    setup.refSpp = o.refSpp;
+    setup.satMs = gen.satMs();
+    setup.satHow = gen.satHow();
+    setup.cutsHow = gen.cutsHow();
+    setup.noSearch = o.noSearch;
+    setup.specular = o.specular;
+    setup.specularModes = specularModes(o);
+    setup.counts = o.counts;
+    const std::string md = markdownReport(setup, reports);
+    writeOutputFile(mdPath(o), md);
+    std::printf("%s", md.c_str());
     std::printf("wrote %s/bench_render.md, bench_render.csv, contact_*.png, reference_*.exr\n", printable(o.outDir).c_str());
     return kOk;
 }
