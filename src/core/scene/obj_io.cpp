@@ -215,49 +215,50 @@ void triangulatePolygon(size_t n, const glm::vec3* corner, Emit emit) {
     for (size_t i = 1; i + 1 < n; ++i) emit(0, i, i + 1);
 }
 
-// Builds the meshes of one shape: one Mesh per material used, vertices unique (position,
-// normal) pairs, or unique positions (smoothed normals computed) where a corner has no normal.
+// Builds the meshes of one shape: one Mesh per material used, in material order (faces without
+// one first), each with its faces in file order; vertices unique (position, normal) pairs, or
+// unique positions (smoothed normals computed) where a corner has no normal. The faces are
+// bucketed by material in one pass, so that the time grows with the faces, not with materials
+// x faces (an MTL may name 65536 materials).
 void addShape(const std::string& path, const tinyobj::shape_t& shape, const tinyobj::attrib_t& attrib,
               size_t materialCount, Scene& scene, SceneBudget& budget) {
     const size_t nPos = attrib.vertices.size() / 3, nNrm = attrib.normals.size() / 3;
     const auto& idx = shape.mesh.indices;
     const auto& counts = shape.mesh.num_face_vertices;
+    struct Bucket {
+        bool smoothed = false;                         // some corner lacks a normal
+        std::vector<std::pair<size_t, size_t>> faces;  // first corner in idx, corners (>= 3)
+    };
     // Check every index first, and whether each material's faces all have normals.
-    std::map<int, bool> smooth;  // material -> some corner lacks a normal
+    std::map<int, Bucket> buckets;  // material -> its faces
     size_t at = 0;
     for (size_t f = 0; f < counts.size(); ++f) {
         const size_t n = counts[f];
         if (n > idx.size() - at) sceneFail(path, "face corners disagree with the face sizes");
         int mat = f < shape.mesh.material_ids.size() ? shape.mesh.material_ids[f] : -1;
         if (mat < 0 || size_t(mat) >= materialCount) mat = -1;
-        bool& s = smooth[mat];
+        Bucket& bucket = buckets[mat];
         for (size_t k = 0; k < n; ++k) {
             const tinyobj::index_t& ix = idx[at + k];
             if (ix.vertex_index < 0 || size_t(ix.vertex_index) >= nPos) sceneFail(path, "vertex index out of range");
             if (ix.normal_index >= 0 && size_t(ix.normal_index) >= nNrm) sceneFail(path, "normal index out of range");
-            if (ix.normal_index < 0) s = true;
+            if (ix.normal_index < 0) bucket.smoothed = true;
         }
+        if (n >= 3) bucket.faces.emplace_back(at, n);
         at += n;
     }
-    for (const auto& [mat, smoothed] : smooth) {
+    for (const auto& [mat, bucket] : buckets) {
+        const bool smoothed = bucket.smoothed;
         Mesh mesh;
         mesh.material = uint32_t(mat + 1);
         std::unordered_map<uint64_t, uint32_t> ids;  // (position, normal) or position -> vertex
         std::vector<uint32_t> face;
         std::vector<glm::vec3> cornerPos;
-        at = 0;
-        for (size_t f = 0; f < counts.size(); ++f) {
-            const size_t n = counts[f];
-            int m = f < shape.mesh.material_ids.size() ? shape.mesh.material_ids[f] : -1;
-            if (m < 0 || size_t(m) >= materialCount) m = -1;
-            if (m != mat || n < 3) {
-                at += n;
-                continue;
-            }
+        for (const auto& [first, n] : bucket.faces) {
             face.clear();
             cornerPos.clear();
             for (size_t k = 0; k < n; ++k) {
-                const tinyobj::index_t& ix = idx[at + k];
+                const tinyobj::index_t& ix = idx[first + k];
                 const int nrm = smoothed ? -1 : ix.normal_index;
                 const uint64_t key = uint64_t(uint32_t(ix.vertex_index)) << 32 | uint32_t(nrm + 1);
                 const float* p = &attrib.vertices[size_t(ix.vertex_index) * 3];
@@ -277,7 +278,6 @@ void addShape(const std::string& path, const tinyobj::shape_t& shape, const tiny
             triangulatePolygon(n, cornerPos.data(), [&](size_t a, size_t b, size_t c) {
                 mesh.indices.insert(mesh.indices.end(), {face[a], face[b], face[c]});
             });
-            at += n;
         }
         if (mesh.indices.empty()) continue;
         budget.takeMesh(mesh.positions.size(), mesh.triangleCount());

@@ -1,6 +1,7 @@
 // Scene files as hostile input: every number a file gives that meets a size is checked without
 // wrapping, hierarchies of any depth and breadth stay bounded, deep JSON never reaches the
-// parser, huge faces load in linear time, and names with control characters are escaped.
+// parser, huge faces and thousands of materials load in linear time, and names with control
+// characters are escaped.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -152,6 +153,48 @@ TEST(SceneHostile, aMillionCornerFaceIsTriangulatedInLinearTime) {
     const Scene q = loadScene(dir.write("quad.obj", "v 0 0 0\nv 1 0 0\nv 3 1 0\nv 0 1 0\nf 1 2 3 4\n"));
     ASSERT_EQ(q.meshes.at(0).indices.size(), 6u);
     EXPECT_EQ(q.meshes[0].indices, (std::vector<uint32_t>{0, 1, 3, 1, 2, 3}));
+}
+
+// Ten thousand materials over a hundred thousand faces, each face switching material: the
+// faces are bucketed by material in one pass (a walk over the faces per material would be a
+// billion face visits, seconds here; the pass takes a fraction of one). The meshes come in
+// material order (faces without one first), each with its faces in file order.
+TEST(SceneHostile, tenThousandMaterialsOverAHundredThousandFacesLoadInOnePass) {
+    TempDir dir;
+    const int materials = 10000, faces = 100000;
+    std::string mtl;
+    for (int m = 0; m < materials; ++m) mtl += "newmtl m" + std::to_string(m) + "\nKd 0.5 0.5 0.5\n";
+    dir.write("many.mtl", mtl);
+    // Face i has its own three corners at x = i; face 0 has no material, face i > 0 has
+    // material (i - 1) % materials.
+    std::string obj = "mtllib many.mtl\n";
+    obj.reserve(size_t(faces) * 80);
+    for (int i = 0; i <= faces; ++i) {
+        const std::string x = std::to_string(i);
+        obj += "v " + x + " 0 0\nv " + x + " 1 0\nv " + x + " 0 1\n";
+    }
+    obj += "f 1 2 3\n";
+    for (int i = 1; i <= faces; ++i) {
+        const std::string c = std::to_string(3 * i + 1);
+        obj += "usemtl m" + std::to_string((i - 1) % materials) + "\nf " + c + " " + std::to_string(3 * i + 2) + " " +
+               std::to_string(3 * i + 3) + "\n";
+    }
+    const Scene s = loadScene(dir.write("many.obj", obj));
+    EXPECT_EQ(s.materials.size(), size_t(materials + 1));
+    EXPECT_EQ(s.triangleCount(), size_t(faces + 1));
+    ASSERT_EQ(s.meshes.size(), size_t(materials + 1));
+    EXPECT_EQ(s.meshes[0].material, 0u);
+    EXPECT_EQ(s.meshes[0].positions.at(0).x, 0.0f);
+    for (int m = 0; m < materials; ++m) {
+        const Mesh& mesh = s.meshes[size_t(m) + 1];
+        ASSERT_EQ(mesh.material, uint32_t(m + 1));
+        ASSERT_EQ(mesh.triangleCount(), size_t(faces / materials));
+        for (size_t t = 0; t < mesh.triangleCount(); ++t)  // face 1 + m + t * materials, its corners in order
+            for (int k = 0; k < 3; ++k) {
+                const glm::vec3 p = mesh.positions[mesh.indices[3 * t + size_t(k)]];
+                ASSERT_EQ(p, glm::vec3(float(1 + m + int(t) * materials), float(k == 1), float(k == 2))) << m << " " << t;
+            }
+    }
 }
 
 // tinyobjloader's skin-weight lines (vw) convert joint ids from any real to int, undefined past
