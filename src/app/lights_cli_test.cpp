@@ -99,7 +99,6 @@ TEST(LightsCli, usdaExportIsReadBackByOpenUsdAndMatchesTheJson) {
         const int status = pclose(p);
         EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << out;
         EXPECT_NE(out.find("OpenUSD read 32 DistantLights"), std::string::npos) << out;
-        std::printf("%s: %s", map, out.c_str());
     }
 }
 
@@ -131,7 +130,7 @@ TEST(LightsCli, everyFormatParsesBack) {
     }
 }
 
-TEST(LightsCli, everyRealMapWithBothMethodsOnTheGpuPath) {
+TEST(LightsCli, aBatchOverTheRealMapsCutsOnTheGpuAndWritesEveryMapsLightsForBothMethods) {
     for (const char* method : {"median", "variance"}) {
         const fs::path d = freshDir(std::string("maps_") + method);
         const Result r =

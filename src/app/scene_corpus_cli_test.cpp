@@ -286,8 +286,6 @@ TEST(SceneCorpusCli, everyHostileSceneExitsZeroOrOneInTimeWithinEightGigabytesAn
             EXPECT_EQ(r.out.compare(last == std::string::npos ? 0 : last + 1, 10, "envlight: "), 0);
         }
     }
-    std::printf("hostile scene corpus: %zu files, %d rendered, %zu refused\n", corpus.cases.size(), rendered,
-                corpus.cases.size() - size_t(rendered));
     // The valid files and their harmless variants render; the rest fail cleanly.
     EXPECT_GE(rendered, 10);
     EXPECT_LT(rendered, int(corpus.cases.size()) - 50);

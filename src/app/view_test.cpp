@@ -266,7 +266,7 @@ TEST(ViewCli, XServerResetDuringXvfbRunsCleanupKeepsTheViewersExitCode) {
     EXPECT_EQ(r.err.find("xvfb-run: error"), std::string::npos) << r.err;
 }
 
-TEST(ViewCli, UsageErrors) {
+TEST(ViewCli, BadOptionsExitTwoAndAnUnwritableScreenshotOneBeforeAnyWindowOpens) {
     // Checked before any window opens: no X server needed.
     const fs::path dir = testDir("usage");
     auto code = [&](const std::string& args) {

@@ -58,7 +58,8 @@ TEST(ThumbnailCache, anotherExposureOrReductionMakesItsOwnBase) {
     }
 }
 
-TEST(Panel, SnapCount) {
+// greedy takes any count within 1..max; dfs the power of two nearest in log terms, within the max.
+TEST(Panel, snapCountClampsToTheRangeAndRoundsDfsToTheNearestPowerOfTwo) {
     EXPECT_EQ(snapCount(5, Split::Greedy, 1024), 5);
     EXPECT_EQ(snapCount(0, Split::Greedy, 1024), 1);
     EXPECT_EQ(snapCount(5000, Split::Greedy, 1024), 1024);
@@ -69,7 +70,7 @@ TEST(Panel, SnapCount) {
     EXPECT_EQ(snapCount(1, Split::Dfs, 1024), 1);
 }
 
-TEST(OrbitCamera, RoundTripAndLimits) {
+TEST(OrbitCamera, roundTripsTheDefaultCameraAndStopsAtThePoleAndDistanceLimits) {
     const Scene scene = makeDefaultScene();
     const Camera c = defaultCamera(scene, 640, 360);
     OrbitCamera o = OrbitCamera::from(c, scene);
@@ -96,7 +97,7 @@ TEST(OrbitCamera, RoundTripAndLimits) {
     EXPECT_NEAR(glm::length(glm::normalize(p.target - p.eye()) - f0), 0.0, 1e-9);
 }
 
-TEST(ViewOptions, ScreenshotPath) {
+TEST(ViewOptions, screenshotPathAddsTheCountBeforeTheExtensionOnlyForSeveralCounts) {
     EXPECT_EQ(screenshotPath("out.png", 16, 1), "out.png");
     EXPECT_EQ(screenshotPath("out.png", 16, 3), "out_16.png");
     EXPECT_EQ(screenshotPath("/tmp/a/shot.png", 1, 2), "/tmp/a/shot_1.png");

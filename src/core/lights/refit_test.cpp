@@ -74,8 +74,6 @@ TEST(Refit, lowersTheJudgedIrradianceErrorOfRealMapsAndKeepsTheirEnergy) {
             EXPECT_GE(st.minScale, 0.0);
             EXPECT_LT(st.maxScale, 4.0) << name;
             EXPECT_LT(st.fitAfter, st.fitBefore);
-            std::printf("refit %s N=%d: judged rel-RMS %.4f%% -> %.4f%%; %s\n", name, n, 100 * before, 100 * after,
-                        st.summary().c_str());
         }
     }
 }

@@ -96,8 +96,6 @@ TEST(Reference, furnaceWhiteLambertSphereReflectsItsAlbedoWithinFiveSigma) {
         if (img.alpha[k] == 0.0f) {
             ASSERT_EQ(img.rgb.rgb[3 * k], 1.0f);
         }
-    std::printf("furnace: %d pixels, mean %.5f (albedo %.2f, 5 sigma of the mean %.5f), sd %.4f (derived %.4f)\n", s.n,
-                s.mean, rho, 5.0 * sdPixel / std::sqrt(double(s.n)), std::sqrt(s.var), sdPixel);
 }
 
 // The stratified sampler estimates the same integral (mean within the independent 5-sigma
@@ -108,8 +106,6 @@ TEST(Reference, furnaceStratifiedIsUnbiasedAndLessNoisyThanIndependent) {
     const PixelStats in = geometryStats(f.render(PixelSampler::Independent), f.rho);
     EXPECT_NEAR(st.mean, f.rho, 5.0 * f.sdPixel / std::sqrt(double(st.n)));
     EXPECT_LT(st.var, in.var);
-    std::printf("furnace sd per pixel at 16 spp: stratified %.4f, independent %.4f\n", std::sqrt(st.var),
-                std::sqrt(in.var));
 }
 
 Camera lookingDownAtOrigin(int w, int h) { return smallCamera({0, 3, 0.001}, {0, 0, 0}, w, h, 30); }
@@ -276,8 +272,6 @@ TEST(Reference, errorFallsAsOneOverSqrtSppAgainstAHighSppReference) {
     const double measured = std::sqrt(a / b);
     const double sdLog = 0.5 * std::sqrt(sea * sea / (a * a) + seb * seb / (b * b));
     EXPECT_NEAR(std::log(measured), std::log(expected), 5 * sdLog);
-    std::printf("RMS error ratio 16 -> 256 spp: %.3f (expected %.3f, 5-sigma band x/ %.3f)\n", measured, expected,
-                std::exp(5 * sdLog));
 }
 
 // MIS (reference.h) against light sampling alone on a glossy scene in the sky map: both are
@@ -350,8 +344,6 @@ TEST(Reference, furnacePureLambertMaterialReflectsExactlyItsAlbedoWithBothTermsO
         o.terms = {};
         const PixelStats c = geometryStats(rc.render(cam, o), rho);
         EXPECT_GT(c.mean, rho * 1.02) << "the coat's specular albedo";
-        std::printf("Lambert furnace (%s): mean %.5f (albedo %.2f, 5 se %.5f); with the F0 0.04 coat %.5f\n",
-                    e == Estimator::Light ? "light" : "mis", s.mean, rho, 5.0 * se, c.mean);
     }
 }
 

@@ -7,7 +7,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <random>
 
 #include <glm/geometric.hpp>
@@ -133,9 +132,8 @@ TEST(GroundLit, bilinearLookupsStayCloseToTheExactSums) {
             scale = std::max(scale, glm::length(eh + el));
             worst = std::max(worst, glm::length(hi + lo - eh - el));
         }
-        std::printf("roughness %.2f (alpha %.3f): worst %.2e of the largest sum\n", rough, p.alpha, worst / scale);
         EXPECT_GT(scale, 0.0);
-        EXPECT_LT(worst, bound * scale);
+        EXPECT_LT(worst, bound * scale) << "roughness " << rough;
     }
 }
 

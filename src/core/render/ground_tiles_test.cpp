@@ -119,8 +119,6 @@ TEST(GroundTiles, litTilesHaveNoOccluderWithinTheLookupReachOfAnyPixel) {
                 }
             }
     }
-    std::printf("ground tiles over 12 random scenes: %lld lit, %lld looked up (%lld pixel-occluder checks)\n",
-                (long long)lit, (long long)lookups, (long long)checked);
     EXPECT_GT(lit, lookups / 4);  // the classification finds lit tiles at all
     EXPECT_GT(checked, 10000);
 }

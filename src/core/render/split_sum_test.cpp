@@ -5,7 +5,7 @@
 #include <algorithm>
 
 #include <cmath>
-#include <cstdio>
+#include <string>
 
 #include <glm/geometric.hpp>
 
@@ -87,15 +87,13 @@ EnvMap smoothMap(int w, int h) {
 }
 
 // Levels [first, levels) of pm at the given texels (as fractions of the level's size, plus an
-// offset) against prefilteredRadianceBruteForce of ref, each channel within bound (relative);
-// returns the worst relative error.
+// offset) against prefilteredRadianceBruteForce of ref, each channel within bound (relative).
 struct Texel {
     double fx, fy;
     int dx, dy;
 };
-double expectLevelsMatchBruteForce(const PrefilteredMap& pm, const EnvMap& ref, int first, const std::vector<Texel>& texels,
-                                   double bound) {
-    double worst = 0;
+void expectLevelsMatchBruteForce(const PrefilteredMap& pm, const EnvMap& ref, int first, const std::vector<Texel>& texels,
+                                 double bound) {
     const int levels = int(pm.levels.size());
     for (int k = first; k < levels; ++k) {
         const EnvMap& lv = pm.levels[size_t(k)];
@@ -105,11 +103,9 @@ double expectLevelsMatchBruteForce(const PrefilteredMap& pm, const EnvMap& ref, 
             const glm::dvec3 want = prefilteredRadianceBruteForce(ref, r, double(k) / (levels - 1));
             for (int c = 0; c < 3; ++c) {
                 EXPECT_NEAR(lv.pixel(x, y)[c], want[c], bound * want[c]) << "level " << k << " texel " << x << "," << y;
-                worst = std::max(worst, std::abs(lv.pixel(x, y)[c] / want[c] - 1.0));
             }
         }
     }
-    return worst;
 }
 
 TEST(SplitSum, prefilteredLevelsAgreeWithBruteForceIntegrationOfTheMap) {
@@ -122,10 +118,9 @@ TEST(SplitSum, prefilteredLevelsAgreeWithBruteForceIntegrationOfTheMap) {
     EXPECT_EQ(pm.levels[0].rgb, map.rgb);
     // Levels 2..5 (roughness 0.4..1) at a few texels: 256 Hammersley samples with filtered
     // lookups against the exact weighted sum over every pixel. The map varies on the scale of
-    // its 0.5-rad lobe, so the lookups' blur and the sampling error stay small (printed); the
+    // its 0.5-rad lobe, so the lookups' blur and the sampling error stay small; the
     // bound, 1 %, fails on any change that doubles it.
-    const double worst = expectLevelsMatchBruteForce(pm, map, 2, {{0, 0, 1, 1}, {1.0 / 3, 0.5, 0, 0}, {1, 1, -1, -2}}, 0.01);
-    std::printf("smooth 128x64 map, prefiltered levels 2-5: worst relative error %.4f\n", worst);
+    expectLevelsMatchBruteForce(pm, map, 2, {{0, 0, 1, 1}, {1.0 / 3, 0.5, 0, 0}, {1, 1, -1, -2}}, 0.01);
     // A constant map stays constant at every level (the normalised weights sum to 1).
     EnvMap flat = map;
     std::fill(flat.rgb.begin(), flat.rgb.end(), 2.5f);
@@ -262,8 +257,7 @@ TEST(SplitSum, prefilteredChainOfAnEightKMapAgreesWithBruteForce) {
     ASSERT_EQ(pm.levels.size(), 6u);
     EXPECT_EQ(pm.levels[0].width, 1024);
     const EnvMap ref = smoothPart(big, T, 2048);
-    const double worst = expectLevelsMatchBruteForce(pm, ref, 3, {{0.25, 1.0 / 3, 0, 0}, {0.5, 0.5, 3, -2}}, 0.035);
-    std::printf("8192x4096 map, prefiltered levels 3-5: worst relative error %.3f\n", worst);
+    expectLevelsMatchBruteForce(pm, ref, 3, {{0.25, 1.0 / 3, 0, 0}, {0.5, 0.5, 3, -2}}, 0.035);
 }
 
 // fractions' lobes: a light's L_hi as the uniform ellipse with its pixels' mean and covariance.
@@ -440,9 +434,7 @@ TEST(SplitSum, highLobesHaveTheExtentAndPointsOfTheHighPixelsMeanAndCovariance) 
                 pw += w, pu += w * u, pv += w * v, puu += w * u * u, pvv += w * v * v;
             }
         const double sdU = std::sqrt(puu / pw - (pu / pw) * (pu / pw)), sdV = std::sqrt(pvv / pw - (pv / pw) * (pv / pw));
-        std::printf("ellipse %.3f x %.3f rad: extent %.4f; points: mean (%.1e, %.1e) rad, sd %.5f, %.5f (pixels: %.5f, "
-                    "%.5f), correlation %.3f\n",
-                    A, B, lobes[0].extent, mean.x, mean.y, std::sqrt(suu), std::sqrt(svv), sdU, sdV, correlation);
+        SCOPED_TRACE("ellipse " + std::to_string(A) + " x " + std::to_string(B) + " rad");
         EXPECT_LT(glm::length(mean), 1e-3);
         EXPECT_NEAR(lobes[0].extent, 2 * std::max(sdU, sdV), 0.005 * lobes[0].extent);
         EXPECT_NEAR(lobes[0].extent, A, 0.06 * A);  // the pixels' ellipse is the drawn one

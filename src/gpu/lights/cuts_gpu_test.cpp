@@ -4,7 +4,6 @@
 
 #include <gtest/gtest.h>
 
-#include <cstdio>
 #include <random>
 
 #include "core/io/envmap_io.h"
@@ -16,9 +15,8 @@ namespace {
 
 class GpuCuts : public GpuTest {
 protected:
-    // Runs both evaluators on the same regions; returns how many differed (each difference
-    // must be a tie within the bound).
-    int compare(const EnvMap& m, Method method, const std::vector<Box>& regions) {
+    // Runs both evaluators on the same regions: each difference must be a tie within the bound.
+    void compare(const EnvMap& m, Method method, const std::vector<Box>& regions) {
         GpuSatBuilder builder(ctx());
         const GpuSatTables tables = builder.buildResident(m, kCutChannels, Weighting::Exact);
         const SummedAreaTable sat = buildSatReference(m, kCutChannels);
@@ -28,7 +26,6 @@ protected:
         gpu.bestCuts(method, regions, g);
         cpu.bestCuts(method, regions, c);
         EXPECT_EQ(g.size(), regions.size());
-        int differ = 0;
         for (size_t i = 0; i < regions.size(); ++i) {
             if (g[i] == c[i]) continue;
             if (g[i].axis == c[i].axis && g[i].position == c[i].position) {
@@ -36,7 +33,6 @@ protected:
                 EXPECT_NEAR(g[i].cost, c[i].cost, cutCostErrorBound(sat, method, regions[i], c[i].axis, c[i].position));
                 continue;
             }
-            ++differ;
             EXPECT_GE(g[i].axis, 0);
             if (g[i].axis < 0) continue;
             const double costOfGpuChoice = cutCost(sat, method, regions[i], g[i].axis, g[i].position);
@@ -44,7 +40,6 @@ protected:
                                  cutCostErrorBound(sat, method, regions[i], c[i].axis, c[i].position);
             EXPECT_NEAR(costOfGpuChoice, c[i].cost, bound) << "region " << i;
         }
-        return differ;
     }
 
     static std::vector<Box> randomRegions(int W, int H, int n, uint32_t seed) {
@@ -63,18 +58,18 @@ protected:
 TEST_F(GpuCuts, chooseCpuCutsOnProceduralSkyBothMethods) {
     const EnvMap m = makeDefaultSky(512, 256);
     const auto regions = randomRegions(512, 256, 400, 3);
-    // Differences are allowed only as ties within the bound (checked inside compare); the
-    // counts are printed as the metric.
-    const int dm = compare(m, Method::MedianCut, regions), dv = compare(m, Method::Variance, regions);
-    std::printf("sky 512x256, 400 regions: GPU cut differs from CPU in %d (median), %d (variance), all ties\n", dm, dv);
+    // Differences are allowed only as ties within the bound (checked inside compare).
+    compare(m, Method::MedianCut, regions);
+    compare(m, Method::Variance, regions);
 }
 
 TEST_F(GpuCuts, chooseCpuCutsOnRealMaps) {
     for (const char* name : {"city", "forest", "interior", "studio"}) {
         const LoadedMap lm = loadEnvMap(std::string(ENVLIGHT_TEST_DATA) + "/" + name + ".exr");
         const auto regions = randomRegions(lm.map.width, lm.map.height, 150, 11);
-        const int dm = compare(lm.map, Method::MedianCut, regions), dv = compare(lm.map, Method::Variance, regions);
-        std::printf("%s, 150 regions: GPU cut differs from CPU in %d (median), %d (variance), all ties\n", name, dm, dv);
+        SCOPED_TRACE(name);
+        compare(lm.map, Method::MedianCut, regions);
+        compare(lm.map, Method::Variance, regions);
     }
 }
 
@@ -92,16 +87,15 @@ TEST_F(GpuCuts, everyGpuPartitionSplitIsTheCpuChoiceOrATie) {
             o.method = method;
             o.split = split;
             o.count = 64;
+            SCOPED_TRACE(std::string(methodName(method)) + " " + splitName(split));
             GpuCutEvaluator gpu(ctx(), tables);
             const Partition pg = partitionMap(sat, o, gpu);
             // Median dfs isolates the sun into 1x1 regions and stops short of 64 on both paths.
             ASSERT_EQ(pg.produced(), partitionMap(sat, o).produced());
-            int differ = 0;
             for (int idx : pg.splits) {
                 const PartitionNode& n = pg.nodes[size_t(idx)];
                 const CutChoice c = cpu.bestCut(method, n.box);
                 if (c.axis == n.cut.axis && c.position == n.cut.position) continue;
-                ++differ;
                 const double bound = cutCostErrorBound(sat, method, n.box, n.cut.axis, n.cut.position) +
                                      cutCostErrorBound(sat, method, n.box, c.axis, c.position);
                 EXPECT_NEAR(cutCost(sat, method, n.box, n.cut.axis, n.cut.position), c.cost, bound);
@@ -109,8 +103,6 @@ TEST_F(GpuCuts, everyGpuPartitionSplitIsTheCpuChoiceOrATie) {
             int64_t area = 0;
             for (const Box& b : pg.leaves) area += b.area();
             EXPECT_EQ(area, int64_t(1024) * 512);
-            std::printf("%s %s 64: %d of %zu GPU splits differ from the CPU choice (ties)\n", methodName(method),
-                        splitName(split), differ, pg.splits.size());
         }
 }
 

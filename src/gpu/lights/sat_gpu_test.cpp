@@ -7,7 +7,6 @@
 #include <cmath>
 #include <algorithm>
 #include <bit>
-#include <cstdio>
 #include <random>
 #include <vector>
 
@@ -132,8 +131,6 @@ TEST_F(GpuSat, derivedLumaStaysWithinItsBoundWhereLumaCancels) {
             worst = std::max(worst, e);
             worstOverBound = std::max(worstOverBound, e / (gpu.boxSumErrorBound(SAT_L) + ref.boxSumErrorBound(SAT_L)));
         }
-    std::printf("cancelling L: worst error %.3e, derived bound %.3e, bound on sum |w_L| alone %.3e\n", worst,
-                gpu.boxSumErrorBound(SAT_L), lumaOnly);
     EXPECT_GT(worst, 2.0 * lumaOnly);
     EXPECT_LE(worstOverBound, 1.0);
     expectBoxesAgree(gpu, ref, 2000, 6);
@@ -231,8 +228,6 @@ TEST_F(GpuSat, largeMapWithBrightSunAgreesWithReferenceForBoxesOfEverySize) {
     std::nth_element(relGpu.begin(), relGpu.begin() + relGpu.size() / 2, relGpu.end());
     std::nth_element(relF32.begin(), relF32.begin() + relF32.size() / 2, relF32.end());
     const double medGpu = relGpu[relGpu.size() / 2], medF32 = relF32[relF32.size() / 2];
-    std::printf("8192x4096, 2x2 boxes at the far corner: median relative error GPU %.2e, float32 SAT %.2e\n", medGpu,
-                medF32);
     EXPECT_LT(medGpu, 1e-4);
     EXPECT_GT(medF32, 1e-2);  // the failure the double design exists to avoid
 }
