@@ -58,7 +58,7 @@ TEST(ThumbnailCache, anotherExposureOrReductionMakesItsOwnBase) {
     }
 }
 
-// greedy takes any count within 1..max; dfs the power of two nearest in log terms, within the max.
+// Greedy takes any count within 1..max; dfs the power of two nearest in log terms, within the max.
 TEST(Panel, snapCountClampsToTheRangeAndRoundsDfsToTheNearestPowerOfTwo) {
     EXPECT_EQ(snapCount(5, Split::Greedy, 1024), 5);
     EXPECT_EQ(snapCount(0, Split::Greedy, 1024), 1);
@@ -70,7 +70,7 @@ TEST(Panel, snapCountClampsToTheRangeAndRoundsDfsToTheNearestPowerOfTwo) {
     EXPECT_EQ(snapCount(1, Split::Dfs, 1024), 1);
 }
 
-TEST(OrbitCamera, roundTripsTheDefaultCameraAndStopsAtThePoleAndDistanceLimits) {
+TEST(OrbitCamera, roundTripsTurnsAtAFixedDistanceStopsAtItsLimitsAndPansInTheViewPlane) {
     const Scene scene = makeDefaultScene();
     const Camera c = defaultCamera(scene, 640, 360);
     OrbitCamera o = OrbitCamera::from(c, scene);
