@@ -13,10 +13,8 @@
 
 #include "app/cli_util.h"
 #include "app/commands.h"
-#include "core/lights/cuts.h"
 #include "core/lights/irradiance.h"
-#include "core/lights/lights.h"
-#include "core/lights/sat.h"
+#include "core/lights/light_set.h"
 
 namespace envlight::app {
 
@@ -35,7 +33,8 @@ int runIrradianceBench(const IrradianceBenchOptions& o, GlobalOptions& g) {
     for (const std::string& arg : o.maps) {
         const LoadedMap lm = loadMapArg(arg, g);
         const auto t0 = std::chrono::steady_clock::now();
-        const SummedAreaTable sat = buildSatFast(lm.map, kAllChannels, weighting);
+        CpuTableBuilder cpu;  // the CPU's double tables, whatever the device
+        LightGenerator gen(lm.map, weighting, cpu);
         IrradianceOptions io;
         io.normals = o.normals;
         io.weighting = weighting;
@@ -49,14 +48,16 @@ int runIrradianceBench(const IrradianceBenchOptions& o, GlobalOptions& g) {
                 std::snprintf(buf, sizeof buf, "  %-8s %-6s", methodName(m), splitName(s));
                 std::string row = buf;
                 for (int n : o.counts) {
-                    PartitionOptions po;
-                    po.method = m;
-                    po.split = s;
-                    po.count = n;
+                    LightSetOptions lo;
+                    lo.method = m;
+                    lo.split = s;
+                    lo.count = n;
+                    lo.refit = Refit::None;  // the papers' lights: the methods' own error
                     char cell[64] = "(dfs: not 2^k)";
-                    if (s != Split::Dfs || !(n & (n - 1))) {
-                        const Partition p = partitionMap(sat, po);
-                        const IrradianceError e = ref.evaluate(computeLights(sat, p.leaves));
+                    if (lightSetProblem(lo).empty()) {
+                        const LightSet ls = gen.generate(lo);
+                        const Partition& p = ls.partition;
+                        const IrradianceError e = ref.evaluate(ls.lights);
                         std::snprintf(cell, sizeof cell, "%.4f (%.4f)%s", e.relRms, e.maxRel,
                                       p.clamped ? (" " + std::to_string(p.produced()) + " lights").c_str() : "");
                     }
