@@ -12,7 +12,7 @@ layout(location = 0) out vec4 outColor;
 const float PI = 3.14159265358979323846;
 
 void main() {
-    const vec2 s = vec2(2.0 * gl_FragCoord.x * frame.viewport.z - 1.0, 1.0 - 2.0 * gl_FragCoord.y * frame.viewport.w);
+    const vec2 s = vec2(2.0 * gl_FragCoord.x * frame.viewportInvSize.x - 1.0, 1.0 - 2.0 * gl_FragCoord.y * frame.viewportInvSize.y);
     const vec3 d = normalize(frame.camForward.xyz + s.x * frame.camRight.xyz + s.y * frame.camUp.xyz);
     const float theta = acos(clamp(d.y, -1.0, 1.0));
     float phi = atan(d.x, -d.z);

@@ -7,15 +7,17 @@
 // those that can shadow it, then those that cannot (no lookup; with the ground's table, no loop
 // either: core/scene/ground_lit.h), without those below its horizon (core/scene/ground_tiles.h).
 // Linear HDR out; alpha 1 marks geometry.
+// The parts that have files of their own: the shadow lookups (shade_shadows.glsl), the ground's
+// records and table (shade_ground.glsl), split-sum specular (shade_split_sum.glsl).
 //
 // Loop budget: llvmpipe stops a loop after 65535 iterations (Mesa 22.3 counts per loop; older
-// versions may count per invocation), so the host picks the tap counts (frame.counts.y, .z)
+// versions may count per invocation), so the host picks the tap counts (frame.counts.blockerTaps, .filterTaps)
 // such that lights * (1 + blocker + filter taps) stays below 60000 (tapsFor(),
 // core/scene/shadow_setup.h), and the light count is at most maxImageArrayLayers.
 layout(set = 0, binding = 0, std140) uniform FrameBlock { RasterFrame frame; };
 // The light records (RasterLight), the shadow records (RasterShadow) and, per draw, the maps to
 // loop over (RasterMaterial.maps: blocks of [lookups, lit, PCSS lookups, indices...],
-// gpu/raster.cpp uploadMapLists; the ground's draw has one block per tile, core/scene/
+// gpu/raster/raster_ground.cpp uploadMapLists; the ground's draw has one block per tile, core/scene/
 // ground_tiles.h), as uniform texel buffers of 32-bit unsigned texels, floats as their bits:
 // field f of record r is texel r * RASTER_*_TEXELS + f (raster_layout.h).
 // Not storage buffers: Mesa 22.3's llvmpipe loads one at an index it cannot prove uniform (a loop
@@ -39,17 +41,8 @@ vec4 shadowPenumbra(uint i) { return uintBitsToFloat(shadowField(i, 4)); }
 vec4 shadowTexel(uint i) { return uintBitsToFloat(shadowField(i, 5)); }
 uvec4 shadowRange(uint i) { return shadowField(i, 6); }
 uint mapList(uint k) { return texelFetch(mapListTexels, int(k)).r; }
-layout(set = 0, binding = 2) uniform sampler2DArray shadowDepth;         // raw depth, nearest
-layout(set = 0, binding = 3) uniform sampler2DArrayShadow shadowCompare; // LESS_OR_EQUAL, bilinear
-layout(set = 0, binding = 6) uniform sampler2D brdfLut;      // split_sum.h: (A, B) over (n.v, roughness)
-layout(set = 0, binding = 7) uniform sampler2D prefiltered;  // split_sum.h: L_lo, mip k at roughness k / (levels - 1)
-// The concentrated part's maps again, finer (gpu/raster_impl.h sunShadow): record counts.x + s,
-// layer range.z, for the concentrated loop.
-layout(set = 0, binding = 9) uniform sampler2DArray sunDepth;
-layout(set = 0, binding = 10) uniform sampler2DArrayShadow sunCompare;
-// The ground's table (core/scene/ground_lit.h): layer 0 L_hi's GGX terms, layer 1 L_lo's, over
-// the lights of its lit and looked-up maps, by view direction (groundLitUv).
-layout(set = 0, binding = 11) uniform sampler2DArray groundLit;
+// RasterFrame.concentrated's entry e (RASTER_CONCENTRATED_*).
+uint concentratedEntry(uint e) { return frame.concentrated[e / 4u][e % 4u]; }
 layout(push_constant) uniform MaterialBlock { RasterMaterial material; };
 // Pipeline variants (raster_pipelines.cpp, RasterShadeMode x kOneLightPerMap x kGroundDraw): PCSS soft
 // shadows, or one bilinear 2x2 PCF tap per map, with or without PCSS for the concentrated
@@ -70,7 +63,7 @@ layout(constant_id = 1) const bool kOneLightPerMap = false;
 // loop's body once, masked, even for a trip count of 0: with the loop in every hard pipeline, a
 // hard render without such maps would pay one PCSS lookup (32 taps) per pixel.
 layout(constant_id = 2) const bool kConcentratedLoop = false;
-// The ground's draw (gpu/raster.cpp groundDraw): its tiles' lists and its table; the other draws
+// The ground's draw (gpu/raster/raster_impl.h groundDraw): its tiles' lists and its table; the other draws
 // instead loop over the maps above each pixel's horizons (main). A variant of its own for the
 // same reason as above: each side's loops would cost the other a masked iteration.
 layout(constant_id = 3) const bool kGroundDraw = false;
@@ -112,141 +105,17 @@ vec3 ggxCos(Lobe m, vec3 n, vec3 v, vec3 l, float nl) {
     return m.on && hh > 0.0 ? F * (D * (0.5 / (gv + gl)) * nl) : vec3(0.0);
 }
 
-// Shadow test with bilinear 2x2 PCF at texel offset o (receiver-plane depth: z follows the
-// receiver's plane across the kernel, so wide kernels on slopes do not self-shadow). Implicit
-// LOD although the calls sit in non-uniform control flow: the map has one level and the
-// samplers' min = mag filter, so any LOD gives the same texels (see the header), and on
-// llvmpipe texture() costs less than textureGrad / textureLod with a constant LOD, in the
-// blocker search and in the filter alike.
-// sun: from the sun maps (frame.sunShadow) instead of the ordinary ones (frame.shadow). The
-// texel size is read from the frame block right here, not passed in as a parameter: with the
-// same value passed in, llvmpipe's code for the PCSS loops ran much slower (as with the tap
-// rotation below); keep it read here.
-float pcfTap(bool sun, vec2 uv, float layer, float z, vec2 slope, float bias, vec2 o) {
-    const vec4 c = vec4(uv + o * (sun ? frame.sunShadow.w : frame.shadow.w), layer, z + dot(slope, o) - bias);
-    return sun ? texture(sunCompare, c) : texture(shadowCompare, c);
-}
+// The sums over shadow maps (main): color (n.l E), specHi and specLo shadowed, irrAll, hiAll and
+// loAll the same unshadowed. specLo is what the light set alone renders for L_lo, loAll the same
+// without shadows, so their luminance ratio is the lights' estimate of L_lo's visibility over
+// the lobe.
+struct Sums {
+    vec3 color, specHi, specLo, irrAll, hiAll, loAll;
+};
 
-// Rotates the unit-disk tap t by the rotation (c, s).
-vec2 rotated(vec2 t, vec2 cs) { return vec2(cs.x * t.x - cs.y * t.y, cs.y * t.x + cs.x * t.y); }
-
-// Hard-shadow visibility of light i (one bilinear 2x2 PCF tap): no bounds test (outside the map the sampler's border depth 1 lights the receiver, and the depth
-// range covers the whole scene), the same receiver-plane bias as the soft path.
-float hardVisibility(uint i, vec3 p, vec3 ng, float nlg) {
-    const vec4 row0 = shadowRow0(i), row1 = shadowRow1(i), row2 = shadowRow2(i);
-    const vec4 texel = shadowTexel(i);
-    const vec4 q = vec4(p + ng * (max(texel.x, texel.y) * sqrt(max(1.0 - nlg * nlg, 0.0))), 1.0);
-    const vec3 c = vec3(dot(row0, q), dot(row1, q), dot(row2, q));
-    const vec2 slope = vec2(dot(ng, row0.xyz) * texel.z, dot(ng, row1.xyz) * texel.w) / max(nlg, 0.05);
-    const float bias = frame.shadow.z * (abs(slope.x) + abs(slope.y)) + shadowDirection(i).w;
-    return texture(shadowCompare, vec4(c.xy * 0.5 + 0.5, float(i), c.z - bias));
-}
-
-// Hard-shadow visibility of ordinary map g on the ground (its pipeline variant): record base + g
-// (frame.ground[0].w) holds hardVisibility's lookup for the ground's own normal, the normal
-// offset, receiver slope and bias folded into one affine map of the position (gpu/raster.cpp
-// prepareGroundRecords): two vec4 loads and the set-up less per lookup than hardVisibility.
-float groundVisibility(uint g) {
-    const uint r = uint(frame.ground[0].w) + g;
-    const vec4 q = vec4(worldPos, 1.0);
-    return texture(shadowCompare, vec4(dot(shadowRow0(r), q), dot(shadowRow1(r), q), float(g),
-                                       dot(shadowRow2(r), q)));
-}
-
-// Visibility from map record i (an ordinary map, layer i, or with sun a sun map, layer range.z)
-// of point p with geometric normal ng (facing the viewer and the light, nlg = ng . l > 0); cs
-// rotates this pixel's tap disks.
-float visibility(bool sun, uint i, vec3 p, vec3 ng, float nlg, vec2 cs, int nb, int np) {
-    const float layer = sun ? float(shadowRange(i).z) : float(i);
-    const vec4 row0 = shadowRow0(i), row1 = shadowRow1(i), row2 = shadowRow2(i);
-    const vec4 texel = shadowTexel(i);
-    // Normal offset: look up from a point one texel off the surface, scaled by sin(angle to the
-    // light). For grazing lights the surface covers a sliver of the map and its own depth varies
-    // by many units per texel, so no depth bias alone separates it from itself; stepping along
-    // the normal moves the lookup beside that sliver.
-    const vec4 q = vec4(p + ng * (max(texel.x, texel.y) * sqrt(max(1.0 - nlg * nlg, 0.0))), 1.0);
-    const vec3 c = vec3(dot(row0, q), dot(row1, q), dot(row2, q));
-    const vec2 uv = c.xy * 0.5 + 0.5;
-    const float z = c.z;
-    // Outside the map nothing casts (shadow_setup.h: the map covers every occluder's shadow).
-    if (any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0))) || z < 0.0 || z > 1.0) return 1.0;
-    // Receiver plane: depth change per texel step along u and v; steep receivers clamped at
-    // n.l = 0.05 (the normal offset covers those).
-    const vec2 slope = vec2(dot(ng, row0.xyz) * texel.z, dot(ng, row1.xyz) * texel.w) / max(nlg, 0.05);
-    // Slope-scaled bias: the 2x2 footprint's texel centres lie up to one texel from the tap in
-    // each axis; plus a constant for the depth quantisation and the caster's own rasterisation.
-    const float bias = frame.shadow.z * (abs(slope.x) + abs(slope.y)) + shadowDirection(i).w;
-
-    const float penumbraPerDepth = shadowPenumbra(i).x;
-    if (penumbraPerDepth <= 0.0 || np < 2)
-        return pcfTap(sun, uv, layer, z, slope, bias, vec2(0.0));
-
-    // PCSS. Blocker search over the widest penumbra any occluder between the map's nearest
-    // occluder depth (penumbra.y: nothing drawn into the map lies nearer the light) and the
-    // receiver could cast: (z - near) x range x tan(a) world units.
-    const float maxR = sun ? frame.sunShadow.y : frame.shadow.y;
-    const vec2 searchR = min(vec2(max(z - shadowPenumbra(i).y, 0.0) * penumbraPerDepth) / texel.xy, vec2(maxR));
-    float blockerSum = 0.0;
-    int blockers = 0;
-    for (int k = 0; k < nb; ++k) {
-        const vec2 o = rotated(frame.taps[k].xy, cs) * searchR;
-        const vec3 c = vec3(uv + o * (sun ? frame.sunShadow.w : frame.shadow.w), layer);
-        const float d = sun ? texture(sunDepth, c).r : texture(shadowDepth, c).r;
-        // The cleared depth (and the border's) is never a blocker: nothing lies beyond the far
-        // plane to be shadowed by it, while the receiver plane extrapolated that far might
-        // pass it (core/scene/ground_tiles.h relies on this).
-        if (d < 1.0 && d < z + dot(slope, o) - bias) {
-            blockerSum += d;
-            ++blockers;
-        }
-    }
-    // A distant source of angular radius a: penumbra radius = (receiver - blocker) tan(a).
-    // Nothing in range: the centre tap decides, as the filter loop's one iteration (a loop
-    // trip count is the only per-pixel choice that saves work on llvmpipe).
-    const bool found = blockers > 0;
-    const float below = max(z - blockerSum / float(max(blockers, 1)), 0.0);
-    // A sun map: its own kernel (RasterFrame.sunKernel: its lights' L_hi points, uv per unit of
-    // depth below the blockers), not a disc; not rotated, since it is not round, and every
-    // pixel gets the same points, so the penumbra has no noise.
-    if (sun) {
-        const int m = found ? RASTER_HI_POINTS : 1;
-        const float scale = found ? below * frame.sunShadow.x : 0.0;  // texels per uv; none: the centre
-        // By record (i = counts.x + s for sun map s), not layer: where the ordinary maps stand in,
-        // the record names their layer.
-        const uint base = (i - frame.counts.x) * uint(RASTER_HI_POINTS / 2);
-        float sv = 0.0;
-        for (int k = 0; k < m; ++k) {
-            const vec4 kk = frame.sunKernel[base + uint(k) / 2u];
-            const vec2 o = clamp(((k & 1) == 0 ? kk.xy : kk.zw) * scale, vec2(-maxR), vec2(maxR));
-            sv += pcfTap(true, uv, layer, z, slope, bias, o);
-        }
-        return sv / float(m);
-    }
-    const float penumbra = below * penumbraPerDepth;
-    const vec2 filterR = found ? clamp(vec2(penumbra) / texel.xy, vec2(0.5), vec2(maxR)) : vec2(0.0);
-    const int n = found ? np : 1;
-    float vis = 0.0;
-    for (int k = 0; k < n; ++k) vis += pcfTap(sun, uv, layer, z, slope, bias, rotated(frame.taps[k].zw, cs) * filterR);
-    return vis / float(n);
-}
-
-// L_hi of light i over its points (RasterLight.hiPoints: the centroids of `taps` cells of its
-// pixels of equal energy, core/scene/split_sum.h HiLobe): the mean of the GGX term over them,
-// times n.l, per unit of irradiance. Why: a lobe about as narrow as the sun (chrome, roughness
-// 0.15: alpha 0.0225 against the builtin sky's 0.02 rad sun) is not the lobe at the sun's
-// centre: with the sun as one point the glint comes out too bright, and on bench_scene that one
-// pixel is nearly all of the squared error at few lights. Widening alpha by the disc instead
-// matches the peak only and gets the glint's shoulders wrong. Points below either horizon add
-// nothing.
-vec3 discGgx(uint i, Lobe lobe, vec3 ns, vec3 ng, vec3 v, int taps) {
-    vec3 sum = vec3(0.0);
-    for (int k = 0; k < taps; ++k) {
-        const vec3 lk = lightHiPoint(i, k).xyz;
-        const float nlk = dot(ns, lk);
-        if (nlk > 0.0 && dot(ng, lk) > 0.0) sum += ggxCos(lobe, ns, v, lk, nlk);
-    }
-    return sum / float(max(taps, 1));
-}
+#include "shade_shadows.glsl"
+#include "shade_ground.glsl"
+#include "shade_split_sum.glsl"
 
 // Light i's terms at this pixel, added to irr (n.l rgb: the diffuse term over diffuse / pi) and
 // to hi and lo (its GGX term split by h = rgb.w, L_hi's share of the light: core/scene/
@@ -263,14 +132,6 @@ void addLightTerms(uint i, Lobe lobe, vec3 ns, vec3 ng, vec3 v, int discTaps, in
     hi += (discTaps > 0 ? discGgx(i, lobe, ns, ng, v, discTaps) * rgbh.rgb : s) * rgbh.w;
     lo += s * (1.0 - rgbh.w);
 }
-
-// The sums over shadow maps (main): color (n.l E), specHi and specLo shadowed, irrAll, hiAll and
-// loAll the same unshadowed. specLo is what the light set alone renders for L_lo, loAll the same
-// without shadows, so their luminance ratio is the lights' estimate of L_lo's visibility over
-// the lobe.
-struct Sums {
-    vec3 color, specHi, specLo, irrAll, hiAll, loAll;
-};
 
 // Shadow map g: the terms of its lights (one, or a group sharing the map), then one visibility
 // for all of them, from map record rec (g, or for the concentrated loop its record in the sun
@@ -310,8 +171,8 @@ void addMap(uint g, uint rec, bool lookup, bool soft, bool pcss, Lobe lobe, vec3
         // in its map: those lights graze it (small n.l) and count as unshadowed.
         const float nlg = dot(ng, shadowDirection(soft ? rec : g).xyz);
         if (lookup && shadows && nlg > 0.0 && d > 0.0)
-            vis = soft     ? visibility(true, rec, worldPos, ng, nlg, cs, int(frame.counts.y), int(frame.counts.z))
-                  : !oneTap ? visibility(false, g, worldPos, ng, nlg, cs, int(frame.counts.y), int(frame.counts.z))
+            vis = soft     ? visibility(true, rec, worldPos, ng, nlg, cs, int(frame.counts.blockerTaps), int(frame.counts.filterTaps))
+                  : !oneTap ? visibility(false, g, worldPos, ng, nlg, cs, int(frame.counts.blockerTaps), int(frame.counts.filterTaps))
                             : hardVisibility(g, worldPos, ng, nlg);
     }
     s.color += irr * vis;
@@ -324,16 +185,6 @@ uint takeLowestBit(inout uint lo, inout uint hi) {
     const uint k = lo != 0u ? uint(findLSB(lo)) : 32u + uint(findLSB(hi));
     if (lo != 0u) lo &= lo - 1u; else hi &= hi - 1u;
     return k;
-}
-
-// Where the view direction v falls in the ground's table: core/scene/ground_lit.cpp
-// groundLitUv, hemi-octahedral, the square's radius r stored at 1 - sqrt(1 - r).
-vec2 groundLitUv(vec3 v) {
-    const float x = dot(v, frame.ground[0].xyz), y = dot(v, frame.ground[1].xyz), z = max(dot(v, frame.ground[2].xyz), 0.0);
-    const vec2 p = vec2(x, y) / max(abs(x) + abs(y) + z, 1e-30);
-    const float r = abs(p.x) + abs(p.y);
-    const vec2 w = p * ((1.0 - sqrt(max(1.0 - r, 0.0))) / max(r, 1e-30));
-    return vec2(w.x + w.y, w.x - w.y) * 0.5 + 0.5;
 }
 
 void main() {
@@ -355,7 +206,7 @@ void main() {
     const vec3 f0 = mix(vec3(0.04 * specWeight), base, metallic);
     const float f90 = mix(specWeight, 1.0, metallic);
     const float alpha = max(rough * rough, kMinAlpha);
-    const uint flags = frame.counts.w;
+    const uint flags = frame.counts.flags;
     const bool specular = (flags & RASTER_FLAG_NO_SPECULAR) == 0u && f90 > 0.0;
     const bool shadows = (flags & RASTER_FLAG_NO_SHADOW) == 0u;
     Lobe lobe;
@@ -373,11 +224,11 @@ void main() {
     // The draw's maps: those to look up, then those known not to shadow it (two loops: on
     // llvmpipe a lookup skipped by a branch still runs, one skipped by a trip count does not).
     uint block = material.maps.x;
-    if (kGroundDraw && material.maps.y != 0u)
+    if (kGroundDraw && material.maps.y != RASTER_MAPS_ONE_BLOCK)
         block += (uint(gl_FragCoord.y) / RASTER_GROUND_TILE) * material.maps.z + uint(gl_FragCoord.x) / RASTER_GROUND_TILE;
     const uint at = block * material.maps.w;
     // The ground with its table: no loop over its lit maps (below).
-    const bool groundTable = kGroundDraw && material.maps.y == 2u;
+    const bool groundTable = kGroundDraw && material.maps.y == RASTER_MAPS_TILES_TABLE;
     const uint lookups = mapList(at), lit = kGroundDraw && !groundTable ? mapList(at + 1u) : 0u;
     // The first `pcss` lookups get PCSS, the rest one tap (the host's oneTap maps: those whose
     // lights carry a tiny share of the light, RasterOptions::pcssMinShare); in the hard
@@ -431,23 +282,10 @@ void main() {
         addMap(mapList(first + k), mapList(first + k), true, false, false, lobe, ns, ng, v, shadows, cs, sums);
     for (uint k = 0u; k < lit; ++k)
         addMap(mapList(first + lookups + k), 0u, false, false, false, lobe, ns, ng, v, shadows, cs0, sums);
-    // The lit maps' terms as the table's sum over the lit and looked-up maps less the looked-up
-    // maps' unshadowed terms (all that the sums hold so far); clamped at 0 against the
-    // cancellation's rounding.
-    if (kGroundDraw && groundTable) {
-        const vec2 uv = groundLitUv(v);
-        const vec3 irr = max(frame.ground[3].rgb - sums.irrAll, vec3(0.0));
-        const vec3 hi = max(textureLod(groundLit, vec3(uv, 0.0), 0.0).rgb - sums.hiAll, vec3(0.0));
-        const vec3 lo = max(textureLod(groundLit, vec3(uv, 1.0), 0.0).rgb - sums.loAll, vec3(0.0));
-        sums.color += irr;
-        sums.specHi += hi;
-        sums.specLo += lo;
-        sums.irrAll += irr;
-        sums.hiAll += hi;
-        sums.loAll += lo;
-    }
+    // The lit maps' terms, from the ground's table (after the loops: it needs their sums).
+    if (kGroundDraw && groundTable) addGroundTable(v, sums);
     // The maps of the concentrated part (frame.concentrated; the host leaves them out of the
-    // lists above), with PCSS even in a hard pipeline, from the finer sun maps (record counts.x
+    // lists above), with PCSS even in a hard pipeline, from the finer sun maps (record counts.shadowMaps
     // + s): the sun's penumbra is a pixel or two wide, and a hard tap renders it as a step, where
     // most of the remaining error against the reference lay. Their lights' L_hi goes over its
     // ellipse for narrow lobes (addMap's soft). Every pixel looks all of them up (a loop over
@@ -457,9 +295,9 @@ void main() {
     if (kConcentratedLoop) {
         const vec2 halfStep = vec2(cos(0.5 * GOLDEN_ANGLE), sin(0.5 * GOLDEN_ANGLE));
         vec2 r = rotated(cs0, halfStep);
-        for (uint s = 0u; s < frame.concentrated[0].x; ++s) {
+        for (uint s = 0u; s < concentratedEntry(RASTER_CONCENTRATED_COUNT); ++s) {
             r = rotated(r, golden);
-            addMap(frame.concentrated[(s + 1u) / 4u][(s + 1u) % 4u], frame.counts.x + s, true, true, true, lobe, ns, ng, v,
+            addMap(concentratedEntry(RASTER_CONCENTRATED_FIRST + s), frame.counts.shadowMaps + s, true, true, true, lobe, ns, ng, v,
                    shadows, r, sums);
         }
     }
@@ -467,22 +305,13 @@ void main() {
     const float specLoAll = dot(sums.loAll, Y), diffAll = dot(sums.irrAll, Y);
     const float diffLit = dot(color, Y);
     color *= diffuse * (1.0 / PI);
-    // Split-sum specular of L_lo, weight t: 1 for lobes much narrower than the lights' spacing
-    // (frame.splitSum.z = sqrt(4 pi / N) rad, the side of a light's region), where N lights show
-    // N separate highlights instead of the map; 0 for lobes as wide as the spacing, where the
-    // lights resolve the lobe and their exact shadows are worth more. Its visibility: the lights'
-    // own (above); where no light with L_lo faces the lobe, that of their irradiance.
-    const float t = frame.splitSum.x > 0.0 && specular ? clamp(frame.splitSum.w - frame.splitSum.y * alpha / frame.splitSum.z, 0.0, 1.0) : 0.0;
+    // Split-sum specular of L_lo (splitSumWeight) in place of the lights' L_lo, with the lights'
+    // visibility (above); where no light with L_lo faces the lobe, that of their irradiance.
+    const float t = specular ? splitSumWeight(alpha) : 0.0;
     vec3 spec = specHi + specLo;
     if (t > 0.0) {
         const float visLo = specLoAll > 1e-30 ? dot(specLo, Y) / specLoAll : diffAll > 1e-30 ? diffLit / diffAll : 1.0;
-        const vec3 r = reflect(-v, ns);
-        float phi = atan(r.x, -r.z);
-        if (phi < 0.0) phi += 2.0 * PI;
-        const vec2 uv = vec2(phi / (2.0 * PI), acos(clamp(r.y, -1.0, 1.0)) / PI);
-        const vec3 env = textureLod(prefiltered, uv, rough * frame.splitSum.x).rgb;
-        const vec2 ab = textureLod(brdfLut, vec2(max(dot(ns, v), kMinCos), rough), 0.0).rg;
-        spec = specHi + mix(specLo, env * (f0 * ab.x + f90 * ab.y) * visLo, t);
+        spec = specHi + mix(specLo, splitSumLo(v, ns, rough, f0, f90) * visLo, t);
     }
     outColor = vec4(color + spec, 1.0);
 }

@@ -3,7 +3,7 @@
 #ifndef ENVLIGHT_RASTER_LAYOUT_H
 #define ENVLIGHT_RASTER_LAYOUT_H
 
-// RasterFrame.counts.w flags
+// RasterFrame.counts.flags
 #define RASTER_FLAG_SOFT 1u       // PCSS soft shadows (else one bilinear 2x2 PCF tap per light)
 #define RASTER_FLAG_NO_SHADOW 2u  // lights are unoccluded (the furnace tests)
 #define RASTER_FLAG_NO_SPECULAR 4u
@@ -22,50 +22,110 @@
 // Pixels per side of the ground's screen tiles (core/scene/ground_tiles.h: kGroundTile).
 #define RASTER_GROUND_TILE 16u
 
+// RasterFrame.splitSum's weight of L_lo's split-sum specular, t = clamp(RASTER_SPLIT_SUM_OFFSET -
+// RASTER_SPLIT_SUM_SLOPE alpha / spacing) (shade_split_sum.glsl splitSumWeight): 1 while the lobe
+// (about 2 alpha wide around the mirror direction) is at most half the lights' spacing, 0 from a
+// lobe as wide as the spacing on.
+#define RASTER_SPLIT_SUM_SLOPE 4.0
+#define RASTER_SPLIT_SUM_OFFSET 2.0
+
+// RasterFrame.concentrated read as one list of uints, entry e at [e / 4][e % 4]: the count, then
+// the maps.
+#define RASTER_CONCENTRATED_COUNT 0u
+#define RASTER_CONCENTRATED_FIRST 1u
+
+// RasterMaterial.maps.y: how the draw finds its block of the map lists.
+#define RASTER_MAPS_ONE_BLOCK 0u     // block maps.x for every pixel
+#define RASTER_MAPS_TILES 1u         // one block per ground tile, from maps.x on (the ground)
+#define RASTER_MAPS_TILES_TABLE 2u   // the same, the lit maps from the ground's table (RasterFrame.ground)
+
 #ifdef __cplusplus
 #include <cstddef>
+#include <cstdint>
 #include <glm/mat4x4.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 namespace envlight::gpu {
+using uint = uint32_t;
 using mat4 = glm::mat4;
+using vec2 = glm::vec2;
+using vec3 = glm::vec3;
 using vec4 = glm::vec4;
 using uvec4 = glm::uvec4;
 #endif
 
-// Uniform block (std140: only vec4 / mat4 members and vec4 arrays, so std140 == C++ layout).
+// RasterFrame's parts. std140 packs four scalars, or a vec3 and a scalar, into one vec4 slot just
+// as C++ does, and every part is a whole number of slots.
+struct RasterCounts {
+    uint shadowMaps;   // the ordinary maps' RasterShadow records (the sun maps' follow them)
+    uint blockerTaps;  // PCSS blocker-search taps
+    uint filterTaps;   // PCSS filter taps (< 2: one hard tap)
+    uint flags;        // RASTER_FLAG_*
+};
+
+// One shadow array's scale: RasterFrame.shadow for the ordinary maps, .sunShadow for the sun maps.
+struct RasterShadowScale {
+    float resolution;  // texels per side
+    float searchCap;   // the largest blocker-search / filter radius, in texels
+    float slopeBias;   // x the receiver's depth slope per texel (shade.frag reads .shadow's alone)
+    float texelUv;     // 1 / resolution
+};
+
+// Split-sum specular (shade_split_sum.glsl).
+struct RasterSplitSum {
+    float maxLod;        // prefiltered levels - 1 (LOD = roughness x maxLod); 0: off
+    float weightSlope;   // RASTER_SPLIT_SUM_SLOPE
+    float lightSpacing;  // the lights' spacing sqrt(4 pi / N), rad
+    float weightOffset;  // RASTER_SPLIT_SUM_OFFSET
+};
+
+// Unit-disk tap positions (Vogel / sunflower: even for any count) of one index k.
+struct RasterTap {
+    vec2 search;  // the k-th of the blocker search's counts.blockerTaps points
+    vec2 pcf;     // the k-th of the filter's counts.filterTaps points
+};
+
+// The ground's table (core/scene/ground_lit.h; its draw has RasterMaterial.maps.y ==
+// RASTER_MAPS_TILES_TABLE), and where its hard-lookup records start.
+struct RasterGround {
+    vec3 tangent;      // the table's frame: tangent, bitangent and the normal on the camera's side
+    float firstRecord; // the first of the ground's hard-lookup records (shade_ground.glsl
+                       // groundVisibility, gpu/raster/raster_ground.cpp prepareGroundRecords)
+    vec3 bitangent;
+    float unused1;
+    vec3 normal;
+    float unused2;
+    vec3 irradiance;   // the sum of n.l E over its lights
+    float unused3;
+};
+
+// Uniform block (std140; every member a whole number of vec4 slots, so std140 == C++ layout).
 struct RasterFrame {
     mat4 viewProj;   // world -> clip (reversed Z: near -> 1, far -> 0)
     vec4 eye;        // xyz: camera position
     vec4 camRight;   // xyz: right * tan(fov/2) * aspect   (the reference's camera ray, reference.cpp)
     vec4 camUp;      // xyz: up * tan(fov/2)
     vec4 camForward; // xyz: unit view direction
-    vec4 viewport;   // width, height, 1/width, 1/height
-    uvec4 counts;    // x: shadow maps (RasterShadow records), y: blocker-search taps, z: filter taps, w: RASTER_FLAG_*
-    vec4 splitSum;   // split-sum specular (shade.frag): x: prefiltered levels - 1 (LOD = roughness x),
-                     // 0 = off; z: the lights' spacing sqrt(4 pi / N) rad; weight
-                     // t = clamp(w - y alpha / z)
-    uvec4 concentrated[2];  // hard pipeline: [0].x maps (at most RASTER_MAX_CONCENTRATED) whose
+    vec2 viewportSize;     // width, height
+    vec2 viewportInvSize;  // 1/width, 1/height
+    RasterCounts counts;
+    RasterSplitSum splitSum;
+    uvec4 concentrated[2];  // hard pipeline: the maps (at most RASTER_MAX_CONCENTRATED) whose
                             // lights carry the map's concentrated part, softened by PCSS with
-                            // counts.y blocker-search taps and their kernel (sunKernel); then
-                            // their indices, at flat positions 1, 2, ...
-                            // ([k / 4][k % 4]; core/scene/split_sum.h, shade.frag)
-    vec4 shadow;     // x: shadow map resolution, y: max blocker-search / filter radius (texels),
-                     // z: slope bias (x the receiver's depth slope per texel), w: 1 / resolution
-    vec4 sunShadow;  // the same x, y, w for the sun maps (records past counts.x: gpu/raster_impl.h)
-    // Unit-disk tap positions (Vogel / sunflower: even for any count): xy the k-th of the
-    // blocker search's counts.y points, zw the k-th of the filter's counts.z points. Computed
-    // once on the host so the shader spends no sqrt/sin/cos per tap.
-    vec4 taps[RASTER_MAX_TAPS];
-    // The ground's table (core/scene/ground_lit.h; its draw has RasterMaterial.maps.y == 2):
-    // [0], [1], [2] xyz its frame (tangent, bitangent, the normal on the camera's side), [3] rgb
-    // the sum of n.l E over its lights; [0].w the first of the ground's hard-lookup records
-    // (shade.frag groundVisibility, gpu/raster.cpp prepareGroundRecords).
-    vec4 ground[4];
-    // Per sun map s (record counts.x + s: layer s of the sun array, or the ordinary map standing
-    // in, whose layer is its own): its PCSS filter kernel, RASTER_HI_POINTS points of equal
-    // weight of its lights' L_hi, two per vec4 (point k of map s at [(s * RASTER_HI_POINTS + k) /
-    // 2], xy for even k): the map uv a blocker one unit of depth above the receiver moves by
-    // toward each point (gpu/raster_shadows.cpp appendSunKernel). shade.frag scales it by the
+                            // counts.blockerTaps taps and their kernel (sunKernel): their count
+                            // and their indices, as entries RASTER_CONCENTRATED_COUNT and
+                            // RASTER_CONCENTRATED_FIRST + s (core/scene/split_sum.h, shade.frag)
+    RasterShadowScale shadow;     // the ordinary maps
+    RasterShadowScale sunShadow;  // the sun maps (records past counts.shadowMaps: gpu/raster_impl.h)
+    // Computed once on the host so the shader spends no sqrt/sin/cos per tap.
+    RasterTap taps[RASTER_MAX_TAPS];
+    RasterGround ground;
+    // Per sun map s (record counts.shadowMaps + s: layer s of the sun array, or the ordinary map
+    // standing in, whose layer is its own): its PCSS filter kernel, RASTER_HI_POINTS points of
+    // equal weight of its lights' L_hi, two per vec4 (point k of map s at [(s * RASTER_HI_POINTS
+    // + k) / 2], xy for even k): the map uv a blocker one unit of depth above the receiver moves
+    // by toward each point (gpu/raster_shadows.cpp appendSunKernel). shade.frag scales it by the
     // receiver's depth below the blockers.
     vec4 sunKernel[RASTER_MAX_CONCENTRATED * RASTER_HI_POINTS / 2];
 };
@@ -108,17 +168,22 @@ struct RasterShadow {
 // Push constants of the shading pass: the material of the current draw, and where its list of
 // shadow maps starts in the map-list buffer (shade.frag's MapLists; core/scene/ground_tiles.h):
 // a block of x: lookup maps, y: lit maps, z: how many of the lookups (the first) get PCSS (soft
-// frames; gpu/raster.cpp uploadMapLists), then their indices.
+// frames; gpu/raster/raster_ground.cpp uploadMapLists), then their indices.
 struct RasterMaterial {
     vec4 baseColorRoughness;  // rgb: baseColor, a: perceptual roughness
     vec4 metallic;            // x: metallic, y: specular weight (Material::specular; 0 + metallic 0: Lambert),
                               // z: L_hi points (shade.frag addLightTerms; 0: the light's direction)
-    uvec4 maps;               // x: first block; y: 1 = one block per 16x16 tile (the ground), row-major
-                              // with z tiles per row, 2 = the same with the ground's table for its
-                              // lit maps (RasterFrame.ground); w: entries per block
+    uvec4 maps;               // x: first block; y: RASTER_MAPS_* (the tiles: 16x16, row-major with z
+                              // tiles per row); w: entries per block
 };
 
 #ifdef __cplusplus
+static_assert(sizeof(RasterCounts) == 16 && sizeof(RasterShadowScale) == 16 && sizeof(RasterSplitSum) == 16 &&
+                  sizeof(RasterTap) == 16 && sizeof(RasterGround) == 64,
+              "RasterFrame's parts fill whole vec4 slots");
+static_assert(offsetof(RasterGround, firstRecord) == 12 && offsetof(RasterGround, bitangent) == 16 &&
+                  offsetof(RasterFrame, counts) == 144 && offsetof(RasterFrame, taps) == 240,
+              "RasterFrame as std140 lays it out");
 static_assert(sizeof(RasterFrame) == 304 + 16 * RASTER_MAX_TAPS + 8 * RASTER_MAX_CONCENTRATED * RASTER_HI_POINTS, "RasterFrame layout");
 static_assert(sizeof(RasterLight) == 16 * RASTER_LIGHT_TEXELS, "RasterLight layout");
 static_assert(offsetof(RasterLight, rgb) == 16 && offsetof(RasterLight, hiPoints) == 32, "RasterLight texels");

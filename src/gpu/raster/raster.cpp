@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <numeric>
 #include <stdexcept>
 
 #include <glm/ext/matrix_clip_space.hpp>
@@ -146,151 +145,6 @@ void RasterRenderer::Impl::updateDescriptors() {
     descriptorsDirty = false;
 }
 
-static_assert(kGroundTile == int(RASTER_GROUND_TILE), "shade.frag's ground tiles are classifyGroundTiles'");
-
-// Block 0: every map, for every draw but the ground; then, with a ground and
-// RasterOptions::groundTiles, one block per tile for the ground's draw. Without the maps in
-// `apart` (the concentrated part's, which shade.frag's own loop gives PCSS). pcss: the frame's
-// shadows are soft; then the lookups of the maps with PCSS come first in each block (their
-// count is its third entry), those of the maps with one tap (oneTap) after them, and only the
-// former reach beyond their footprint (the ground tiles' margin). Hard frames: no PCSS lookups.
-void RasterRenderer::Impl::uploadMapLists(bool pcss, const std::vector<uint32_t>& apart) {
-    // The most bytes one texel buffer of the lists (R32_UINT) may span.
-    const uint64_t listLimit = uint64_t(ctx.props.limits.maxTexelBufferElements) * texelBytes(VK_FORMAT_R32_UINT);
-    const uint32_t maps = uint32_t(groups.size()), stride = maps + 3;
-    std::vector<char> listed(maps, 1);
-    for (uint32_t g : apart) listed[g] = 0;
-    auto withPcss = [&](uint32_t g) { return pcss && !oneTap[g]; };
-    std::vector<uint32_t> data;
-    // One block from a list in classifyGroundTiles' form ([lookups, lit, lookup maps, lit maps]):
-    // [lookups, lit, PCSS lookups, the PCSS lookup maps, the one-tap lookup maps, the lit maps],
-    // the unlisted maps left out.
-    auto appendBlock = [&](const uint32_t* b) {
-        const size_t at = data.size();
-        data.resize(at + stride, 0);
-        uint32_t* o = &data[at];
-        uint32_t n = 3;
-        for (const bool first : {true, false})
-            for (uint32_t k = 0; k < b[0]; ++k)
-                if (const uint32_t g = b[2 + k]; listed[g] && withPcss(g) == first) {
-                    o[n++] = g;
-                    ++o[0];
-                    if (first) ++o[2];
-                }
-        for (uint32_t k = 0; k < b[1]; ++k)
-            if (const uint32_t g = b[2 + b[0] + k]; listed[g]) o[n++] = g, ++o[1];
-    };
-    std::vector<uint32_t> every(maps + 2, 0);
-    every[0] = maps;
-    std::iota(every.begin() + 2, every.end(), 0u);
-    appendBlock(every.data());
-    oneTapListed = int(data[0] - data[2]);  // block 0 looks up every listed map
-    groundTiles = GroundTiles{};
-    // Bounded: the lists take tiles x (maps + 3) entries and the host tests tiles x maps x
-    // casters boxes, so a huge image with many maps (16384^2 and 1024 maps: 4 GiB of lists)
-    // renders without the tiles instead (10-100 ns of host time per box test here).
-    const uint64_t tileCount = uint64_t((camera.width + kGroundTile - 1) / kGroundTile) *
-                               uint64_t((camera.height + kGroundTile - 1) / kGroundTile);
-    const uint64_t listBytes = (tileCount + 1) * stride * sizeof(uint32_t);
-    const uint64_t tests = tileCount * maps * std::min<uint64_t>(groundInput.casters.size(), kMaxGroundCasters);
-    const bool tiles = opt.groundTiles && groundDraw >= 0 && opt.shadows &&
-                       listBytes <= std::min<uint64_t>(64u << 20, listLimit / 2) &&
-                       tests <= 20'000'000;
-    if (tiles) {
-        groundInput.camera = camera;
-        // PCSS reads up to the largest search radius around a lookup (frameConstants: shadow.y).
-        for (uint32_t g = 0; g < maps; ++g)
-            groundInput.maps[g].reachTexels = withPcss(g) ? pcssSearchCapTexels(shadowRes) : 0.0;
-        groundTiles = classifyGroundTiles(groundInput);
-        data.reserve(data.size() + size_t(tileCount) * stride);
-        for (size_t at = 0; at < groundTiles.lists.size(); at += groundTiles.stride) appendBlock(&groundTiles.lists[at]);
-    }
-    // The ground's normal on the camera's side (as the shader flips it; classifyGroundTiles
-    // skips by the same side) for its records, and for its table, which covers every map its
-    // tiles list (those not skipped in every tile).
-    bool table = false;
-    if (groundDraw >= 0) {
-        const double side = glm::dot(groundInput.normal, camera.eye) - groundInput.offset;
-        const glm::dvec3 facing = side >= 0 ? groundInput.normal : -groundInput.normal;
-        prepareGroundRecords(facing);
-        if (tiles && opt.groundTable && groundTiles.sideKnown) {
-            std::vector<uint32_t> inTable;
-            for (uint32_t g = 0; g < maps; ++g)
-                if (listed[g] && !groundTiles.skippedMaps[g]) inTable.push_back(g);
-            table = prepareGroundLit(inTable, facing);
-        }
-    }
-    for (size_t i = 0; i < draws.size(); ++i) {
-        const bool perTile = tiles && int(i) == groundDraw;
-        draws[i].material.maps = glm::uvec4(perTile ? 1u : 0u, perTile ? (table ? 2u : 1u) : 0u, uint32_t(groundTiles.tilesX), stride);
-    }
-    const size_t bytes = data.size() * sizeof(uint32_t);
-    if (!mapLists->buffer || mapLists->size < bytes) {
-        vkDeviceWaitIdle(ctx.device);
-        mapLists.reset();
-        // Room to grow (a larger window), within what one texel buffer may span.
-        const size_t room = std::min<size_t>(std::max<size_t>(bytes * 2, 4096),
-                                             std::max<size_t>(bytes, listLimit));
-        mapLists = OwnedBuffer(ctx, createTexelBuffer(ctx, room, VK_FORMAT_R32_UINT, 0, MemoryUse::Upload));
-        descriptorsDirty = true;
-    }
-    uploadToBuffer(ctx, mapLists.get(), data.data(), bytes);
-}
-
-// hardVisibility's lookup (shade.frag) for a receiver of geometric normal `facing` (the ground's,
-// flipped toward the camera as the shader flips it), folded into one affine map of the position
-// to (u, v, depth - bias), in the shader's single precision: q = p + n k with the normal offset
-// k = texel sqrt(1 - (n.l)^2), so row . q = row . p + k row.xyz . n.
-void RasterRenderer::Impl::prepareGroundRecords(const glm::dvec3& facing) {
-    if (groundRecordsValid && glm::dot(facing, groundRecordsFacing) > 0) return;
-    const glm::vec3 n(facing);
-    std::vector<RasterShadow> recs(hostShadows.size());
-    for (size_t g = 0; g < hostShadows.size(); ++g) {
-        const RasterShadow& m = hostShadows[g];
-        RasterShadow& r = recs[g];
-        const float nlg = glm::dot(n, glm::vec3(m.direction));
-        if (!(nlg > 0.0f)) {
-            r.clipRow2 = glm::vec4(0, 0, 0, -1);  // depth -1 passes every texel's test: lit
-            continue;
-        }
-        const float k = std::max(m.texel.x, m.texel.y) * std::sqrt(std::max(1.0f - nlg * nlg, 0.0f));
-        const glm::vec2 slope = glm::vec2(glm::dot(n, glm::vec3(m.clipRow0)) * m.texel.z, glm::dot(n, glm::vec3(m.clipRow1)) * m.texel.w) /
-                                std::max(nlg, 0.05f);
-        const float bias = kSlopeBias * (std::abs(slope.x) + std::abs(slope.y)) + m.direction.w;
-        r.clipRow0 = 0.5f * m.clipRow0 + glm::vec4(0, 0, 0, 0.5f * k * glm::dot(glm::vec3(m.clipRow0), n) + 0.5f);
-        r.clipRow1 = 0.5f * m.clipRow1 + glm::vec4(0, 0, 0, 0.5f * k * glm::dot(glm::vec3(m.clipRow1), n) + 0.5f);
-        r.clipRow2 = m.clipRow2 + glm::vec4(0, 0, 0, k * glm::dot(glm::vec3(m.clipRow2), n) - bias);
-    }
-    uploadToBuffer(ctx, shadowBuffer.get(), recs.data(), recs.size() * sizeof(RasterShadow), VkDeviceSize(groundRecordBase) * sizeof(RasterShadow));
-    groundRecordsFacing = facing;
-    groundRecordsValid = true;
-}
-
-bool RasterRenderer::Impl::prepareGroundLit(const std::vector<uint32_t>& maps, const glm::dvec3& facing) {
-    const RasterMaterial& gm = draws[size_t(groundDraw)].material;
-    Material mat;
-    mat.baseColor = glm::vec3(gm.baseColorRoughness);
-    mat.roughness = gm.baseColorRoughness.w;
-    mat.metallic = gm.metallic.x;
-    mat.specular = gm.metallic.y;
-    const ShadingParams p = shadingParams(mat);
-    if (p.alpha < kGroundLitMinAlpha || groundInput.normalTilt > 1e-4) return false;
-    if (groundLitValid && maps == groundLitSet && glm::dot(facing, groundTable.normal) > 0) return true;
-    std::vector<GroundLitLight> ls;
-    for (uint32_t g : maps)
-        for (uint32_t k = hostShadows[g].range.x; k < hostShadows[g].range.x + hostShadows[g].range.y; ++k) {
-            const RasterLight& L = hostLights[k];
-            ls.push_back({glm::dvec3(glm::vec3(L.direction)), glm::dvec3(glm::vec3(L.rgb)), double(L.rgb.w)});
-        }
-    groundTable = buildGroundLitTable(p, opt.specular, facing, ls, kGroundLitRes, &groundLitCache);
-    vkDeviceWaitIdle(ctx.device);  // the old table's last frame
-    groundLit = uploadTexture({&groundTable.hi, &groundTable.lo}, true);
-    descriptorsDirty = true;
-    groundLitSet = maps;
-    groundLitValid = true;
-    return true;
-}
-
 // L_hi over its points (shade.frag discGgx, RASTER_HI_POINTS) for the draws whose GGX
 // lobe is narrow next to the largest semi-axis a: alpha < 4 a. Broader lobes keep the point,
 // whose error against the points falls as (a / alpha)^2.
@@ -334,27 +188,28 @@ RasterFrame RasterRenderer::Impl::frameConstants(const TapCounts& taps) const {
     fr.camRight = glm::vec4(glm::vec3(r * (t * aspect)), 0);
     fr.camUp = glm::vec4(glm::vec3(u * t), 0);
     fr.camForward = glm::vec4(glm::vec3(f), 0);
-    fr.viewport = glm::vec4(float(c.width), float(c.height), 1.0f / float(c.width), 1.0f / float(c.height));
+    fr.viewportSize = glm::vec2(float(c.width), float(c.height));
+    fr.viewportInvSize = glm::vec2(1.0f / float(c.width), 1.0f / float(c.height));
     uint32_t flags = 0;
     if (taps.soft) flags |= RASTER_FLAG_SOFT;
     if (!opt.shadows) flags |= RASTER_FLAG_NO_SHADOW;
     if (!opt.specular) flags |= RASTER_FLAG_NO_SPECULAR;
     // The ground's table (used where its draw says so) and where its records start.
     const GroundLitTable& gt = groundTable;
-    fr.ground[0] = glm::vec4(glm::vec3(gt.tangent), float(groundRecordBase));
-    fr.ground[1] = glm::vec4(glm::vec3(gt.bitangent), 0);
-    fr.ground[2] = glm::vec4(glm::vec3(gt.normal), 0);
-    fr.ground[3] = glm::vec4(glm::vec3(gt.irradiance), 0);
+    fr.ground.tangent = glm::vec3(gt.tangent);
+    fr.ground.firstRecord = float(groundRecordBase);
+    fr.ground.bitangent = glm::vec3(gt.bitangent);
+    fr.ground.normal = glm::vec3(gt.normal);
+    fr.ground.irradiance = glm::vec3(gt.irradiance);
     std::copy_n(sunKernel.begin(), std::min(sunKernel.size(), std::size(fr.sunKernel)), fr.sunKernel);
-    // Split-sum weight t = clamp(2 - 4 alpha / spacing) (shade.frag): 1 while the lobe (about
-    // 2 alpha wide around the mirror direction) is at most half the lights' spacing, 0 from a
-    // lobe as wide as the spacing on.
-    fr.splitSum = glm::vec4(splitSumOn() ? float(prefilteredLevels - 1) : 0.0f, 4.0f,
-                            float(std::sqrt(4.0 * kPi / double(std::max<size_t>(lights.size(), 1)))), 2.0f);
+    fr.splitSum.maxLod = splitSumOn() ? float(prefilteredLevels - 1) : 0.0f;
+    fr.splitSum.weightSlope = float(RASTER_SPLIT_SUM_SLOPE);
+    fr.splitSum.lightSpacing = float(std::sqrt(4.0 * kPi / double(std::max<size_t>(lights.size(), 1))));
+    fr.splitSum.weightOffset = float(RASTER_SPLIT_SUM_OFFSET);
     // The concentrated part's maps, in a loop of their own. Hard pipeline: PCSS for them (the
     // sun's edge is a penumbra a pixel or two wide that one hard tap renders as a step), with
     // blocker-search taps of their own; the soft pipeline keeps its counts. Either way their
-    // filter is their kernel's RASTER_HI_POINTS points (shade.frag visibility; counts.z < 2
+    // filter is their kernel's RASTER_HI_POINTS points (shade.frag visibility; filterTaps < 2
     // there: one hard tap).
     TapCounts tc = taps;
     if (concentratedLoop) {
@@ -362,17 +217,18 @@ RasterFrame RasterRenderer::Impl::frameConstants(const TapCounts& taps) const {
             tc.blocker = kConcentratedBlockerTaps;
             tc.filter = kConcentratedFilterTaps;
         }
-        fr.concentrated[0].x = uint32_t(concentratedMaps.size());
-        for (size_t i = 0; i < concentratedMaps.size(); ++i) fr.concentrated[(i + 1) / 4][int(i + 1) % 4] = concentratedMaps[i];
+        auto entry = [&](size_t e) -> uint32_t& { return fr.concentrated[e / 4][int(e % 4)]; };
+        entry(RASTER_CONCENTRATED_COUNT) = uint32_t(concentratedMaps.size());
+        for (size_t i = 0; i < concentratedMaps.size(); ++i) entry(RASTER_CONCENTRATED_FIRST + i) = concentratedMaps[i];
     }
-    fr.counts = glm::uvec4(uint32_t(groups.size()), uint32_t(tc.blocker), uint32_t(tc.filter), flags);
+    fr.counts = RasterCounts{uint32_t(groups.size()), uint32_t(tc.blocker), uint32_t(tc.filter), flags};
     // Blocker search / penumbra radius capped (pcssSearchCapTexels); slope bias 1 x the
     // receiver slope (the 2x2 footprint).
-    fr.shadow = glm::vec4(float(shadowRes), float(pcssSearchCapTexels(shadowRes)), kSlopeBias, 1.0f / float(shadowRes));
+    fr.shadow = RasterShadowScale{float(shadowRes), float(pcssSearchCapTexels(shadowRes)), kSlopeBias, 1.0f / float(shadowRes)};
     // The sun maps, or where they did not fit the ordinary maps standing in (their records then
-    // name the ordinary layers).
+    // name the ordinary layers). Their slope bias is the ordinary maps' (shade.frag reads that one).
     const int sr = sunRes ? sunRes : shadowRes;
-    fr.sunShadow = glm::vec4(float(sr), float(pcssSearchCapTexels(sr)), 1.0f, 1.0f / float(sr));
+    fr.sunShadow = RasterShadowScale{float(sr), float(pcssSearchCapTexels(sr)), kSlopeBias, 1.0f / float(sr)};
     // Vogel (sunflower) disks: point k of n at radius sqrt((k + 1/2) / n), angle k x golden angle.
     auto vogel = [](int k, int n) {
         const double radius = std::sqrt((k + 0.5) / n), angle = k * 2.39996322972865332;
@@ -381,7 +237,7 @@ RasterFrame RasterRenderer::Impl::frameConstants(const TapCounts& taps) const {
     for (int k = 0; k < RASTER_MAX_TAPS; ++k) {
         const glm::vec2 blocker = k < tc.blocker ? vogel(k, tc.blocker) : glm::vec2(0.0f);
         const glm::vec2 filter = k < tc.filter ? vogel(k, tc.filter) : glm::vec2(0.0f);
-        fr.taps[k] = glm::vec4(blocker, filter);
+        fr.taps[k] = RasterTap{blocker, filter};
     }
     return fr;
 }
@@ -547,7 +403,7 @@ RasterImage RasterRenderer::render() {
     stats_.groundLookups = m.groundTiles.lookups;
     stats_.groundLit = m.groundTiles.lit;
     stats_.groundSkipped = m.groundTiles.skipped;
-    stats_.groundTable = m.groundDraw >= 0 && m.draws[size_t(m.groundDraw)].material.maps.y == 2u;
+    stats_.groundTable = m.groundDraw >= 0 && m.draws[size_t(m.groundDraw)].material.maps.y == RASTER_MAPS_TILES_TABLE;
     if (rebuildNow) ++shadowPasses_;
     m.shadowDirty = false;
 
