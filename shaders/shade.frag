@@ -11,8 +11,8 @@
 // records and table (shade_ground.glsl), split-sum specular (shade_split_sum.glsl).
 //
 // Loop budget: llvmpipe stops a loop after 65535 iterations (Mesa 22.3 counts per loop; older
-// versions may count per invocation), so the host picks the tap counts (frame.counts.blockerTaps, .filterTaps)
-// such that lights * (1 + blocker + filter taps) stays below 60000 (tapsFor(),
+// versions may count per invocation), so the host picks the tap counts (frame.counts.blockerTaps,
+// .filterTaps) such that lights * (1 + blocker + filter taps) stays below 60000 (tapsFor(),
 // core/scene/shadow_setup.h), and the light count is at most maxImageArrayLayers.
 layout(set = 0, binding = 0, std140) uniform FrameBlock { RasterFrame frame; };
 // The light records (RasterLight), the shadow records (RasterShadow) and, per draw, the maps to
@@ -63,7 +63,7 @@ layout(constant_id = 1) const bool kOneLightPerMap = false;
 // loop's body once, masked, even for a trip count of 0: with the loop in every hard pipeline, a
 // hard render without such maps would pay one PCSS lookup (32 taps) per pixel.
 layout(constant_id = 2) const bool kConcentratedLoop = false;
-// The ground's draw (gpu/raster/raster_impl.h groundDraw): its tiles' lists and its table; the other draws
+// The ground's draw (gpu/raster/raster_impl.h GroundState::draw): its tiles' lists and its table; the other draws
 // instead loop over the maps above each pixel's horizons (main). A variant of its own for the
 // same reason as above: each side's loops would cost the other a masked iteration.
 layout(constant_id = 3) const bool kGroundDraw = false;

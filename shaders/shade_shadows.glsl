@@ -3,8 +3,8 @@
 
 layout(set = 0, binding = 2) uniform sampler2DArray shadowDepth;         // raw depth, nearest
 layout(set = 0, binding = 3) uniform sampler2DArrayShadow shadowCompare; // LESS_OR_EQUAL, bilinear
-// The concentrated part's maps again, finer (gpu/raster_impl.h sunShadow): record counts.shadowMaps + s,
-// layer range.z, for the concentrated loop.
+// The concentrated part's maps again, finer (gpu/raster/raster_impl.h SunShadowState): record
+// counts.shadowMaps + s, layer range.z, for the concentrated loop.
 layout(set = 0, binding = 9) uniform sampler2DArray sunDepth;
 layout(set = 0, binding = 10) uniform sampler2DArrayShadow sunCompare;
 

@@ -1,5 +1,6 @@
-// Included by shade.frag: split-sum specular (core/render/split_sum.h, gpu/raster/raster_inputs.cpp):
-// the prefiltered map of L_lo and the BRDF table, and L_hi over its points for narrow lobes.
+// Included by shade.frag: split-sum specular (core/render/split_sum.h, gpu/raster/
+// raster_inputs.cpp): the prefiltered map of L_lo and the BRDF table, and L_hi over its points for
+// narrow lobes.
 
 layout(set = 0, binding = 6) uniform sampler2D brdfLut;      // split_sum.h: (A, B) over (n.v, roughness)
 layout(set = 0, binding = 7) uniform sampler2D prefiltered;  // split_sum.h: L_lo, mip k at roughness k / (levels - 1)
@@ -23,11 +24,12 @@ vec3 discGgx(uint i, Lobe lobe, vec3 ns, vec3 ng, vec3 v, int taps) {
 }
 
 // The split-sum weight t of a lobe of width alpha: 1 for lobes much narrower than the lights'
-// spacing (frame.splitSum.lightSpacing = sqrt(4 pi / N) rad, the side of a light's region), where N lights
-// show N separate highlights instead of the map; 0 for lobes as wide as the spacing, where the
-// lights resolve the lobe and their exact shadows are worth more; 0 without the prefiltered map.
+// spacing (lightSpacing = sqrt(4 pi / N) rad, the side of a light's region), where N lights show N
+// separate highlights instead of the map; 0 for lobes as wide as the spacing, where the lights
+// resolve the lobe and their exact shadows are worth more; 0 without the prefiltered map.
 float splitSumWeight(float alpha) {
-    return frame.splitSum.maxLod > 0.0 ? clamp(frame.splitSum.weightOffset - frame.splitSum.weightSlope * alpha / frame.splitSum.lightSpacing, 0.0, 1.0) : 0.0;
+    const RasterSplitSum s = frame.splitSum;
+    return s.maxLod > 0.0 ? clamp(s.weightOffset - s.weightSlope * alpha / s.lightSpacing, 0.0, 1.0) : 0.0;
 }
 
 // L_lo's specular, unshadowed: the prefiltered map in the mirror direction times the BRDF table's

@@ -39,7 +39,7 @@ struct RasterOptions {
     // error against the reference. false (--no-soft-sun): one tap for every map, the fastest.
     bool softConcentrated = true;
     // The concentrated part's maps drawn again at twice the resolution for that loop (with soft
-    // shadows too); false: it reads the ordinary maps (raster_impl.h sunShadow).
+    // shadows too); false: it reads the ordinary maps (raster_impl.h SunShadowState).
     bool sunMaps = true;
     bool shadows = true;       // false: no occlusion at all (furnace tests)
     bool specular = true;      // false: Lambert only (furnace tests)

@@ -17,7 +17,7 @@ void RasterRenderer::Impl::uploadEnvironment(const EnvMap& map) {
     // of what the heap has left.
     EnvMap m = map;
     const uint32_t maxDim = ctx.props.limits.maxImageDimension2D;
-    const VkDeviceSize budget = deviceBudgetLeft(ctx) + (env ? env->allocSize : 0);
+    const VkDeviceSize budget = deviceBudgetLeft(ctx) + (environment.texture ? environment.texture->allocSize : 0);
     int halvings = 0;
     while ((uint32_t(m.width) > maxDim || uint32_t(m.height) > maxDim ||
             double(m.width) * m.height * 16 > double(budget) / 4) &&
@@ -29,17 +29,17 @@ void RasterRenderer::Impl::uploadEnvironment(const EnvMap& map) {
         notes.push_back("background map downsampled from " + std::to_string(map.width) + "x" +
                         std::to_string(map.height) + " to " + std::to_string(m.width) + "x" +
                         std::to_string(m.height) + " to fit the device");
-    env.reset();
-    env = uploadTexture({&m});
+    environment.texture.reset();
+    environment.texture = uploadTexture(ctx, {&m});
     // Split-sum: computed now if on, else when setSplitSum(true) asks (the chain is a pass over the
     // map and the prefiltering, worth skipping while split-sum is off).
-    splitSumStale = true;
-    prefilteredLevels = 0;
+    splitSum.stale = true;
+    splitSum.levels = 0;
     if (opt.splitSum)
         prepareSplitSum(map);  // sets prefiltered
-    else if (!prefiltered)
-        prefiltered = uploadTexture({&black1x1()});  // the descriptor needs an image
-    descriptorsDirty = true;
+    else if (!splitSum.prefiltered)
+        splitSum.prefiltered = uploadTexture(ctx, {&black1x1()});  // the descriptor needs an image
+    frame.descriptorsDirty = true;
 }
 
 // Split-sum specular (core/scene/split_sum.h): the threshold T, L_hi's pixels, and the
@@ -48,30 +48,30 @@ void RasterRenderer::Impl::uploadEnvironment(const EnvMap& map) {
 // wide (every lat-long map envlight loads in practice); otherwise the lights give the whole
 // specular, with a note.
 void RasterRenderer::Impl::prepareSplitSum(const EnvMap& map) {
-    splitSumStale = false;
-    lightsDirty = descriptorsDirty = true;  // the lights' shares, the chain's image
-    prefiltered.reset();
-    prefilteredLevels = 0;
-    concentrated = map.width > 0 ? concentratedThreshold(map) : 0.0;
-    hiPixels = ConcentratedPixels(map, concentrated);
+    splitSum.stale = false;
+    shadows.lightsDirty = frame.descriptorsDirty = true;  // the lights' shares, the chain's image
+    splitSum.prefiltered.reset();
+    splitSum.levels = 0;
+    splitSum.threshold = map.width > 0 ? concentratedThreshold(map) : 0.0;
+    splitSum.hiPixels = ConcentratedPixels(map, splitSum.threshold);
     int levels = 0;
     for (int w = std::min(map.width, kPrefilterWidth); w >= 32 && levels < kPrefilterLevels; w /= 2) ++levels;
     if (map.width == 2 * map.height && map.width >= 64 && levels >= 2) {
-        const PrefilteredMap pm = prefilterEnvironment(smoothPart(map, concentrated, kPrefilterWidth), kPrefilterWidth,
+        const PrefilteredMap pm = prefilterEnvironment(smoothPart(map, splitSum.threshold, kPrefilterWidth), kPrefilterWidth,
                                                        levels, kPrefilterSamples);
         std::vector<const EnvMap*> mips;
         for (const EnvMap& lv : pm.levels) mips.push_back(&lv);
-        prefiltered = uploadTexture(mips);
-        prefilteredLevels = levels;
-        if (brdfLut->desc.width <= 1) uploadBrdfLut();  // once per renderer, on first use
+        splitSum.prefiltered = uploadTexture(ctx, mips);
+        splitSum.levels = levels;
+        if (splitSum.brdfLut->desc.width <= 1) uploadBrdfLut();  // once per renderer, on first use
     } else {
-        prefiltered = uploadTexture({&black1x1()});
+        splitSum.prefiltered = uploadTexture(ctx, {&black1x1()});
         if (map.width > 1)
             notes.push_back("split-sum specular needs a 2:1 map at least 64 wide; the lights give the specular");
     }
 }
 
-const EnvMap& RasterRenderer::Impl::black1x1() {
+const EnvMap& black1x1() {
     static const EnvMap black = [] {
         EnvMap m;
         m.width = m.height = 1;
@@ -82,12 +82,13 @@ const EnvMap& RasterRenderer::Impl::black1x1() {
 }
 
 std::vector<float> RasterRenderer::Impl::concentratedShares() {
-    lightsConsistent = true;
-    hiRadius.assign(lights.size(), 0.0f);
-    hiLobes.assign(lights.size(), HiLobe{});
-    if (!opt.splitSum || prefilteredLevels == 0 || envMap.width <= 0) return std::vector<float>(lights.size(), 1.0f);
-    std::vector<float> h = hiPixels.fractions(envMap, lights, lightsConsistent, &hiRadius, &hiLobes);
-    if (!lightsConsistent) {
+    concentrated.lightsConsistent = true;
+    concentrated.hiRadius.assign(lights.size(), 0.0f);
+    concentrated.hiLobes.assign(lights.size(), HiLobe{});
+    if (!opt.splitSum || splitSum.levels == 0 || environment.map.width <= 0) return std::vector<float>(lights.size(), 1.0f);
+    std::vector<float> h = splitSum.hiPixels.fractions(environment.map, lights, concentrated.lightsConsistent,
+                                                       &concentrated.hiRadius, &concentrated.hiLobes);
+    if (!concentrated.lightsConsistent) {
         notes.push_back("split-sum specular: the lights' regions do not lie in the map; the lights give the specular");
         std::fill(h.begin(), h.end(), 1.0f);
     }
@@ -95,13 +96,13 @@ std::vector<float> RasterRenderer::Impl::concentratedShares() {
 }
 
 void RasterRenderer::Impl::chooseConcentratedMaps(const std::vector<float>& hi) {
-    concentratedMaps.clear();
+    concentrated.maps.clear();
     if (!splitSumOn()) return;
     std::vector<std::pair<double, uint32_t>> byEnergy;
-    for (size_t g = 0; g < groups.size(); ++g) {
+    for (size_t g = 0; g < shadows.groups.size(); ++g) {
         double e = 0;
         bool any = false;
-        for (int k : groups[g].members) {
+        for (int k : shadows.groups[g].members) {
             const Light& L = lights[size_t(k)];
             e += hi[size_t(k)] * luminance(L.rgb[0], L.rgb[1], L.rgb[2]);
             any = any || hi[size_t(k)] >= 0.5f;
@@ -109,10 +110,10 @@ void RasterRenderer::Impl::chooseConcentratedMaps(const std::vector<float>& hi) 
         if (any) byEnergy.push_back({e, uint32_t(g)});
     }
     std::sort(byEnergy.begin(), byEnergy.end(), std::greater<>());
-    for (size_t i = 0; i < byEnergy.size() && i < size_t(kMaxConcentratedMaps); ++i) concentratedMaps.push_back(byEnergy[i].second);
+    for (size_t i = 0; i < byEnergy.size() && i < size_t(kMaxConcentratedMaps); ++i) concentrated.maps.push_back(byEnergy[i].second);
 }
 
-OwnedImage RasterRenderer::Impl::uploadTexture(const std::vector<const EnvMap*>& mips, bool layers) {
+OwnedImage uploadTexture(Context& ctx, const std::vector<const EnvMap*>& mips, bool layers) {
     size_t texels = 0;
     for (const EnvMap* m : mips) texels += m->pixelCount();
     std::vector<float> rgba;
@@ -158,18 +159,18 @@ void RasterRenderer::Impl::uploadBrdfLut() {
     m.width = m.height = lut.size;
     m.rgb.assign(m.pixelCount() * 3, 0.0f);
     for (size_t k = 0; k < m.pixelCount(); ++k) m.rgb[3 * k] = lut.ab[2 * k], m.rgb[3 * k + 1] = lut.ab[2 * k + 1];
-    brdfLut = uploadTexture({&m});
+    splitSum.brdfLut = uploadTexture(ctx, {&m});
 }
 
 void RasterRenderer::Impl::uploadScene(const Scene& scene) {
     std::vector<glm::vec3> pos, nrm;
     std::vector<uint32_t> idx;
-    draws.clear();
-    shadowBox = shadowBounds(scene);
-    groundFirst = groundCount = 0;
-    groundDraw = -1;
-    groundInput = GroundTilesInput{};
-    groundLitValid = false;
+    geometry.draws.clear();
+    geometry.shadowBox = shadowBounds(scene);
+    geometry.groundFirst = geometry.groundCount = 0;
+    ground.draw = -1;
+    ground.input = GroundTilesInput{};
+    ground.litValid = false;
     glm::dvec3 lo(INFINITY), hi(-INFINITY);
     for (size_t mi = 0; mi < scene.meshes.size(); ++mi) {
         const Mesh& m = scene.meshes[mi];
@@ -199,51 +200,51 @@ void RasterRenderer::Impl::uploadScene(const Scene& scene) {
         lo = glm::min(lo, box.lo);
         hi = glm::max(hi, box.hi);
         if (!d.indexCount) continue;
-        if (int(mi) == shadowBox.ground) {
-            groundFirst = d.firstIndex, groundCount = d.indexCount;
+        if (int(mi) == geometry.shadowBox.ground) {
+            geometry.groundFirst = d.firstIndex, geometry.groundCount = d.indexCount;
             glm::dvec3 n, o;
             if (isFlatMesh(m, &n, &o) && glm::dot(n, n) > 0) {
-                groundDraw = int(draws.size());
-                groundInput.normal = glm::normalize(n);
-                groundInput.offset = glm::dot(groundInput.normal, o);
+                ground.draw = int(geometry.draws.size());
+                ground.input.normal = glm::normalize(n);
+                ground.input.offset = glm::dot(ground.input.normal, o);
                 for (const glm::vec3& p : m.positions)
-                    groundInput.planeDeviation = std::max(groundInput.planeDeviation,
-                                                          std::abs(glm::dot(glm::dvec3(p), groundInput.normal) - groundInput.offset));
+                    ground.input.planeDeviation = std::max(ground.input.planeDeviation,
+                                                          std::abs(glm::dot(glm::dvec3(p), ground.input.normal) - ground.input.offset));
                 // The shader drops a light where n_s . l <= 0 with the interpolated normal: the
                 // plane's horizon decides when every vertex normal lies on one side of it, and
                 // a light counts as below only by more than the normals' largest tilt.
                 double minUp = 1, minDown = 1;
                 for (const glm::vec3& vn : m.normals) {
                     const glm::dvec3 u = glm::dvec3(vn);
-                    const double c = glm::dot(u, u) > 0 ? glm::dot(glm::normalize(u), groundInput.normal) : 0.0;
+                    const double c = glm::dot(u, u) > 0 ? glm::dot(glm::normalize(u), ground.input.normal) : 0.0;
                     minUp = std::min(minUp, c);
                     minDown = std::min(minDown, -c);
                 }
                 const double best = std::max(minUp, minDown);  // the cosine of the largest tilt
-                groundInput.exactNormals = best > 0.5;
-                groundInput.normalTilt = std::acos(std::clamp(best, -1.0, 1.0));
+                ground.input.exactNormals = best > 0.5;
+                ground.input.normalTilt = std::acos(std::clamp(best, -1.0, 1.0));
             }
         } else {
-            groundInput.casters.push_back(box);
+            ground.input.casters.push_back(box);
         }
-        draws.push_back(d);
+        geometry.draws.push_back(d);
     }
-    if (draws.empty()) throw InputError(scene.source + ": no triangles");
+    if (geometry.draws.empty()) throw InputError(scene.source + ": no triangles");
     auto upload = [&](OwnedBuffer& b, const void* data, size_t bytes, VkBufferUsageFlags usage) {
         b.reset();
         b = OwnedBuffer(ctx, createBuffer(ctx, bytes, usage | VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::Device));
         uploadToBuffer(ctx, b.get(), data, bytes);
     };
-    upload(positions, pos.data(), pos.size() * sizeof(glm::vec3), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
-    upload(normals, nrm.data(), nrm.size() * sizeof(glm::vec3), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
-    upload(indices, idx.data(), idx.size() * sizeof(uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
-    indexCount = uint32_t(idx.size());
-    boundsMin = lo;
-    boundsMax = hi;
-    haveScene = true;
-    shadowDirty = lightsDirty = true;
-    layerClip.clear();  // new geometry: every map is stale
-    sunLayerClip.clear();
+    upload(geometry.positions, pos.data(), pos.size() * sizeof(glm::vec3), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    upload(geometry.normals, nrm.data(), nrm.size() * sizeof(glm::vec3), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    upload(geometry.indices, idx.data(), idx.size() * sizeof(uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+    geometry.indexCount = uint32_t(idx.size());
+    geometry.boundsMin = lo;
+    geometry.boundsMax = hi;
+    geometry.loaded = true;
+    shadows.dirty = shadows.lightsDirty = true;
+    shadows.layerClip.clear();  // new geometry: every map is stale
+    sun.layerClip.clear();
 }
 
 }  // namespace envlight::gpu

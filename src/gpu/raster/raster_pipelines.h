@@ -54,7 +54,7 @@ enum RasterBinding : uint32_t {
     kBindBrdfLut = 6,
     kBindPrefiltered = 7,
     kBindMapLists = 8,
-    kBindSunDepth = 9,    // the concentrated part's finer maps (raster_impl.h sunShadow), raw
+    kBindSunDepth = 9,    // the concentrated part's finer maps (raster_impl.h SunShadowState), raw
     kBindSunCompare = 10,  // and through the compare sampler
     kBindGroundLit = 11,   // the ground's table (core/scene/ground_lit.h), 2 layers: L_hi, L_lo
 };

@@ -16,31 +16,6 @@ namespace {
 
 std::string mib(double bytes) { return std::to_string(int64_t(std::ceil(bytes / (1 << 20)))) + " MiB"; }
 
-// A view and a framebuffer per layer of a shadow array: the shadow pass draws one layer each.
-void createLayerTargets(Context& ctx, VkRenderPass pass, const Image& image, std::vector<VkImageView>& views,
-                        std::vector<VkFramebuffer>& framebuffers) {
-    for (uint32_t i = 0; i < image.desc.layers; ++i) {
-        views.push_back(createLayerView(ctx, image, i));
-        VkFramebufferCreateInfo fi{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
-        fi.renderPass = pass;
-        fi.attachmentCount = 1;
-        fi.pAttachments = &views.back();
-        fi.width = image.desc.width;
-        fi.height = image.desc.height;
-        fi.layers = 1;
-        VkFramebuffer fb;
-        VK_CHECK(vkCreateFramebuffer(ctx.device, &fi, nullptr, &fb));
-        framebuffers.push_back(fb);
-    }
-}
-
-void destroyLayerTargets(Context& ctx, std::vector<VkImageView>& views, std::vector<VkFramebuffer>& framebuffers) {
-    for (VkFramebuffer f : framebuffers) vkDestroyFramebuffer(ctx.device, f, nullptr);
-    for (VkImageView v : views) vkDestroyImageView(ctx.device, v, nullptr);
-    framebuffers.clear();
-    views.clear();
-}
-
 ImageDesc shadowArrayDesc(int res, int layers) {
     ImageDesc d;
     d.format = kShadowDepthFormat;
@@ -54,17 +29,29 @@ ImageDesc shadowArrayDesc(int res, int layers) {
 
 }  // namespace
 
-// The ordinary maps' array; the sun maps' (destroySunTargets) lives on across its growth.
-void RasterRenderer::Impl::destroyShadowTargets() {
-    destroyLayerTargets(ctx, layerViews, shadowFramebuffers);
-    shadow.reset();
+void createLayerTargets(Context& ctx, VkRenderPass pass, ShadowArray& a) {
+    const Image& image = a.image.get();
+    for (uint32_t i = 0; i < image.desc.layers; ++i) {
+        a.views.push_back(createLayerView(ctx, image, i));
+        VkFramebufferCreateInfo fi{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
+        fi.renderPass = pass;
+        fi.attachmentCount = 1;
+        fi.pAttachments = &a.views.back();
+        fi.width = image.desc.width;
+        fi.height = image.desc.height;
+        fi.layers = 1;
+        VkFramebuffer fb;
+        VK_CHECK(vkCreateFramebuffer(ctx.device, &fi, nullptr, &fb));
+        a.framebuffers.push_back(fb);
+    }
 }
 
-void RasterRenderer::Impl::destroySunTargets() {
-    destroyLayerTargets(ctx, sunViews, sunFramebuffers);
-    sunShadow.reset();
-    sunLayerClip.clear();
-    sunDrawn = false;
+void destroyShadowArray(Context& ctx, ShadowArray& a) {
+    for (VkFramebuffer f : a.framebuffers) vkDestroyFramebuffer(ctx.device, f, nullptr);
+    for (VkImageView v : a.views) vkDestroyImageView(ctx.device, v, nullptr);
+    a.framebuffers.clear();
+    a.views.clear();
+    a.image.reset();
 }
 
 RasterRenderer::Impl::ShadowResolution RasterRenderer::Impl::shadowResolutionFor(int n) const {
@@ -74,10 +61,10 @@ RasterRenderer::Impl::ShadowResolution RasterRenderer::Impl::shadowResolutionFor
     // maps, for less shadow pass).
     ShadowResolution s;
     s.wanted = opt.shadowResolution > 0 ? opt.shadowResolution
-               : concentratedLoop       ? std::min(kSunLoopMapResolution, autoShadowResolution(n))
+               : concentrated.loop       ? std::min(kSunLoopMapResolution, autoShadowResolution(n))
                                         : autoShadowResolution(n);
     int r = std::min<int>(s.wanted, int(ctx.props.limits.maxImageDimension2D));
-    const double avail = 0.5 * double(deviceBudgetLeft(ctx) + (shadow ? shadow->allocSize : 0));
+    const double avail = 0.5 * double(deviceBudgetLeft(ctx) + (shadows.maps.image ? shadows.maps.image->allocSize : 0));
     const double maxAlloc = ctx.maxAllocation ? double(ctx.maxAllocation) : INFINITY;
     auto bytes = [&](int res) { return double(res) * res * 2.0 * n * 1.02; };  // D16, + driver padding
     while (r > 16 && (bytes(r) > avail || bytes(r) > maxAlloc)) r /= 2;
@@ -100,7 +87,7 @@ int RasterRenderer::Impl::chooseShadowResolution(int n) {
 }
 
 void RasterRenderer::Impl::prepareShadows() {
-    int n = int(groups.size());
+    int n = int(shadows.groups.size());
     // Incremental: room up to the next power of two p >= n, so a growing count keeps its maps. A
     // new array for n = p (the viewer starts at 64) gets room for 2p, so that the slider's next
     // step up need not move every layer into a larger array (the copy, a device wait and new
@@ -117,8 +104,8 @@ void RasterRenderer::Impl::prepareShadows() {
             return roomy.fits && roomy.res == exact.res;
         };
         layers = p;
-        if (shadow && shadow->desc.layers >= uint32_t(n)) {
-            const int kept = int(shadow->desc.layers);
+        if (shadows.maps.image && shadows.maps.image->desc.layers >= uint32_t(n)) {
+            const int kept = int(shadows.maps.image->desc.layers);
             if (kept == p || noCoarser(kept)) layers = kept;
         } else if (p == n && (opt.maxIncrementalLights <= 0 || 2 * n <= opt.maxIncrementalLights) &&
                    2 * n <= int(ctx.props.limits.maxImageArrayLayers) && noCoarser(2 * n)) {
@@ -126,28 +113,28 @@ void RasterRenderer::Impl::prepareShadows() {
         }
     }
     const int r = chooseShadowResolution(layers);
-    if (!shadow || r != shadowRes || (opt.incrementalShadows ? shadow->desc.layers < uint32_t(n)
-                                                              : shadow->desc.layers != uint32_t(n))) {
+    if (!shadows.maps.image || r != shadows.res || (opt.incrementalShadows ? shadows.maps.image->desc.layers < uint32_t(n)
+                                                              : shadows.maps.image->desc.layers != uint32_t(n))) {
         n = layers;  // every layer gets a view and a framebuffer
         vkDeviceWaitIdle(ctx.device);
         // Incremental growth at the same resolution (the slider past a power of two) keeps the
         // drawn layers: copied into the larger array instead of redrawn (a copy costs a small
         // fraction of drawing them again).
         OwnedImage old;
-        if (opt.incrementalShadows && shadow && r == shadowRes) old = std::move(shadow);
-        if (!old) layerClip.clear();
-        layersUndefined = opt.incrementalShadows;  // a full redraw gives every layer its layout
-        destroyShadowTargets();
+        if (opt.incrementalShadows && shadows.maps.image && r == shadows.res) old = std::move(shadows.maps.image);
+        if (!old) shadows.layerClip.clear();
+        shadows.undefined = opt.incrementalShadows;  // a full redraw gives every layer its layout
+        destroyShadowArray(ctx, shadows.maps);  // the sun maps' array lives on across this growth
         ImageDesc d = shadowArrayDesc(r, n);
         if (opt.incrementalShadows) d.usage |= VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
-        shadow = OwnedImage(ctx, createImage(ctx, d));
-        shadowRes = r;
+        shadows.maps.image = OwnedImage(ctx, createImage(ctx, d));
+        shadows.res = r;
         if (old) {
             copyShadowLayers(old.get());
-            layersUndefined = false;
+            shadows.undefined = false;
         }
-        createLayerTargets(ctx, pipes.shadowPass, shadow.get(), layerViews, shadowFramebuffers);
-        descriptorsDirty = true;
+        createLayerTargets(ctx, pipes.shadowPass, shadows.maps);
+        frame.descriptorsDirty = true;
     }
 }
 
@@ -156,59 +143,61 @@ void RasterRenderer::Impl::prepareShadows() {
 // (the concentrated loop then reads the ordinary maps).
 int RasterRenderer::Impl::sunResolution() const {
     if (!opt.sunMaps) return 0;
-    int r = std::min<int>(std::max(shadowRes, kSunMapResolution), int(ctx.props.limits.maxImageDimension2D));
-    const double avail = 0.5 * double(deviceBudgetLeft(ctx) + (sunShadow ? sunShadow->allocSize : 0));
+    int r = std::min<int>(std::max(shadows.res, kSunMapResolution), int(ctx.props.limits.maxImageDimension2D));
+    const double avail = 0.5 * double(deviceBudgetLeft(ctx) + (sun.maps.image ? sun.maps.image->allocSize : 0));
     const double maxAlloc = ctx.maxAllocation ? double(ctx.maxAllocation) : INFINITY;
     auto bytes = [&](int res) { return double(res) * res * 2.0 * kMaxConcentratedMaps * 1.02; };
-    while (r > shadowRes && (bytes(r) > avail || bytes(r) > maxAlloc)) r /= 2;
+    while (r > shadows.res && (bytes(r) > avail || bytes(r) > maxAlloc)) r /= 2;
     return bytes(r) > avail || bytes(r) > maxAlloc ? 0 : r;
 }
 
 void RasterRenderer::Impl::prepareSunShadows(int res) {
-    if (res == 0 || (sunShadow && int(sunShadow->desc.width) == res)) return;
+    if (res == 0 || (sun.maps.image && int(sun.maps.image->desc.width) == res)) return;
     vkDeviceWaitIdle(ctx.device);
-    destroySunTargets();
-    sunShadow = OwnedImage(ctx, createImage(ctx, shadowArrayDesc(res, kMaxConcentratedMaps)));
-    createLayerTargets(ctx, pipes.shadowPass, sunShadow.get(), sunViews, sunFramebuffers);
-    sunUndefined = true;
-    descriptorsDirty = true;
+    destroyShadowArray(ctx, sun.maps);
+    sun.layerClip.clear();
+    sun.drawn = false;
+    sun.maps.image = OwnedImage(ctx, createImage(ctx, shadowArrayDesc(res, kMaxConcentratedMaps)));
+    createLayerTargets(ctx, pipes.shadowPass, sun.maps);
+    sun.undefined = true;
+    frame.descriptorsDirty = true;
 }
 
 // Copies every layer of from (SHADER_READ_ONLY) into the first layers of the new array and leaves
-// the whole new array SHADER_READ_ONLY; layerClip keeps saying which layers are valid.
+// the whole new array SHADER_READ_ONLY; shadows.layerClip keeps saying which layers are valid.
 void RasterRenderer::Impl::copyShadowLayers(const Image& from) {
     VkCommandBuffer cmd = beginOneShot(ctx);
     imageBarrier(cmd, from, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
                  VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
                  VK_ACCESS_TRANSFER_READ_BIT);
-    imageBarrier(cmd, shadow.get(), VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+    imageBarrier(cmd, shadows.maps.image.get(), VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
                  VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, 0, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT);
     VkImageCopy region{};
     region.srcSubresource = {VK_IMAGE_ASPECT_DEPTH_BIT, 0, 0, from.desc.layers};
     region.dstSubresource = region.srcSubresource;
     region.extent = {from.desc.width, from.desc.height, 1};
-    vkCmdCopyImage(cmd, from.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, shadow->image,
+    vkCmdCopyImage(cmd, from.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, shadows.maps.image->image,
                    VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
-    imageBarrier(cmd, shadow.get(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+    imageBarrier(cmd, shadows.maps.image.get(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
                  VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT,
                  VK_ACCESS_SHADER_READ_BIT);
     submitAndWait(ctx, cmd);
 }
 
 std::vector<double> RasterRenderer::Impl::penumbraRadii() {
-    if (envMap.width <= 0) return {};
+    if (environment.map.width <= 0) return {};
     // A bounded cache: a long viewer session or a bench over many sets starts afresh.
-    if (radiusCache.size() > 65536) radiusCache.clear();
+    if (shadows.radiusCache.size() > 65536) shadows.radiusCache.clear();
     auto key = [](const Light& L) {
         return std::tuple(L.region.x0, L.region.y0, L.region.x1, L.region.y1, L.direction.x, L.direction.y, L.direction.z);
     };
     std::vector<Light> missing;
     for (const Light& L : lights)
-        if (!radiusCache.count(key(L))) missing.push_back(L);
-    const std::vector<double> fresh = energyAngularRadii(envMap, missing);
-    for (size_t i = 0; i < missing.size(); ++i) radiusCache[key(missing[i])] = fresh[i];
+        if (!shadows.radiusCache.count(key(L))) missing.push_back(L);
+    const std::vector<double> fresh = energyAngularRadii(environment.map, missing);
+    for (size_t i = 0; i < missing.size(); ++i) shadows.radiusCache[key(missing[i])] = fresh[i];
     std::vector<double> out;
-    for (const Light& L : lights) out.push_back(radiusCache[key(L)]);
+    for (const Light& L : lights) out.push_back(shadows.radiusCache[key(L)]);
     return out;
 }
 
@@ -221,13 +210,14 @@ void RasterRenderer::Impl::groupLights() {
     const int maxGroups = opt.incrementalShadows ? int(lights.size())
                           : opt.shadowGroups > 0 ? opt.shadowGroups
                                                  : kDefaultShadowGroups;
-    groups = groupLightsForShadows(lights, radii, std::max(1, maxGroups));
+    shadows.groups = groupLightsForShadows(lights, radii, std::max(1, maxGroups));
     // Whether shade.frag's concentrated loop runs with these lights: there will be concentrated
     // maps (chooseConcentratedMaps: a light with h >= 1/2, every light being in a group), and
     // their PCSS is on. Known here, before the maps are sized (chooseShadowResolution).
-    hiShares = concentratedShares();
-    const bool anyHi = splitSumOn() && std::any_of(hiShares.begin(), hiShares.end(), [](float h) { return h >= 0.5f; });
-    concentratedLoop = opt.shadows && anyHi && (tapCounts().soft || opt.softConcentrated);
+    concentrated.hiShares = concentratedShares();
+    const std::vector<float>& h = concentrated.hiShares;
+    const bool anyHi = splitSumOn() && std::any_of(h.begin(), h.end(), [](float share) { return share >= 0.5f; });
+    concentrated.loop = opt.shadows && anyHi && (tapCounts().soft || opt.softConcentrated);
 }
 
 // Map record (shade.frag) of a fit at res x res texels, in layer `layer` of its array; its lights
@@ -275,7 +265,7 @@ void RasterRenderer::Impl::appendSunKernel(const RasterShadow& r, const ShadowGr
         const Light& L = lights[size_t(k)];
         const double w = sunSourceWeight(hi[size_t(k)], L) / kHiPoints;
         if (w == 0) continue;
-        const HiLobe& lobe = size_t(k) < hiLobes.size() ? hiLobes[size_t(k)] : HiLobe{};
+        const HiLobe& lobe = size_t(k) < concentrated.hiLobes.size() ? concentrated.hiLobes[size_t(k)] : HiLobe{};
         for (const glm::vec3& p : lobe.points) {
             const glm::dvec3 l = glm::length(p) > 0.0f ? glm::dvec3(p) : glm::normalize(L.direction);
             const double down = -glm::dot(r2, l);
@@ -289,27 +279,27 @@ void RasterRenderer::Impl::appendSunKernel(const RasterShadow& r, const ShadowGr
 
 void RasterRenderer::Impl::uploadLights() {
     std::vector<RasterLight> gpuLights;
-    hiDiscMax = 0.0f;
-    const std::vector<float>& hi = hiShares;  // groupLights
+    concentrated.hiDiscMax = 0.0f;
+    const std::vector<float>& hi = concentrated.hiShares;  // groupLights
     chooseConcentratedMaps(hi);
-    std::vector<RasterShadow> gpu(groups.size());
+    std::vector<RasterShadow> gpu(shadows.groups.size());
     // The concentrated maps' L_hi as one source (its direction and radius), for the sun maps.
-    std::vector<CombinedSource> hiSource(groups.size());
-    shadowClips.resize(groups.size());
-    skipGround.assign(groups.size(), 1);
-    oneTap.assign(groups.size(), 0);
-    groundInput.maps.assign(groups.size(), GroundTileMap{});
+    std::vector<CombinedSource> hiSource(shadows.groups.size());
+    shadows.clips.resize(shadows.groups.size());
+    shadows.skipGround.assign(shadows.groups.size(), 1);
+    shadows.oneTap.assign(shadows.groups.size(), 0);
+    ground.input.maps.assign(shadows.groups.size(), GroundTileMap{});
     double totalLuminance = 0;
     for (const Light& L : lights) totalLuminance += std::max(L.luminance, 0.0);
-    for (size_t i = 0; i < groups.size(); ++i) {
-        const ShadowGroup& G = groups[i];
+    for (size_t i = 0; i < shadows.groups.size(); ++i) {
+        const ShadowGroup& G = shadows.groups[i];
         for (int k : G.members) {
             const Light& L = lights[size_t(k)];
-            if (!groundCannotOcclude(shadowBox, glm::normalize(L.direction))) skipGround[i] = 0;
+            if (!groundCannotOcclude(geometry.shadowBox, glm::normalize(L.direction))) shadows.skipGround[i] = 0;
             const glm::vec3 dir(glm::normalize(L.direction));
             // L_hi's points; a light without L_hi keeps all of them at its direction.
-            const HiLobe lobe = hi[size_t(k)] > 0.0f && size_t(k) < hiLobes.size() ? hiLobes[size_t(k)] : HiLobe{};
-            hiDiscMax = std::max(hiDiscMax, lobe.extent);
+            const HiLobe lobe = hi[size_t(k)] > 0.0f && size_t(k) < concentrated.hiLobes.size() ? concentrated.hiLobes[size_t(k)] : HiLobe{};
+            concentrated.hiDiscMax = std::max(concentrated.hiDiscMax, lobe.extent);
             RasterLight g{glm::vec4(dir, 0.0f), glm::vec4(float(L.rgb[0]), float(L.rgb[1]), float(L.rgb[2]), hi[size_t(k)]), {}};
             for (int p = 0; p < RASTER_HI_POINTS; ++p)
                 g.hiPoints[p] = glm::vec4(glm::length(lobe.points[size_t(p)]) > 0.0f ? lobe.points[size_t(p)] : dir, 0.0f);
@@ -318,16 +308,16 @@ void RasterRenderer::Impl::uploadLights() {
         const double a = std::min(G.angularRadius, kMaxPenumbraAngle);
         // Padded for the penumbra even with hard shadows, so --soft/--hard toggles the
         // shading alone.
-        const ShadowFit fit = fitShadow(G.direction, shadowBox.area, shadowBox.depth, penumbraPad(shadowBox.area, a));
-        shadowClips[i] = glm::mat4(fit.clip);
-        gpu[i] = shadowRecord(fit, G.direction, a, shadowRes, uint32_t(i), skipGround[i] ? fit.areaNearDepth : 0.0);
+        const ShadowFit fit = fitShadow(G.direction, geometry.shadowBox.area, geometry.shadowBox.depth, penumbraPad(geometry.shadowBox.area, a));
+        shadows.clips[i] = glm::mat4(fit.clip);
+        gpu[i] = shadowRecord(fit, G.direction, a, shadows.res, uint32_t(i), shadows.skipGround[i] ? fit.areaNearDepth : 0.0);
         gpu[i].range.x = uint32_t(gpuLights.size() - G.members.size());
         gpu[i].range.y = uint32_t(G.members.size());
         // RasterOptions::pcssMinShare (the map lists put such a map with the one-tap lookups:
         // uploadMapLists).
         double share = 0;
         for (int k : G.members) share += std::max(lights[size_t(k)].luminance, 0.0);
-        oneTap[i] = share < opt.pcssMinShare * totalLuminance;
+        shadows.oneTap[i] = share < opt.pcssMinShare * totalLuminance;
         // The concentrated part's maps: the penumbra of L_hi alone (the sun's, not its region's),
         // its members' L_hi taken together. A group holding several pieces of the sun (beyond 64
         // lights) spreads their L_hi over their offsets as well as their own radii: with the
@@ -335,14 +325,14 @@ void RasterRenderer::Impl::uploadLights() {
         // pixels held most of bench_scene's trimmed error). The ordinary map, where it stands in
         // for the sun map, sees that source from its own direction: the RMS angle about a point
         // delta off the mean grows to sqrt(rms^2 + delta^2), so the radius to sqrt(r^2 + 2 delta^2).
-        if (std::find(concentratedMaps.begin(), concentratedMaps.end(), uint32_t(i)) != concentratedMaps.end()) {
+        if (std::find(concentrated.maps.begin(), concentrated.maps.end(), uint32_t(i)) != concentrated.maps.end()) {
             std::vector<glm::dvec3> d;
             std::vector<double> w, r;
             for (int k : G.members)
                 if (const double wk = sunSourceWeight(hi[size_t(k)], lights[size_t(k)]); wk > 0) {
                     d.push_back(glm::normalize(lights[size_t(k)].direction));
                     w.push_back(wk);
-                    r.push_back(size_t(k) < hiRadius.size() ? double(hiRadius[size_t(k)]) : 0.0);
+                    r.push_back(size_t(k) < concentrated.hiRadius.size() ? double(concentrated.hiRadius[size_t(k)]) : 0.0);
                 }
             hiSource[i] = combineSources(d, w, r);
             const double delta = std::atan2(glm::length(glm::cross(hiSource[i].direction, glm::normalize(G.direction))),
@@ -351,58 +341,59 @@ void RasterRenderer::Impl::uploadLights() {
             hiSource[i].angularRadius = std::min(hiSource[i].angularRadius, kMaxPenumbraAngle);
             gpu[i].penumbra.x = float(fit.depthRange * std::tan(std::min(ah, kMaxPenumbraAngle)));
         }
-        GroundTileMap& gm = groundInput.maps[i];
+        GroundTileMap& gm = ground.input.maps[i];
         gm.direction = glm::normalize(G.direction);
         for (int k : G.members) gm.lights.push_back(glm::normalize(lights[size_t(k)].direction));
-        gm.texel = std::max(fit.extentU, fit.extentV) / shadowRes;
-        gm.groundDrawn = !skipGround[i];
+        gm.texel = std::max(fit.extentU, fit.extentV) / shadows.res;
+        gm.groundDrawn = !shadows.skipGround[i];
     }
     // The concentrated part's maps once more, for shade.frag's concentrated loop (records G + s):
     // at the sun array's resolution, layer s, fitted with the pad of their own (L_hi's) penumbra
     // rather than their region's (at 64 lights about 10 times wider); or, where that array does
     // not fit, the ordinary maps.
-    sunRes = sunResolution();
-    sunClips.clear();
-    sunKernel.clear();
-    for (size_t s = 0; s < concentratedMaps.size(); ++s) {
-        const uint32_t g = concentratedMaps[s];
+    sun.res = sunResolution();
+    sun.clips.clear();
+    sun.kernel.clear();
+    for (size_t s = 0; s < concentrated.maps.size(); ++s) {
+        const uint32_t g = concentrated.maps[s];
         RasterShadow r = gpu[g];
-        if (sunRes) {
+        if (sun.res) {
             const CombinedSource& src = hiSource[g];
-            const ShadowFit fit = fitShadow(src.direction, shadowBox.area, shadowBox.depth,
-                                            penumbraPad(shadowBox.area, src.angularRadius));
-            sunClips.push_back(glm::mat4(fit.clip));
-            r = shadowRecord(fit, src.direction, src.angularRadius, sunRes, uint32_t(s), skipGround[g] ? fit.areaNearDepth : 0.0);
+            const ShadowFit fit = fitShadow(src.direction, geometry.shadowBox.area, geometry.shadowBox.depth,
+                                            penumbraPad(geometry.shadowBox.area, src.angularRadius));
+            sun.clips.push_back(glm::mat4(fit.clip));
+            r = shadowRecord(fit, src.direction, src.angularRadius, sun.res, uint32_t(s), shadows.skipGround[g] ? fit.areaNearDepth : 0.0);
             r.range.x = gpu[g].range.x, r.range.y = gpu[g].range.y;
         }
         gpu.push_back(r);
-        appendSunKernel(r, groups[g], hi, sunKernel);
+        appendSunKernel(r, shadows.groups[g], hi, sun.kernel);
     }
-    sunDrawn = false;
+    sun.drawn = false;
     // Room for the ground's records (prepareGroundRecords), one per ordinary map.
-    hostShadows.assign(gpu.begin(), gpu.begin() + std::ptrdiff_t(groups.size()));
-    groundRecordBase = uint32_t(gpu.size());
-    gpu.resize(gpu.size() + groups.size(), RasterShadow{});
-    groundRecordsValid = false;
+    shadows.hostShadows.assign(gpu.begin(), gpu.begin() + std::ptrdiff_t(shadows.groups.size()));
+    ground.recordBase = uint32_t(gpu.size());
+    gpu.resize(gpu.size() + shadows.groups.size(), RasterShadow{});
+    ground.recordsValid = false;
     auto upload = [&](OwnedBuffer& b, const void* data, size_t bytes) {
         if (!b->buffer || b->size < bytes) {
             vkDeviceWaitIdle(ctx.device);
             b.reset();
             b = OwnedBuffer(ctx, createTexelBuffer(ctx, bytes, VK_FORMAT_R32G32B32A32_UINT, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                                                    MemoryUse::Device));
-            descriptorsDirty = true;
+            frame.descriptorsDirty = true;
         }
         uploadToBuffer(ctx, b.get(), data, bytes);
     };
-    upload(lightBuffer, gpuLights.data(), gpuLights.size() * sizeof(RasterLight));
-    hostLights = gpuLights;
-    groundLitValid = false;
-    upload(shadowBuffer, gpu.data(), gpu.size() * sizeof(RasterShadow));
-    lightsDirty = false;
+    upload(shadows.lightBuffer, gpuLights.data(), gpuLights.size() * sizeof(RasterLight));
+    shadows.hostLights = gpuLights;
+    ground.litValid = false;
+    upload(shadows.shadowBuffer, gpu.data(), gpu.size() * sizeof(RasterShadow));
+    shadows.lightsDirty = false;
 }
 
 void RasterRenderer::Impl::recordShadowPass(VkCommandBuffer cmd) {
-    mapsDrawn = recordLayers(cmd, shadow.get(), layersUndefined, layerClip, shadowClips, shadowFramebuffers, skipGround);
+    shadows.mapsDrawn = recordLayers(cmd, shadows.maps.image.get(), shadows.undefined, shadows.layerClip, shadows.clips,
+                                     shadows.maps.framebuffers, shadows.skipGround);
 }
 
 // The maps of one shadow array: first a layout for every layer of a new array (all of them are
@@ -444,29 +435,30 @@ void RasterRenderer::Impl::recordMap(VkCommandBuffer cmd, VkFramebuffer fb, int 
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipes.shadow);
     vkCmdSetViewport(cmd, 0, 1, &vp);
     vkCmdSetScissor(cmd, 0, 1, &scissor);
-    vkCmdBindVertexBuffers(cmd, 0, 1, &positions->buffer, &zero);
-    vkCmdBindIndexBuffer(cmd, indices->buffer, 0, VK_INDEX_TYPE_UINT32);
+    vkCmdBindVertexBuffers(cmd, 0, 1, &geometry.positions->buffer, &zero);
+    vkCmdBindIndexBuffer(cmd, geometry.indices->buffer, 0, VK_INDEX_TYPE_UINT32);
     vkCmdPushConstants(cmd, pipes.shadowLayout, VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof(glm::mat4), &clip);
     // Every mesh in one call (depth has no materials), but the ground where it cannot
     // occlude this map's lights (shadow_setup.h): two calls around its index range.
-    if (groundCount && noGround) {
-        if (groundFirst) vkCmdDrawIndexed(cmd, groundFirst, 1, 0, 0, 0);
-        const uint32_t after = groundFirst + groundCount;
-        if (after < indexCount) vkCmdDrawIndexed(cmd, indexCount - after, 1, after, 0, 0);
+    if (geometry.groundCount && noGround) {
+        if (geometry.groundFirst) vkCmdDrawIndexed(cmd, geometry.groundFirst, 1, 0, 0, 0);
+        const uint32_t after = geometry.groundFirst + geometry.groundCount;
+        if (after < geometry.indexCount) vkCmdDrawIndexed(cmd, geometry.indexCount - after, 1, after, 0, 0);
     } else {
-        vkCmdDrawIndexed(cmd, indexCount, 1, 0, 0, 0);
+        vkCmdDrawIndexed(cmd, geometry.indexCount, 1, 0, 0, 0);
     }
     vkCmdEndRenderPass(cmd);
 }
 
-// The concentrated part's maps again, into the sun array (layer s: concentratedMaps[s]). In
+// The concentrated part's maps again, into the sun array (layer s: concentrated.maps[s]). In
 // incremental mode (the viewer's slider) a layer drawn with the same clip since the geometry last
 // changed holds its map already: a slider step rarely moves the sun's pieces.
 void RasterRenderer::Impl::recordSunPass(VkCommandBuffer cmd) {
-    std::vector<char> noGround(concentratedMaps.size());
-    for (size_t s = 0; s < concentratedMaps.size(); ++s) noGround[s] = skipGround[concentratedMaps[s]];
-    sunMapsDrawn = recordLayers(cmd, sunShadow.get(), sunUndefined, sunLayerClip, sunClips, sunFramebuffers, noGround);
-    sunDrawn = true;
+    std::vector<char> noGround(concentrated.maps.size());
+    for (size_t s = 0; s < concentrated.maps.size(); ++s) noGround[s] = shadows.skipGround[concentrated.maps[s]];
+    sun.mapsDrawn = recordLayers(cmd, sun.maps.image.get(), sun.undefined, sun.layerClip, sun.clips, sun.maps.framebuffers,
+                                 noGround);
+    sun.drawn = true;
 }
 
 }  // namespace envlight::gpu
