@@ -1,5 +1,5 @@
 // Shared by C++ and GLSL: the raster renderer's frame constants, lights and push constants
-// (src/gpu/raster/raster.cpp; shaders/shade.frag, shadow.vert, background.frag).
+// (src/gpu/raster/raster.cpp; shaders/shade.frag and its shade_*.glsl, shadow.vert, background.frag).
 #ifndef ENVLIGHT_RASTER_LAYOUT_H
 #define ENVLIGHT_RASTER_LAYOUT_H
 

@@ -377,16 +377,17 @@ RasterImage RasterRenderer::render() {
     m.setDiscTaps(loop);
     m.recordShadingPass(cmd, mode);
     m.timer.stamp(cmd, kTsShade1, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT);
-    const Image& result = m.opt.samples > 1 ? m.frame.targets.resolve.get() : m.frame.targets.color.get();
+    const FrameTargets& t = m.frame.targets;
+    const Image& result = m.opt.samples > 1 ? t.resolve.get() : t.color.get();
     VkBufferImageCopy region{};
     region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-    region.imageExtent = {uint32_t(m.frame.targets.width), uint32_t(m.frame.targets.height), 1};
-    vkCmdCopyImageToBuffer(cmd, result.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, m.frame.targets.readback->buffer, 1, &region);
+    region.imageExtent = {uint32_t(t.width), uint32_t(t.height), 1};
+    vkCmdCopyImageToBuffer(cmd, result.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, t.readback->buffer, 1, &region);
     VkBufferMemoryBarrier hb{VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER};
     hb.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
     hb.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
     hb.srcQueueFamilyIndex = hb.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    hb.buffer = m.frame.targets.readback->buffer;
+    hb.buffer = t.readback->buffer;
     hb.size = VK_WHOLE_SIZE;
     vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 0, nullptr, 1, &hb, 0, nullptr);
     submitAndWait(m.ctx, cmd);
@@ -414,12 +415,12 @@ RasterImage RasterRenderer::render() {
     m.shadows.dirty = false;
 
     RasterImage out;
-    out.rgb.width = m.frame.targets.width;
-    out.rgb.height = m.frame.targets.height;
+    out.rgb.width = t.width;
+    out.rgb.height = t.height;
     out.rgb.source = "raster";
-    const size_t px = size_t(m.frame.targets.width) * size_t(m.frame.targets.height);
+    const size_t px = size_t(t.width) * size_t(t.height);
     std::vector<float> rgba(px * 4);
-    readbackFromBuffer(m.ctx, m.frame.targets.readback.get(), rgba.data(), rgba.size() * sizeof(float));
+    readbackFromBuffer(m.ctx, t.readback.get(), rgba.data(), rgba.size() * sizeof(float));
     out.rgb.rgb.resize(px * 3);
     out.alpha.resize(px);
     for (size_t k = 0; k < px; ++k) {

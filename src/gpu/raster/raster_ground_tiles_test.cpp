@@ -8,7 +8,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <random>
 #include <string>
 
@@ -56,7 +55,6 @@ void expectSameImage(const RasterImage& a, const RasterImage& b, const char* wha
         scale = std::max(scale, std::abs(a.rgb.rgb[i]));
         worst = std::max(worst, std::abs(a.rgb.rgb[i] - b.rgb.rgb[i]));
     }
-    std::printf("%s: relRMSE %.2e, worst %.2e of the brightest value\n", what, m.relRmse, worst / scale);
     EXPECT_LT(m.relRmse, 1e-5) << what;
     EXPECT_LT(worst, 1e-4f * scale) << what;
     EXPECT_EQ(a.alpha, b.alpha) << what;
@@ -81,16 +79,12 @@ TEST_F(GroundTilesRender, defaultSceneRendersTheSameWithGroundTilesInEveryShadow
             // looked up), far smaller with the default share (few maps with PCSS) than with PCSS for
             // every map; bias 0 to within the noise. The bounds leave a wide margin over both.
             const ImageMetrics m = compareImages(without.rgb, with.rgb);
-            std::printf("%s: relRMSE %.2e, bias %.2e\n", mode.name, m.relRmse, m.bias);
             EXPECT_LT(m.relRmse, 2e-3);
             EXPECT_LT(std::abs(m.bias), 1e-4);
             EXPECT_EQ(with.alpha, without.alpha);
         } else {
             expectSameImage(with, without, mode.name);
         }
-        std::printf("  ground tile-map pairs: %lld looked up, %lld lit, %lld skipped; %d maps with PCSS\n", (long long)s.groundLookups,
-                    (long long)s.groundLit, (long long)s.groundSkipped,
-                    s.soft ? s.shadowMaps - s.oneTapMaps : s.concentratedSoftMaps);
         EXPECT_GT(s.groundSkipped, 0) << mode.name;  // the sky map has lights below the horizon
         if (mode.softSun) {
             EXPECT_GT(s.concentratedSoftMaps, 0);  // the sun's PCSS loop ran beside the lists
@@ -146,7 +140,6 @@ TEST_F(GroundTilesRender, randomScenesRenderTheSameWithGroundTiles) {
         RasterStats s;
         const RasterImage with = renderOnce(ctx(), ro, true, scene, sky, lights, cam, &s);
         expectSameImage(with, renderOnce(ctx(), ro, false, scene, sky, lights, cam), names[trial]);
-        std::printf("  %lld lit, %lld skipped, %d maps\n", (long long)s.groundLit, (long long)s.groundSkipped, s.shadowMaps);
         lit += s.groundLit;
         skipped += s.groundSkipped;
         if (trial == 1) {
@@ -197,9 +190,7 @@ TEST_F(GroundTilesRender, theGroundsTableRendersWhatTheLoopOverItsLitMapsRenders
                     scale = std::max(scale, std::abs(loop.rgb.rgb[i]));
                     worst = std::max(worst, std::abs(loop.rgb.rgb[i] - table.rgb.rgb[i]));
                 }
-                std::printf("%s, %s: relRMSE %.2e, bias %.2e, worst %.2e of the brightest value\n", g.name, mode.name,
-                            m.relRmse, m.bias, worst / scale);
-                // The table's interpolation error, printed above; the bounds leave a margin over it.
+                // The bounds leave a margin over the table's interpolation error.
                 EXPECT_LT(m.relRmse, 1e-3) << g.name << ", " << mode.name;
                 EXPECT_LT(std::abs(m.bias), 5e-4) << g.name << ", " << mode.name;
                 EXPECT_EQ(loop.alpha, table.alpha);

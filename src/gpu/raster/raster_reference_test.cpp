@@ -89,8 +89,6 @@ void onePixelLight(Context& context, const Material& m, const Material& mRef, bo
     } else {
         EXPECT_GT(e.relRmse, 10.0 * tolerance) << "noise " << noise;
     }
-    std::printf("raster vs reference, one-pixel light, specular %.0f / %.0f: relRMSE %.2e (reference noise %.2e, "
-                "midpoint bound %.1e)\n", m.specular, mRef.specular, e.relRmse, noise, midpoint);
 }
 
 TEST_F(RasterVsReference, singleBrightPixelLightsAGlossySphereAlikeInBothRenderers) {

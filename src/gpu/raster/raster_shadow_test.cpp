@@ -207,14 +207,13 @@ TEST_F(Render, aLightUnderThePcssShareGetsTheHardTapAndTheOthersKeepPcss) {
     const RasterImage pcss = renderWith(ctx(), all, scene, map, {A, B}, cam, &st);
     EXPECT_EQ(st.oneTapMaps, 0);
     const double bLight = B.rgb[0] / kPi;  // B's radiance on a white floor facing it, at most
-    double sumErr = 0, maxFromPcss = 0;
+    double maxFromPcss = 0;
     int geometry = 0;
     for (size_t k = 0; k < mixed.alpha.size(); ++k) {
         if (mixed.alpha[k] < 0.5f) continue;
         ++geometry;
         const double m = mixed.rgb.rgb[3 * k], want = softA.rgb.rgb[3 * k] + hardB.rgb.rgb[3 * k];
         ASSERT_NEAR(m, want, 1e-5) << "pixel " << k;
-        sumErr += std::abs(m - want);
         const double fromPcss = std::abs(m - pcss.rgb.rgb[3 * k]);
         ASSERT_LE(fromPcss, bLight + 1e-5) << "pixel " << k;
         maxFromPcss = std::max(maxFromPcss, fromPcss);
@@ -222,8 +221,6 @@ TEST_F(Render, aLightUnderThePcssShareGetsTheHardTapAndTheOthersKeepPcss) {
     ASSERT_GT(geometry, 10000);
     // B's hard edge against its PCSS penumbra: a real difference, of B's order.
     EXPECT_GT(maxFromPcss, 0.2 * bLight);
-    std::printf("one-tap share: mean |mixed - (soft A + hard B)| %.2e, max |mixed - all PCSS| %.4f of B's light\n",
-                sumErr / geometry, maxFromPcss / bLight);
 }
 
 // The same split with many maps, at every class of list position the shader treats apart:
@@ -274,7 +271,6 @@ TEST_F(Render, aMapsPcssOrOneTapFollowsItsShareAtEveryListPosition) {
                 worst = std::max(worst, std::abs(double(soft.rgb.rgb[3 * k]) - h.rgb.rgb[3 * k]));
             }
         ASSERT_GT(floor, 1000);
-        std::printf("light at list position %d, %d maps with PCSS: max |soft - hard| on the floor %.2e\n", q, K, worst);
         if (q < K)
             EXPECT_GT(worst, 0.02) << "position " << q << " of " << K << " PCSS maps should have PCSS";
         else

@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <memory>
 
 #include <glm/geometric.hpp>
@@ -201,7 +200,6 @@ TEST_F(SplitSumRender, hardShadowsSoftenTheConcentratedLightsShadowEdge) {
         return n;
     };
     const int soft = intermediate(true), hard = intermediate(false);
-    std::printf("sun shadow edge: %d pixels in the penumbra with split-sum, %d with the lights' specular\n", soft, hard);
     EXPECT_GT(soft, 2 * hard + 10);
 }
 
@@ -272,8 +270,6 @@ TEST_F(SplitSumRender, narrowLobeReflectsTheSunsDiscNotItsCentre) {
                 rule = std::max(rule, std::abs(e.y / e.x - 1.0));
                 point = std::max(point, std::abs(e.z / e.x - 1.0));
             }
-        std::printf("sun in %d light(s), glint over %d pixels: worst relative error raster vs rule %.4f, rule vs exact "
-                    "%.4f, point vs exact %.4f\n", count, counted, raster, rule, point);
         ASSERT_GT(counted, 50);
         EXPECT_LT(raster, 0.005);
         EXPECT_LT(rule, 0.005);
@@ -341,15 +337,13 @@ SunPenumbra sunPenumbraError(Context& ctx, int count, int groups, bool sunMaps, 
     return out;
 }
 
-// The sun's shadow comes from the concentrated loop's finer maps (raster_impl.h sunShadow: 3072^2
+// The sun's shadow comes from the concentrated loop's finer maps (raster_impl.h SunShadowState: 3072^2
 // here, against the ordinary maps' 256^2) and follows the disc's visibility: within 0.03 (a
 // kernel of each map's L_hi points passes, PCSS's rotated disc of 24 taps would not), and
 // without the sun maps (RasterOptions::sunMaps, the loop reading the ordinary maps) at least
-// 15 % higher. The test prints both errors.
+// 15 % higher.
 TEST_F(SplitSumRender, sunsShadowComesFromTheFinerSunMapsAndFollowsTheDiscsVisibility) {
     const SunPenumbra fine = sunPenumbraError(ctx(), 4, 0, true), coarse = sunPenumbraError(ctx(), 4, 0, false);
-    std::printf("sun's penumbra: RMS visibility error %.4f with %d^2 sun maps, %.4f from the 256^2 maps\n", fine.rms,
-                fine.stats.sunResolution, coarse.rms);
     EXPECT_EQ(fine.stats.sunResolution, 3072);
     EXPECT_EQ(fine.stats.sunMapsDrawn, 4);
     EXPECT_EQ(coarse.stats.sunResolution, 0);
@@ -373,7 +367,6 @@ TEST_F(SplitSumRender, sunsShadowComesFromTheFinerSunMapsAndFollowsTheDiscsVisib
 TEST_F(SplitSumRender, sunsPenumbraUnderALowSunDoesNotWidenWithTheGroundsExtent) {
     const glm::dvec3 lowSun(0.8, 0.45, 0.3);
     const SunPenumbra small = sunPenumbraError(ctx(), 4, 0, true, lowSun, 4.0f), wide = sunPenumbraError(ctx(), 4, 0, true, lowSun, 20.0f);
-    std::printf("low sun's penumbra: RMS visibility error %.4f on a ground of 4, %.4f on 20\n", small.rms, wide.rms);
     EXPECT_GT(small.pixels, 200);
     EXPECT_GT(wide.pixels, 200);
     EXPECT_LT(small.rms, 0.022);
@@ -383,9 +376,7 @@ TEST_F(SplitSumRender, sunsPenumbraUnderALowSunDoesNotWidenWithTheGroundsExtent)
 
 TEST_F(SplitSumRender, sunPiecesSharingAMapCastTheWholeDiscsPenumbra) {
     const SunPenumbra shared = sunPenumbraError(ctx(), 16, 4, true);
-    std::printf("sun's penumbra, 16 lights in %d maps: RMS visibility error %.4f\n", shared.stats.shadowMaps, shared.rms);
     const SunPenumbra standIn = sunPenumbraError(ctx(), 16, 0, false);
-    std::printf("  16 lights in %d maps, the ordinary maps standing in for the sun's: %.4f\n", standIn.stats.shadowMaps, standIn.rms);
     EXPECT_EQ(shared.stats.shadowMaps, 4);
     EXPECT_GT(shared.pixels, 100);
     EXPECT_LT(shared.rms, 0.025);

@@ -223,7 +223,6 @@ TEST_F(Render, defaultSceneMatchesGoldenImages) {
         ASSERT_EQ(golden.rgb.width, img.rgb.width);
         ASSERT_EQ(golden.rgb.height, img.rgb.height);
         const ImageMetrics m = compareImages(golden.rgb, img.rgb);
-        std::printf("%s: relRMSE %.2e against the golden image\n", gc.file, m.relRmse);
         EXPECT_LT(m.relRmse, 2e-3) << gc.file << ": PSNR " << m.psnr << ", bias " << m.bias;
         EXPECT_LT(std::abs(m.bias), 1e-3) << gc.file;
     }
