@@ -24,7 +24,6 @@ namespace envlight::gpu {
 namespace {
 
 using namespace rastertest;
-using Render = GpuTest;
 
 // lavapipe ends a shader invocation after 65535 loop iterations; lights beyond that would vanish
 // silently. 1024 lights with the largest tap count (32 per light: 1024 x 33 iterations) must

@@ -23,7 +23,6 @@ namespace envlight::gpu {
 namespace {
 
 using namespace rastertest;
-using Render = GpuTest;
 
 // ---------------------------------------------------------------------------------------------
 // Furnace. Under a constant map of radiance 1, E_map(n) = pi for every normal, so a Lambert

@@ -16,10 +16,14 @@
 #include "core/reference/reference.h"
 #include "core/scene/scene.h"
 #include "gpu/raster/raster.h"
+#include "gpu/vk/test_context.h"
 
 namespace envlight::gpu::rastertest {
 
 using testutil::constantMap;
+
+// The suite of the renderer's own tests (raster_test.cpp, raster_shadow_test.cpp).
+using Render = GpuTest;
 
 inline std::vector<Light> lightsOf(const EnvMap& map, int count, Method method = Method::Variance) {
     const SummedAreaTable sat = buildSatFast(map);
