@@ -13,7 +13,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-TEST(BenchSatCli, reportsKernelCopyFloorRatioLoadAndPassTimesPerSize) {
+TEST(BenchSatCli, reportsKernelCopyFloorRatioLoadPassTimesAndPrecisionPerSize) {
     const fs::path dir = fs::temp_directory_path() / "envlight_bench_sat_cli_test";
     fs::remove_all(dir);
     fs::create_directories(dir);
@@ -23,12 +23,16 @@ TEST(BenchSatCli, reportsKernelCopyFloorRatioLoadAndPassTimesPerSize) {
     EXPECT_NE(r.out.find("kern/cpy"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("passes: chunk sums"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find(", band offsets "), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("precision: max |GPU - CPU double| box sum = "), std::string::npos) << r.out;
     std::ifstream in(json);
     const nlohmann::json j = nlohmann::json::parse(in);
     ASSERT_EQ(j["results"].size(), 2u);
     for (const auto& row : j["results"]) {
         EXPECT_EQ(row["gpu_channel_groups"].get<int>(), 1);
         EXPECT_GE(row["load_average_1min"].get<double>(), 0.0);
+        // Both tables keep the derived bound, so they differ by at most twice it.
+        EXPECT_GE(row["gpu_error_over_bound"].get<double>(), 0.0);
+        EXPECT_LE(row["gpu_error_over_bound"].get<double>(), 2.0);
         const double kern = row["gpu_kernel_ms"], copy = row["copy_shader_ms"];
         if (copy > 0) {  // 0 where the device has no timestamps
             EXPECT_GT(kern, 0.0);

@@ -8,11 +8,16 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstdlib>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <map>
+#include <random>
+#include <set>
 #include <filesystem>
 #include <sstream>
 
@@ -60,6 +65,29 @@ double minTime(int repeat, F&& f) {
     return best;
 }
 
+// The GPU kernels against their CPU reference: the largest |a - b| of a box sum over random
+// boxes and every channel, in units of b's rounding-error bound (SummedAreaTable::
+// boxSumErrorBound, derived in sat.h): at most 2 when both tables keep that bound.
+constexpr int kPrecisionBoxes = 4096;
+double boxSumErrorRatio(const SummedAreaTable& a, const SummedAreaTable& b) {
+    std::mt19937 rng(1);
+    double worst = 0;
+    for (int c = 0; c < SAT_CHANNEL_COUNT; ++c) {
+        if (!b.has(c)) continue;
+        const double bound = b.boxSumErrorBound(c);
+        for (int k = 0; k < kPrecisionBoxes; ++k) {
+            std::uniform_int_distribution<int> x(0, b.width()), y(0, b.height());
+            int x0 = x(rng), x1 = x(rng), y0 = y(rng), y1 = y(rng);
+            if (x0 > x1) std::swap(x0, x1);
+            if (y0 > y1) std::swap(y0, y1);
+            const Box box{x0, y0, x1, y1};
+            const double e = std::abs(a.boxSum(c, box) - b.boxSum(c, box));
+            worst = std::max(worst, bound > 0 ? e / bound : (e > 0 ? INFINITY : 0.0));
+        }
+    }
+    return worst;
+}
+
 int runSatBench(const SatBenchOptions& o, GlobalOptions& g) {
     const ChannelMask mask = o.channels == "cut" ? kCutChannels : kAllChannels;
     const int nch = std::popcount(mask);
@@ -89,12 +117,14 @@ int runSatBench(const SatBenchOptions& o, GlobalOptions& g) {
         const gpu::GpuSatVsCopy vs = builder.compareWithCopyFloor(m, mask, o.repeat);
         gpu::GpuSatTiming best;
         best.kernelMs = best.wallMs = std::numeric_limits<double>::infinity();
+        SummedAreaTable gpuSat;
         for (int i = 0; i < o.repeat; ++i) {
             gpu::GpuSatTiming t;
-            builder.build(m, mask, Weighting::Exact, &t);
+            gpuSat = builder.build(m, mask, Weighting::Exact, &t);
             best.kernelMs = std::min(best.kernelMs, t.kernelMs);
             best.wallMs = std::min(best.wallMs, t.wallMs);
         }
+        const double precision = boxSumErrorRatio(gpuSat, buildSatFast(m, mask));
         const double load = loadAverage();
         const double fastMs = minTime(o.repeat, [&] {
             const auto t0 = Clock::now();
@@ -123,6 +153,9 @@ int runSatBench(const SatBenchOptions& o, GlobalOptions& g) {
                     vs.satKernelMs, best.wallMs, vs.copyMs, refMs, fastMs, memcpyMs, mb, load,
                     vs.satKernelMs / vs.copyMs, fastMs / vs.satKernelMs, refMs > 0 ? refMs / fastMs : 0.0);
         std::printf("%-10s passes: %s\n", "", gpu::formatSatPasses(vs.passMs).c_str());
+        std::printf("%-10s precision: max |GPU - CPU double| box sum = %.3g of the derived error bound "
+                    "(%d random boxes, every channel)\n",
+                    "", precision, kPrecisionBoxes);
         std::fflush(stdout);
         out["results"].push_back({{"size", s},
                                   {"width", W},
@@ -131,6 +164,7 @@ int runSatBench(const SatBenchOptions& o, GlobalOptions& g) {
                                   {"gpu_kernel_ms", vs.satKernelMs},
                                   {"gpu_kernel_in_build_ms", best.kernelMs},
                                   {"gpu_wall_ms", best.wallMs},
+                                  {"gpu_error_over_bound", precision},
                                   {"gpu_channel_groups", vs.groups},
                                   {"copy_shader_ms", vs.copyMs},
                                   {"gpu_pass_ms", std::vector<double>(std::begin(vs.passMs), std::end(vs.passMs))},
@@ -186,6 +220,9 @@ int runLightsBench(const LightsBenchOptions& o, GlobalOptions& g) {
         const auto [W, H] = parseSize(s);
         const std::string file = (tmpDir / ("sky_" + s + ".exr")).string();
         writeExr(file, makeDefaultSky(W, H));
+        // The GPU cut search against its CPU reference: the CPU run's leaves that the GPU run made
+        // too (a float tie between two candidate cuts can send them apart).
+        std::map<std::pair<Method, int>, std::vector<Box>> gpuLeaves;
         for (const bool cpu : {false, true}) {
             if (g.cpu && !cpu) continue;
             GlobalOptions gg = g;
@@ -205,16 +242,29 @@ int runLightsBench(const LightsBenchOptions& o, GlobalOptions& g) {
                     lo.refit = Refit::None;  // timed: the cuts and the lights
                     double cutsMs = 1e300, lightsMs = 1e300;
                     int produced = 0;
+                    std::vector<Box> leaves;
                     for (int r = 0; r < o.repeat; ++r) {
-                        const LightSet ls = gen.generate(lo);
+                        LightSet ls = gen.generate(lo);
                         cutsMs = std::min(cutsMs, ls.cutsMs);
                         lightsMs = std::min(lightsMs, ls.lightsMs);
                         produced = ls.partition.produced();
+                        leaves = std::move(ls.partition.leaves);
+                    }
+                    std::string agree;
+                    int same = -1;
+                    if (!cpu && gen.gpuCuts()) gpuLeaves[{method, n}] = leaves;
+                    if (const auto it = gpuLeaves.find({method, n}); cpu && it != gpuLeaves.end()) {
+                        auto key = [](const Box& b) { return std::array<int, 4>{b.x0, b.y0, b.x1, b.y1}; };
+                        std::set<std::array<int, 4>> theirs;
+                        for (const Box& b : it->second) theirs.insert(key(b));
+                        same = int(std::count_if(leaves.begin(), leaves.end(), [&](const Box& b) { return theirs.count(key(b)) > 0; }));
+                        agree = " | leaves as the GPU's: " + std::to_string(same) + "/" + std::to_string(leaves.size());
                     }
                     const double e2e = loadMs + gen.satMs() + cutsMs + lightsMs;
-                    std::printf("%-10s %-4s %-9s %5d %9.1f %9.1f %9.2f %9.3f %9.1f | %.3f%s\n", s.c_str(), path,
+                    std::printf("%-10s %-4s %-9s %5d %9.1f %9.1f %9.2f %9.3f %9.1f | %.3f%s%s\n", s.c_str(), path,
                                 methodName(method), n, loadMs, gen.satMs(), cutsMs, lightsMs, e2e,
-                                cutsMs / gen.satMs(), gen.gpuCuts() || cpu ? "" : " (cuts on CPU: tables do not fit)");
+                                cutsMs / gen.satMs(), gen.gpuCuts() || cpu ? "" : " (cuts on CPU: tables do not fit)",
+                                agree.c_str());
                     std::fflush(stdout);
                     out["results"].push_back({{"size", s},
                                               {"path", path},
@@ -227,7 +277,8 @@ int runLightsBench(const LightsBenchOptions& o, GlobalOptions& g) {
                                               {"sat_ms", gen.satMs()},
                                               {"cuts_ms", cutsMs},
                                               {"lights_ms", lightsMs},
-                                              {"end_to_end_ms", e2e}});
+                                              {"end_to_end_ms", e2e},
+                                              {"leaves_same_as_gpu", same >= 0 ? nlohmann::json(same) : nlohmann::json()}});
                 }
         }
         std::filesystem::remove(file);
