@@ -1,11 +1,11 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
 #include "raster_layout.h"
-// Shading pass: Lambert + GGX (core/scene/brdf.h, term by term) summed over every light, each
+// Shading pass: Lambert + GGX (core/render/brdf.h, term by term) summed over every light, each
 // attenuated by its shadow map, the maps taken from the draw's lists (MapLists): off the ground
 // all of them, of which a pixel visits those above its horizons; on the ground per screen tile
 // those that can shadow it, then those that cannot (no lookup; with the ground's table, no loop
-// either: core/scene/ground_lit.h), without those below its horizon (core/scene/ground_tiles.h).
+// either: core/render/ground_lit.h), without those below its horizon (core/render/ground_tiles.h).
 // Linear HDR out; alpha 1 marks geometry.
 // The parts that have files of their own: the shadow lookups (shade_shadows.glsl), the ground's
 // records and table (shade_ground.glsl), split-sum specular (shade_split_sum.glsl).
@@ -13,7 +13,7 @@
 // Loop budget: llvmpipe stops a loop after 65535 iterations (Mesa 22.3 counts per loop; older
 // versions may count per invocation), so the host picks the tap counts (frame.counts.blockerTaps,
 // .filterTaps) such that lights * (1 + blocker + filter taps) stays below 60000 (tapsFor(),
-// core/scene/shadow_setup.h), and the light count is at most maxImageArrayLayers.
+// core/render/shadow_setup.h), and the light count is at most maxImageArrayLayers.
 layout(set = 0, binding = 0, std140) uniform FrameBlock { RasterFrame frame; };
 // The light records (RasterLight), the shadow records (RasterShadow) and, per draw, the maps to
 // loop over (RasterMaterial.maps: blocks of [lookups, lit, PCSS lookups, indices...],

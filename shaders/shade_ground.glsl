@@ -1,7 +1,7 @@
 // Included by shade.frag: the ground's shortcuts (gpu/raster/raster_ground.cpp): its hard
 // lookups folded into records of their own, and its table of the lit maps' terms.
 
-// The ground's table (core/scene/ground_lit.h): layer 0 L_hi's GGX terms, layer 1 L_lo's, over
+// The ground's table (core/render/ground_lit.h): layer 0 L_hi's GGX terms, layer 1 L_lo's, over
 // the lights of its lit and looked-up maps, by view direction (groundLitUv).
 layout(set = 0, binding = 11) uniform sampler2DArray groundLit;
 
@@ -16,7 +16,7 @@ float groundVisibility(uint g) {
                                        dot(shadowRow2(r), q)));
 }
 
-// Where the view direction v falls in the ground's table: core/scene/ground_lit.cpp
+// Where the view direction v falls in the ground's table: core/render/ground_lit.cpp
 // groundLitUv, hemi-octahedral, the square's radius r stored at 1 - sqrt(1 - r).
 vec2 groundLitUv(vec3 v) {
     const float x = dot(v, frame.ground.tangent), y = dot(v, frame.ground.bitangent), z = max(dot(v, frame.ground.normal), 0.0);

@@ -79,7 +79,7 @@ float visibility(bool sun, uint i, vec3 p, vec3 ng, float nlg, vec2 cs, int nb, 
         const float d = sun ? texture(sunDepth, c).r : texture(shadowDepth, c).r;
         // The cleared depth (and the border's) is never a blocker: nothing lies beyond the far
         // plane to be shadowed by it, while the receiver plane extrapolated that far might
-        // pass it (core/scene/ground_tiles.h relies on this).
+        // pass it (core/render/ground_tiles.h relies on this).
         if (d < 1.0 && d < z + dot(slope, o) - bias) {
             blockerSum += d;
             ++blockers;

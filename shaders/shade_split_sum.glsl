@@ -6,7 +6,7 @@ layout(set = 0, binding = 6) uniform sampler2D brdfLut;      // split_sum.h: (A,
 layout(set = 0, binding = 7) uniform sampler2D prefiltered;  // split_sum.h: L_lo, mip k at roughness k / (levels - 1)
 
 // L_hi of light i over its points (RasterLight.hiPoints: the centroids of `taps` cells of its
-// pixels of equal energy, core/scene/split_sum.h HiLobe): the mean of the GGX term over them,
+// pixels of equal energy, core/render/split_sum.h HiLobe): the mean of the GGX term over them,
 // times n.l, per unit of irradiance. Why: a lobe about as narrow as the sun (chrome, roughness
 // 0.15: alpha 0.0225 against the builtin sky's 0.02 rad sun) is not the lobe at the sun's
 // centre: with the sun as one point the glint comes out too bright, and on bench_scene that one

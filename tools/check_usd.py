@@ -3,7 +3,7 @@
 `--format json` export of the same light set: one UsdLuxDistantLight per light under the root Xform,
 each light's world-space -Z equal to the travel direction (-direction), color x intensity equal to
 rgb x lux-per-unit, normalize on, and an angle (degrees, diameter) in (0, the region's disk]
-(the soft shadow's radius never exceeds the region's, shadow_setup.h).
+(the soft shadow's radius never exceeds the region's, src/core/lights/light_size.h).
 Usage: check_usd.py LIGHTS.usda LIGHTS.json LUX_PER_UNIT   (exit 0: all good; 1: a mismatch)."""
 import json
 import math

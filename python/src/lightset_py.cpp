@@ -22,6 +22,7 @@ namespace envlight::py {
 ExportInfo PyLightSet::info() const {
     ExportInfo i = tree->info;
     i.countRequested = countRequested;
+    i.refit = refitted ? Refit::Irradiance : Refit::None;
     i.angularRadii = angularRadii;
     return i;
 }
@@ -44,7 +45,12 @@ PyLightSet PyLightSet::atCount(int n) const {
             throw std::logic_error("at_count: a leaf is not a node of the split tree");
         s.lights.push_back(tree->nodeLights[size_t(it->second)]);
     }
-    if (tree->refit && n <= kMaxRefitLights) s.lights = tree->refit->apply(s.lights);
+    if (tree->refit && n <= kMaxRefitLights) {
+        s.lights = tree->refit->apply(s.lights);
+        s.refitted = true;
+    } else if (tree->refit) {
+        warn(refitSkippedWarning(n));
+    }
     return s;
 }
 
@@ -65,7 +71,9 @@ PyLightSet makeLightSet(const EnvMap& map, const std::string& source, const Ligh
     for (size_t i = 0; i < boxes.size(); ++i)
         if (!tree->nodeOfBox.emplace(boxes[i], int(i)).second)
             throw std::logic_error("split tree: two nodes share a box");
-    if (ls.refitted) tree->refit = gen.refit();
+    // Kept whenever the refit was asked for, also where this set was too large for it, so that
+    // at_count(n) refits as lights(count=n) does.
+    if (o.refit == Refit::Irradiance) tree->refit = gen.refit();
     ExportInfo& info = tree->info;
     info.source = source;
     info.width = map.width;
@@ -74,12 +82,13 @@ PyLightSet makeLightSet(const EnvMap& map, const std::string& source, const Ligh
     info.split = o.split;
     info.centroid = o.centroid;
     info.weighting = weighting;
-    info.refit = ls.refitted ? Refit::Irradiance : Refit::None;
+    info.refit = o.refit;
     info.layout = layout;
     PyLightSet s;
     s.lights = std::move(ls.lights);
     s.angularRadii = std::move(ls.angularRadii);
     s.countRequested = o.count;
+    s.refitted = ls.refitted;
     s.tree = std::move(tree);
     return s;
 }
@@ -181,7 +190,7 @@ void bindLightSet(nb::module_& m) {
         .def_prop_ro("split", [](const PyLightSet& s) { return std::string(splitName(s.tree->info.split)); })
         .def_prop_ro("centroid", [](const PyLightSet& s) { return std::string(centroidName(s.tree->info.centroid)); })
         .def_prop_ro("weighting", [](const PyLightSet& s) { return std::string(weightingName(s.tree->info.weighting)); })
-        .def_prop_ro("refit", [](const PyLightSet& s) { return std::string(refitName(s.tree->info.refit)); },
+        .def_prop_ro("refit", [](const PyLightSet& s) { return std::string(refitName(s.info().refit)); },
                      "'irradiance' (intensities re-solved for the map's irradiance) or 'none' (the papers').")
         .def_prop_ro("source", [](const PyLightSet& s) { return s.tree->info.source; })
         .def_prop_ro("shape", [](const PyLightSet& s) { return nb::make_tuple(s.tree->info.height, s.tree->info.width); },

@@ -45,6 +45,7 @@ struct PyLightSet {
     // sets export their regions' disks, as they have no map to measure.
     std::vector<double> angularRadii;
     int64_t countRequested = 0;
+    bool refitted = false;  // the refit was applied to this set (asked for, and at most kMaxRefitLights)
 
     ExportInfo info() const;
     PyLightSet atCount(int n) const;

@@ -126,7 +126,6 @@ PyLightSet lights(nb::handle image, nb::handle method, nb::handle count, nb::han
                   nb::handle rotate) {
     const ImageView v = viewImage(image);
     const ProbeOptions po = probeArgs(projection, rotate);
-    const Method m = methodArg(method);
     LightSetOptions o;
     o.method = methodArg(method);
     o.count = intArg(count, "count", 1, INT64_MAX);

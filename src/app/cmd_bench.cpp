@@ -182,7 +182,7 @@ int runSatBench(const SatBenchOptions& o, GlobalOptions& g) {
 struct LightsBenchOptions {
     std::vector<std::string> sizes{"1024x512", "2048x1024", "4096x2048", "8192x4096"};
     std::vector<int> counts{16, 64, 256, 1024};
-    std::string split = "greedy";
+    std::string split = splitName(LightSetOptions{}.split);
     std::string json = "bench_lights.json";
     int repeat = 3;
 };

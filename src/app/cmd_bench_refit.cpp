@@ -33,7 +33,9 @@ double worstChannel(const IrradianceError& e) { return std::max({e.relRmsRgb[0],
 
 int runRefitBench(const RefitBenchOptions& o, GlobalOptions& g) {
     for (int n : o.counts)
-        if (n < 1) throw std::invalid_argument("--counts: light counts must be >= 1");
+        if (n < 1 || n > kMaxRefitLights)
+            throw std::invalid_argument("--counts: light counts must be in 1.." + std::to_string(kMaxRefitLights) +
+                                        " (above it no set is refit)");
     const Weighting weighting = parseWeighting(g.weighting);
     nlohmann::json rows = nlohmann::json::array();
     // Worst judged rel-RMS over the maps, per method and N, before and after.
@@ -56,6 +58,7 @@ int runRefitBench(const RefitBenchOptions& o, GlobalOptions& g) {
                 lo.count = n;
                 lo.refit = Refit::Irradiance;
                 const LightSet ls = gen.generate(lo);
+                for (const std::string& w : ls.warnings) std::fprintf(stderr, "envlight: %s: %s\n", printable(path).c_str(), w.c_str());
                 const IrradianceError before = judge.evaluate(ls.unrefit), after = judge.evaluate(ls.lights);
                 const RefitStats& st = ls.refitStats;
                 // The first refit of a map also pays for the map's irradiance at the fit normals.

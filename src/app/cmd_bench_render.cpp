@@ -151,6 +151,7 @@ public:
                 lo.count = n;
                 lo.refit = *parseRefit(o_.refit);
                 const LightSet ls = gen_.generate(lo);
+                for (const std::string& w : ls.warnings) std::fprintf(stderr, "envlight: bench render: %s\n", w.c_str());
                 std::vector<Row> row(modes.size());
                 std::vector<gpu::RasterImage> img(modes.size());
                 for (size_t j = 0; j < modes.size(); ++j) {

@@ -1,5 +1,5 @@
 // `envlight render MAP`: the scene lit by the map's N directional lights, rasterised with one
-// shadow map per light (gpu/raster.h). Output by extension: .exr (linear RGBA float, A = geometry
+// shadow map per light (gpu/raster/raster.h). Output by extension: .exr (linear RGBA float, A = geometry
 // mask, as `envlight reference` writes, so `envlight compare --mask geometry` works on it) or
 // .png (exposure, ACES filmic, sRGB). Both go through core/io/output_file.h; nothing is written
 // on error, and an output that is one of the inputs is refused before the work starts.
@@ -57,7 +57,7 @@ int runRender(const RenderCliOptions& o, GlobalOptions& g) {
     checkRenderOutput(o.output, o.map, o.camera.scene, &scene);
     const Camera camera = resolveCamera(o.camera, scene);
 
-    // Lights: SAT, cuts, lights (app/lightset.h).
+    // Lights: the one pipeline (core/lights/light_set.h) on the CLI's tables (app/lightset.h).
     const auto t0 = Clock::now();
     LightGenerator gen(lm.map, parseWeighting(g.weighting), *cliTableBuilder(g));
     const LightSet ls = gen.generate(lo);

@@ -16,10 +16,10 @@
 // (RasterFrame.concentrated): at 256 lights in 64 shadow groups the builtin sky's sun spans 4.
 #define RASTER_MAX_CONCENTRATED 7u
 
-// Points of a light's L_hi for narrow lobes (shade.frag discGgx; core/scene/split_sum.h HiLobe).
+// Points of a light's L_hi for narrow lobes (shade.frag discGgx; core/render/split_sum.h HiLobe).
 #define RASTER_HI_POINTS 24
 
-// Pixels per side of the ground's screen tiles (core/scene/ground_tiles.h: kGroundTile).
+// Pixels per side of the ground's screen tiles (core/render/ground_tiles.h: kGroundTile).
 #define RASTER_GROUND_TILE 16u
 
 // RasterFrame.splitSum's weight of L_lo's split-sum specular, t = clamp(RASTER_SPLIT_SUM_OFFSET -
@@ -86,7 +86,7 @@ struct RasterTap {
     vec2 pcf;     // the k-th of the filter's counts.filterTaps points
 };
 
-// The ground's table (core/scene/ground_lit.h; its draw has RasterMaterial.maps.y ==
+// The ground's table (core/render/ground_lit.h; its draw has RasterMaterial.maps.y ==
 // RASTER_MAPS_TILES_TABLE), and where its hard-lookup records start.
 struct RasterGround {
     vec3 tangent;      // the table's frame: tangent, bitangent and the normal on the camera's side
@@ -115,9 +115,9 @@ struct RasterFrame {
                             // lights carry the map's concentrated part, softened by PCSS with
                             // counts.blockerTaps taps and their kernel (sunKernel): their count
                             // and their indices, as entries RASTER_CONCENTRATED_COUNT and
-                            // RASTER_CONCENTRATED_FIRST + s (core/scene/split_sum.h, shade.frag)
+                            // RASTER_CONCENTRATED_FIRST + s (core/render/split_sum.h, shade.frag)
     RasterShadowScale shadow;     // the ordinary maps
-    RasterShadowScale sunShadow;  // the sun maps (records past counts.shadowMaps: gpu/raster_impl.h)
+    RasterShadowScale sunShadow;  // the sun maps (records past counts.shadowMaps: gpu/raster/raster_impl.h)
     // Computed once on the host so the shader spends no sqrt/sin/cos per tap.
     RasterTap taps[RASTER_MAX_TAPS];
     RasterGround ground;
@@ -125,29 +125,29 @@ struct RasterFrame {
     // standing in, whose layer is its own): its PCSS filter kernel, RASTER_HI_POINTS points of
     // equal weight of its lights' L_hi, two per vec4 (point k of map s at [(s * RASTER_HI_POINTS
     // + k) / 2], xy for even k): the map uv a blocker one unit of depth above the receiver moves
-    // by toward each point (gpu/raster_shadows.cpp appendSunKernel). shade.frag scales it by the
+    // by toward each point (gpu/raster/raster_shadows.cpp appendSunKernel). shade.frag scales it by the
     // receiver's depth below the blockers.
     vec4 sunKernel[RASTER_MAX_CONCENTRATED * RASTER_HI_POINTS / 2];
 };
 
 // The shading pass reads the light records, the shadow records and the map lists as uniform
 // texel buffers of 32-bit unsigned texels (uvec4 per record field, floats as their bits:
-// gpu/resources.h createTexelBuffer says why): record r's field f is texel r * stride + f.
+// gpu/vk/resources.h createTexelBuffer says why): record r's field f is texel r * stride + f.
 #define RASTER_LIGHT_TEXELS (2 + RASTER_HI_POINTS)
 #define RASTER_SHADOW_TEXELS 7
 
 // One directional light (RASTER_LIGHT_TEXELS texels): its BRDF term. Lights are stored group by group (RasterShadow.range).
 struct RasterLight {
     vec4 direction;  // xyz: unit, toward the light
-    vec4 rgb;        // xyz: irradiance at normal incidence; w: h, L_hi's share of it (core/scene/split_sum.h)
-    // L_hi for narrow GGX lobes (shade.frag discGgx; core/scene/split_sum.h HiLobe points): xyz
+    vec4 rgb;        // xyz: irradiance at normal incidence; w: h, L_hi's share of it (core/render/split_sum.h)
+    // L_hi for narrow GGX lobes (shade.frag discGgx; core/render/split_sum.h HiLobe points): xyz
     // unit directions of equal weight, the centroids of equal-energy cells of its pixels; all
     // the light's direction without L_hi
     vec4 hiPoints[RASTER_HI_POINTS];
 };
 
 // One shadow map (layer = index) and the lights that take their visibility from it: one light,
-// or a group of lights with nearby directions (core/scene/shadow_groups.h); RASTER_SHADOW_TEXELS
+// or a group of lights with nearby directions (core/render/shadow_groups.h); RASTER_SHADOW_TEXELS
 // texels.
 struct RasterShadow {
     vec4 clipRow0;   // world -> light clip x in [-1, 1] (map u = x / 2 + 1/2) ...
@@ -166,7 +166,7 @@ struct RasterShadow {
 };
 
 // Push constants of the shading pass: the material of the current draw, and where its list of
-// shadow maps starts in the map-list buffer (shade.frag's MapLists; core/scene/ground_tiles.h):
+// shadow maps starts in the map-list buffer (shade.frag's MapLists; core/render/ground_tiles.h):
 // a block of x: lookup maps, y: lit maps, z: how many of the lookups (the first) get PCSS (soft
 // frames; gpu/raster/raster_ground.cpp uploadMapLists), then their indices.
 struct RasterMaterial {

@@ -29,7 +29,7 @@
 // Threads per workgroup of the SAT kernels (a multiple of every subgroup size >= 8 up to 64).
 #define SAT_WG 64
 // Rows that one invocation walks in the column pass, in one loop. lavapipe stops a loop after
-// 65535 iterations (per loop in Mesa 22.3: see core/scene/shadow_setup.h), far
+// 65535 iterations (per loop in Mesa 22.3: see core/render/shadow_setup.h), far
 // above this; it also bounds the work per invocation.
 #define SAT_BAND_ROWS 128
 // Copy-shader floor: elements (of 16 bytes) per invocation.

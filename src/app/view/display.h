@@ -1,4 +1,4 @@
-// The window's presentation: swapchain (gpu/swapchain.h), the one render pass everything on
+// The window's presentation: swapchain (gpu/vk/swapchain.h), the one render pass everything on
 // screen is drawn in (Dear ImGui and our textured quads), the frame's command buffer and
 // synchronisation, and screenshots read back from the presented image.
 //

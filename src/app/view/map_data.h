@@ -41,7 +41,7 @@ private:
     std::map<std::pair<Method, Split>, std::shared_ptr<const Partition>> partitions_;
 };
 
-// Loads `arg` (loadMapArg: files, builtin:sky) and builds the SAT (on `device`) and the
+// Loads `arg` (loadMapArg: files, builtin:sky) and builds the SAT (with `tables`) and the
 // irradiance reference. Throws what loading throws (InputError for a bad file) with a one-line
 // message. refit Irradiance: also the map's fit irradiance of core/lights/refit.h.
 std::shared_ptr<MapData> loadMapData(const std::string& arg, const app::GlobalOptions& g, TableBuilder& tables,

@@ -11,6 +11,7 @@
 #include "app/view/frame_timing.h"
 #include "app/view/quads.h"
 #include "core/lights/cuts.h"
+#include "core/lights/light_set.h"
 #include "core/image/tonemap.h"
 
 namespace envlight::view {
@@ -21,9 +22,10 @@ constexpr int kPanelWidth = 340;  // window pixels
 inline constexpr std::array<int, 6> kShadowResolutions = {0, 256, 512, 1024, 1536, 2048};
 
 struct PanelState {
-    int count = 64;
-    Method method = Method::Variance;
-    Split split = Split::Greedy;
+    // Set from ViewOptions at start-up; these are the core's defaults (core/lights/light_set.h).
+    int count = int(LightSetOptions{}.count);
+    Method method = LightSetOptions{}.method;
+    Split split = LightSetOptions{}.split;
     bool soft = true;
     int shadowResolution = 512;
     float exposureEv = 0;

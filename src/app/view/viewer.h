@@ -1,5 +1,5 @@
 // `envlight view`: the interactive viewer (see docs/viewer.md). A window with the scene
-// rendered by gpu/raster.h under N lights of the current map, a Dear ImGui panel, an orbit
+// rendered by gpu/raster/raster.h under N lights of the current map, a Dear ImGui panel, an orbit
 // camera, file drops, and a scripted mode for tests and timings.
 #pragma once
 

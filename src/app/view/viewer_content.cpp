@@ -80,7 +80,8 @@ void Viewer::requestMap(const std::string& arg, bool dropped) {
                 std::printf("view: %s: SAT %s; cuts %s\n", d->label.c_str(), d->generator->satHow().c_str(),
                             d->generator->cutsHow().c_str());
                 std::fflush(stdout);
-                if (p->clamped) std::fprintf(stderr, "envlight: view: %s: %s\n", d->arg.c_str(), p->warning.c_str());
+                for (const std::string& w : partitionWarnings(*p))
+                    std::fprintf(stderr, "envlight: view: %s: %s\n", d->arg.c_str(), w.c_str());
             });
         } catch (const std::exception& e) {
             const std::string msg = failure(arg, e);
@@ -246,7 +247,7 @@ void Viewer::updateLights(FrameTiming& t) {
     if (lightsFrom_ == partition_ && n == lightsCount_) return;
     const bool step = lightsFrom_ == partition_;  // same nested sequence: only a few maps change
     const auto t0 = Clock::now();
-    std::vector<Light> lights = map_->generator->lightsOf(slotRegions(*partition_, n), Centroid::Sphere, map_->refit);
+    std::vector<Light> lights = map_->generator->lightsOf(slotRegions(*partition_, n), LightSetOptions{}.centroid, map_->refit);
     renderer_->setLights(lights);
     t.lightsMs = msSince(t0);
     t.lightsChanged = step;

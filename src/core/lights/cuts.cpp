@@ -332,8 +332,9 @@ std::string lightCountProblem(int64_t count, Split split) {
     if (split == Split::Dfs && (count & (count - 1)) != 0) {
         int64_t lower = 1;
         while (lower <= count / 2) lower *= 2;
+        const std::string higher = lower <= INT64_MAX / 2 ? " or " + std::to_string(lower * 2) : "";
         return "the dfs split gives 2^k lights; " + std::to_string(count) + " is not a power of two (use " +
-               std::to_string(lower) + " or " + std::to_string(lower * 2) + ", or the greedy split for any count)";
+               std::to_string(lower) + higher + ", or the greedy split for any count)";
     }
     return "";
 }

@@ -106,7 +106,7 @@ struct ExportInfo {
     Weighting weighting = Weighting::Exact;
     int64_t countRequested = 0;
     Refit refit = Refit::None;
-    // Per light, the angular radius (radians) its soft shadow uses (shadow_setup.h
+    // Per light, the angular radius (radians) its soft shadow uses (core/lights/light_size.h
     // energyAngularRadii); USD's inputs:angle. Empty: the region's disk (Omega = 2 pi (1 - cos a)).
     std::vector<double> angularRadii;
 };

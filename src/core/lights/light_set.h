@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,13 @@ struct LightSetOptions {
 // lights (128 MiB of matrix) a set keeps the papers' intensities, with a warning.
 inline constexpr int kMaxRefitLights = 4096;
 
+// The warnings a partition carries, one line each: the count capped to what the map yields, a
+// black map. generate() adds the refit's; the viewer, which keeps partitions, prints these.
+std::vector<std::string> partitionWarnings(const Partition& partition);
+
+// The warning of a set of `lights` lights that keeps the papers' intensities for that reason.
+std::string refitSkippedWarning(int64_t lights);
+
 // Why `options` cannot be asked for, in one line ("" if they can): a count below 1, or a dfs
 // count that is not a power of two. Counts above what a map yields are not a problem: they are
 // capped, with a warning.
@@ -57,6 +65,7 @@ struct LightSet {
 struct LightTables {
     SummedAreaTable sat;
     std::unique_ptr<CutEvaluator> cuts;  // null: the CPU's (CpuCutEvaluator over sat)
+    double satMs = 0;                    // the table alone, wall (not the cut search's set-up)
     std::string satHow;                  // e.g. "CPU threaded double 12.3 ms (--cpu)"
     std::string cutsHow = "CPU";         // "GPU" or "CPU (why)"
 };
@@ -90,15 +99,17 @@ public:
     LightSet generate(const LightSetOptions& options);
 
     // The lights of `regions` (a nested set's leavesAtCount, the viewer's slots), refit as
-    // `refit` says: what generate() gives for those leaves.
+    // `refit` says (up to kMaxRefitLights): what generate() gives for those leaves.
     std::vector<Light> lightsOf(const std::vector<Box>& regions, Centroid centroid, Refit refit);
     // The map's refit, built on first use; shared so that a nested set can refit later counts.
+    // Threads: refit() and lightsOf() may run beside generate() on another thread (the viewer's
+    // main thread and its worker); the fit is built once, under std::call_once.
     std::shared_ptr<const IrradianceRefit> refit();
 
     const SummedAreaTable& sat() const { return tables_.sat; }
     const EnvMap& map() const { return map_; }
     Weighting weighting() const { return weighting_; }
-    double satMs() const { return satMs_; }
+    double satMs() const { return tables_.satMs; }
     const std::string& satHow() const { return tables_.satHow; }
     const std::string& cutsHow() const { return tables_.cutsHow; }
     bool gpuCuts() const { return tables_.cuts != nullptr; }
@@ -107,7 +118,7 @@ private:
     const EnvMap& map_;
     Weighting weighting_;
     LightTables tables_;
-    double satMs_ = 0;
+    std::once_flag refitOnce_;
     std::shared_ptr<const IrradianceRefit> refit_;
 };
 

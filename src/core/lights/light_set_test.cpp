@@ -70,7 +70,8 @@ TEST(LightSet, lightsOfANestedPrefixEqualGeneratingThatCount) {
 }
 
 // Counts beyond the pixels are capped before anything is sized by them, with the line a user
-// sees; the dfs split is capped to a power of two. Not an error, not an allocation of 10^9.
+// sees. Not an error, not an allocation of 10^9; and the same lights as the largest count that
+// changes anything.
 TEST(LightSet, countsBeyondThePixelsAreCappedWithAWarning) {
     Sky s(16, 8);
     for (int64_t count : {int64_t(129), int64_t(1000000000), int64_t(1) << 40}) {
@@ -79,14 +80,22 @@ TEST(LightSet, countsBeyondThePixelsAreCappedWithAWarning) {
         const LightSet ls = s.gen.generate(o);
         EXPECT_EQ(ls.lights.size(), 128u);
         EXPECT_TRUE(mentions(ls.warnings, "requested " + std::to_string(count) + " lights, the map yields at most 128"));
+        EXPECT_TRUE(sameLights(ls.lights, s.gen.generate(LightSetOptions{.count = 128}).lights));
     }
+    // Dfs: any power of two above the pixels recurses until regions are 1 pixel, so 2^40 gives
+    // the set 2^20 gives, more than the largest power of two below the 288 pixels.
+    Sky odd(24, 12);
     LightSetOptions dfs;
     dfs.split = Split::Dfs;
     dfs.count = int64_t(1) << 40;
-    const LightSet d = s.gen.generate(dfs);
-    EXPECT_LE(d.lights.size(), 128u);
+    const LightSet d = odd.gen.generate(dfs);
+    EXPECT_GT(d.lights.size(), 256u);
+    EXPECT_LE(d.lights.size(), 288u);
     EXPECT_TRUE(mentions(d.warnings, "requested 1099511627776 lights, the dfs split yields " +
                                          std::to_string(d.lights.size())));
+    LightSetOptions deep = dfs;
+    deep.count = int64_t(1) << 20;
+    EXPECT_TRUE(sameLights(d.lights, odd.gen.generate(deep).lights));
 }
 
 TEST(LightSet, badCountsAreRefusedInOneLine) {

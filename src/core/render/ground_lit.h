@@ -3,16 +3,16 @@
 //
 // Why: on llvmpipe only a loop's trip count removes per-pixel work, and in the viewer's 64-light
 // frame most light iterations are lights the ground tiles found unshadowed
-// (core/scene/ground_tiles.h "lit"). On a flat ground whose vertex normals are its plane's normal n, a light's
+// (core/render/ground_tiles.h "lit"). On a flat ground whose vertex normals are its plane's normal n, a light's
 // diffuse term n.l E is the same at every ground pixel, and its GGX term depends on the view
 // direction v alone. So the sum over a fixed set T of lights (every map the tiles do not skip,
-// core/scene/ground_tiles.h, less the concentrated loop's) is a function of v, tabulated here
+// core/render/ground_tiles.h, less the concentrated loop's) is a function of v, tabulated here
 // once per light set; a ground pixel then adds
 //
 //     table(v) - (the unshadowed terms of the maps it looked up) + (their shadowed terms),
 //
 // which is the lit maps' sum plus the looked-up maps' shadowed sum, whatever the tile's split of
-// T into lit and looked-up maps. The lights' L_hi and L_lo parts (core/scene/split_sum.h) are
+// T into lit and looked-up maps. The lights' L_hi and L_lo parts (core/render/split_sum.h) are
 // kept apart, as the shader needs them.
 //
 // Parametrisation: hemi-octahedral, over the half of the sphere above the plane (the side the

@@ -1,6 +1,6 @@
-// The ground table (core/scene/ground_lit.h): the parametrisation round-trips, texel centres hold
+// The ground table (core/render/ground_lit.h): the parametrisation round-trips, texel centres hold
 // the exact sums, and between them the bilinear lookup stays within the error the renderer
-// accepts for the roughnesses it uses the table for (kGroundLitMinAlpha, gpu/raster_impl.h).
+// accepts for the roughnesses it uses the table for (kGroundLitMinAlpha, gpu/raster/raster_impl.h).
 #include "core/render/ground_lit.h"
 
 #include <gtest/gtest.h>

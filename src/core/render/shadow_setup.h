@@ -80,7 +80,7 @@ constexpr double kMaxPenumbraAngle = 0.7;
 int autoShadowResolution(int lights);
 
 // The widest PCSS blocker search and filter radius, in texels of a map res texels wide (shade.frag
-// visibility; also how far beyond its footprint a lookup may read, core/scene/ground_tiles.h):
+// visibility; also how far beyond its footprint a lookup may read, core/render/ground_tiles.h):
 // 1/16 of the map, at least 4. Beyond, the few taps are too sparse to find thin blockers.
 // Against `bench render --soft`'s reference 1/16 is as close as 1/8 or closer on both scenes,
 // and faster (fewer ground tiles within reach of a caster); 1/32 is no closer than 1/16.

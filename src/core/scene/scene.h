@@ -18,7 +18,7 @@ namespace envlight {
 
 // glTF-style metallic-roughness. roughness is perceptual (alpha = roughness^2 in GGX).
 // specular weighs the dielectric part's GGX lobe, as glTF KHR_materials_specular's
-// specularFactor (core/scene/brdf.h): 1 is the usual F0 = 0.04 coat, 0 with metallic 0 is a pure
+// specularFactor (core/render/brdf.h): 1 is the usual F0 = 0.04 coat, 0 with metallic 0 is a pure
 // Lambert surface (no specular lobe at all: MTL illum 0 / 1 or Ks 0 0 0, specularFactor 0).
 struct Material {
     glm::vec3 baseColor{0.8f};

@@ -4,6 +4,7 @@
 #include <memory>
 #include <string>
 
+#include "core/timing.h"
 #include "gpu/lights/cuts_gpu.h"
 
 namespace envlight::gpu {
@@ -24,10 +25,12 @@ public:
 }  // namespace
 
 LightTables GpuTableBuilder::build(const EnvMap& map, Weighting weighting) {
+    const auto t0 = Clock::now();
     LightTables t;
     auto cuts = std::make_unique<ResidentCuts>();
     GpuSatTiming timing;
     t.sat = sat_.build(map, kAllChannels, weighting, &timing, &cuts->tables);
+    t.satMs = msSince(t0);
     char buf[256];
     std::snprintf(buf, sizeof buf, "GPU %s: kernels %.1f ms, wall %.1f ms", ctx_.info.name.c_str(), timing.kernelMs,
                   timing.wallMs);

@@ -4,11 +4,11 @@
 // Passes (one command buffer per render(), submitted and waited for):
 //   shadow   only when the lights, the geometry or the shadow resolution changed: per shadow
 //            map (one per light; past RasterOptions::shadowGroups lights, one per group of
-//            lights with nearby directions, core/scene/shadow_groups.h), one render pass into its
+//            lights with nearby directions, core/render/shadow_groups.h), one render pass into its
 //            layer of a D16 2D-array image, an orthographic view fitted to the scene bounds along
-//            the map's direction (core/scene/shadow_setup.h), slope-scaled rasterisation bias;
+//            the map's direction (core/render/shadow_setup.h), slope-scaled rasterisation bias;
 //   shading  a depth pre-pass, then the geometry once per pixel (EQUAL depth test): Lambert + GGX
-//            of core/scene/brdf.h summed over all lights, each map's visibility (PCSS or one
+//            of core/render/brdf.h summed over all lights, each map's visibility (PCSS or one
 //            2x2 PCF tap: two pipeline variants) applied to the sum of its lights, two-sided;
 //            then the environment map as background where nothing was drawn.
 // Camera-only changes re-run the shading pass alone (shadowPasses() counts the rebuilds).
@@ -43,7 +43,7 @@ struct RasterOptions {
     bool sunMaps = true;
     bool shadows = true;       // false: no occlusion at all (furnace tests)
     bool specular = true;      // false: Lambert only (furnace tests)
-    // Split-sum specular (core/scene/split_sum.h) for GGX lobes narrower than the lights'
+    // Split-sum specular (core/render/split_sum.h) for GGX lobes narrower than the lights'
     // spacing: a GGX-prefiltered mip chain of the map and a BRDF table, scaled by the lights'
     // shadowed / unshadowed specular; the lights keep the diffuse term and the shadows. false:
     // the pure light-set specular of the report.
@@ -64,17 +64,17 @@ struct RasterOptions {
     // With incrementalShadows: the most lights a later set will have (the viewer's slider
     // maximum), so that no room for more maps is made past it; 0: not known.
     int maxIncrementalLights = 0;
-    // Shadow maps at most (core/scene/shadow_groups.h): past this many lights, lights with nearby
+    // Shadow maps at most (core/render/shadow_groups.h): past this many lights, lights with nearby
     // directions share one map (and one visibility lookup per pixel); 0: kDefaultShadowGroups
     // (64). Not with incrementalShadows, which keeps one map per light.
     int shadowGroups = 0;
     // Per 16x16 screen tile of the ground, skip the maps whose lights are below its horizon and
-    // the lookups of maps that cannot shadow it (core/scene/ground_tiles.h). The image is the
+    // the lookups of maps that cannot shadow it (core/render/ground_tiles.h). The image is the
     // same either way up to the order of the sums; false for the tests that compare.
     bool groundTiles = true;
     // With groundTiles, on a flat ground with exact normals and a rough lobe (alpha >=
-    // kGroundLitMinAlpha, gpu/raster_impl.h): the lit maps' terms from one table of the view
-    // direction (core/scene/ground_lit.h) instead of a loop over them; the image moves by the
+    // kGroundLitMinAlpha, gpu/raster/raster_impl.h): the lit maps' terms from one table of the view
+    // direction (core/render/ground_lit.h) instead of a loop over them; the image moves by the
     // table's interpolation error (bounded by raster_ground_tiles_test).
     // false for the tests that compare the tiles' images exactly.
     bool groundTable = true;

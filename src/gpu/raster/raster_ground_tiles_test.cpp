@@ -1,4 +1,4 @@
-// Ground tiles (RasterOptions::groundTiles, core/scene/ground_tiles.h) change what the shading
+// Ground tiles (RasterOptions::groundTiles, core/render/ground_tiles.h) change what the shading
 // pass computes, not what it renders: with hard shadows the same image with and without them,
 // up to the order of the sums, from above and from below the ground; with PCSS the same but for
 // the taps' noise pattern on the ground (shade.frag turns each map's tap disk by its position
@@ -150,7 +150,7 @@ TEST_F(GroundTilesRender, randomScenesRenderTheSameWithGroundTiles) {
     EXPECT_GT(skipped, 0);
 }
 
-// The ground's table (core/scene/ground_lit.h) in place of the loop over the lit maps: the same
+// The ground's table (core/render/ground_lit.h) in place of the loop over the lit maps: the same
 // image up to the table's interpolation error, in every shadow mode, from the default view and
 // from one grazing the ground, for the default ground and rougher-than-kGroundLitMinAlpha shiny
 // ones; a glossier ground keeps the loop.

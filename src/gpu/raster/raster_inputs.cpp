@@ -42,7 +42,7 @@ void RasterRenderer::Impl::uploadEnvironment(const EnvMap& map) {
     frame.descriptorsDirty = true;
 }
 
-// Split-sum specular (core/scene/split_sum.h): the threshold T, L_hi's pixels, and the
+// Split-sum specular (core/render/split_sum.h): the threshold T, L_hi's pixels, and the
 // GGX-prefiltered chain of the map's smooth part L_lo (from the full-resolution map, resampled to
 // at most 1024 wide), one mip per roughness, down to 32 texels wide. Needs a 2:1 map at least 64
 // wide (every lat-long map envlight loads in practice); otherwise the lights give the whole

@@ -56,7 +56,7 @@ enum RasterBinding : uint32_t {
     kBindMapLists = 8,
     kBindSunDepth = 9,    // the concentrated part's finer maps (raster_impl.h SunShadowState), raw
     kBindSunCompare = 10,  // and through the compare sampler
-    kBindGroundLit = 11,   // the ground's table (core/scene/ground_lit.h), 2 layers: L_hi, L_lo
+    kBindGroundLit = 11,   // the ground's table (core/render/ground_lit.h), 2 layers: L_hi, L_lo
 };
 
 // samples: 1 or a count the device supports for colour and depth attachments (else VulkanError).

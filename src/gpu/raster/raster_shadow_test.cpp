@@ -42,7 +42,7 @@ TEST_F(Render, aThousandLightsWithFullSoftShadowTapsAllContribute) {
     const RasterImage img = r.render();
     ASSERT_TRUE(r.stats().soft);
     ASSERT_EQ(r.stats().blockerTaps + r.stats().filterTaps, 32);
-    // Past kDefaultShadowGroups lights, groups of lights share maps (core/scene/shadow_groups.h);
+    // Past kDefaultShadowGroups lights, groups of lights share maps (core/render/shadow_groups.h);
     // every light still contributes its own term.
     ASSERT_EQ(r.stats().shadowMaps, kDefaultShadowGroups);
     double E = 0;

@@ -1,4 +1,4 @@
-// The raster renderer's split-sum specular (core/scene/split_sum.h, shade.frag) against its plain
+// The raster renderer's split-sum specular (core/render/split_sum.h, shade.frag) against its plain
 // C++ terms: a white furnace (a uniform map has no concentrated part, so the whole lobe comes
 // from the prefiltered map, which is the constant itself at every level, times the BRDF table),
 // and the switch back to the lights' specular.

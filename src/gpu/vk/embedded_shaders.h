@@ -1,6 +1,6 @@
 // The SPIR-V of every shader in shaders/, compiled at build time and linked into envlight_gpu
 // (the table is generated from cmake/embedded_shaders.cpp.in). Looked up by file name through
-// createShaderModule (gpu/shaders.h).
+// createShaderModule (gpu/vk/shaders.h).
 #pragma once
 
 #include <cstddef>
