@@ -2,7 +2,7 @@
 # The README's second command: set up, build, and run the whole test suite:
 #   1. every test (CPU and GPU, Vulkan validation layers on) with ctest;
 #   2. the CPU tests again under AddressSanitizer + UndefinedBehaviorSanitizer;
-#   3. the Python package: `pip install .` into a fresh venv, then its pytest suite;
+#   3. the Python package: `pip install .[test,dataset]` into a fresh venv, then its pytest suite;
 #   4. the two libFuzzer targets (map loaders, scene loaders) for ENVLIGHT_FUZZ_SECONDS (60)
 #      each from their seed corpora: a crash, sanitizer report, hang or leak fails the suite.
 set -euo pipefail
@@ -18,10 +18,12 @@ UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ASAN_OPTIONS=detect_leaks=1 \
 
 # The Python package as a user installs it (docs/python.md): a venv (Debian's python3 is
 # externally managed, PEP 668), `pip install .` (builds envlight_core + the module only, from
-# PyPI's scikit-build-core and nanobind), then pytest, which compares with build/envlight.
+# PyPI's scikit-build-core and nanobind) with the dataset extra (dask[distributed], pyarrow,
+# fsspec: test_dataset.py runs a LocalCluster, docs/dataset.md), then pytest, which compares
+# with build/envlight.
 rm -rf build-venv build-py
 python3 -m venv build-venv
-build-venv/bin/python -m pip install --quiet --config-settings=build-dir=build-venv/wheel-build ".[test]"
+build-venv/bin/python -m pip install --quiet --config-settings=build-dir=build-venv/wheel-build ".[test,dataset]"
 # pytest exits 5 when it collects nothing; set -e fails the suite then, as it should.
 ENVLIGHT_REQUIRE_CLI=1 build-venv/bin/python -m pytest -q -p no:cacheprovider python/tests
 
