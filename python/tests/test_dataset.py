@@ -227,6 +227,11 @@ def test_the_documented_loaders_read_the_table(table):
     pd = pytest.importorskip("pandas")
     df = pd.read_parquet(out)
     assert len(df) == 40 * PER_MAP and df["error"].notna().sum() == 3 * PER_MAP
+    ok = df[df.error.isna()]
+    by_n = ok.groupby(["method", "refit", "count"]).irradiance_rel_rms.median()
+    assert len(by_n) == PER_MAP and (by_n.xs(16, level="count") < by_n.xs(4, level="count")).all()
+    first = ok.iloc[0]
+    assert np.stack(ok.directions.iloc[0]).shape == (first["count_produced"], 3)
     try:
         import polars as pl
     except ImportError:

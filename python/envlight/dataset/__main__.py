@@ -46,6 +46,7 @@ def main(argv=None):
     a = parser().parse_args(argv)
     try:
         from . import TableError, run
+        from ._task import one_line
     except ImportError as e:
         print(f"envlight.dataset: {e.name} is missing: pip install 'envlight[dataset]'", file=sys.stderr)
         return 2
@@ -54,8 +55,8 @@ def main(argv=None):
                 workers=a.workers, threads_per_worker=a.threads_per_worker, memory_limit=a.memory_limit,
                 retries=a.retries, allowed_failures=a.allowed_failures, batch=a.batch, projection=a.projection,
                 normals=a.normals, progress=False if a.no_progress else None)
-    except (ValueError, TableError) as e:
-        print(f"envlight.dataset: {e}", file=sys.stderr)
+    except (ValueError, TableError, OSError) as e:  # bad options, another table, no scheduler there
+        print(f"envlight.dataset: {one_line(e)}", file=sys.stderr)
         return 2
     for note in s.notes:
         print(f"envlight.dataset: {note}", file=sys.stderr)

@@ -33,7 +33,16 @@ def one_line(exc):
     return text[0] if text else type(exc).__name__
 
 
-def _peak_rss():
+def peak_rss():
+    """This process's peak resident memory, bytes: Linux's VmHWM (of this process image;
+    ru_maxrss would carry a forking parent's over exec), else ru_maxrss."""
+    try:
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
     r = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     return r if sys.platform == "darwin" else r * 1024
 
@@ -212,7 +221,7 @@ def _lights_rows(path, local, name, sha, size, read_s, todo, projection, normals
                        irradiance_rel_rms_rgb=list(rep.rel_rms_rgb), irradiance_normals=rep.normals,
                        irradiance_block_size=rep.block_size)
             rows.append(row)
-    peak = _peak_rss()
+    peak = peak_rss()
     for row in rows:
         row["peak_rss_bytes"] = peak
     order = {c: i for i, c in enumerate(todo)}
