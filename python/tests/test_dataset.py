@@ -1,7 +1,8 @@
 """envlight.dataset on a real LocalCluster (2 worker processes, 1 thread each): 40 maps with
 damaged files, a folder without maps, a glob and a file:// URL; one map crashes its worker on
 every try and one worker is killed mid-run; the table is read back and checked against
-LightSet.to_json() (and the CLI's JSON where the CLI is built); a rerun skips everything."""
+LightSet.to_json() (and the CLI's JSON where the CLI is built); a rerun skips everything; a
+run killed mid-way leaves whole partitions, and its rerun completes the table."""
 
 import json
 import logging
@@ -248,3 +249,36 @@ def test_inputs_expand_folders_globs_and_urls(collection):
     assert dataset.find_maps([(root / "loose").as_uri()])[0] == [(root / "loose" / f"loose_{i}.pfm").as_uri()
                                                                  for i in range(2)]
     assert dataset.find_maps([str(root / "nothing*.exr")])[1] == [f"{root / 'nothing*.exr'}: matches nothing"]
+
+
+def test_a_driver_killed_mid_run_leaves_whole_partitions_and_the_rerun_completes(cluster, tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    _, client, _ = cluster
+    maps = tmp_path / "maps"
+    maps.mkdir()
+    for i in range(16):
+        write_pfm(maps / f"m{i:02d}.pfm", random_map(128, 256, seed=500 + i))
+    out = tmp_path / "t"
+    # The CLI with its own 1-worker LocalCluster, a partition every 2 maps, killed (SIGKILL,
+    # its whole process group: the driver and its cluster) once the first partition is there.
+    p = subprocess.Popen([sys.executable, "-m", "envlight.dataset", str(maps), "-o", str(out), "--workers", "1",
+                          "--counts", "4,16", "--batch", "2", "--no-progress"], start_new_session=True,
+                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    try:
+        deadline = time.monotonic() + 90
+        while not list(out.glob("part-*.parquet")) and p.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.02)
+    finally:
+        os.killpg(p.pid, signal.SIGKILL)
+        p.wait()
+    written = len(read(out)) if out.exists() else 0
+    assert p.returncode == -signal.SIGKILL, p.stderr.read()
+    assert 0 < written < 16 * 2 and written % 2 == 0  # whole maps, whole partitions
+    s = dataset.run([maps], out, counts=[4, 16], client=client, progress=False)
+    rows = read(out)
+    assert (s.skipped, s.done) == (written // 2, 16 - written // 2)
+    assert len(rows) == 32 and len({(r["map_path"], r["count"]) for r in rows}) == 32
