@@ -213,6 +213,11 @@ def test_a_rerun_with_a_new_count_adds_only_its_rows(collection, cluster, tmp_pa
     rows = read(tmp_path / "t")
     assert sorted((r["map_name"], r["count"]) for r in rows) == [("loose_0.pfm", 4), ("loose_0.pfm", 8),
                                                                    ("loose_1.pfm", 4), ("loose_1.pfm", 8)]
+    # A copy of a held map (same bytes, another path) is computed but not written twice.
+    copy = tmp_path / "copy.pfm"
+    copy.write_bytes((collection[0] / "loose" / "loose_0.pfm").read_bytes())
+    third = dataset.run([*maps, str(copy)], tmp_path / "t", counts=[4, 8], client=client, progress=False)
+    assert (third.maps, third.skipped, third.rows) == (3, 3, 0)
 
 
 def test_every_partition_carries_the_schema_version(table):

@@ -189,14 +189,17 @@ def run(paths, table, *, methods=("variance",), counts=(64,), refits=("irradianc
         try:
             for f in as_completed(list(futures)):
                 path = futures.pop(f)
+                # The task's own error rows carry the hash; these, of a task that never
+                # returned, are keyed by the path, for the parameter sets the table lacks.
+                left = [c for c in todo if not any(c in held for held in held_by_path.get(path, {}).values())]
                 try:
                     res = f.result()
                 except KilledWorker:
                     res = {"status": "failed", "rows": error_rows(
                         path, f"{path}: the worker processing this map died on every try (KilledWorker: "
-                        "a crash, or memory over the worker's limit)", todo)}
+                        "a crash, or memory over the worker's limit)", left)}
                 except Exception as e:
-                    res = {"status": "failed", "rows": error_rows(path, f"{path}: {one_line(e)}", todo)}
+                    res = {"status": "failed", "rows": error_rows(path, f"{path}: {one_line(e)}", left)}
                 f.release()
                 rows = []
                 for row in res["rows"]:
@@ -204,7 +207,7 @@ def run(paths, table, *, methods=("variance",), counts=(64,), refits=("irradianc
                     if k not in seen:
                         seen.add(k)
                         rows.append(row)
-                if res["status"] == "skipped":
+                if res["status"] == "skipped" or (res["status"] == "done" and not rows):  # or a copy of a held map
                     s.skipped += 1
                 elif res["status"] == "failed" or any(r["error"] for r in rows):
                     s.failed += 1
