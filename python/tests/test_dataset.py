@@ -135,7 +135,8 @@ def test_a_worker_killed_mid_run_costs_only_its_map_which_is_redone(table, clust
 
 
 def _rows_of(out, path, method, count, refit):
-    rows = [r for r in read(out) if r["map_path"] == path and (r["method"], r["count"], r["refit"]) == (method, count, refit)]
+    want = (path, method, count, refit)
+    rows = [r for r in read(out) if (r["map_path"], r["method"], r["count"], r["refit"]) == want]
     assert len(rows) == 1
     return rows[0]
 
@@ -161,7 +162,8 @@ def _check_against_json(row, doc):
                                                                           doc["height"])
 
 
-SAMPLE = [("maps/indoor/map_00.pfm", "variance", 16, "irradiance"), ("maps/outdoor/day/map_04.pfm", "median", 4, "none"),
+SAMPLE = [("maps/indoor/map_00.pfm", "variance", 16, "irradiance"),
+          ("maps/outdoor/day/map_04.pfm", "median", 4, "none"),
           ("loose/loose_1.pfm", "median", 16, "irradiance")]
 
 
