@@ -183,7 +183,7 @@ def _lights_rows(path, local, name, sha, size, read_s, todo, projection, normals
                   projection=layout.get("projection"), detected_by=layout.get("detected_by"),
                   source_width=src_w, source_height=src_h, resampled=bool(layout.get("resampled")),
                   repaired_nan=info.get("nan"), repaired_negative=info.get("negative"),
-                  split="greedy", centroid="sphere", weighting="exact", worker=worker,
+                  worker=worker,
                   read_seconds=read_s, load_seconds=load_s)
     t0 = time.perf_counter()
     ref = envlight.IrradianceReference(image, normals=normals)
@@ -215,6 +215,8 @@ def _lights_rows(path, local, name, sha, size, read_s, todo, projection, normals
                 row.update(warnings=caught, error=f"{path}: {one_line(e)}")
                 rows.append(row)
                 continue
+            # The set's own options: lights()'s defaults, as the set reports them.
+            row.update(split=ls.split, centroid=ls.centroid, weighting=ls.weighting)
             row.update(count_produced=len(ls), directions=ls.directions.tolist(), rgb=ls.rgb.tolist(),
                        solid_angle=ls.solid_angle.tolist(), bounds=ls.bounds.tolist(), regions=ls.regions.tolist(),
                        irradiance_rel_rms=rep.rel_rms, irradiance_max_rel=rep.max_rel, irradiance_bias=rep.bias,
