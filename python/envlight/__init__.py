@@ -4,6 +4,7 @@ See help(envlight.lights), help(envlight.LightSet) and docs/python.md in the rep
 """
 
 from ._envlight import (
+    DEFAULTS,
     FORMATS,
     EnvlightWarning,
     InputError,
@@ -21,8 +22,10 @@ from ._envlight import __doc__ as _core_doc
 __doc__ = _core_doc
 __version__ = "0.1.0"
 # FORMATS: LightSet.save's formats, {name: file extension}, the CLI's --format values.
+# DEFAULTS: lights()'s defaults {method, count, split, centroid, refit}: the core's, as the CLI's.
 
 __all__ = [
+    "DEFAULTS",
     "EnvlightWarning",
     "FORMATS",
     "InputError",

@@ -337,6 +337,16 @@ NB_MODULE(_envlight, m) {
     nb::dict formats;
     for (const ExportFormat& f : kExportFormats) formats[f.name] = f.extension;
     m.attr("FORMATS") = formats;
+    // lights()'s defaults, which are the core pipeline's (core/lights/light_set.h), for code that
+    // builds on lights() (envlight.dataset) without writing them again.
+    const LightSetOptions defaults;
+    nb::dict d;
+    d["method"] = methodName(defaults.method);
+    d["count"] = defaults.count;
+    d["split"] = splitName(defaults.split);
+    d["centroid"] = centroidName(defaults.centroid);
+    d["refit"] = refitName(defaults.refit);
+    m.attr("DEFAULTS") = d;
 
     nb::class_<PyReference>(m, "IrradianceReference", doc::kIrradianceReference)
         .def("__init__", &initReference, nb::arg("image").none(), nb::kw_only(), nb::arg("weighting").none() = "exact",

@@ -147,3 +147,20 @@ def test_a_black_map_warns_on_both_front_ends(cli, tmp_path):
     path.write_bytes(b"PF\n32 16\n-1.0\n" + np.zeros((16, 32, 3), "<f4").tobytes())
     r = cli("--cpu", "lights", path, "--count", 8, "-o", tmp_path / "x.json")
     assert "the map is black (no positive radiance): every light has zero power" in r.stderr
+
+
+def test_defaults_are_one_set_the_clis_and_what_lights_uses(cli):
+    import re
+
+    import numpy as np
+
+    d = envlight.DEFAULTS
+    assert set(d) == {"method", "count", "split", "centroid", "refit"}
+    help_text = cli("lights", "--help").stdout
+    for option in ("method", "split", "refit", "centroid", "count"):
+        m = re.search(rf"--{option} \S*=(\S+)", help_text)
+        assert m and m.group(1) == str(d[option]), (option, help_text)
+    with pytest.warns(envlight.EnvlightWarning):  # 64 lights asked of a 32-pixel map
+        ls = envlight.lights(np.ones((4, 8, 3), np.float32))
+    assert (ls.method, ls.count_requested, ls.split, ls.centroid, ls.refit) == (
+        d["method"], d["count"], d["split"], d["centroid"], d["refit"])

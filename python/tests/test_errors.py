@@ -244,7 +244,7 @@ def test_stubs_and_docstrings_describe_the_runtime_api():
 
     stub = ast.parse((pathlib.Path(envlight.__file__).parent / "_envlight.pyi").read_text())
     declared = {n.name: n for n in stub.body if isinstance(n, (ast.ClassDef, ast.FunctionDef))}
-    public = {n for n in envlight.__all__ if n != "FORMATS"}
+    public = {n for n in envlight.__all__ if n not in ("FORMATS", "DEFAULTS")}  # constants, not defs
     assert public == set(declared)
     for name, node in declared.items():
         obj = getattr(envlight, name)

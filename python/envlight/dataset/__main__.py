@@ -3,6 +3,7 @@
 import argparse
 import sys
 
+import envlight
 
 
 def _list(kind):
@@ -23,10 +24,13 @@ def parser():
     p.add_argument("paths", nargs="+", metavar="PATH",
                    help="map files, folders (searched recursively for .exr .hdr .pfm), globs, fsspec URLs")
     p.add_argument("-o", "--output", required=True, metavar="TABLE", help="the table: a directory of Parquet files")
-    p.add_argument("--methods", type=_list("method"), default=["variance"], help="variance,median (default variance)")
-    p.add_argument("--counts", type=_list("count"), default=[64], help="light counts, e.g. 16,64 (default 64)")
-    p.add_argument("--refit", type=_list("refit"), default=["irradiance"], dest="refits",
-                   help="irradiance,none (default irradiance)")
+    d = envlight.DEFAULTS  # lights()'s defaults, the core pipeline's
+    p.add_argument("--methods", type=_list("method"), default=[d["method"]],
+                   help=f"variance,median (default {d['method']})")
+    p.add_argument("--counts", type=_list("count"), default=[d["count"]],
+                   help=f"light counts, e.g. 16,64 (default {d['count']})")
+    p.add_argument("--refit", type=_list("refit"), default=[d["refit"]], dest="refits",
+                   help=f"irradiance,none (default {d['refit']})")
     where = p.add_mutually_exclusive_group()
     where.add_argument("--workers", type=int, help="LocalCluster worker processes (default: the cores)")
     where.add_argument("--scheduler", metavar="ADDRESS", help="join this Dask scheduler, e.g. tcp://host:8786")

@@ -15,6 +15,10 @@ from ._task import combos, error_rows, one_line, process_map
 
 METHODS = ("variance", "median")
 REFITS = ("irradiance", "none")
+# A sweep's defaults are lights()'s (envlight.DEFAULTS, the core pipeline's).
+DEFAULT_METHODS = (envlight.DEFAULTS["method"],)
+DEFAULT_COUNTS = (envlight.DEFAULTS["count"],)
+DEFAULT_REFITS = (envlight.DEFAULTS["refit"],)
 
 
 @dataclasses.dataclass
@@ -107,7 +111,7 @@ def _start_cluster(workers, threads_per_worker, memory_limit, allowed_failures):
         return cluster, Client(cluster)
 
 
-def run(paths, table, *, methods=("variance",), counts=(64,), refits=("irradiance",), client=None,
+def run(paths, table, *, methods=DEFAULT_METHODS, counts=DEFAULT_COUNTS, refits=DEFAULT_REFITS, client=None,
         scheduler=None, workers=None, threads_per_worker=1, memory_limit="auto", retries=1,
         allowed_failures=3, batch=64, batch_seconds=60.0, projection=None, normals=4096, progress=None,
         stream=None):
