@@ -2,27 +2,16 @@
 // search held against its CPU reference on the same map.
 #include <gtest/gtest.h>
 
-#include <filesystem>
-#include <fstream>
 #include <string>
-
-#include <nlohmann/json.hpp>
 
 #include "app/cli_test_util.h"
 
 namespace {
-namespace fs = std::filesystem;
 
 TEST(BenchLightsCli, reportsEveryPathMethodAndCountWithTheCpuLeavesTheGpuAlsoMade) {
-    const fs::path dir = fs::temp_directory_path() / "envlight_bench_lights_cli_test";
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    const fs::path json = dir / "bench_lights.json";
-    const auto r = envlight::testing::runCli("--gpu bench lights --sizes 64x32 --counts 4,16 --repeat 1 --json " +
-                                             json.string());
+    const auto [r, j] = envlight::testing::runBenchJson("--gpu bench lights --sizes 64x32 --counts 4,16 --repeat 1",
+                                                        "envlight_bench_lights_cli_test");
     ASSERT_EQ(r.code, 0) << r.out;
-    std::ifstream in(json);
-    const nlohmann::json j = nlohmann::json::parse(in);
     ASSERT_EQ(j["results"].size(), 8u) << r.out;  // {gpu, cpu} x {median, variance} x {4, 16}
     int compared = 0;
     for (const auto& row : j["results"]) {
@@ -43,7 +32,6 @@ TEST(BenchLightsCli, reportsEveryPathMethodAndCountWithTheCpuLeavesTheGpuAlsoMad
         EXPECT_EQ(compared, 4) << r.out;
         EXPECT_NE(r.out.find("leaves as the GPU's: "), std::string::npos) << r.out;
     }
-    fs::remove_all(dir);
 }
 
 }  // namespace

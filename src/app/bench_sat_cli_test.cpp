@@ -14,18 +14,13 @@ namespace {
 namespace fs = std::filesystem;
 
 TEST(BenchSatCli, reportsKernelCopyFloorRatioLoadPassTimesAndPrecisionPerSize) {
-    const fs::path dir = fs::temp_directory_path() / "envlight_bench_sat_cli_test";
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    const fs::path json = dir / "bench_sat.json";
-    const auto r = envlight::testing::runCli("bench sat --sizes 64x32,100x37 --repeat 2 --json " + json.string());
+    const auto [r, j] = envlight::testing::runBenchJson("bench sat --sizes 64x32,100x37 --repeat 2",
+                                                        "envlight_bench_sat_cli_test");
     ASSERT_EQ(r.code, 0) << r.out;
     EXPECT_NE(r.out.find("kern/cpy"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("passes: chunk sums"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find(", band offsets "), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("precision: max |GPU - CPU double| box sum = "), std::string::npos) << r.out;
-    std::ifstream in(json);
-    const nlohmann::json j = nlohmann::json::parse(in);
     ASSERT_EQ(j["results"].size(), 2u);
     for (const auto& row : j["results"]) {
         EXPECT_EQ(row["gpu_channel_groups"].get<int>(), 1);
@@ -50,7 +45,6 @@ TEST(BenchSatCli, reportsKernelCopyFloorRatioLoadPassTimesAndPrecisionPerSize) {
             EXPECT_LE(sum, kern * (1 + 1e-9));
         }
     }
-    fs::remove_all(dir);
 }
 
 TEST(BenchSatCli, malformedSizeIsAUsageErrorAndWritesNothing) {

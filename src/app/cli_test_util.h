@@ -10,7 +10,10 @@
 #include <atomic>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <string>
+
+#include <nlohmann/json.hpp>
 
 namespace envlight::testing {
 
@@ -39,6 +42,24 @@ inline CliRun runCli(const std::string& args, const std::string& env = "", bool 
     std::filesystem::remove(errFile, ec);
     r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
     return r;
+}
+
+// `envlight ARGS --json FILE` with FILE in a fresh folder `folder` of the temporary directory
+// (removed after): the run, and the JSON it wrote (null when it wrote none).
+struct BenchRun {
+    CliRun run;
+    nlohmann::json json;
+};
+inline BenchRun runBenchJson(const std::string& args, const std::string& folder) {
+    const std::filesystem::path dir = std::filesystem::temp_directory_path() / folder;
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    const std::filesystem::path json = dir / "bench.json";
+    BenchRun b;
+    b.run = runCli(args + " --json '" + json.string() + "'");
+    if (std::ifstream in(json); in) b.json = nlohmann::json::parse(in, nullptr, false);
+    std::filesystem::remove_all(dir);
+    return b;
 }
 
 inline int lineCount(const std::string& s) {
