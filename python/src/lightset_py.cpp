@@ -55,7 +55,7 @@ PyLightSet PyLightSet::atCount(int n) const {
 }
 
 PyLightSet makeLightSet(const EnvMap& map, const std::string& source, const LightSetOptions& o, Weighting weighting,
-                        const ExportInfo::SourceLayout& layout, std::vector<std::string>& warnings) {
+                        const ProbeInfo& probe, std::vector<std::string>& warnings) {
     CpuTableBuilder cpu;
     LightGenerator gen(map, weighting, cpu);
     LightSetOptions with = o;
@@ -63,6 +63,9 @@ PyLightSet makeLightSet(const EnvMap& map, const std::string& source, const Ligh
     LightSet ls = gen.generate(with);
     warnings = ls.warnings;
     auto tree = std::make_shared<SplitTree>();
+    // The CLI's record of the set; what differs per set (count, refit, radii) is PyLightSet's.
+    tree->info = exportInfo(map, probe, weighting, o, ls);
+    tree->info.source = source;
     tree->partition = std::move(ls.partition);
     std::vector<Box> boxes;
     boxes.reserve(tree->partition.nodes.size());
@@ -74,16 +77,6 @@ PyLightSet makeLightSet(const EnvMap& map, const std::string& source, const Ligh
     // Kept whenever the refit was asked for, also where this set was too large for it, so that
     // at_count(n) refits as lights(count=n) does.
     if (o.refit == Refit::Irradiance) tree->refit = gen.refit();
-    ExportInfo& info = tree->info;
-    info.source = source;
-    info.width = map.width;
-    info.height = map.height;
-    info.method = o.method;
-    info.split = o.split;
-    info.centroid = o.centroid;
-    info.weighting = weighting;
-    info.refit = o.refit;
-    info.layout = layout;
     PyLightSet s;
     s.lights = std::move(ls.lights);
     s.angularRadii = std::move(ls.angularRadii);

@@ -52,10 +52,10 @@ struct PyLightSet {
 };
 
 // The core's pipeline (core/lights/light_set.h) on the CPU, as the CLI's CPU path, plus the
-// split tree's node lights for at_count. `layout`: how the map was read, for the exports.
+// split tree's node lights for at_count. `probe`: how the map was read, for the exports.
 // Throws std::invalid_argument for options lightSetProblem refuses. `warnings`: the pipeline's.
 PyLightSet makeLightSet(const EnvMap& map, const std::string& source, const LightSetOptions& options,
-                        Weighting weighting, const ExportInfo::SourceLayout& layout, std::vector<std::string>& warnings);
+                        Weighting weighting, const ProbeInfo& probe, std::vector<std::string>& warnings);
 
 void bindLightSet(nb::module_& m);
 

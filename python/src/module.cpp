@@ -55,17 +55,6 @@ ProbeOptions probeArgs(nb::handle projection, nb::handle rotate) {
     return o;
 }
 
-ExportInfo::SourceLayout sourceLayout(const ProbeInfo& p) {
-    ExportInfo::SourceLayout l;
-    l.projection = projectionName(p.projection);
-    l.reason = p.reason;
-    l.width = p.sourceWidth;
-    l.height = p.sourceHeight;
-    l.rotateDegrees = p.rotateDegrees;
-    l.resampled = p.resampled;
-    return l;
-}
-
 // An array in the layout `o` names (or its shape says) as the lat-long map the cuts run on.
 // Shapes that fit no layout are a ValueError (the array's, not a file's, problem).
 LoadedProbe arrayProbe(EnvMap map, const ProbeOptions& o) {
@@ -145,7 +134,7 @@ PyLightSet lights(nb::handle image, nb::handle method, nb::handle count, nb::han
     {
         nb::gil_scoped_release unlocked;
         const LoadedProbe probe = arrayProbe(toEnvMap(v, policy, rep), po);
-        set = makeLightSet(probe.map, src, o, w, sourceLayout(probe.probe), warnings);
+        set = makeLightSet(probe.map, src, o, w, probe.probe, warnings);
     }
     if (rep.any()) warn("image: " + rep.summary());
     for (const std::string& line : warnings) warn(line);

@@ -118,23 +118,7 @@ int runOne(const std::string& input, const LightsCliOptions& o, GlobalOptions& g
     LightSet ls = gen.generate(lo);
     for (const std::string& w : ls.warnings) std::cerr << "envlight: " << printable(input) << ": " << w << "\n";
 
-    ExportInfo info;
-    info.source = lm.map.source;
-    info.width = lm.map.width;
-    info.height = lm.map.height;
-    info.layout.projection = projectionName(lm.probe.projection);
-    info.layout.reason = lm.probe.reason;
-    info.layout.width = lm.probe.sourceWidth;
-    info.layout.height = lm.probe.sourceHeight;
-    info.layout.rotateDegrees = lm.probe.rotateDegrees;
-    info.layout.resampled = lm.probe.resampled;
-    info.method = lo.method;
-    info.split = lo.split;
-    info.centroid = lo.centroid;
-    info.weighting = weighting;
-    info.countRequested = o.set.count;
-    info.refit = ls.refitted ? Refit::Irradiance : Refit::None;
-    info.angularRadii = ls.angularRadii;
+    const ExportInfo info = exportInfo(lm.map, lm.probe, weighting, lo, ls);
     writeOutputFile(outPath, exportLights(o.format, info, ls.lights, GltfOptions{o.luxPerUnit}));
     if (!previewPath.empty()) writePng(previewPath, renderPreview(lm.map, ls.lights));
 

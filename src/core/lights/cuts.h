@@ -98,7 +98,9 @@ struct CutStats {
 struct PartitionOptions {
     Method method = Method::MedianCut;
     Split split = Split::Dfs;
-    int count = 16;  // lights wanted; >= 1; a power of two for Split::Dfs
+    // Lights wanted; >= 1; a power of two for Split::Dfs. Any size: nothing is sized by it (greedy
+    // stops at one light per pixel, dfs where regions are 1 pixel), so 10^9 costs what the map does.
+    int64_t count = 16;
     int batch = 64;  // greedy: leaves whose cuts are evaluated per evaluator call (>= 1)
 };
 
@@ -119,7 +121,7 @@ struct Partition {
     int width = 0, height = 0;
     Method method = Method::MedianCut;
     Split split = Split::Dfs;
-    int requested = 0;
+    int64_t requested = 0;
     // The leaf set for `requested` (or as many as the map yields), in tree order: a depth-first
     // walk from the root visiting the low half before the high half. Leaves tile the map.
     std::vector<Box> leaves;

@@ -1,7 +1,6 @@
 #include "core/lights/light_set.h"
 
 #include <algorithm>
-#include <climits>
 #include <cstdio>
 #include <stdexcept>
 
@@ -59,27 +58,13 @@ std::vector<Light> LightGenerator::lightsOf(const std::vector<Box>& regions, Cen
 LightSet LightGenerator::generate(const LightSetOptions& o) {
     if (const std::string why = lightSetProblem(o); !why.empty()) throw std::invalid_argument(why);
     LightSet ls;
-    // A count is capped before any work is sized by it. Greedy: no map yields more lights than
-    // pixels (one per pixel), so the cap changes nothing. Dfs: the depth is log2(count) and the
-    // recursion stops by itself where regions are 1 pixel, so any power of two above the
-    // pixels gives the same set; 2^30 is the largest an int holds.
-    const int64_t pixels = std::min<int64_t>(int64_t(map_.width) * map_.height, INT_MAX);
-    const int64_t count = std::min(o.count, o.split == Split::Greedy ? pixels : int64_t(1) << 30);
     PartitionOptions po;
     po.method = o.method;
     po.split = o.split;
-    po.count = int(count);
+    po.count = o.count;  // any size: partitionMap sizes nothing by it, and says when the map yields fewer
     const auto t0 = Clock::now();
     ls.partition = tables_.cuts ? partitionMap(tables_.sat, po, *tables_.cuts) : partitionMap(tables_.sat, po);
     ls.cutsMs = msSince(t0);
-    if (count < o.count) {
-        ls.partition.clamped = true;
-        // partitionMap's wording, with the count as asked.
-        const std::string n = std::to_string(ls.partition.produced());
-        ls.partition.warning = "requested " + std::to_string(o.count) + " lights, " +
-                               (o.split == Split::Greedy ? "the map yields at most " + n + " (one per pixel)"
-                                                         : "the dfs split yields " + n + " (regions of 1 pixel cannot be split)");
-    }
     ls.warnings = partitionWarnings(ls.partition);
 
     const auto t1 = Clock::now();
@@ -98,6 +83,28 @@ LightSet LightGenerator::generate(const LightSetOptions& o) {
     }
     if (o.angularRadii) ls.angularRadii = energyAngularRadii(map_, ls.lights);
     return ls;
+}
+
+ExportInfo exportInfo(const EnvMap& map, const ProbeInfo& probe, Weighting weighting, const LightSetOptions& o,
+                      const LightSet& set) {
+    ExportInfo info;
+    info.source = map.source;
+    info.width = map.width;
+    info.height = map.height;
+    info.layout.projection = projectionName(probe.projection);
+    info.layout.reason = probe.reason;
+    info.layout.width = probe.sourceWidth;
+    info.layout.height = probe.sourceHeight;
+    info.layout.rotateDegrees = probe.rotateDegrees;
+    info.layout.resampled = probe.resampled;
+    info.method = o.method;
+    info.split = o.split;
+    info.centroid = o.centroid;
+    info.weighting = weighting;
+    info.countRequested = o.count;
+    info.refit = set.refitted ? Refit::Irradiance : Refit::None;
+    info.angularRadii = set.angularRadii;
+    return info;
 }
 
 }  // namespace envlight

@@ -13,7 +13,9 @@
 #include <vector>
 
 #include "core/envmap.h"
+#include "core/layout/probe_io.h"
 #include "core/lights/cuts.h"
+#include "core/lights/export.h"
 #include "core/lights/lights.h"
 #include "core/lights/refit.h"
 #include "core/lights/sat.h"
@@ -121,5 +123,11 @@ private:
     std::once_flag refitOnce_;
     std::shared_ptr<const IrradianceRefit> refit_;
 };
+
+// What an export records of `set`, made by generate(options) from `map` with `weighting`, read
+// from `probe` (its layout): the source, sizes, options, whether the refit was applied, and the
+// angular radii when measured. The CLI's `lights` and Python's LightSet write the same.
+ExportInfo exportInfo(const EnvMap& map, const ProbeInfo& probe, Weighting weighting, const LightSetOptions& options,
+                      const LightSet& set);
 
 }  // namespace envlight
