@@ -1,7 +1,14 @@
-// `envlight compare REF TEST`: relative RMSE, PSNR and bias of a render against a reference
+// `envlight compare REF TEST [TRACED]`: relative RMSE, PSNR and bias of a render against a reference
 // (metric definitions in core/image/image_compare.h). Exit codes follow image-diff tools, unlike the
 // rest of the CLI: 0 within tolerance, 1 beyond it, 2 on any error (unreadable file, size
 // mismatch, no mask, usage).
+//
+// With TRACED (the same light set ray-traced, `envlight reference --lights N`), TEST's error is
+// also split in two: the light set's own error (TRACED against REF) and what the raster adds to
+// it, its shadow maps' error (TEST against TRACED), each under every metric. relRMSE is a norm
+// ratio, so the parts bound the whole: |t - r| <= |s - r| + |t - s| gives
+//     relRMSE(TEST, REF) <= relRMSE(TRACED, REF) + relRMSE(TEST, TRACED) |s| / |r|
+// (s = TRACED), and |s| / |r| is printed too. The verdict stays TEST against REF.
 #include <CLI/CLI.hpp>
 
 #include <cmath>
@@ -17,11 +24,24 @@ namespace envlight::app {
 namespace {
 
 struct CompareOptions {
-    std::string reference, test;
+    std::string reference, test, traced;
     std::string mask = "all";
     std::string metric = "relrmse";
     double tolerance = NAN;  // NaN: the metric's default
 };
+
+// |a| / |b| over the masked pixels (all channels), the factor of the bound in the header.
+double normRatio(const EnvMap& a, const EnvMap& b, const std::vector<uint8_t>& mask) {
+    double sa = 0, sb = 0;
+    for (size_t p = 0; p < a.pixelCount(); ++p) {
+        if (!mask.empty() && !mask[p]) continue;
+        for (int c = 0; c < 3; ++c) {
+            sa += double(a.rgb[3 * p + c]) * a.rgb[3 * p + c];
+            sb += double(b.rgb[3 * p + c]) * b.rgb[3 * p + c];
+        }
+    }
+    return std::sqrt(sa / sb);
+}
 
 constexpr int kCompareWithin = 0, kCompareBeyond = 1, kCompareError = 2;
 
@@ -53,6 +73,15 @@ int runCompare(const CompareOptions& o, const GlobalOptions& g) {
     }
     const ImageMetrics m = compareImages(ref.rgb, test.rgb, mask);
     if (m.pixels == 0) throw InputError("the mask selects no pixels");
+    // Read and checked before anything is printed, so that an error leaves no half report.
+    RgbaImage traced;
+    if (!o.traced.empty()) {
+        traced = readExrRgba(o.traced, lo);
+        if (traced.rgb.width != ref.rgb.width || traced.rgb.height != ref.rgb.height)
+            throw InputError("size mismatch: " + o.reference + " is " + std::to_string(ref.rgb.width) + "x" +
+                             std::to_string(ref.rgb.height) + ", " + o.traced + " is " + std::to_string(traced.rgb.width) +
+                             "x" + std::to_string(traced.rgb.height));
+    }
     const double tol = std::isnan(o.tolerance) ? defaultTolerance(o.metric) : o.tolerance;
     std::printf("relrmse %.6g\n", m.relRmse);
     std::printf("psnr %.4f\n", m.psnr);
@@ -60,10 +89,23 @@ int runCompare(const CompareOptions& o, const GlobalOptions& g) {
     std::printf("relmse %.6g\n", m.relMse);
     std::printf("pixels %lld\n", (long long)m.pixels);
     std::printf("mask %s\n", o.mask.c_str());
+    if (!o.traced.empty()) {
+        const ImageMetrics ls = compareImages(ref.rgb, traced.rgb, mask);
+        const ImageMetrics sh = compareImages(traced.rgb, test.rgb, mask);
+        auto print = [](const char* part, const ImageMetrics& x) {
+            std::printf("%s_relrmse %.6g\n%s_psnr %.4f\n%s_bias %.6g\n%s_relmse %.6g\n", part, x.relRmse, part, x.psnr, part,
+                        x.bias, part, x.relMse);
+        };
+        print("lightset", ls);  // TRACED against REF
+        print("shadow", sh);    // TEST against TRACED
+        std::printf("traced_over_ref_norm %.6g\n", normRatio(traced.rgb, ref.rgb, mask));
+    }
     // NaN in TEST (set to 0 by the loader, counted here) is a defect of the render: never "within".
     const int64_t testNan = test.repairs.nan;
     if (ref.repairs.any()) std::fprintf(stderr, "envlight: %s: %s\n", printable(o.reference).c_str(), ref.repairs.summary().c_str());
     if (test.repairs.any()) std::fprintf(stderr, "envlight: %s: %s\n", printable(o.test).c_str(), test.repairs.summary().c_str());
+    if (traced.repairs.any())
+        std::fprintf(stderr, "envlight: %s: %s\n", printable(o.traced).c_str(), traced.repairs.summary().c_str());
     bool within;
     if (o.metric == "psnr") within = m.psnr >= tol;
     else if (o.metric == "bias") within = std::fabs(m.bias) <= tol;
@@ -82,10 +124,13 @@ void addCompareCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
     static CompareOptions o;
     auto* cmd = app.add_subcommand(
         "compare",
-        "Compare TEST.exr against REF.exr: relrmse = sqrt(sum (t-r)^2 / sum r^2), psnr = 10 log10(max(r)^2 / MSE), "
+        "Compare TEST.exr against REF.exr (and split its error with TRACED.exr): relrmse = sqrt(sum (t-r)^2 / sum r^2), psnr = 10 log10(max(r)^2 / MSE), "
         "bias = sum (t-r) / sum r, relmse = mean (t-r)^2 / (r^2 + 0.01). Exit 0 within tolerance, 1 beyond, 2 on error");
     cmd->add_option("REF", o.reference, "Reference image (.exr; its alpha channel is the geometry mask)")->required();
     cmd->add_option("TEST", o.test, "Image to compare (.exr)")->required();
+    cmd->add_option("TRACED", o.traced,
+                    "Optional: TEST's light set ray-traced (envlight reference --lights N): also prints TEST's error split "
+                    "into the light set's (TRACED vs REF, lightset_*) and the shadow maps' (TEST vs TRACED, shadow_*)");
     cmd->add_option("--mask", o.mask, "all pixels, or geometry only (alpha > 0.5 of REF, else of TEST)")
         ->check(CLI::IsMember({"all", "geometry"}))
         ->capture_default_str();
