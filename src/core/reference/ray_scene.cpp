@@ -126,6 +126,44 @@ bool RayScene::occluded(const glm::dvec3& o, const glm::dvec3& d, double tnear, 
     return r.tfar < 0.0f;
 }
 
+void RayScene::occluded(const glm::dvec3& o, const glm::dvec3* d, size_t n, uint8_t* out, double tnear) const {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    alignas(32) RTCRay8 r;
+    alignas(32) int valid[8];
+    for (size_t i0 = 0; i0 < n; i0 += 8) {
+        const size_t m = std::min<size_t>(8, n - i0);
+        for (size_t j = 0; j < 8; ++j) {
+            // Lanes past n are switched off but filled, so no lane reads garbage.
+            const glm::dvec3& dir = d[i0 + std::min(j, m - 1)];
+            valid[j] = j < m ? -1 : 0;
+            r.org_x[j] = float(o.x), r.org_y[j] = float(o.y), r.org_z[j] = float(o.z);
+            r.dir_x[j] = float(dir.x), r.dir_y[j] = float(dir.y), r.dir_z[j] = float(dir.z);
+            r.tnear[j] = float(tnear);
+            r.tfar[j] = std::numeric_limits<float>::infinity();
+            r.time[j] = 0.0f;
+            r.mask[j] = 0xFFFFFFFFu;
+            r.id[j] = unsigned(j);
+            r.flags[j] = 0;
+        }
+        rtcOccluded8(valid, impl_->scene, &ctx, &r);
+        for (size_t j = 0; j < m; ++j) out[i0 + j] = r.tfar[j] < 0.0f ? 1 : 0;
+    }
+}
+
+bool ViewedPoint::lit(const glm::dvec3& l) const { return glm::dot(ng, l) > 0; }
+
+ViewedPoint RayScene::view(const RayHit& h, const glm::dvec3& dir) const {
+    ViewedPoint p;
+    p.surface = surface(h);
+    const glm::dvec3 v = -dir;
+    p.ns = p.surface.shadingNormal, p.ng = p.surface.geometricNormal;
+    if (glm::dot(p.ns, v) < 0) p.ns = -p.ns;
+    if (glm::dot(p.ng, v) < 0) p.ng = -p.ng;
+    p.shadowOrigin = p.surface.position + rayEpsilon() * p.ng;
+    return p;
+}
+
 SurfacePoint RayScene::surface(const RayHit& h) const {
     const Mesh& mesh = scene_.meshes[h.mesh];
     const uint32_t i0 = mesh.indices[3 * size_t(h.triangle)], i1 = mesh.indices[3 * size_t(h.triangle) + 1],

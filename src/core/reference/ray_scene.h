@@ -28,6 +28,17 @@ struct SurfacePoint {
     uint32_t material = 0;
 };
 
+// A hit as the renderers shade it (reference.h): both normals flipped toward the viewer
+// (two-sided, brdf.h) and the origin of its shadow rays, rayEpsilon() along the flipped n_g.
+// A light direction l reaches the visible side only if n_g.l > 0 (lit()): below the geometric
+// surface it would come through the surface itself.
+struct ViewedPoint {
+    SurfacePoint surface;
+    glm::dvec3 ns{0, 1, 0}, ng{0, 1, 0};
+    glm::dvec3 shadowOrigin{0.0};
+    bool lit(const glm::dvec3& l) const;
+};
+
 class RayScene {
 public:
     // Keeps a reference to `scene`, which must outlive this object. Throws std::runtime_error if
@@ -43,7 +54,14 @@ public:
     // Any hit with t in (tnear, tfar). Thread-safe.
     bool occluded(const glm::dvec3& origin, const glm::dvec3& direction, double tnear = 0.0,
                   double tfar = std::numeric_limits<double>::infinity()) const;
+    // Shadow rays from one origin, in packets of 8 (rtcOccluded8, AVX2's native width; Embree
+    // splits or widens them on other ISAs): out[i] = 1 where directions[i] is occluded in
+    // (tnear, inf), else 0. Thread-safe.
+    void occluded(const glm::dvec3& origin, const glm::dvec3* directions, size_t n, uint8_t* out,
+                  double tnear = 0.0) const;
     SurfacePoint surface(const RayHit& hit) const;
+    // surface(hit) seen along the camera ray `direction` (ViewedPoint above).
+    ViewedPoint view(const RayHit& hit, const glm::dvec3& direction) const;
 
     // Offset for secondary-ray origins: float32 hit points are off by a few ulps of the largest
     // coordinate, so rays start this far along the geometric normal: 1e-5 * max(1, max |coord|),

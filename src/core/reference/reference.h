@@ -3,8 +3,16 @@
 // visibility by ray casting (ray_scene.h). Direct lighting only, like the raster renderer, so
 // the two converge to the same image as N grows and their difference is the light-set error.
 //
-// Per pixel: one camera ray through the pixel centre (the raster's sample position, so edges
-// match and the comparison measures lighting, not anti-aliasing). A miss returns the map's
+// Per pixel (PixelFilter::Centre, the default): one camera ray through the pixel centre (the
+// raster's sample position, so edges match and the comparison measures lighting, not
+// anti-aliasing). PixelFilter::Box instead estimates the pixel's average over its area (the box
+// filter of other renderers' ground truths): each of the S samples has its own camera ray through
+// a sub-pixel point and one map sample (two with MIS) at what it hits, so
+//     L^ = (1/S) sum_i [ hit_i ? estimator term i at x_i : Le(d_i) ],  alpha = (hits) / S.
+// The sub-pixel points are a second stratified set (same construction, own shift), paired with
+// the map samples through a per-pixel random permutation, so that the two sets' shared structure
+// does not tie a sub-pixel position to a map direction; each pair stays uniform in both, so the
+// estimator stays unbiased for the pixel average. A miss returns the map's
 // radiance (the background, as in the raster). A hit at point x with normals flipped toward
 // the viewer v estimates
 //     L(x, v) = integral over the sphere of f(l, v) Le(l) max(n.l, 0) V(x, l) dl
@@ -16,9 +24,11 @@
 // rayEpsilon() along n_g.
 //
 // Determinism: pixel k's samples come from Pcg32(seed, k) only (rng.h), so an image is
-// bit-identical for a given (scene, map, camera, spp, seed, sampler) whatever the thread count.
+// bit-identical for a given (scene, map, camera, spp, seed, sampler, filter) whatever the thread
+// count.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <functional>
 #include <vector>
@@ -29,6 +39,7 @@
 #include "core/reference/env_sampler.h"
 #include "core/envmap.h"
 #include "core/reference/ray_scene.h"
+#include "core/rng.h"
 #include "core/scene/scene.h"
 
 namespace envlight {
@@ -60,6 +71,16 @@ enum class Estimator {
 };
 const char* estimatorName(Estimator e);
 
+// How a camera pixel is sampled: Centre = one camera ray through the pixel centre (the raster's
+// sample position); Box = the average over the pixel's area (box filter, as other renderers'
+// ground truths), stratified sub-pixel positions. Shared with light_render.h.
+enum class PixelFilter { Centre, Box };
+const char* pixelFilterName(PixelFilter f);  // "centre", "box"
+
+// The 2D stratified set of PixelSampler::Stratified, point i of n with Cranley-Patterson shifts
+// (sa, sb): ((i + 1/2) / n + sa, radicalInverse2(i) + sb) modulo 1.
+void stratifiedPoint(int i, int n, double sa, double sb, double& a, double& b);
+
 struct ReferenceOptions {
     int spp = 64;
     Estimator estimator = Estimator::Light;
@@ -67,6 +88,7 @@ struct ReferenceOptions {
     int threads = 0;  // 0: hardware concurrency
     PixelSampler sampler = PixelSampler::Stratified;
     ShadingTerms terms;
+    PixelFilter filter = PixelFilter::Centre;  // Box: each of the spp samples its own camera ray
     // Called from worker threads (serialised) with the fraction of rows done, at most ~every 1%.
     std::function<void(double)> progress;
 };
@@ -77,6 +99,24 @@ struct ReferenceImage {
     double seconds = 0;        // wall time of the sampling loop
     int64_t shadowRays = 0;
 };
+
+// The renderers' shared image loop: rows handed to `threads` workers (0: hardware concurrency),
+// progress as ReferenceOptions::progress; pixel(x, y, k = y * width + x, shadowRays) returns the
+// pixel's radiance and sets its alpha. Throws std::logic_error for a camera with a
+// non-positive size.
+struct PixelValue {
+    glm::dvec3 rgb{0.0};
+    float alpha = 0.0f;
+};
+ReferenceImage renderPixels(const Camera& camera, int threads, const std::function<void(double)>& progress,
+                            const std::function<PixelValue(int x, int y, size_t k, int64_t& shadowRays)>& pixel);
+
+// ShadingParams per scene material (a default material when the scene has none), and the one
+// a surface point uses.
+std::vector<ShadingParams> sceneShadingParams(const Scene& scene);
+inline const ShadingParams& materialOf(const std::vector<ShadingParams>& params, uint32_t material) {
+    return params[std::min<size_t>(material, params.size() - 1)];
+}
 
 class ReferenceRenderer {
 public:
@@ -95,6 +135,13 @@ public:
     const RayScene& rays() const { return rays_; }
 
 private:
+    // Sum (not mean) of the estimator's terms i in [i0, i1) of S at p, seen along `direction`;
+    // shift: the per-pixel shifts of the map (and BRDF) sets.
+    glm::dvec3 estimate(const ViewedPoint& p, const glm::dvec3& direction, Pcg32& rng, const double* shift, int i0,
+                        int i1, const ReferenceOptions& options, int64_t& shadowRays) const;
+    PixelValue boxPixel(const Camera& camera, int x, int y, size_t k, const ReferenceOptions& options,
+                        int64_t& shadowRays) const;
+
     const Scene& scene_;
     EnvSampler sampler_;
     RayScene rays_;

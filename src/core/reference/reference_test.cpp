@@ -347,6 +347,44 @@ TEST(Reference, furnacePureLambertMaterialReflectsExactlyItsAlbedoWithBothTermsO
     }
 }
 
+// PixelFilter::Box over the edge x = 0 of a plane, seen straight down through the middle of the
+// centre column (odd width): the S sub-pixel points have S equally spaced x coordinates, so the
+// hits are within one of S / 2 (alpha within 1/S of 1/2). In a constant map of radiance 1 a hit
+// sample is X = 4 rho max(cos, 0) (the furnace above: mean rho, variance 5 rho^2 / 3) and a miss
+// is exactly 1, so given the hits h, L = (sum X + S - h) / S has mean (h rho + S - h) / S and
+// sd sqrt(h 5/3) rho / S; fully covered pixels average rho.
+TEST(Reference, boxFilterAveragesOverThePixelAreaWithoutBias) {
+    const double rho = 0.5;
+    const Scene scene = sceneOf({horizontalQuad(0, 10, -10, 10, 0)}, {lambert(float(rho))});
+    const EnvMap map = testutil::constantMap(16, 8, 1.0f);
+    const ReferenceRenderer r(scene, map);
+    ReferenceOptions o;
+    o.spp = 16;
+    o.terms = kDiffuseOnly;
+    o.filter = PixelFilter::Box;
+    const Camera cam{{0, 3, 0}, {0, 0, 0}, {0, 0, -1}, 30, 33, 8};
+    const ReferenceImage img = r.render(cam, o);
+    const double sdX = rho * std::sqrt(5.0 / 3.0);
+    double sum = 0;
+    int n = 0;
+    for (int y = 0; y < cam.height; ++y)
+        for (int x = 0; x < cam.width; ++x) {
+            const size_t k = size_t(y) * size_t(cam.width) + size_t(x);
+            const double L = img.rgb.rgb[3 * k], h = img.alpha[k] * o.spp;
+            if (x < 16) {
+                EXPECT_EQ(img.alpha[k], 0.0f);
+                EXPECT_EQ(L, 1.0);
+            } else if (x == 16) {
+                EXPECT_NEAR(img.alpha[k], 0.5, 1.0 / o.spp);
+                EXPECT_NEAR(L, (h * rho + o.spp - h) / o.spp, 5 * std::sqrt(h) * sdX / o.spp);
+            } else {
+                EXPECT_EQ(img.alpha[k], 1.0f);
+                sum += L, ++n;
+            }
+        }
+    EXPECT_NEAR(sum / n, rho, 5 * sdX / std::sqrt(double(o.spp) * n));
+}
+
 TEST(Reference, rejectsZeroSpp) {
     const Scene scene = sceneOf({horizontalQuad(-1, 1, -1, 1, 0)}, {lambert(0.5f)});
     const EnvMap map = testutil::constantMap(8, 4, 1.0f);
