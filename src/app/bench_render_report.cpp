@@ -53,17 +53,22 @@ Match matchOf(const std::vector<Rung>& ladder, double target) {
 std::string csvReport(const std::vector<SceneReport>& scenes) {
     std::ostringstream csv;
     csv << "scene,method,specular,n,lights_ms,shadow_pass_ms,shading_pass_ms,render_ms,relrmse,relrmse_trimmed,relmse,psnr,"
-           "bias,shadow_res,mc_spp,mc_ms,speedup,mc_spp_trimmed,mc_ms_trimmed,speedup_trimmed,uncovered_px\n";
+           "bias,shadow_res,mc_spp,mc_ms,speedup,mc_spp_trimmed,mc_ms_trimmed,speedup_trimmed,uncovered_px,renderer,"
+           "lightset_relrmse,shadow_relrmse\n";
     for (const SceneReport& s : scenes)
         for (const Row& r : s.rows) {
             csv << r.scene << "," << rowKindName(r.kind) << "," << r.specular << "," << r.n << "," << r.lightsMs << ","
                 << r.shadowMs << "," << r.shadingMs << "," << r.renderMs << "," << r.err.relRmse << "," << r.errTrim.relRmse
                 << "," << r.err.relMse << "," << r.err.psnr << "," << r.err.bias << "," << r.shadowRes;
-            if (!r.raster())
-                csv << ",,,,,,,\n";
+            if (!r.lightSet())
+                csv << ",,,,,,,";
             else
                 csv << "," << r.match.spp << "," << r.match.mcMs << "," << r.speedup() << "," << r.matchTrim.spp << ","
-                    << r.matchTrim.mcMs << "," << r.speedupTrim() << "," << r.uncovered << "\n";
+                    << r.matchTrim.mcMs << "," << r.speedupTrim() << "," << r.uncovered;
+            csv << "," << (r.traced ? "ray-traced" : r.raster() ? "raster" : "Monte Carlo") << ",";
+            if (r.split) csv << r.lightSetErr.relRmse << "," << r.shadowErr.relRmse;
+            else csv << ",";
+            csv << "\n";
         }
     return csv.str();
 }
@@ -90,21 +95,40 @@ std::string markdownReport(const ReportSetup& o, const std::vector<SceneReport>&
        << fmt("%.1f", o.satMs) << " ms (" << o.satHow << "), cuts " << o.cutsHow
        << ". Specular: split-sum = the lights' GGX lobes for the map's concentrated part (sun, lamps) and a "
           "GGX-prefiltered map with a BRDF table for the rest (`--specular split-sum`, the renderer's default); "
-          "lights = every light's GGX lobe (`--specular lights`, the report's method).\n\n";
+          "lights = every light's GGX lobe (`--specular lights`, the report's method). Light set / shadow maps: the "
+          "row's error split in two (`envlight compare REF TEST TRACED`): the light set ray-traced with exact shadows "
+          "against the reference (the light set's own error), and the raster against that ray-traced image (what the "
+          "shadow maps add; the ray-traced image shades every light's lobe, so on split-sum rows this part also holds "
+          "the difference of the two specular models).\n\n";
     for (const SceneReport& s : scenes) {
         md << "## Scene " << s.label << " (" << s.triangles << " triangles)\n\n";
         md << "Reference: " << fmt("%.1f", s.refMs / 1e3) << " s, its own estimated relRMSE " << fmt("%.2g", s.refNoise)
            << ".\n\n";
-        md << "| method | specular | N | raster ms (shadow + shading) | relRMSE | MC spp | speedup | relRMSE trimmed | "
-              "MC spp | speedup trimmed | uncovered px |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+        md << "| method | specular | N | raster ms (shadow + shading) | relRMSE | light set / shadow maps | MC spp | "
+              "speedup | relRMSE trimmed | MC spp | speedup trimmed | uncovered px |\n"
+              "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        auto matchCells = [&](const Row& r) {
+            return (o.noSearch ? "-" : fmt("%.0f", r.match.spp)) + " | **" + speedup(r.match, r.speedup()) + "** | " +
+                   fmt("%.4f", r.errTrim.relRmse) + " | " + (o.noSearch ? "-" : fmt("%.0f", r.matchTrim.spp)) + " | **" +
+                   speedup(r.matchTrim, r.speedupTrim()) + "** | ";
+        };
         for (const Row& r : s.rows) {
             if (!r.raster()) continue;
             md << "| " << rowKindName(r.kind) << " | " << r.specular << " | " << r.n << " | " << fmt("%.1f", r.renderMs)
                << " (" << fmt("%.1f", r.shadowMs) << " + " << fmt("%.1f", r.shadingMs) << ") | "
-               << fmt("%.4f", r.err.relRmse) << " | " << (o.noSearch ? "-" : fmt("%.0f", r.match.spp)) << " | **"
-               << speedup(r.match, r.speedup()) << "** | " << fmt("%.4f", r.errTrim.relRmse) << " | "
-               << (o.noSearch ? "-" : fmt("%.0f", r.matchTrim.spp)) << " | **" << speedup(r.matchTrim, r.speedupTrim())
-               << "** | " << r.uncovered << " |\n";
+               << fmt("%.4f", r.err.relRmse) << " | "
+               << (r.split ? fmt("%.4f", r.lightSetErr.relRmse) + " / " + fmt("%.4f", r.shadowErr.relRmse) : std::string("-"))
+               << " | " << matchCells(r) << r.uncovered << " |\n";
+        }
+        if (o.traced) {
+            md << "\nThe report's rows: the same light sets ray-traced with exact shadows (" << o.tracedHow
+               << "; `envlight reference --lights N`), against the same reference.\n\n"
+                  "| method | N | ray-traced ms | relRMSE | MC spp | speedup | relRMSE trimmed | MC spp | speedup trimmed |\n"
+                  "|---|---|---|---|---|---|---|---|---|\n";
+            for (const Row& r : s.rows)
+                if (r.traced)
+                    md << "| " << rowKindName(r.kind) << " | " << r.n << " | " << fmt("%.1f", r.renderMs) << " | "
+                       << fmt("%.4f", r.err.relRmse) << " | " << matchCells(r).substr(0, matchCells(r).size() - 1) << "\n";
         }
         md << "\n| Monte Carlo spp | ms | relRMSE | relRMSE trimmed | relMSE |\n|---|---|---|---|---|\n";
         for (const Row& r : s.rows)
@@ -115,6 +139,7 @@ std::string markdownReport(const ReportSetup& o, const std::vector<SceneReport>&
         md << "\n![contact sheet](contact_" << s.label << ".png)\n\nContact sheet rows: median cut, variance";
         if (o.specularModes.size() > 1) md << " with split-sum specular, then both with the lights' specular";
         else md << " (" << o.specular << " specular)";
+        if (o.traced) md << ", both ray-traced";
         md << ", Monte Carlo; columns: N = ";
         for (size_t i = 0; i < o.counts.size(); ++i) md << (i ? ", " : "") << o.counts[i];
         md << "; last column: the reference. One exposure for all tiles.\n\n";

@@ -13,7 +13,8 @@
 
 namespace envlight::app::bench_render {
 
-// What made a row: the raster renderer with one of the two light sets, or Monte Carlo.
+// What made a row: one of the two light sets (rendered by the raster, or ray-traced: Row::traced),
+// or Monte Carlo.
 enum class RowKind { MedianCut, Variance, MonteCarlo };
 
 // As the reports and the contact sheet name it: "median cut", "variance", "Monte Carlo".
@@ -37,8 +38,17 @@ struct Row {
     int64_t uncovered = 0;      // raster rows: the reference's geometry pixels the raster leaves
                                 // uncovered (coverage ties), out of err and errTrim
     int shadowRes = 0;
-    Match match, matchTrim;     // raster rows only
-    bool raster() const { return kind != RowKind::MonteCarlo; }
+    Match match, matchTrim;     // light-set rows (raster and ray-traced) only
+    // The light set ray-traced with exact shadows (core/reference/light_render.h): the report's
+    // own method (pbrt's distant lights), not the raster.
+    bool traced = false;
+    // Raster rows whose light set was also ray-traced: the error split in two (`envlight compare
+    // REF TEST TRACED`): the light set's own (ray-traced against the reference) and the shadow
+    // maps' (raster against ray-traced, over the pixels both cover).
+    bool split = false;
+    ImageMetrics lightSetErr, shadowErr;
+    bool raster() const { return kind != RowKind::MonteCarlo && !traced; }
+    bool lightSet() const { return kind != RowKind::MonteCarlo; }
     double speedup() const { return match.mcMs / renderMs; }
     double speedupTrim() const { return matchTrim.mcMs / renderMs; }
 };
@@ -82,13 +92,16 @@ struct ReportSetup {
     std::string specular;                    // --specular as given
     std::vector<std::string> specularModes;  // the raster rows' settings, in contact-sheet order
     std::vector<int> counts;
+    bool traced = false;        // ray-traced rows measured (not --no-traced)
+    std::string tracedHow;      // how they were rendered: light shape, pixel filter
 };
 
-// bench_render.csv: one row per render; the match columns are empty on Monte Carlo rows.
+// bench_render.csv: one row per render; the match columns are empty on Monte Carlo rows, the split
+// columns on rows without a split. `renderer`: raster, ray-traced or Monte Carlo.
 std::string csvReport(const std::vector<SceneReport>& scenes);
 
-// bench_render.md (also printed): per scene, the raster rows with their speedups, then the
-// Monte Carlo rows, then the contact sheet.
+// bench_render.md (also printed): per scene, the raster rows with their speedups and split
+// errors, the ray-traced rows (the report's table), the Monte Carlo rows, then the contact sheet.
 std::string markdownReport(const ReportSetup& setup, const std::vector<SceneReport>& scenes);
 
 }  // namespace envlight::app::bench_render

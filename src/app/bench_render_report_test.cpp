@@ -134,7 +134,43 @@ TEST(BenchRenderReport, csvRowsHaveTheHeadersColumnsAndMonteCarloRowsNoMatch) {
     EXPECT_EQ(lines[1].rfind("s,median cut,lights,4,", 0), 0u) << lines[1];
     EXPECT_EQ(lines[2].rfind("s,variance,lights,4,", 0), 0u) << lines[2];
     EXPECT_EQ(lines[3].rfind("s,Monte Carlo,,4,", 0), 0u) << lines[3];
-    EXPECT_EQ(lines[3].substr(lines[3].size() - 7), ",,,,,,,");
+    EXPECT_EQ(lines[3].find(",,,,,,,,Monte Carlo,,"), lines[3].size() - std::string(",,,,,,,,Monte Carlo,,").size()) << lines[3];
+}
+
+// A ray-traced row is a light-set row with its own match, and a raster row with a split carries
+// both parts; the CSV names the renderer and the Markdown has the report's table.
+TEST(BenchRenderReport, rayTracedRowsAndSplitErrorsReachBothReports) {
+    std::vector<SceneReport> scenes = handMadeScenes();
+    Row& raster = scenes[0].rows[0];
+    raster.split = true;
+    raster.lightSetErr.relRmse = 0.0125;
+    raster.shadowErr.relRmse = 0.0075;
+    Row traced = raster;
+    traced.traced = true;
+    traced.split = false;
+    traced.renderMs = 8;
+    traced.err.relRmse = 0.0125;
+    EXPECT_TRUE(traced.lightSet());
+    EXPECT_FALSE(traced.raster());
+    scenes[0].rows.push_back(traced);
+    std::istringstream in(csvReport(scenes));
+    std::vector<std::string> lines;
+    for (std::string l; std::getline(in, l);) lines.push_back(l);
+    ASSERT_EQ(lines.size(), 5u);
+    EXPECT_NE(lines[1].find(",raster,0.0125,0.0075"), std::string::npos) << lines[1];
+    EXPECT_NE(lines[2].find(",raster,,"), std::string::npos) << lines[2];
+    EXPECT_NE(lines[4].find(",ray-traced,,"), std::string::npos) << lines[4];
+    ReportSetup setup;
+    setup.specular = "lights";
+    setup.specularModes = {"lights"};
+    setup.counts = {4};
+    setup.traced = true;
+    setup.tracedHow = "point lights, centre pixel filter";
+    const std::string md = markdownReport(setup, scenes);
+    EXPECT_NE(md.find("| 0.0000 | 0.0125 / 0.0075 | 1 | **< 1.50x** |"), std::string::npos) << md;
+    EXPECT_NE(md.find("ray-traced with exact shadows (point lights, centre pixel filter;"), std::string::npos) << md;
+    EXPECT_NE(md.find("| median cut | 4 | 8.0 | 0.0125 | 1 | **< 0.38x** |"), std::string::npos) << md;
+    EXPECT_NE(md.find("variance (lights specular), both ray-traced, Monte Carlo;"), std::string::npos) << md;
 }
 
 // The Markdown marks a speedup that is only a bound: "<" where 1 spp already met the error,
@@ -145,14 +181,14 @@ TEST(BenchRenderReport, markdownMarksSpeedupsThatAreBounds) {
     setup.specularModes = {"lights"};
     setup.counts = {4};
     const std::string md = markdownReport(setup, handMadeScenes());
-    EXPECT_NE(md.find("| median cut | lights | 4 | 2.0 (0.0 + 0.0) | 0.0000 | 1 | **< 1.50x** |"), std::string::npos) << md;
-    EXPECT_NE(md.find("| variance | lights | 4 | 2.0 (0.0 + 0.0) | 0.0000 | 64 | **> 25.00x** |"), std::string::npos) << md;
+    EXPECT_NE(md.find("| median cut | lights | 4 | 2.0 (0.0 + 0.0) | 0.0000 | - | 1 | **< 1.50x** |"), std::string::npos) << md;
+    EXPECT_NE(md.find("| variance | lights | 4 | 2.0 (0.0 + 0.0) | 0.0000 | - | 64 | **> 25.00x** |"), std::string::npos) << md;
     EXPECT_NE(md.find("\n| 4 | 0.0 | 0.0000 | 0.0000 | 0.00e+00 |\n"), std::string::npos) << md;
     EXPECT_NE(md.find("Contact sheet rows: median cut, variance (lights specular), Monte Carlo; columns: N = 4;"),
               std::string::npos) << md;
     setup.noSearch = true;
     const std::string none = markdownReport(setup, handMadeScenes());
-    EXPECT_NE(none.find("| median cut | lights | 4 | 2.0 (0.0 + 0.0) | 0.0000 | - | **-** |"), std::string::npos) << none;
+    EXPECT_NE(none.find("| median cut | lights | 4 | 2.0 (0.0 + 0.0) | 0.0000 | - | - | **-** |"), std::string::npos) << none;
     EXPECT_NE(none.find("(--no-search: no speedups measured.)"), std::string::npos);
 }
 

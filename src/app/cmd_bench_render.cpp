@@ -14,6 +14,13 @@
 // spp^-k, k = 1/2 for independent samples, a little more for stratified ones, so over one
 // doubling a power law fits) and the time linearly in spp (each sample costs the same).
 //
+// The report's own rows (its Table: pbrt's distant lights with ray-traced shadows): each light set
+// also ray-traced with exact shadows (core/reference/light_render.h), its time and error, and
+// Monte Carlo's time to reach that error. Each raster row's error is then split in two: the light
+// set's own (ray-traced against the reference) and the shadow maps' (raster against ray-traced).
+// The ray-traced lights' shadows match the raster's: point lights for hard shadows, each light's
+// region for soft ones (--traced-shape), with the raster's pixel filter.
+//
 // Outputs in --out-dir: bench_render.md (tables), bench_render.csv (one row per render), both
 // made by bench_render_report.cpp; contact_<scene>.png (rows median / variance / Monte Carlo,
 // columns N, last column the reference; one exposure for the whole sheet) and
@@ -46,6 +53,7 @@
 #include "core/io/image_io.h"
 #include "core/io/output_file.h"
 #include "core/timing.h"
+#include "core/reference/light_render.h"
 #include "core/reference/reference.h"
 #include "gpu/raster/raster.h"
 
@@ -73,7 +81,16 @@ struct BenchRenderOptions {
     double pcssMinShare = kDefaultPcssMinShare;
     int shadowRes = 0;                // 0: the renderer's (autoShadowResolution)
     std::string specular = "both";    // split-sum, lights or both (rows for each)
+    bool noTraced = false;            // no ray-traced rows (and no split)
+    std::string tracedShape = "auto";  // point, region, disc; auto: region for soft raster shadows, else point
 };
+
+LightShape tracedShape(const BenchRenderOptions& o, bool softRaster) {
+    if (o.tracedShape == "region") return LightShape::Region;
+    if (o.tracedShape == "disc") return LightShape::Disc;
+    if (o.tracedShape == "point") return LightShape::Point;
+    return softRaster ? LightShape::Region : LightShape::Point;
+}
 
 std::vector<std::string> specularModes(const BenchRenderOptions& o) {
     if (o.specular == "both") return {"split-sum", "lights"};
@@ -111,6 +128,7 @@ public:
         ca.size = o.size;
         camera_ = resolveCamera(ca, scene_);
         mc_ = std::make_unique<ReferenceRenderer>(scene_, map_);
+        if (!o.noTraced) traced_ = std::make_unique<LightSetRenderer>(scene_, map_);
         estimator_ = o.estimator == "light" ? Estimator::Light : Estimator::Mis;
     }
 
@@ -138,7 +156,7 @@ public:
 
     // Per light set, the specular settings' renders alternate within each repeat, so that a
     // change in the machine's load hits both alike (their ratio is what the table compares).
-    void renderRaster(gpu::RasterRenderer& r) {
+    void renderRaster(gpu::RasterRenderer& r, const LightRenderOptions& tracedOptions) {
         r.setScene(scene_);
         r.setEnvironment(map_);
         r.setCamera(camera_);
@@ -173,7 +191,28 @@ public:
                         row[j].shadingMs = std::min(row[j].shadingMs, r.stats().shadingMs);
                         row[j].shadowRes = r.stats().shadowResolution;
                     }
+                Row tracedRow;
+                EnvMap tracedImage;
+                if (traced_) {
+                    tracedRow = row[0];
+                    tracedRow.traced = true;
+                    tracedRow.specular = "lights";
+                    tracedRow.shadowMs = tracedRow.shadingMs = 0;
+                    const ReferenceImage t = traced_->render(camera_, ls.lights, tracedOptions);
+                    tracedRow.renderMs = t.seconds * 1e3;
+                    tracedRow.err = compareImages(ref_.rgb, t.rgb, mask_);
+                    tracedRow.errTrim = compareImages(ref_.rgb, t.rgb, maskTrim_);
+                    std::fprintf(stderr, "bench render: %s: %s %d lights ray-traced: %.1f ms, relRMSE %.4f (%.4f trimmed)\n",
+                                 label_.c_str(), rowKindName(tracedRow.kind), tracedRow.n, tracedRow.renderMs,
+                                 tracedRow.err.relRmse, tracedRow.errTrim.relRmse);
+                    tracedImage = t.rgb;
+                }
                 for (size_t j = 0; j < modes.size(); ++j) {
+                    if (traced_) {
+                        row[j].split = true;
+                        row[j].lightSetErr = tracedRow.err;
+                        row[j].shadowErr = compareImages(tracedImage, img[j].rgb, withTestCoverage(mask_, img[j].alpha));
+                    }
                     // Over the pixels both renders cover (image_compare.h withTestCoverage: a
                     // coverage tie compares floor with background, not the lighting).
                     row[j].err = compareImages(ref_.rgb, img[j].rgb, withTestCoverage(mask_, img[j].alpha, &row[j].uncovered));
@@ -184,9 +223,14 @@ public:
                     byMode[j].push_back(row[j]);
                     tiles_[{row[j].kind, modes[j], n}] = std::move(img[j].rgb);
                 }
+                if (traced_) {
+                    tracedRows.push_back(tracedRow);
+                    tiles_[{tracedRow.kind, kTracedTile, n}] = std::move(tracedImage);
+                }
             }
         }
         for (const std::vector<Row>& b : byMode) rows.insert(rows.end(), b.begin(), b.end());
+        rows.insert(rows.end(), tracedRows.begin(), tracedRows.end());
     }
 
     // One Monte Carlo render at spp (cached): its metrics and wall time.
@@ -230,7 +274,7 @@ public:
         const int cap = std::min(o_.maxSpp, o_.refSpp);
         double minErr = INFINITY, minTrim = INFINITY;
         for (const Row& r : rows)
-            if (r.raster()) minErr = std::min(minErr, r.err.relRmse), minTrim = std::min(minTrim, r.errTrim.relRmse);
+            if (r.lightSet()) minErr = std::min(minErr, r.err.relRmse), minTrim = std::min(minTrim, r.errTrim.relRmse);
         std::vector<Rung> ladder, ladderTrim;
         for (int spp = 1;; spp = std::min(2 * spp, cap)) {
             const McResult& m = mcAt(spp);
@@ -239,11 +283,11 @@ public:
             if ((m.err.relRmse <= minErr && m.errTrim.relRmse <= minTrim) || spp >= cap) break;
         }
         for (Row& r : rows) {
-            if (!r.raster()) continue;
+            if (!r.lightSet()) continue;
             r.match = matchOf(ladder, r.err.relRmse);
             r.matchTrim = matchOf(ladderTrim, r.errTrim.relRmse);
             std::fprintf(stderr, "bench render: %s: %s-%d (%s): Monte Carlo reaches relRMSE %.4f at %.0f spp (%.2fx), "
-                         "trimmed %.4f at %.0f spp (%.2fx)\n", label_.c_str(), rowKindName(r.kind), r.n, r.specular.c_str(), r.err.relRmse,
+                         "trimmed %.4f at %.0f spp (%.2fx)\n", label_.c_str(), rowKindName(r.kind), r.n, r.traced ? "ray-traced" : r.specular.c_str(), r.err.relRmse,
                          r.match.spp, r.speedup(), r.errTrim.relRmse, r.matchTrim.spp, r.speedupTrim());
         }
     }
@@ -253,6 +297,8 @@ public:
         std::vector<std::pair<RowKind, std::string>> kinds;  // with the specular setting
         for (const std::string& spec : specularModes(o_))
             for (RowKind kind : {RowKind::MedianCut, RowKind::Variance}) kinds.push_back({kind, spec});
+        if (traced_)
+            for (RowKind kind : {RowKind::MedianCut, RowKind::Variance}) kinds.push_back({kind, kTracedTile});
         kinds.push_back({RowKind::MonteCarlo, ""});
         for (const auto& [kind, spec] : kinds) {
             std::vector<const EnvMap*> row;
@@ -276,6 +322,9 @@ public:
     std::vector<Row> rows;
 
 private:
+    static constexpr const char* kTracedTile = "ray-traced";  // the tiles' key in place of a specular setting
+    std::vector<Row> tracedRows;
+    std::unique_ptr<LightSetRenderer> traced_;
     const BenchRenderOptions& o_;
     std::string label_;
     const EnvMap& map_;
@@ -319,9 +368,11 @@ int runBenchRender(const BenchRenderOptions& o, GlobalOptions& g) {
         outputs.push_back(contactPath(o, scenes.back()->label()));
     }
     checkOutputs(outputs, inputs);
+    LightRenderOptions tracedOptions;
+    tracedOptions.shape = tracedShape(o, ro.softShadows);
     for (const auto& b : scenes) {
         b->renderReference();
-        b->renderRaster(raster);
+        b->renderRaster(raster, tracedOptions);
         b->renderMonteCarlo();
         if (!o.noSearch) b->search();
         b->writeContactSheet();
@@ -349,6 +400,9 @@ int runBenchRender(const BenchRenderOptions& o, GlobalOptions& g) {
     setup.specular = o.specular;
     setup.specularModes = specularModes(o);
     setup.counts = o.counts;
+    setup.traced = !o.noTraced;
+    setup.tracedHow = std::string(lightShapeName(tracedOptions.shape)) + " lights, " + pixelFilterName(tracedOptions.filter) +
+                      " pixel filter";
     const std::string md = markdownReport(setup, reports);
     writeOutputFile(mdPath(o), md);
     std::printf("%s", md.c_str());
@@ -392,6 +446,12 @@ void addBenchRenderCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
         ->check(CLI::IsMember({"split-sum", "lights", "both"}))
         ->capture_default_str();
     cmd->add_flag("--no-search", o.noSearch, "Skip the Monte Carlo ladder (no speedups)");
+    cmd->add_flag("--no-traced", o.noTraced, "Skip the ray-traced light sets (the report's rows) and the split errors");
+    cmd->add_option("--traced-shape", o.tracedShape,
+                    "Ray-traced lights' shadows: point, region (the light's map region), disc, or auto (region when the "
+                    "raster's shadows are soft, else point)")
+        ->check(CLI::IsMember({"auto", "point", "region", "disc"}))
+        ->capture_default_str();
     cmd->callback([&g, &exitCode] { exitCode = runBenchRender(o, g); });
 }
 

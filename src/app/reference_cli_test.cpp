@@ -132,28 +132,40 @@ TEST(BenchRenderCli, writesTablesCsvAndContactSheetForATinyRun) {
     EXPECT_NE(header.find("relrmse_trimmed"), std::string::npos) << header;
     EXPECT_NE(header.find(",speedup,"), std::string::npos) << header;
     EXPECT_NE(header.find(",speedup_trimmed"), std::string::npos) << header;
-    int rows = 0, rasterRowsWithSpeedups = 0, splitSumRows = 0, lightsRows = 0;
+    int rows = 0, rasterRowsWithSpeedups = 0, splitSumRows = 0, lightsRows = 0, tracedRows = 0, splitRows = 0;
     for (std::string line; std::getline(csv, line);) {
         ++rows;
-        // Raster rows carry the specular they used, a positive speedup for both metrics and the
-        // count of uncovered pixels in the last columns.
+        // Light-set rows carry the specular they used, a positive speedup for both metrics and
+        // (raster) the count of uncovered pixels; raster rows also their split error.
         if (line.find("Monte Carlo") != std::string::npos) continue;
         std::vector<std::string> cells;
         std::stringstream ss(line);
         for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
-        ASSERT_EQ(cells.size(), 21u) << line;
+        while (cells.size() < 24) cells.push_back("");  // getline drops a trailing empty cell
+        ASSERT_EQ(cells.size(), 24u) << line;
         EXPECT_GE(std::stoll(cells[20]), 0) << line;
         EXPECT_LT(std::stoll(cells[20]), 32 * 18 / 100) << line;  // ties: a handful at most
+        if (std::stod(cells[16]) > 0 && std::stod(cells[19]) > 0) ++rasterRowsWithSpeedups;
+        if (cells[21] == "ray-traced") {
+            ++tracedRows;
+            continue;
+        }
+        EXPECT_EQ(cells[21], "raster") << line;
         splitSumRows += cells[2] == "split-sum";
         lightsRows += cells[2] == "lights";
-        if (std::stod(cells[16]) > 0 && std::stod(cells[19]) > 0) ++rasterRowsWithSpeedups;
+        // The two parts of the error: the light set's and the shadow maps'.
+        if (std::stod(cells[22]) > 0 && std::stod(cells[23]) > 0) ++splitRows;
     }
-    EXPECT_EQ(rows, 5 * 2);  // (median, variance) x (split-sum, lights specular), Monte Carlo; x 2 counts
-    EXPECT_EQ(rasterRowsWithSpeedups, 4 * 2);
+    EXPECT_EQ(rows, 7 * 2);  // (median, variance) x (split-sum, lights specular, ray-traced), Monte Carlo; x 2 counts
+    EXPECT_EQ(rasterRowsWithSpeedups, 6 * 2);
     EXPECT_EQ(splitSumRows, 4);
     EXPECT_EQ(lightsRows, 4);
+    EXPECT_EQ(tracedRows, 4);
+    EXPECT_EQ(splitRows, 8);
     EXPECT_NE(r.out.find("| variance | split-sum | 4 |"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("| variance | lights | 4 |"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("The report's rows"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("| variance | 4 |"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("speedup trimmed"), std::string::npos) << r.out;
 
     // One specular only: its rows alone.
