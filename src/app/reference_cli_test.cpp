@@ -166,3 +166,73 @@ TEST(BenchRenderCli, writesTablesCsvAndContactSheetForATinyRun) {
 }
 
 }  // namespace
+
+namespace {
+
+// `reference --lights N` and --pixel-filter, in a folder of their own (removed at the end).
+struct LightsDir {
+    const fs::path dir = fs::temp_directory_path() / "envlight_reference_lights_cli_test";
+    LightsDir() {
+        fs::remove_all(dir);
+        fs::create_directories(dir);
+    }
+    ~LightsDir() { fs::remove_all(dir); }
+    std::string path(const char* name) const { return (dir / name).string(); }
+};
+
+TEST(ReferenceCli, lightsRayTracesTheLightSetToAValidExrAndNamesWhatItRendered) {
+    const LightsDir d;
+    const std::string base = "reference builtin:sky:64x32 --size 32x18 -q --lights 8 ";
+    CliRun r = run(base + "-o " + d.path("point.exr"));
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("8 lights (variance, greedy, refit irradiance) ray-traced, point, centre filter"), std::string::npos)
+        << r.out;
+    EXPECT_NE(r.out.find("M shadow rays ("), std::string::npos) << r.out;
+    const envlight::RgbaImage img = envlight::readExrRgba(d.path("point.exr"));
+    EXPECT_EQ(img.rgb.width, 32);
+    EXPECT_EQ(img.rgb.height, 18);
+    ASSERT_EQ(img.alpha.size(), size_t(32 * 18));
+    r = run(base + "--method median --refit none --light-shape region --shadow-samples 4 --pixel-filter box --pixel-samples 4 -o " +
+            d.path("region.exr"));
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("8 lights (median, greedy, refit none) ray-traced, region x 4 shadow rays, box filter x 4"),
+              std::string::npos)
+        << r.out;
+    r = run(base + "--light-shape disc -o " + d.path("disc.exr"));
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("disc x 16 shadow rays"), std::string::npos) << r.out;
+}
+
+// Box: edge pixels are partly covered, so some alpha lies strictly between 0 and 1.
+TEST(ReferenceCli, boxPixelFilterAveragesEdgePixelsForMonteCarloAndLights) {
+    const LightsDir d;
+    for (const std::string mode : {"--spp 2", "--lights 4 --pixel-samples 4"}) {
+        const std::string out = d.path("box.exr");
+        const CliRun r = run("reference builtin:sky:64x32 --size 32x18 -q --pixel-filter box " + mode + " -o " + out);
+        ASSERT_EQ(r.code, 0) << r.out;
+        EXPECT_NE(r.out.find("box filter"), std::string::npos) << r.out;
+        const envlight::RgbaImage img = envlight::readExrRgba(out);
+        int partial = 0;
+        for (float a : img.alpha) partial += a > 0.0f && a < 1.0f;
+        EXPECT_GT(partial, 0) << mode;
+    }
+}
+
+TEST(ReferenceCli, lightsRefusesMonteCarloOptionsAndLightOptionsNeedLightsWithOneLineUsageErrors) {
+    const LightsDir d;
+    const std::string out = d.path("never.exr");
+    const std::string base = "reference builtin:sky:16x8 --size 8x8 -q ";
+    for (const std::string bad : {"--lights 4 --spp 2", "--lights 4 --estimator light", "--lights 4 --sampler independent",
+                                  "--light-shape disc", "--shadow-samples 4", "--pixel-samples 4", "--method median",
+                                  "--lights 4 --light-shape sphere", "--pixel-filter gauss", "--lights 3 --split dfs",
+                                  "--lights 4 --shadow-samples 0"}) {
+        const CliRun r = run(base + bad + " -o " + out);
+        EXPECT_EQ(r.code, 2) << bad << ": " << r.out;
+        EXPECT_EQ(lines(r.out), 1) << bad << ": " << r.out;
+    }
+    const CliRun r = run(base + "--lights 3 --split dfs -o " + out);
+    EXPECT_NE(r.out.find("--lights"), std::string::npos) << r.out;
+    EXPECT_FALSE(fs::exists(out));
+}
+
+}  // namespace
