@@ -18,6 +18,7 @@
 #include "app/commands.h"
 #include "core/image/image_compare.h"
 #include "core/io/file_read.h"
+#include "core/io/image_io.h"
 
 namespace envlight::app {
 
@@ -28,6 +29,8 @@ struct CompareOptions {
     std::string mask = "all";
     std::string metric = "relrmse";
     double tolerance = NAN;  // NaN: the metric's default
+    std::string errorMap;    // PNG of where TEST departs from REF (image_compare.h errorMap)
+    double errorScale = 0.1;
 };
 
 // |a| / |b| over the masked pixels (all channels), the factor of the bound in the header.
@@ -53,6 +56,12 @@ double defaultTolerance(const std::string& metric) {
 }
 
 int runCompare(const CompareOptions& o, const GlobalOptions& g) {
+    if (!o.errorMap.empty()) {
+        if (lowerExtension(o.errorMap) != ".png") throw InputError("--error-map: " + o.errorMap + ": must end in .png");
+        std::vector<std::string> inputs{o.reference, o.test};
+        if (!o.traced.empty()) inputs.push_back(o.traced);
+        checkOutputs({o.errorMap}, inputs);
+    }
     LoadOptions lo;
     lo.clampInfinite = g.clampInf;
     lo.maxPixels = g.maxPixels;
@@ -89,6 +98,10 @@ int runCompare(const CompareOptions& o, const GlobalOptions& g) {
     std::printf("relmse %.6g\n", m.relMse);
     std::printf("pixels %lld\n", (long long)m.pixels);
     std::printf("mask %s\n", o.mask.c_str());
+    if (!o.errorMap.empty()) {
+        writePng(o.errorMap, errorMap(ref.rgb, test.rgb, mask, o.errorScale));
+        std::printf("error_map %s\n", printable(o.errorMap).c_str());
+    }
     if (!o.traced.empty()) {
         const ImageMetrics ls = compareImages(ref.rgb, traced.rgb, mask);
         const ImageMetrics sh = compareImages(traced.rgb, test.rgb, mask);
@@ -141,6 +154,13 @@ void addCompareCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
                     "relrmse: at most (default 0.05); psnr: at least, dB (default 30); bias: |bias| at most (default "
                     "0.01); relmse: at most (default 0.001)")
         ->check(finiteNumber());
+    cmd->add_option("--error-map", o.errorMap,
+                    "Write a PNG of where TEST departs from REF: (Y(TEST) - Y(REF)) / mean Y(REF) over the mask, red "
+                    "brighter, blue darker, full at --error-scale");
+    cmd->add_option("--error-scale", o.errorScale, "The error map's full colour, as a share of the mean luminance")
+        ->check(CLI::PositiveNumber)
+        ->check(finiteNumber())
+        ->capture_default_str();
     cmd->callback([&g, &exitCode] {
         // Every failure is exit 2 here (image-diff convention), so map exceptions ourselves.
         try {

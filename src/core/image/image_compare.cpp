@@ -115,4 +115,32 @@ RgbaImage readExrRgba(const std::string& path, const LoadOptions& options) {
     return img;
 }
 
+Rgb8Image errorMap(const EnvMap& reference, const EnvMap& test, const std::vector<uint8_t>& mask, double scale) {
+    if (reference.width != test.width || reference.height != test.height || (!mask.empty() && mask.size() != reference.pixelCount()))
+        throw std::logic_error("errorMap: image sizes differ");
+    const size_t n = reference.pixelCount();
+    auto in = [&](size_t p) { return mask.empty() || mask[p] != 0; };
+    auto Y = [](const EnvMap& m, size_t p) { return luminance(m.rgb[3 * p], m.rgb[3 * p + 1], m.rgb[3 * p + 2]); };
+    double sum = 0;
+    size_t count = 0;
+    for (size_t p = 0; p < n; ++p)
+        if (in(p)) sum += Y(reference, p), ++count;
+    if (count == 0) throw std::logic_error("errorMap: the mask selects no pixels");
+    const double mean = sum / double(count);
+    Rgb8Image out(reference.width, reference.height);
+    for (size_t p = 0; p < n; ++p) {
+        uint8_t* c = out.pixels.data() + 3 * p;
+        if (!in(p)) {
+            c[0] = c[1] = c[2] = 40;
+            continue;
+        }
+        const double e = mean > 0 ? (Y(test, p) - Y(reference, p)) / (mean * scale) : 0.0;
+        const uint8_t v = uint8_t(std::lround(255.0 * std::min(1.0, std::fabs(e))));
+        c[0] = e > 0 ? v : 0;
+        c[1] = 0;
+        c[2] = e < 0 ? v : 0;
+    }
+    return out;
+}
+
 }  // namespace envlight

@@ -25,6 +25,7 @@
 
 #include "core/envmap.h"
 #include "core/io/envmap_io.h"
+#include "core/io/image_io.h"
 
 namespace envlight {
 
@@ -59,6 +60,13 @@ std::vector<uint8_t> withoutBrightestPixels(const EnvMap& reference, const std::
 // the test covers outside `mask` are out already. Throws std::logic_error on a size mismatch.
 std::vector<uint8_t> withTestCoverage(const std::vector<uint8_t>& mask, const std::vector<float>& testAlpha,
                                       int64_t* uncovered = nullptr);
+
+// Where TEST departs from REF, to look at: per pixel e = (Y(t) - Y(r)) / mean Y(r) over the
+// mask (Y: luminance), so a colour means the same share of the scene's brightness wherever it
+// is (a relative error per pixel would light up every dark crease). Red where TEST is brighter,
+// blue where darker, full at |e| >= scale, black where they agree; pixels outside the mask dark
+// grey. Throws std::logic_error on a size mismatch or an empty mask.
+Rgb8Image errorMap(const EnvMap& reference, const EnvMap& test, const std::vector<uint8_t>& mask, double scale);
 
 struct RgbaImage {
     EnvMap rgb;
