@@ -143,3 +143,25 @@ TEST(ImageCompare, pixelsTheTestLeavesUncoveredAreCountedAndLeftOutOfTheComparis
 
 }  // namespace
 }  // namespace envlight
+
+// The error map's colour is the error's share of the mean reference luminance: red where TEST is
+// brighter, blue where darker, saturating at the scale, black where equal, grey off the mask.
+TEST(ImageCompare, errorMapColoursTheSignedErrorAsAShareOfTheMeanLuminance) {
+    envlight::EnvMap ref = envlight::testutil::constantMap(4, 1, 1.0f), test = ref;
+    for (int c = 0; c < 3; ++c) {
+        test.pixel(1, 0)[c] = 1.05f;  // +5 % of the mean: half of scale 0.1
+        test.pixel(2, 0)[c] = 0.5f;   // -50 %: saturated blue
+    }
+    const std::vector<uint8_t> mask{1, 1, 1, 0};
+    const envlight::Rgb8Image m = envlight::errorMap(ref, test, mask, 0.1);
+    ASSERT_EQ(m.width, 4);
+    auto px = [&](int x, int c) { return int(m.pixels[3 * size_t(x) + c]); };
+    EXPECT_EQ(px(0, 0) + px(0, 1) + px(0, 2), 0);
+    EXPECT_NEAR(px(1, 0), 128, 1);
+    EXPECT_EQ(px(1, 2), 0);
+    EXPECT_EQ(px(2, 2), 255);
+    EXPECT_EQ(px(2, 0), 0);
+    EXPECT_EQ(px(3, 0), px(3, 2));
+    EXPECT_GT(px(3, 0), 0);
+    EXPECT_THROW(envlight::errorMap(ref, test, {0, 0, 0, 0}, 0.1), std::logic_error);
+}
