@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <stdexcept>
 
 #include "core/io/file_read.h"
@@ -118,6 +119,16 @@ CLI::Option* addPcssMinShareOption(CLI::App* cmd, double& share) {
         ->check(finiteNumber())
         ->check(CLI::Range(0.0, 1.0))
         ->capture_default_str();
+}
+
+CLI::Option* addPixelFilterOption(CLI::App* cmd, PixelFilter& filter) {
+    const std::map<std::string, PixelFilter> names{{pixelFilterName(PixelFilter::Centre), PixelFilter::Centre},
+                                                   {pixelFilterName(PixelFilter::Box), PixelFilter::Box}};
+    return cmd->add_option("--pixel-filter", filter,
+                           "centre: each pixel shaded once, at its centre (with --msaa 4, silhouettes averaged); box: "
+                           "the average over the pixel (4 samples, each shaded: shadow edges too; implies --msaa 4)")
+        ->transform(CLI::CheckedTransformer(names))
+        ->default_str(pixelFilterName(filter));
 }
 
 void addMapLayoutOptions(CLI::App* cmd, GlobalOptions& g) {

@@ -9,6 +9,7 @@
 #include "core/envmap.h"
 #include "core/io/file_read.h"  // lowerExtension
 #include "core/lights/cuts.h"
+#include "core/render/pixel_filter.h"
 #include "core/scene/scene.h"
 
 namespace CLI {
@@ -58,6 +59,9 @@ CLI::Option* addNoSoftSunOption(CLI::App* cmd, bool& noSoftSun);
 // --pcss-min-share of render, bench render and view: with soft shadows, the maps whose lights
 // carry less than this share of the light get one tap (gpu::RasterOptions::pcssMinShare).
 CLI::Option* addPcssMinShareOption(CLI::App* cmd, double& share);
+
+// --pixel-filter of render and bench render: centre or box (gpu::RasterOptions::pixelFilter).
+CLI::Option* addPixelFilterOption(CLI::App* cmd, PixelFilter& filter);
 
 // --projection and --rotate of every command that reads maps (core/layout/probe_io.h): the
 // layout of the maps named (default: detected) and a turn about +Y in degrees.

@@ -73,6 +73,7 @@ struct BenchRenderOptions {
     double pcssMinShare = kDefaultPcssMinShare;
     int shadowRes = 0;                // 0: the renderer's (autoShadowResolution)
     std::string specular = "both";    // split-sum, lights or both (rows for each)
+    PixelFilter pixelFilter = PixelFilter::Centre;  // the Monte Carlo reference shades pixel centres
 };
 
 std::vector<std::string> specularModes(const BenchRenderOptions& o) {
@@ -306,6 +307,7 @@ int runBenchRender(const BenchRenderOptions& o, GlobalOptions& g) {
     ro.softConcentrated = !o.noSoftSun;
     ro.pcssMinShare = o.pcssMinShare;
     ro.shadowResolution = o.shadowRes;
+    ro.pixelFilter = o.pixelFilter;
     gpu::RasterRenderer raster(context(g), ro);
     const std::string device = context(g).info.name;
 
@@ -387,6 +389,7 @@ void addBenchRenderCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
     cmd->add_flag("--hard", o.hard, "Raster with hard shadows, PCSS for the sun's maps (default on CPU devices)")->excludes(soft);
     addNoSoftSunOption(cmd, o.noSoftSun);
     addPcssMinShareOption(cmd, o.pcssMinShare);
+    addPixelFilterOption(cmd, o.pixelFilter);
     cmd->add_option("--specular", o.specular,
                     "Raster specular: split-sum (the renderer's default), lights (the report's method) or both (rows for each)")
         ->check(CLI::IsMember({"split-sum", "lights", "both"}))

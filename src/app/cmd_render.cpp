@@ -30,6 +30,7 @@ struct RenderCliOptions {
     bool soft = false, hard = false, noSoftSun = false;
     std::string exposure = "auto";
     int msaa = 1;
+    PixelFilter pixelFilter = PixelFilter::Centre;
     int tapBudget = 0;
     double pcssMinShare = kDefaultPcssMinShare;
     std::string specular = "split-sum";
@@ -72,6 +73,7 @@ int runRender(const RenderCliOptions& o, GlobalOptions& g) {
     ro.softShadows = o.soft || (!o.hard && context(g).info.type != VK_PHYSICAL_DEVICE_TYPE_CPU);
     ro.softConcentrated = !o.noSoftSun;
     ro.samples = o.msaa;
+    ro.pixelFilter = o.pixelFilter;
     ro.tapBudget = o.tapBudget;
     ro.pcssMinShare = o.pcssMinShare;
     ro.splitSum = o.specular == "split-sum";
@@ -97,7 +99,11 @@ int runRender(const RenderCliOptions& o, GlobalOptions& g) {
     const std::string sunMaps = st.sunResolution ? " + " + std::to_string(st.sunMapsDrawn) + " sun maps " +
                                                        std::to_string(st.sunResolution) + "x" + std::to_string(st.sunResolution)
                                                  : std::string();
-    std::printf("render: shadow pass %.1f ms (%zu maps %dx%d%s, %.0f MiB), shading pass %.1f ms (%s), wall %.1f ms\n",
+    const std::string filter = o.pixelFilter == PixelFilter::Box
+                                   ? "; box pixel filter, " + std::to_string(st.samples) + " samples" +
+                                         (st.sampleShading ? " shaded apart" : " (MSAA: no per-sample shading)")
+                               : o.msaa > 1 ? "; " + std::to_string(o.msaa) + "x MSAA" : std::string();
+    std::printf("render: shadow pass %.1f ms (%zu maps %dx%d%s, %.0f MiB), shading pass %.1f ms (%s%s), wall %.1f ms\n",
                 st.shadowMs, size_t(st.shadowMaps), st.shadowResolution, st.shadowResolution, sunMaps.c_str(),
                 st.shadowBytes / 1048576.0, st.shadingMs,
                 st.soft ? ("soft: " + std::to_string(st.blockerTaps) + " blocker + " + std::to_string(st.filterTaps) +
@@ -110,7 +116,7 @@ int runRender(const RenderCliOptions& o, GlobalOptions& g) {
                         ? ("hard: one 2x2 PCF tap per shadow map, PCSS for the " + std::to_string(st.concentratedSoftMaps) +
                            " of the map's concentrated part").c_str()
                         : "hard: one 2x2 PCF tap per shadow map",
-                renderMs);
+                filter.c_str(), renderMs);
     if (png)
         std::printf("render: wrote %s (exposure %+.2f EV%s, ACES filmic, sRGB)\n", printable(o.output).c_str(), exposureEv,
                     autoExposure ? " auto" : "");
@@ -144,9 +150,12 @@ void addRenderCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
     addNoSoftSunOption(cmd, o.noSoftSun);
     cmd->add_option("--exposure", o.exposure, "PNG exposure in EV stops, or auto (log-average of the geometry to 0.18)")
         ->capture_default_str();
-    cmd->add_option("--msaa", o.msaa, "Samples per pixel: 1 (pixel centres, like `reference`) or 4")
+    cmd->add_option("--msaa", o.msaa,
+                    "Samples per pixel: 1 or 4 (MSAA: coverage per sample, shading once per pixel; --pixel-filter box "
+                    "shades each sample)")
         ->check(CLI::IsMember({1, 4}))
         ->capture_default_str();
+    addPixelFilterOption(cmd, o.pixelFilter);
     cmd->add_option("--tap-budget", o.tapBudget, "Soft-shadow taps per pixel over all lights (default 1024)")
         ->check(CLI::Range(1, 1 << 20));
     addPcssMinShareOption(cmd, o.pcssMinShare);

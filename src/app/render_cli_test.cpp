@@ -97,6 +97,8 @@ TEST(RenderCli, badInputsFailWithOneLineTheDocumentedCodeAndNoOutputFile) {
         {"--soft --hard", 2, "excludes"},
         {"--pcss-min-share 1.5", 2, "pcss-min-share"},
         {"--pcss-min-share nan", 2, "pcss-min-share"},
+        {"--pixel-filter gauss", 2, "pixel-filter"},
+        {"--pixel-filter", 2, "pixel-filter"},
     };
     for (const Case& c : cases) {
         const CliRun r = runCli(std::string("render ") + kSmall + " " + c.args + " -o " + out);
@@ -187,6 +189,29 @@ TEST(RenderCli, pcssMinShareSaysWhichMapsGetOneTapAndChangesOnlySoftImages) {
     ASSERT_EQ(h0.code, 0) << h0.out;
     ASSERT_EQ(h1.code, 0) << h1.out;
     EXPECT_EQ(envlight::readExrRgba(dir.file("h0.exr")).rgb.rgb, envlight::readExrRgba(dir.file("h1.exr")).rgb.rgb);
+}
+
+// --pixel-filter: centre (pixel centres, one shading per pixel) and box (4 samples, each shaded)
+// give different images, the render says which it used, and box's silhouettes blend (alpha
+// between 0 and 1) where centre's are 0 or 1.
+TEST(RenderCli, pixelFilterBoxShadesFourSamplesPerPixelAndSaysSo) {
+    TempDir dir;
+    const CliRun c = runCli(std::string("render ") + kSmall + " --pixel-filter centre -o " + dir.file("centre.exr"));
+    const CliRun b = runCli(std::string("render ") + kSmall + " --pixel-filter box -o " + dir.file("box.exr"));
+    ASSERT_EQ(c.code, 0) << c.out;
+    ASSERT_EQ(b.code, 0) << b.out;
+    EXPECT_NE(b.out.find("box pixel filter, 4 samples"), std::string::npos) << b.out;
+    EXPECT_EQ(c.out.find("box pixel filter"), std::string::npos) << c.out;
+    const envlight::RgbaImage ci = envlight::readExrRgba(dir.file("centre.exr"));
+    const envlight::RgbaImage bi = envlight::readExrRgba(dir.file("box.exr"));
+    EXPECT_NE(ci.rgb.rgb, bi.rgb.rgb);
+    int centreBlends = 0, boxBlends = 0;
+    for (size_t k = 0; k < ci.alpha.size(); ++k) {
+        centreBlends += ci.alpha[k] > 0.0f && ci.alpha[k] < 1.0f;
+        boxBlends += bi.alpha[k] > 0.0f && bi.alpha[k] < 1.0f;
+    }
+    EXPECT_EQ(centreBlends, 0);
+    EXPECT_GT(boxBlends, 10);
 }
 
 }  // namespace

@@ -44,10 +44,17 @@ void RasterRenderer::Impl::init() {
     vkGetPhysicalDeviceQueueFamilyProperties(ctx.physical, &nq, fams.data());
     if (ctx.queueFamily >= nq || !(fams[ctx.queueFamily].queueFlags & VK_QUEUE_GRAPHICS_BIT))
         throw VulkanUnavailable("device " + ctx.info.name + ": the queue in use has no graphics support");
-    const VkSampleCountFlagBits samples = VkSampleCountFlagBits(opt.samples);
     if (opt.samples != 1 && opt.samples != 2 && opt.samples != 4 && opt.samples != 8)
         throw std::invalid_argument("multisample count must be 1, 2, 4 or 8");
-    pipes = createRasterPipelines(ctx, samples);
+    bool perSample = false;
+    if (opt.pixelFilter == PixelFilter::Box) {
+        opt.samples = std::max(opt.samples, 4);
+        perSample = ctx.sampleRateShading;
+        if (!perSample)
+            notes.push_back("device " + ctx.info.name + " lacks sampleRateShading: the box pixel filter is " +
+                            std::to_string(opt.samples) + "x MSAA, shaded once per pixel");
+    }
+    pipes = createRasterPipelines(ctx, VkSampleCountFlagBits(opt.samples), perSample, opt.bilinearBackground);
     const VkDescriptorPoolSize sizes[] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1},
                                           {VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, 3},
                                           {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 8}};
@@ -401,6 +408,8 @@ RasterImage RasterRenderer::render() {
     stats_.shadowResolution = m.shadows.res;
     stats_.shadowMaps = int(m.shadows.groups.size());
     stats_.shadowLayers = int(m.shadows.maps.image->desc.layers);
+    stats_.samples = m.opt.samples;
+    stats_.sampleShading = m.pipes.sampleShading;
     stats_.blockerTaps = taps.blocker;
     stats_.filterTaps = taps.filter;
     stats_.soft = taps.soft;

@@ -10,7 +10,8 @@
 //   shading  a depth pre-pass, then the geometry once per pixel (EQUAL depth test): Lambert + GGX
 //            of core/render/brdf.h summed over all lights, each map's visibility (PCSS or one
 //            2x2 PCF tap: two pipeline variants) applied to the sum of its lights, two-sided;
-//            then the environment map as background where nothing was drawn.
+//            then the environment map (bilinear) as background where nothing was drawn.
+//            With the box pixel filter both run once per sample (RasterOptions::pixelFilter).
 // Camera-only changes re-run the shading pass alone (shadowPasses() counts the rebuilds).
 //
 // Soft shadows: each light stands for a patch of sky; its angular radius a (energyAngularRadii
@@ -26,6 +27,7 @@
 #include "core/envmap.h"
 #include "core/lights/lights.h"
 #include "core/scene/scene.h"
+#include "core/render/pixel_filter.h"
 #include "core/render/shadow_setup.h"
 #include "gpu/vk/device.h"
 
@@ -49,6 +51,17 @@ struct RasterOptions {
     // the pure light-set specular of the report.
     bool splitSum = true;
     int samples = 1;           // MSAA: 1 (pixel centres, like the reference renderer) or 4
+    // Centre: one shading per pixel, at its centre (with samples > 1, MSAA: silhouettes are
+    // averaged, but shadow edges and shading inside a surface are not). Box: the average over
+    // the pixel's square, as path tracers' ground truths give: at least 4 samples, each shaded
+    // on its own (per-sample shading at the standard 4x rotated grid, whose four samples sit in
+    // distinct quarters of the pixel in x and in y, so an edge's covered fraction is within 1/8).
+    // Why not more (16 by 2x2 supersampling on top): its cost, docs/benchmarks.md. A device
+    // without sampleRateShading falls back to MSAA (with a note).
+    PixelFilter pixelFilter = PixelFilter::Centre;
+    // The background (the map where no geometry is) bilinear between texel centres, repeating in
+    // phi and clamped in theta; false: the nearest texel (the goldens were made so).
+    bool bilinearBackground = true;
     int tapBudget = 0;         // soft-shadow taps per pixel over all lights; 0: kDefaultTapBudget
     // Soft shadows: a shadow map whose lights carry less than this share of the set's light
     // (luminance, Light::luminance) gets one PCF tap instead of PCSS, and reaches no further than
@@ -82,7 +95,7 @@ struct RasterOptions {
 
 struct RasterImage {
     EnvMap rgb;                // linear radiance, row 0 at the top
-    std::vector<float> alpha;  // 1 where geometry covers the pixel centre, 0 on the background
+    std::vector<float> alpha;  // geometry's coverage: 1 or 0 at the pixel centre, the resolved fraction with MSAA
 };
 
 struct RasterStats {
@@ -94,6 +107,8 @@ struct RasterStats {
     int shadowMaps = 0;          // one per light, or per group of lights past RasterOptions::shadowGroups
     int shadowLayers = 0;        // of the ordinary maps' array: shadowMaps, or more (incrementalShadows' room)
     int blockerTaps = 0, filterTaps = 0;
+    int samples = 1;             // per pixel (RasterOptions::samples, at least 4 with the box filter)
+    bool sampleShading = false;  // each sample shaded (the box filter on a device that can)
     bool soft = false;      // PCSS in use (soft requested and the tap budget allows it)
     int concentratedSoftMaps = 0;  // hard shadows: maps that still got PCSS (softConcentrated)
     int oneTapMaps = 0;            // soft shadows: maps with one tap instead (RasterOptions::pcssMinShare)

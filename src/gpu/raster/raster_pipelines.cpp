@@ -67,7 +67,8 @@ VkRenderPass makeMainPass(Context& ctx, VkSampleCountFlagBits samples) {
 
 }  // namespace
 
-RasterPipelines createRasterPipelines(Context& ctx, VkSampleCountFlagBits samples) {
+RasterPipelines createRasterPipelines(Context& ctx, VkSampleCountFlagBits samples, bool sampleShading,
+                                      bool bilinearBackground) {
     const VkSampleCountFlags supported =
         ctx.props.limits.framebufferColorSampleCounts & ctx.props.limits.framebufferDepthSampleCounts;
     if (!(supported & samples))
@@ -81,8 +82,11 @@ RasterPipelines createRasterPipelines(Context& ctx, VkSampleCountFlagBits sample
     if (!(fpMain.optimalTilingFeatures & VK_FORMAT_FEATURE_DEPTH_STENCIL_ATTACHMENT_BIT))
         throw VulkanError("device cannot render D32_SFLOAT depth", VK_ERROR_FORMAT_NOT_SUPPORTED);
 
+    if (sampleShading && !ctx.sampleRateShading)
+        throw VulkanError("device does not support per-sample shading (sampleRateShading)", VK_ERROR_FEATURE_NOT_PRESENT);
     RasterPipelines p;
     p.samples = samples;
+    p.sampleShading = sampleShading;
     try {
         p.linearDepthFilter = (fp.optimalTilingFeatures & VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT) != 0;
         p.shadowPass = makeShadowPass(ctx);
@@ -91,7 +95,9 @@ RasterPipelines createRasterPipelines(Context& ctx, VkSampleCountFlagBits sample
                                  VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_BORDER, false);
         p.depthCompare = createSampler(ctx, p.linearDepthFilter ? VK_FILTER_LINEAR : VK_FILTER_NEAREST,
                                      VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_BORDER, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_BORDER, true);
-        p.env = createSampler(ctx, VK_FILTER_NEAREST, VK_SAMPLER_ADDRESS_MODE_REPEAT, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE, false);
+        // The background bilinear: at the viewer's field of view a map texel spans several pixels, so
+        // nearest texels show as blocks. The map is magnified there, so no mip level is needed.
+        p.env = createSampler(ctx, bilinearBackground ? VK_FILTER_LINEAR : VK_FILTER_NEAREST, VK_SAMPLER_ADDRESS_MODE_REPEAT, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE, false);
         p.lut = createSampler(ctx, VK_FILTER_LINEAR, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE);
         p.prefiltered = createSampler(ctx, VK_FILTER_LINEAR, VK_SAMPLER_ADDRESS_MODE_REPEAT,
                                       VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE, false, VK_BORDER_COLOR_FLOAT_OPAQUE_WHITE, 16.0f);
@@ -151,10 +157,11 @@ RasterPipelines createRasterPipelines(Context& ctx, VkSampleCountFlagBits sample
         geometry.depthCompare = VK_COMPARE_OP_GREATER;
         geometry.colorWrite = false;
         p.prepass = createGraphicsPipeline(ctx, geometry);
-        geometry.shaders.push_back({VK_SHADER_STAGE_FRAGMENT_BIT, "shade.frag"});
+        geometry.shaders.push_back({VK_SHADER_STAGE_FRAGMENT_BIT, sampleShading ? "per_sample_shade.frag" : "shade.frag"});
         geometry.depthWrite = false;
         geometry.depthCompare = VK_COMPARE_OP_EQUAL;
         geometry.colorWrite = true;
+        geometry.sampleShading = sampleShading;
         for (uint32_t mode : {kShadeHard, kShadeSoft, kShadeHardConcentratedSoft, kShadeSoftConcentrated})
             for (uint32_t single : {0u, 1u})
                 for (uint32_t ground : {0u, 1u}) {
@@ -168,7 +175,9 @@ RasterPipelines createRasterPipelines(Context& ctx, VkSampleCountFlagBits sample
         background.layout = p.shadeLayout;
         background.pass = p.mainPass;
         background.samples = samples;
-        background.shaders = {{VK_SHADER_STAGE_VERTEX_BIT, "background.vert"}, {VK_SHADER_STAGE_FRAGMENT_BIT, "background.frag"}};
+        background.sampleShading = sampleShading;
+        background.shaders = {{VK_SHADER_STAGE_VERTEX_BIT, "background.vert"},
+                              {VK_SHADER_STAGE_FRAGMENT_BIT, sampleShading ? "per_sample_background.frag" : "background.frag"}};
         background.depthTest = true;
         background.depthCompare = VK_COMPARE_OP_GREATER_OR_EQUAL;
         p.background = createGraphicsPipeline(ctx, background);

@@ -21,6 +21,7 @@ constexpr float kShadowSlopeBias = 1.0f;
 
 struct RasterPipelines {
     VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT;
+    bool sampleShading = false;  // shade.frag and background.frag per sample (the box pixel filter)
     VkRenderPass shadowPass = VK_NULL_HANDLE;  // one D16 attachment: a layer of the shadow array
     VkRenderPass mainPass = VK_NULL_HANDLE;    // colour + depth (+ resolve when multisampled)
     VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
@@ -31,7 +32,7 @@ struct RasterPipelines {
     VkPipeline shade[4][2][2] = {};
     VkSampler depthRaw = VK_NULL_HANDLE;      // nearest, for the blocker search
     VkSampler depthCompare = VK_NULL_HANDLE;  // LESS_OR_EQUAL, bilinear where the format allows
-    VkSampler env = VK_NULL_HANDLE;           // nearest, repeat in phi, clamp in theta
+    VkSampler env = VK_NULL_HANDLE;           // bilinear (or nearest), repeat in phi, clamp in theta (background.frag)
     VkSampler lut = VK_NULL_HANDLE;           // linear, clamped: the split-sum BRDF table
     VkSampler prefiltered = VK_NULL_HANDLE;   // trilinear, repeat in phi, clamp in theta
     bool linearDepthFilter = false;
@@ -60,7 +61,10 @@ enum RasterBinding : uint32_t {
 };
 
 // samples: 1 or a count the device supports for colour and depth attachments (else VulkanError).
-RasterPipelines createRasterPipelines(Context& ctx, VkSampleCountFlagBits samples);
+// sampleShading: the shading and background pipelines run per sample (Context::sampleRateShading),
+// with the per_sample_ shader variants. bilinearBackground false: the background's nearest texel.
+RasterPipelines createRasterPipelines(Context& ctx, VkSampleCountFlagBits samples, bool sampleShading = false,
+                                      bool bilinearBackground = true);
 void destroyRasterPipelines(Context& ctx, RasterPipelines& p);
 
 }  // namespace envlight::gpu

@@ -1,7 +1,7 @@
 // The raster renderer against what geometry and the light set say: furnace (a white Lambert
 // plane under a constant map reflects its albedo, up to exactly the light set's irradiance error),
-// the background equal to the map, multisampling, bad inputs and golden images of the default
-// scene (shadows: raster_shadow_test.cpp).
+// multisampling, bad inputs and golden images of the default scene (shadows:
+// raster_shadow_test.cpp; the background and the pixel filter: raster_pixel_filter_test.cpp).
 
 #include <ImfRgbaFile.h>
 #include <gtest/gtest.h>
@@ -111,58 +111,8 @@ TEST_F(Render, furnacePureLambertMaterialReflectsItsAlbedoWithSpecularShadingOn)
 }
 
 // ---------------------------------------------------------------------------------------------
-// Every background pixel is the map's pixel in the direction of the pixel-centre camera ray
-// (reference.h's cameraRayDirection, nearest pixel: the map read as piecewise constant). Where
-// the direction lies within 1 % of a texel of a pixel edge, either neighbour is accepted (float
-// vs double direction).
-TEST_F(Render, backgroundPixelsEqualTheMapsRadianceInTheirDirection) {
-    const int W = 32, H = 16;
-    EnvMap map = constantMap(W, H, 0);
-    for (int v = 0; v < H; ++v)
-        for (int u = 0; u < W; ++u) {
-            float* p = map.pixel(u, v);
-            p[0] = float(u + 1), p[1] = float(v + 1), p[2] = float(u * H + v);
-        }
-    // Geometry only far behind every camera.
-    const Scene scene = sceneOf({square({-500, 5, 300}, {0, 1, 0}, 0.01f)});
-    RasterOptions ro;
-    ro.shadowResolution = 64;
-    RasterRenderer r(ctx(), ro);
-    r.setScene(scene);
-    r.setEnvironment(map);
-    r.setLights({pointLight({0, 1, 0}, 1.0)});
-    const Camera cams[] = {lookAt({0, 5, 0}, {0, 5, -1}, 64, 48, 90),             // the phi seam at -Z
-                           lookAt({0, 5, 0}, {1, 5, 0.2}, 64, 48, 120),           // +X, wide
-                           lookAt({0, 5, 0}, {0.01, 6, 0}, 48, 48, 100, {0, 0, -1}),  // the zenith pole
-                           lookAt({0, 5, 0}, {0.3, 4, 0.1}, 48, 48, 60, {0, 0, 1})};  // down, toward -Y
-    for (const Camera& cam : cams) {
-        r.setCamera(cam);
-        const RasterImage img = r.render();
-        for (int y = 0; y < cam.height; ++y)
-            for (int x = 0; x < cam.width; ++x) {
-                ASSERT_EQ(img.alpha[size_t(y) * cam.width + x], 0.0f);
-                const glm::dvec3 d = cameraRayDirection(cam, x + 0.5, y + 0.5);
-                double theta, phi;
-                thetaPhiFromDirection(d, theta, phi);
-                const double fu = phi / kTwoPi * W, fv = theta / kPi * H;
-                const float* px = img.rgb.pixel(x, y);
-                const int u = int(px[0]) - 1, v = int(px[1]) - 1;
-                ASSERT_EQ(px[2], float(u * H + v)) << "not a map pixel";
-                auto near = [](double f, int i, int n) {
-                    const double c = std::clamp(f, 0.0, double(n) - 1e-9);
-                    if (int(std::floor(c)) == i) return true;
-                    const double frac = c - std::floor(c);
-                    const int other = frac < 0.5 ? int(std::floor(c)) - 1 : int(std::floor(c)) + 1;
-                    return std::min(frac, 1 - frac) < 0.01 && (other + n) % n == i;
-                };
-                ASSERT_TRUE(near(fu, u, W)) << x << "," << y << ": u " << u << " for " << fu;
-                ASSERT_TRUE(near(fv, v, H)) << x << "," << y << ": v " << v << " for " << fv;
-            }
-    }
-}
-
-// ---------------------------------------------------------------------------------------------
-// Golden images of the default scene (160x90, builtin sky 256x128, shadow maps 512). Compared
+// Golden images of the default scene (160x90, builtin sky 256x128, shadow maps 512; pixel centres
+// and the nearest background texel, as they were made). Compared
 // by relative RMSE over all pixels (image_compare.h). Tolerances: lavapipe renders these
 // bit-identically run to run; another driver or GPU differs by interpolation and texture-filter
 // precision (Vulkan only requires 4 bits of sub-texel precision for the bilinear PCF weights,
@@ -204,6 +154,8 @@ TEST_F(Render, defaultSceneMatchesGoldenImages) {
         ro.shadowResolution = 512;
         ro.softShadows = gc.soft;
         ro.splitSum = gc.splitSum;
+        ro.pixelFilter = PixelFilter::Centre;  // as the goldens were made
+        ro.bilinearBackground = false;
         RasterRenderer r(ctx(), ro);
         r.setScene(scene);
         r.setEnvironment(sky);
