@@ -292,6 +292,18 @@ def main():
     for n in ["refit", "irradiance", "render", "sat", "lights"]:
         if (work / n / "meta.json").exists():
             page += SECTIONS[n](work) + [""]
+    # Measured by hand with whole-process timings (docs/renderer.md#pixel-filter), kept as written.
+    page += ['## Pixel filter',
+            '', "Measured by hand (not by this page's script) with whole-process timings, A and B run in turn 5 times (3 for the last row), median of the paired ratios A/B (min-max in brackets); 2026-12-25, 2 cores shared with other work, load average 3.5 / 3.6 / 3.6. Command B: `envlight render builtin:sky --count 64 --size 960x540 --hard --scene S -o b.exr`; A adds the option.", '',
+            '| scene | A adds | wall A/B | cpu A/B | wall A, B (s) |',
+            '|---|---|---:|---:|---:|',
+            '| builtin:default | `--pixel-filter box` | 2.10 (1.97-2.23) | 2.19 | 9.24, 4.44 |',
+            '| builtin:default | `--msaa 4` | 1.04 (0.91-1.45) | 1.13 | 5.34, 5.38 |',
+            '| builtin:bench | `--pixel-filter box` | 1.23 (0.87-1.56) | 1.24 | 4.38, 3.43 |',
+            '| builtin:bench | `--msaa 4` | 1.04 (0.99-1.07) | 0.98 | 3.47, 3.42 |',
+            '| builtin:default | `--pixel-filter box --size 1920x1080` (16 samples, before a 2x2 average) | 4.07 (3.19-4.68) | 4.35 | 18.96, 4.50 |',
+            '', "Box shades every one of its 4 samples, so the shading pass runs 4 times; plain MSAA shades once per pixel. Box stays opt-in: on the default scene it costs over the 1.5x that would have made it `render`'s default. 16 samples would cost twice box again."]
+    page += [""]
     page += ["## Not on this page", "",
              "The Python package against colour-hdri (`python/bench/bench_vs_colour_hdri.py`, about 20 "
              "minutes, needs `pip install colour-hdri`) is run by hand; see [python.md](python.md#benchmark).", ""]

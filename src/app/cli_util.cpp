@@ -8,7 +8,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <map>
 #include <stdexcept>
 
 #include "core/io/file_read.h"
@@ -122,12 +121,13 @@ CLI::Option* addPcssMinShareOption(CLI::App* cmd, double& share) {
 }
 
 CLI::Option* addPixelFilterOption(CLI::App* cmd, PixelFilter& filter) {
-    const std::map<std::string, PixelFilter> names{{pixelFilterName(PixelFilter::Centre), PixelFilter::Centre},
-                                                   {pixelFilterName(PixelFilter::Box), PixelFilter::Box}};
-    return cmd->add_option("--pixel-filter", filter,
-                           "centre: each pixel shaded once, at its centre (with --msaa 4, silhouettes averaged); box: "
-                           "the average over the pixel (4 samples, each shaded: shadow edges too; implies --msaa 4)")
-        ->transform(CLI::CheckedTransformer(names))
+    const std::string centre = pixelFilterName(PixelFilter::Centre), box = pixelFilterName(PixelFilter::Box);
+    return cmd
+        ->add_option_function<std::string>(
+            "--pixel-filter", [&filter, box](const std::string& s) { filter = s == box ? PixelFilter::Box : PixelFilter::Centre; },
+            "centre: each pixel shaded once, at its centre (with --msaa 4, silhouettes averaged); box: the average over "
+            "the pixel (4 samples, each shaded: shadow edges too; implies --msaa 4)")
+        ->check(CLI::IsMember({centre, box}))
         ->default_str(pixelFilterName(filter));
 }
 

@@ -56,8 +56,9 @@ struct RasterOptions {
     // the pixel's square, as path tracers' ground truths give: at least 4 samples, each shaded
     // on its own (per-sample shading at the standard 4x rotated grid, whose four samples sit in
     // distinct quarters of the pixel in x and in y, so an edge's covered fraction is within 1/8).
-    // Why not more (16 by 2x2 supersampling on top): its cost, docs/benchmarks.md. A device
-    // without sampleRateShading falls back to MSAA (with a note).
+    // Why not 16 (2x2 supersampling on top): `render` measured 4.1x centre's time against box's
+    // 2.1x (docs/benchmarks.md#pixel-filter). A device without sampleRateShading falls back to
+    // MSAA (with a note).
     PixelFilter pixelFilter = PixelFilter::Centre;
     // The background (the map where no geometry is) bilinear between texel centres, repeating in
     // phi and clamped in theta; false: the nearest texel (the goldens were made so).
