@@ -82,7 +82,8 @@ std::string markdownReport(const ReportSetup& o, const std::vector<SceneReport>&
     std::ostringstream md;
     md << "# envlight bench render\n\n";
     md << "Map `" << o.mapSource << "` (" << o.mapWidth << "x" << o.mapHeight << "), image " << o.width << "x" << o.height
-       << ", raster on " << o.device << " (" << (o.softShadows ? "soft" : "hard") << " shadows, minimum of " << o.repeat
+       << ", " << o.pixelFilter << " pixel filter for every renderer, raster on " << o.device << " ("
+       << (o.softShadows ? "soft" : "hard") << " shadows, minimum of " << o.repeat
        << " renders), Monte Carlo on the CPU (" << o.estimator
        << ", stratified). Error: relRMSE = sqrt(sum (t-r)^2 / sum r^2) over the geometry pixels against a "
        << o.refSpp << "-spp Monte Carlo reference (`envlight compare --mask geometry`); trimmed: the same without "

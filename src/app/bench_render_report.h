@@ -92,6 +92,7 @@ struct ReportSetup {
     std::string specular;                    // --specular as given
     std::vector<std::string> specularModes;  // the raster rows' settings, in contact-sheet order
     std::vector<int> counts;
+    std::string pixelFilter = "centre";  // every renderer's (pixelFilterName)
     bool traced = false;        // ray-traced rows measured (not --no-traced)
     std::string tracedHow;      // how they were rendered: light shape, pixel filter
 };

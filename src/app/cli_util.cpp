@@ -120,6 +120,17 @@ CLI::Option* addPcssMinShareOption(CLI::App* cmd, double& share) {
         ->capture_default_str();
 }
 
+CLI::Option* addPixelFilterOption(CLI::App* cmd, PixelFilter& filter) {
+    const std::string centre = pixelFilterName(PixelFilter::Centre), box = pixelFilterName(PixelFilter::Box);
+    return cmd
+        ->add_option_function<std::string>(
+            "--pixel-filter", [&filter, box](const std::string& s) { filter = s == box ? PixelFilter::Box : PixelFilter::Centre; },
+            "centre: each pixel shaded once, at its centre (with --msaa 4, silhouettes averaged); box: the average over "
+            "the pixel (4 samples, each shaded: shadow edges too; implies --msaa 4)")
+        ->check(CLI::IsMember({centre, box}))
+        ->default_str(pixelFilterName(filter));
+}
+
 void addMapLayoutOptions(CLI::App* cmd, GlobalOptions& g) {
     cmd->add_option("--projection", g.projection,
                     "The maps' layout: " + projectionList() +

@@ -83,6 +83,7 @@ struct BenchRenderOptions {
     std::string specular = "both";    // split-sum, lights or both (rows for each)
     bool noTraced = false;            // no ray-traced rows (and no split)
     std::string tracedShape = "auto";  // point, region, disc; auto: region for soft raster shadows, else point
+    PixelFilter pixelFilter = PixelFilter::Centre;  // every renderer's: raster, ray-traced and Monte Carlo
 };
 
 LightShape tracedShape(const BenchRenderOptions& o, bool softRaster) {
@@ -138,6 +139,7 @@ public:
         ReferenceOptions ro;
         ro.spp = std::max(1, o_.refSpp / 2);
         ro.estimator = estimator_;
+        ro.filter = o_.pixelFilter;
         ro.seed = 1'000'001;
         std::fprintf(stderr, "bench render: %s: reference, 2 x %d spp...\n", label_.c_str(), ro.spp);
         const ReferenceImage a = mc_->render(camera_, ro);
@@ -244,6 +246,7 @@ public:
         ReferenceOptions ro;
         ro.spp = spp;
         ro.estimator = estimator_;
+        ro.filter = o_.pixelFilter;
         ro.seed = 77 + uint64_t(spp);  // never the reference's seeds
         const ReferenceImage img = mc_->render(camera_, ro);
         mcCache_[spp] = {compareImages(ref_.rgb, img.rgb, mask_), compareImages(ref_.rgb, img.rgb, maskTrim_),
@@ -355,6 +358,7 @@ int runBenchRender(const BenchRenderOptions& o, GlobalOptions& g) {
     ro.softConcentrated = !o.noSoftSun;
     ro.pcssMinShare = o.pcssMinShare;
     ro.shadowResolution = o.shadowRes;
+    ro.pixelFilter = o.pixelFilter;
     gpu::RasterRenderer raster(context(g), ro);
     const std::string device = context(g).info.name;
 
@@ -370,6 +374,7 @@ int runBenchRender(const BenchRenderOptions& o, GlobalOptions& g) {
     checkOutputs(outputs, inputs);
     LightRenderOptions tracedOptions;
     tracedOptions.shape = tracedShape(o, ro.softShadows);
+    tracedOptions.filter = o.pixelFilter;
     for (const auto& b : scenes) {
         b->renderReference();
         b->renderRaster(raster, tracedOptions);
@@ -400,6 +405,7 @@ int runBenchRender(const BenchRenderOptions& o, GlobalOptions& g) {
     setup.specular = o.specular;
     setup.specularModes = specularModes(o);
     setup.counts = o.counts;
+    setup.pixelFilter = pixelFilterName(o.pixelFilter);
     setup.traced = !o.noTraced;
     setup.tracedHow = std::string(lightShapeName(tracedOptions.shape)) + " lights, " + pixelFilterName(tracedOptions.filter) +
                       " pixel filter";
@@ -441,6 +447,7 @@ void addBenchRenderCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
     cmd->add_flag("--hard", o.hard, "Raster with hard shadows, PCSS for the sun's maps (default on CPU devices)")->excludes(soft);
     addNoSoftSunOption(cmd, o.noSoftSun);
     addPcssMinShareOption(cmd, o.pcssMinShare);
+    addPixelFilterOption(cmd, o.pixelFilter);
     cmd->add_option("--specular", o.specular,
                     "Raster specular: split-sum (the renderer's default), lights (the report's method) or both (rows for each)")
         ->check(CLI::IsMember({"split-sum", "lights", "both"}))

@@ -15,7 +15,6 @@ namespace envlight {
 
 const char* pixelSamplerName(PixelSampler s) { return s == PixelSampler::Stratified ? "stratified" : "independent"; }
 const char* estimatorName(Estimator e) { return e == Estimator::Mis ? "mis" : "light"; }
-const char* pixelFilterName(PixelFilter f) { return f == PixelFilter::Box ? "box" : "centre"; }
 
 void stratifiedPoint(int i, int n, double sa, double sb, double& a, double& b) {
     a = (i + 0.5) / n + sa;

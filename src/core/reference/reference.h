@@ -36,6 +36,7 @@
 #include <glm/vec3.hpp>
 
 #include "core/render/brdf.h"
+#include "core/render/pixel_filter.h"
 #include "core/reference/env_sampler.h"
 #include "core/envmap.h"
 #include "core/reference/ray_scene.h"
@@ -71,11 +72,9 @@ enum class Estimator {
 };
 const char* estimatorName(Estimator e);
 
-// How a camera pixel is sampled: Centre = one camera ray through the pixel centre (the raster's
-// sample position); Box = the average over the pixel's area (box filter, as other renderers'
-// ground truths), stratified sub-pixel positions. Shared with light_render.h.
-enum class PixelFilter { Centre, Box };
-const char* pixelFilterName(PixelFilter f);  // "centre", "box"
+// PixelFilter (core/render/pixel_filter.h, shared with the raster): Centre = one camera ray
+// through the pixel centre (the raster's sample position); Box = the average over the pixel's
+// area (box filter, as other renderers' ground truths), stratified sub-pixel positions.
 
 // The 2D stratified set of PixelSampler::Stratified, point i of n with Cranley-Patterson shifts
 // (sa, sb): ((i + 1/2) / n + sa, radicalInverse2(i) + sb) modulo 1.
