@@ -220,7 +220,10 @@ def section_render(work):
            "split-sum specular and with every light's own lobe, the report's method) against a 1024-spp "
            "Monte Carlo reference, 480x270, `builtin:sky`. *relRMSE* over the geometry pixels; *trimmed*: "
            "without the reference's brightest 0.1 % of them. *Speedup*: Monte Carlo's time to reach the "
-           "row's error over the raster's time (both on the same cores), by each metric. Raster times are "
+           "row's error over the raster's time (both on the same cores), by each metric. *Light set / shadow "
+           "maps*: the row's error split in two, the light set ray-traced with exact shadows against the reference, "
+           "and the raster against that ray-traced image (on split-sum rows it also holds the two specular models' "
+           "difference). Raster times are "
            "the minimum of 3 renders; shadow and shading passes from GPU timestamps. What the columns mean "
            "in full: [reference-and-compare.md](reference-and-compare.md).", ""]
     scenes = []
@@ -237,18 +240,31 @@ def section_render(work):
 
     for s in scenes:
         out += [f"### Scene `{s}`", "",
-                "| method | specular | N | raster ms (shadow + shading) | relRMSE | speedup | trimmed relRMSE "
-                "| speedup trimmed |", "|---|---|---:|---:|---:|---:|---:|---:|"]
-        mc = []
+                "| method | specular | N | raster ms (shadow + shading) | relRMSE | light set / shadow maps | speedup "
+                "| trimmed relRMSE | speedup trimmed |", "|---|---|---:|---:|---:|---:|---:|---:|---:|"]
+        mc, traced = [], []
         for r in rows:
             if r["scene"] != s:
                 continue
             if r["method"] == "Monte Carlo":
                 mc.append(r)
                 continue
+            if r.get("renderer") == "ray-traced":
+                traced.append(r)
+                continue
+            split = (f"{g(r, 'lightset_relrmse', 4)} / {g(r, 'shadow_relrmse', 4)}"
+                     if r.get("lightset_relrmse") else "")
             out.append(f"| {r['method']} | {r['specular']} | {r['n']} | {g(r, 'render_ms', 1)} "
-                       f"({g(r, 'shadow_pass_ms', 1)} + {g(r, 'shading_pass_ms', 1)}) | {g(r, 'relrmse', 4)} | "
+                       f"({g(r, 'shadow_pass_ms', 1)} + {g(r, 'shading_pass_ms', 1)}) | {g(r, 'relrmse', 4)} | {split} | "
                        f"{g(r, 'speedup', 2)}x | {g(r, 'relrmse_trimmed', 4)} | {g(r, 'speedup_trimmed', 2)}x |")
+        if traced:
+            out += ["", "The report's rows: the same light sets ray-traced with exact shadows (point lights under "
+                    "hard raster shadows, each light's map region under soft ones), against the same reference.", "",
+                    "| method | N | ray-traced ms | relRMSE | speedup | trimmed relRMSE | speedup trimmed |",
+                    "|---|---:|---:|---:|---:|---:|---:|"]
+            for r in traced:
+                out.append(f"| {r['method']} | {r['n']} | {g(r, 'render_ms', 1)} | {g(r, 'relrmse', 4)} | "
+                           f"{g(r, 'speedup', 2)}x | {g(r, 'relrmse_trimmed', 4)} | {g(r, 'speedup_trimmed', 2)}x |")
         if mc:
             out += ["", "| Monte Carlo spp | ms | relRMSE | trimmed relRMSE |", "|---:|---:|---:|---:|"]
             for r in mc:
