@@ -1,6 +1,7 @@
 #include "core/image/map_filter.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <stdexcept>
 #include <vector>
@@ -65,6 +66,24 @@ EnvMap smoothPart(const EnvMap& map, double threshold, int maxWidth) {
                 out.pixel(xo, yo)[c] = wsum[size_t(xo)] > 0 ? float(sum[3 * size_t(xo) + size_t(c)] / wsum[size_t(xo)]) : 0.0f;
     });
     return out;
+}
+
+glm::dvec3 bilinearRadiance(const EnvMap& map, const glm::dvec3& d) {
+    double theta, phi;
+    thetaPhiFromDirection(d, theta, phi);
+    const double x = phi / kTwoPi * map.width - 0.5, y = theta / kPi * map.height - 0.5;
+    const int x0 = int(std::floor(x)), y0 = int(std::floor(y));
+    const double fx = x - x0, fy = y - y0;
+    glm::dvec3 sum(0.0);
+    for (int j = 0; j < 2; ++j)
+        for (int i = 0; i < 2; ++i) {
+            const int u = ((x0 + i) % map.width + map.width) % map.width;
+            const int v = std::clamp(y0 + j, 0, map.height - 1);
+            const double w = (i ? fx : 1 - fx) * (j ? fy : 1 - fy);
+            const float* p = map.pixel(u, v);
+            sum += w * glm::dvec3(p[0], p[1], p[2]);
+        }
+    return sum;
 }
 
 }  // namespace envlight

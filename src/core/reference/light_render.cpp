@@ -7,6 +7,8 @@
 
 #include <glm/geometric.hpp>
 
+#include "core/image/map_filter.h"
+
 #include "core/frame.h"
 #include "core/lights/light_size.h"
 #include "core/rng.h"
@@ -143,12 +145,7 @@ ReferenceImage LightSetRenderer::render(const Camera& camera, const std::vector<
     auto trace = [&](const glm::dvec3& d, Pcg32& rng, Scratch& s, int64_t& rays, bool& hit) -> glm::dvec3 {
         const RayHit h = rays_.intersect(camera.eye, d);
         hit = h.hit;
-        if (!h.hit) {
-            int u, v;
-            pixelOfDirection(d, map_.width, map_.height, u, v);
-            const float* p = map_.pixel(u, v);
-            return {p[0], p[1], p[2]};
-        }
+        if (!h.hit) return bilinearRadiance(map_, d);  // the raster's background
         const ViewedPoint vp = rays_.view(h, d);
         const ShadingParams& mat = materialOf(params_, vp.surface.material);
         const glm::dvec3 v = -d;

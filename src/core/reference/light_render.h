@@ -9,7 +9,7 @@
 //     L(x, v) = sum_i brdfCos(mat, n_s, v, l_i, terms) E_i V_i,     E_i = Light::rgb,
 // the raster's light-set shading term for term; lights below the geometric surface
 // (n_g.l_i <= 0) and lights whose brdfCos is 0 add nothing and cast no shadow ray. A miss
-// returns the map's radiance (the background, as ReferenceRenderer). Only visibility V_i
+// returns the map's bilinear radiance (the background, as ReferenceRenderer and the raster). Only visibility V_i
 // depends on LightShape; the shading direction is always l_i (as the raster's soft path):
 //   Point:  V_i = 1 if the one shadow ray toward l_i is unoccluded, else 0 (hard shadow).
 //   Region: V_i = the luminance x dOmega weighted visible fraction of the light's lat-long

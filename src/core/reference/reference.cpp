@@ -11,6 +11,8 @@
 
 #include <glm/geometric.hpp>
 
+#include "core/image/map_filter.h"
+
 namespace envlight {
 
 const char* pixelSamplerName(PixelSampler s) { return s == PixelSampler::Stratified ? "stratified" : "independent"; }
@@ -151,7 +153,7 @@ glm::dvec3 ReferenceRenderer::radiance(const glm::dvec3& origin, const glm::dvec
                                        const ReferenceOptions& o, bool* hitOut, int64_t* shadowRays) const {
     const RayHit h = rays_.intersect(origin, dir);
     if (hitOut) *hitOut = h.hit;
-    if (!h.hit) return sampler_.radiance(dir);
+    if (!h.hit) return bilinearRadiance(sampler_.map(), dir);  // the raster's background, not the estimator's
     Pcg32 rng(o.seed, stream);
     double shift[4];
     drawShifts(o, rng, shift);
@@ -189,7 +191,7 @@ PixelValue ReferenceRenderer::boxPixel(const Camera& camera, int x, int y, size_
         const glm::dvec3 d = cameraRayDirection(camera, x + px, y + py);
         const RayHit h = rays_.intersect(camera.eye, d);
         if (!h.hit) {
-            sum += sampler_.radiance(d);
+            sum += bilinearRadiance(sampler_.map(), d);
             continue;
         }
         ++hits;

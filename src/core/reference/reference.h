@@ -13,7 +13,8 @@
 // the map samples through a per-pixel random permutation, so that the two sets' shared structure
 // does not tie a sub-pixel position to a map direction; each pair stays uniform in both, so the
 // estimator stays unbiased for the pixel average. A miss returns the map's
-// radiance (the background, as in the raster). A hit at point x with normals flipped toward
+// bilinear radiance (bilinearRadiance, the background as the raster draws it; the estimator
+// itself reads the map piecewise constant). A hit at point x with normals flipped toward
 // the viewer v estimates
 //     L(x, v) = integral over the sphere of f(l, v) Le(l) max(n.l, 0) V(x, l) dl
 // with S samples l_i of the map's importance distribution (env_sampler.h, density pdf):

@@ -8,6 +8,7 @@
 #include <utility>
 #include <glm/geometric.hpp>
 #include "core/frame.h"
+#include "core/image/map_filter.h"
 #include "core/scene/scene.h"
 #include "gpu/raster/raster.h"
 #include "gpu/raster/raster_test_util.h"
@@ -79,25 +80,7 @@ TEST_F(Render, boxFilterGivesTheLitFractionOfPixelsCutByAShadowEdge) {
     }
 }
 
-// The sampler's bilinear lookup (texel centres at (i + 1/2) / W, repeat in phi, clamp to the edge
-// in theta), in double.
-glm::dvec3 bilinearLookup(const EnvMap& map, double theta, double phi) {
-    const double x = phi / kTwoPi * map.width - 0.5, y = theta / kPi * map.height - 0.5;
-    const int x0 = int(std::floor(x)), y0 = int(std::floor(y));
-    const double fx = x - x0, fy = y - y0;
-    glm::dvec3 sum(0.0);
-    for (int j = 0; j < 2; ++j)
-        for (int i = 0; i < 2; ++i) {
-            const int u = ((x0 + i) % map.width + map.width) % map.width;
-            const int v = std::clamp(y0 + j, 0, map.height - 1);
-            const double w = (i ? fx : 1 - fx) * (j ? fy : 1 - fy);
-            const float* p = map.pixel(u, v);
-            sum += w * glm::dvec3(p[0], p[1], p[2]);
-        }
-    return sum;
-}
-
-// The spread (max - min) per channel of the four texels bilinearLookup reads.
+// The spread (max - min) per channel of the four texels bilinearRadiance (core/image/map_filter.h) reads.
 glm::dvec3 lookupSpread(const EnvMap& map, double theta, double phi) {
     const int x0 = int(std::floor(phi / kTwoPi * map.width - 0.5)), y0 = int(std::floor(theta / kPi * map.height - 0.5));
     glm::dvec3 lo(INFINITY), hi(-INFINITY);
@@ -150,7 +133,7 @@ TEST_F(Render, backgroundPixelsAreTheMapsBilinearLookupInTheirDirection) {
                 double theta, phi;
                 thetaPhiFromDirection(cameraRayDirection(cam, x + 0.5, y + 0.5), theta, phi);
                 if (std::sin(theta) < 0.01) continue;
-                const glm::dvec3 want = bilinearLookup(map, theta, phi), spread = lookupSpread(map, theta, phi);
+                const glm::dvec3 want = bilinearRadiance(map, directionFromThetaPhi(theta, phi)), spread = lookupSpread(map, theta, phi);
                 const double moved = weightError + 1e-5 / std::sin(theta) * texelsPerRadian;
                 const float* px = img.rgb.pixel(x, y);
                 for (int k = 0; k < 3; ++k)
