@@ -103,24 +103,6 @@ if(ENVLIGHT_VULKAN)
     list(APPEND SPV_HEADERS ${out})
     string(APPEND SPV_INCLUDES "#include \"${fname}.h\"\n")
     string(APPEND SPV_TABLE "    {\"${fname}\", spv_${ident}, sizeof(spv_${ident})},\n")
-    # The raster's box pixel filter: these again with -DPER_SAMPLE (inputs at each sample's
-    # position), as per_sample_<name>.
-    if(fname STREQUAL "shade.frag" OR fname STREQUAL "background.frag")
-      set(vname per_sample_${fname})
-      string(MAKE_C_IDENTIFIER ${vname} vident)
-      set(vout ${SPV_DIR}/${vname}.h)
-      add_custom_command(
-        OUTPUT ${vout}
-        COMMAND ${GLSLANG_VALIDATOR} --quiet --target-env vulkan1.2 -DPER_SAMPLE -I${CMAKE_SOURCE_DIR}/src/shared
-                -I${CMAKE_SOURCE_DIR}/shaders --vn spv_${vident} --depfile ${vout}.d -o ${vout} ${src}
-        DEPENDS ${src}
-        DEPFILE ${vout}.d
-        COMMENT "glslang ${vname}"
-        VERBATIM)
-      list(APPEND SPV_HEADERS ${vout})
-      string(APPEND SPV_INCLUDES "#include \"${vname}.h\"\n")
-      string(APPEND SPV_TABLE "    {\"${vname}\", spv_${vident}, sizeof(spv_${vident})},\n")
-    endif()
   endforeach()
   configure_file(cmake/embedded_shaders.cpp.in ${SPV_DIR}/embedded_shaders.cpp @ONLY)
 

@@ -2,8 +2,7 @@
 #extension GL_GOOGLE_include_directive : require
 #include "raster_layout.h"
 // The environment map seen through the camera: the reference renderer's camera ray
-// (cameraRayDirection in core/reference/reference.cpp) through this pixel's centre (or, with
-// per-sample shading, this sample), looked up in the lat-long frame of core/frame.h with
+// (cameraRayDirection in core/reference/reference.cpp) through this pixel's centre, looked up in the lat-long frame of core/frame.h with
 // bilinear filtering between texel centres, repeating in phi and clamped in theta (the sampler,
 // raster_pipelines.cpp): nearest texels show as blocks at the viewer's field of view. Alpha 0
 // marks background pixels.
@@ -14,11 +13,7 @@ layout(location = 0) out vec4 outColor;
 const float PI = 3.14159265358979323846;
 
 void main() {
-#ifdef PER_SAMPLE
-    const vec2 p = floor(gl_FragCoord.xy) + gl_SamplePosition;  // per_sample_background.frag: this sample
-#else
     const vec2 p = gl_FragCoord.xy;
-#endif
     const vec2 s = vec2(2.0 * p.x * frame.viewportInvSize.x - 1.0, 1.0 - 2.0 * p.y * frame.viewportInvSize.y);
     const vec3 d = normalize(frame.camForward.xyz + s.x * frame.camRight.xyz + s.y * frame.camUp.xyz);
     const float theta = acos(clamp(d.y, -1.0, 1.0));

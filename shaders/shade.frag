@@ -68,16 +68,8 @@ layout(constant_id = 2) const bool kConcentratedLoop = false;
 // same reason as above: each side's loops would cost the other a masked iteration.
 layout(constant_id = 3) const bool kGroundDraw = false;
 
-#ifdef PER_SAMPLE
-// The box pixel filter (RasterOptions::pixelFilter; built as per_sample_shade.frag): the inputs
-// at each sample's own position. Sample shading alone (the pipeline's minSampleShading 1) may
-// interpolate them at the pixel centre, and lavapipe does, so shadow edges would not average.
-layout(location = 0) sample in vec3 worldPos;
-layout(location = 1) sample in vec3 worldNormal;
-#else
 layout(location = 0) in vec3 worldPos;
 layout(location = 1) in vec3 worldNormal;
-#endif
 layout(location = 0) out vec4 outColor;
 
 const float PI = 3.14159265358979323846;

@@ -100,8 +100,9 @@ int runRender(const RenderCliOptions& o, GlobalOptions& g) {
                                                        std::to_string(st.sunResolution) + "x" + std::to_string(st.sunResolution)
                                                  : std::string();
     const std::string filter = o.pixelFilter == PixelFilter::Box
-                                   ? "; box pixel filter, " + std::to_string(st.samples) + " samples" +
-                                         (st.sampleShading ? " shaded apart" : " (MSAA: no per-sample shading)")
+                                   ? "; box pixel filter, " + std::to_string(st.supersample * st.supersample) +
+                                         " pixel centres per pixel" +
+                                         (st.samples > 1 ? ", " + std::to_string(st.samples) + "x MSAA" : std::string())
                                : o.msaa > 1 ? "; " + std::to_string(o.msaa) + "x MSAA" : std::string();
     std::printf("render: shadow pass %.1f ms (%zu maps %dx%d%s, %.0f MiB), shading pass %.1f ms (%s%s), wall %.1f ms\n",
                 st.shadowMs, size_t(st.shadowMaps), st.shadowResolution, st.shadowResolution, sunMaps.c_str(),

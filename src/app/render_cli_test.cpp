@@ -191,7 +191,7 @@ TEST(RenderCli, pcssMinShareSaysWhichMapsGetOneTapAndChangesOnlySoftImages) {
     EXPECT_EQ(envlight::readExrRgba(dir.file("h0.exr")).rgb.rgb, envlight::readExrRgba(dir.file("h1.exr")).rgb.rgb);
 }
 
-// --pixel-filter: centre (pixel centres, one shading per pixel) and box (4 samples, each shaded)
+// --pixel-filter: centre (pixel centres, one shading per pixel) and box (2x2 pixel centres per pixel)
 // give different images, the render says which it used, and box's silhouettes blend (alpha
 // between 0 and 1) where centre's are 0 or 1.
 TEST(RenderCli, pixelFilterBoxShadesFourSamplesPerPixelAndSaysSo) {
@@ -200,7 +200,7 @@ TEST(RenderCli, pixelFilterBoxShadesFourSamplesPerPixelAndSaysSo) {
     const CliRun b = runCli(std::string("render ") + kSmall + " --pixel-filter box -o " + dir.file("box.exr"));
     ASSERT_EQ(c.code, 0) << c.out;
     ASSERT_EQ(b.code, 0) << b.out;
-    EXPECT_NE(b.out.find("box pixel filter, 4 samples"), std::string::npos) << b.out;
+    EXPECT_NE(b.out.find("box pixel filter, 4 pixel centres per pixel"), std::string::npos) << b.out;
     EXPECT_EQ(c.out.find("box pixel filter"), std::string::npos) << c.out;
     const envlight::RgbaImage ci = envlight::readExrRgba(dir.file("centre.exr"));
     const envlight::RgbaImage bi = envlight::readExrRgba(dir.file("box.exr"));

@@ -46,15 +46,12 @@ void RasterRenderer::Impl::init() {
         throw VulkanUnavailable("device " + ctx.info.name + ": the queue in use has no graphics support");
     if (opt.samples != 1 && opt.samples != 2 && opt.samples != 4 && opt.samples != 8)
         throw std::invalid_argument("multisample count must be 1, 2, 4 or 8");
-    bool perSample = false;
-    if (opt.pixelFilter == PixelFilter::Box) {
-        opt.samples = std::max(opt.samples, 4);
-        perSample = ctx.sampleRateShading;
-        if (!perSample)
-            notes.push_back("device " + ctx.info.name + " lacks sampleRateShading: the box pixel filter is " +
-                            std::to_string(opt.samples) + "x MSAA, shaded once per pixel");
-    }
-    pipes = createRasterPipelines(ctx, VkSampleCountFlagBits(opt.samples), perSample, opt.bilinearBackground);
+    // The box pixel filter renders 2x2 pixel centres per pixel and averages them on read-back:
+    // the pixel-centre path, shadows and all, at four points of the pixel's area. (Per-sample
+    // shading of 4x MSAA would cost less, but on lavapipe its PCSS shadows came out darker by
+    // several per cent against the reference, so the path every test checks is the one used.)
+    frame.supersample = opt.pixelFilter == PixelFilter::Box ? 2 : 1;
+    pipes = createRasterPipelines(ctx, VkSampleCountFlagBits(opt.samples), opt.bilinearBackground);
     const VkDescriptorPoolSize sizes[] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1},
                                           {VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, 3},
                                           {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 8}};
@@ -332,7 +329,13 @@ void RasterRenderer::setCamera(const Camera& camera) {
     if (camera.width <= 0 || camera.height <= 0 || uint32_t(camera.width) > maxDim || uint32_t(camera.height) > maxDim)
         throw std::invalid_argument("image size " + std::to_string(camera.width) + "x" + std::to_string(camera.height) +
                                     " is outside 1.." + std::to_string(maxDim));
+    const int s = impl_->frame.supersample;
+    if (uint32_t(camera.width) * uint32_t(s) > maxDim || uint32_t(camera.height) * uint32_t(s) > maxDim)
+        throw std::invalid_argument("image size " + std::to_string(camera.width) + "x" + std::to_string(camera.height) +
+                                    " with the box pixel filter (2x2 per pixel) is outside 1.." + std::to_string(maxDim / uint32_t(s)));
     impl_->frame.camera = camera;
+    impl_->frame.camera.width *= s;
+    impl_->frame.camera.height *= s;
     impl_->frame.haveCamera = true;
 }
 
@@ -409,7 +412,7 @@ RasterImage RasterRenderer::render() {
     stats_.shadowMaps = int(m.shadows.groups.size());
     stats_.shadowLayers = int(m.shadows.maps.image->desc.layers);
     stats_.samples = m.opt.samples;
-    stats_.sampleShading = m.pipes.sampleShading;
+    stats_.supersample = m.frame.supersample;
     stats_.blockerTaps = taps.blocker;
     stats_.filterTaps = taps.filter;
     stats_.soft = taps.soft;
@@ -423,19 +426,29 @@ RasterImage RasterRenderer::render() {
     if (rebuildNow) ++shadowPasses_;
     m.shadows.dirty = false;
 
-    RasterImage out;
-    out.rgb.width = t.width;
-    out.rgb.height = t.height;
-    out.rgb.source = "raster";
-    const size_t px = size_t(t.width) * size_t(t.height);
-    std::vector<float> rgba(px * 4);
+    std::vector<float> rgba(size_t(t.width) * size_t(t.height) * 4);
     readbackFromBuffer(m.ctx, t.readback.get(), rgba.data(), rgba.size() * sizeof(float));
-    out.rgb.rgb.resize(px * 3);
-    out.alpha.resize(px);
-    for (size_t k = 0; k < px; ++k) {
-        std::memcpy(&out.rgb.rgb[3 * k], &rgba[4 * k], 3 * sizeof(float));
-        out.alpha[k] = rgba[4 * k + 3];
-    }
+    // s x s rendered pixels per output pixel, averaged (s = 1: a copy): the box filter.
+    const int s = m.frame.supersample, w = t.width / s, h = t.height / s;
+    RasterImage out;
+    out.rgb.width = w;
+    out.rgb.height = h;
+    out.rgb.source = "raster";
+    out.rgb.rgb.assign(size_t(w) * size_t(h) * 3, 0.0f);
+    out.alpha.assign(size_t(w) * size_t(h), 0.0f);
+    const float norm = 1.0f / float(s * s);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const size_t k = size_t(y) * size_t(w) + size_t(x);
+            float sum[4] = {0, 0, 0, 0};
+            for (int j = 0; j < s; ++j)
+                for (int i = 0; i < s; ++i) {
+                    const float* p = &rgba[4 * ((size_t(y) * s + j) * size_t(t.width) + size_t(x) * s + i)];
+                    for (int c = 0; c < 4; ++c) sum[c] += p[c];
+                }
+            for (int c = 0; c < 3; ++c) out.rgb.rgb[3 * k + c] = sum[c] * norm;
+            out.alpha[k] = sum[3] * norm;
+        }
     return out;
 }
 

@@ -11,7 +11,7 @@
 //            of core/render/brdf.h summed over all lights, each map's visibility (PCSS or one
 //            2x2 PCF tap: two pipeline variants) applied to the sum of its lights, two-sided;
 //            then the environment map (bilinear) as background where nothing was drawn.
-//            With the box pixel filter both run once per sample (RasterOptions::pixelFilter).
+//            With the box pixel filter at twice the size, averaged 2x2 (RasterOptions::pixelFilter).
 // Camera-only changes re-run the shading pass alone (shadowPasses() counts the rebuilds).
 //
 // Soft shadows: each light stands for a patch of sky; its angular radius a (energyAngularRadii
@@ -53,12 +53,11 @@ struct RasterOptions {
     int samples = 1;           // MSAA: 1 (pixel centres, like the reference renderer) or 4
     // Centre: one shading per pixel, at its centre (with samples > 1, MSAA: silhouettes are
     // averaged, but shadow edges and shading inside a surface are not). Box: the average over
-    // the pixel's square, as path tracers' ground truths give: at least 4 samples, each shaded
-    // on its own (per-sample shading at the standard 4x rotated grid, whose four samples sit in
-    // distinct quarters of the pixel in x and in y, so an edge's covered fraction is within 1/8).
-    // Why not 16 (2x2 supersampling on top): `render` measured 4.1x centre's time against box's
-    // 2.1x (docs/benchmarks.md#pixel-filter). A device without sampleRateShading falls back to
-    // MSAA (with a note).
+    // the pixel's square, as path tracers' ground truths give: 2x2 pixel centres per pixel
+    // (the image rendered at twice the size and averaged on read-back), so an edge's covered
+    // fraction is within 1/4, shadows and shading included; with samples 4 as well, silhouettes
+    // get 16. Per-sample shading of 4x MSAA would be cheaper, but on lavapipe its PCSS shadows
+    // came out several per cent darker than the pixel-centre path every test checks.
     PixelFilter pixelFilter = PixelFilter::Centre;
     // The background (the map where no geometry is) bilinear between texel centres, repeating in
     // phi and clamped in theta; false: the nearest texel (the goldens were made so).
@@ -108,8 +107,8 @@ struct RasterStats {
     int shadowMaps = 0;          // one per light, or per group of lights past RasterOptions::shadowGroups
     int shadowLayers = 0;        // of the ordinary maps' array: shadowMaps, or more (incrementalShadows' room)
     int blockerTaps = 0, filterTaps = 0;
-    int samples = 1;             // per pixel (RasterOptions::samples, at least 4 with the box filter)
-    bool sampleShading = false;  // each sample shaded (the box filter on a device that can)
+    int samples = 1;             // MSAA samples per rendered pixel (RasterOptions::samples)
+    int supersample = 1;         // rendered pixels per output pixel, per axis: 2 with the box filter
     bool soft = false;      // PCSS in use (soft requested and the tap budget allows it)
     int concentratedSoftMaps = 0;  // hard shadows: maps that still got PCSS (softConcentrated)
     int oneTapMaps = 0;            // soft shadows: maps with one tap instead (RasterOptions::pcssMinShare)

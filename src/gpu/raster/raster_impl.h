@@ -185,7 +185,8 @@ struct FrameTargets {
 void destroyFrameTargets(Context& ctx, FrameTargets& t);
 
 struct FrameState {
-    Camera camera;
+    Camera camera;       // as rendered: the caller's, times `supersample` in width and height
+    int supersample = 1;  // per axis: 2 for the box pixel filter (RasterOptions::pixelFilter)
     bool haveCamera = false;
     FrameTargets targets;
     OwnedBuffer ubo;  // RasterFrame

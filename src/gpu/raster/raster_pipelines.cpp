@@ -67,8 +67,7 @@ VkRenderPass makeMainPass(Context& ctx, VkSampleCountFlagBits samples) {
 
 }  // namespace
 
-RasterPipelines createRasterPipelines(Context& ctx, VkSampleCountFlagBits samples, bool sampleShading,
-                                      bool bilinearBackground) {
+RasterPipelines createRasterPipelines(Context& ctx, VkSampleCountFlagBits samples, bool bilinearBackground) {
     const VkSampleCountFlags supported =
         ctx.props.limits.framebufferColorSampleCounts & ctx.props.limits.framebufferDepthSampleCounts;
     if (!(supported & samples))
@@ -82,11 +81,8 @@ RasterPipelines createRasterPipelines(Context& ctx, VkSampleCountFlagBits sample
     if (!(fpMain.optimalTilingFeatures & VK_FORMAT_FEATURE_DEPTH_STENCIL_ATTACHMENT_BIT))
         throw VulkanError("device cannot render D32_SFLOAT depth", VK_ERROR_FORMAT_NOT_SUPPORTED);
 
-    if (sampleShading && !ctx.sampleRateShading)
-        throw VulkanError("device does not support per-sample shading (sampleRateShading)", VK_ERROR_FEATURE_NOT_PRESENT);
     RasterPipelines p;
     p.samples = samples;
-    p.sampleShading = sampleShading;
     try {
         p.linearDepthFilter = (fp.optimalTilingFeatures & VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT) != 0;
         p.shadowPass = makeShadowPass(ctx);
@@ -157,11 +153,10 @@ RasterPipelines createRasterPipelines(Context& ctx, VkSampleCountFlagBits sample
         geometry.depthCompare = VK_COMPARE_OP_GREATER;
         geometry.colorWrite = false;
         p.prepass = createGraphicsPipeline(ctx, geometry);
-        geometry.shaders.push_back({VK_SHADER_STAGE_FRAGMENT_BIT, sampleShading ? "per_sample_shade.frag" : "shade.frag"});
+        geometry.shaders.push_back({VK_SHADER_STAGE_FRAGMENT_BIT, "shade.frag"});
         geometry.depthWrite = false;
         geometry.depthCompare = VK_COMPARE_OP_EQUAL;
         geometry.colorWrite = true;
-        geometry.sampleShading = sampleShading;
         for (uint32_t mode : {kShadeHard, kShadeSoft, kShadeHardConcentratedSoft, kShadeSoftConcentrated})
             for (uint32_t single : {0u, 1u})
                 for (uint32_t ground : {0u, 1u}) {
@@ -175,9 +170,8 @@ RasterPipelines createRasterPipelines(Context& ctx, VkSampleCountFlagBits sample
         background.layout = p.shadeLayout;
         background.pass = p.mainPass;
         background.samples = samples;
-        background.sampleShading = sampleShading;
         background.shaders = {{VK_SHADER_STAGE_VERTEX_BIT, "background.vert"},
-                              {VK_SHADER_STAGE_FRAGMENT_BIT, sampleShading ? "per_sample_background.frag" : "background.frag"}};
+                              {VK_SHADER_STAGE_FRAGMENT_BIT, "background.frag"}};
         background.depthTest = true;
         background.depthCompare = VK_COMPARE_OP_GREATER_OR_EQUAL;
         p.background = createGraphicsPipeline(ctx, background);

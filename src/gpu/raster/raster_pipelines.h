@@ -21,7 +21,6 @@ constexpr float kShadowSlopeBias = 1.0f;
 
 struct RasterPipelines {
     VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT;
-    bool sampleShading = false;  // shade.frag and background.frag per sample (the box pixel filter)
     VkRenderPass shadowPass = VK_NULL_HANDLE;  // one D16 attachment: a layer of the shadow array
     VkRenderPass mainPass = VK_NULL_HANDLE;    // colour + depth (+ resolve when multisampled)
     VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
@@ -61,10 +60,8 @@ enum RasterBinding : uint32_t {
 };
 
 // samples: 1 or a count the device supports for colour and depth attachments (else VulkanError).
-// sampleShading: the shading and background pipelines run per sample (Context::sampleRateShading),
-// with the per_sample_ shader variants. bilinearBackground false: the background's nearest texel.
-RasterPipelines createRasterPipelines(Context& ctx, VkSampleCountFlagBits samples, bool sampleShading = false,
-                                      bool bilinearBackground = true);
+// bilinearBackground false: the background's nearest texel.
+RasterPipelines createRasterPipelines(Context& ctx, VkSampleCountFlagBits samples, bool bilinearBackground = true);
 void destroyRasterPipelines(Context& ctx, RasterPipelines& p);
 
 }  // namespace envlight::gpu

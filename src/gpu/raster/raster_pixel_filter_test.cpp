@@ -9,6 +9,7 @@
 #include <glm/geometric.hpp>
 #include "core/frame.h"
 #include "core/image/map_filter.h"
+#include "core/lights/light_test_util.h"
 #include "core/scene/scene.h"
 #include "gpu/raster/raster.h"
 #include "gpu/raster/raster_test_util.h"
@@ -31,12 +32,11 @@ Mesh rectangle(double y, double x0, double x1, double z0, double z1) {
 // A white Lambert ground (y = 0) seen straight down, so that image x is world x (an affine map);
 // one light from above, tilted along z only, and an occluder above the camera covering x >= xe:
 // the shadow's edge is the world line x = xe, a vertical line in the image at a chosen sub-pixel
-// offset f into column 16. Column 16's lit fraction is then exactly f. The box filter's four
-// samples (the standard 4x pattern) sit in distinct quarters of the pixel in x, so it gives f to
-// within 1/8; the edge's blur from the shadow map (2x2 PCF over texels 1/35 of a pixel) and the
+// offset f into column 16. Column 16's lit fraction is then exactly f. The box filter's 2x2
+// pixel centres sit at x = 1/4 and 3/4 of the pixel, so it gives the lit share of those, within
+// 1/4 of f; the edge's blur from the shadow map (2x2 PCF over texels 1/35 of a pixel) and the
 // biases add a few hundredths. Pixel centres, and 4x MSAA shading once per pixel, give 0 or 1.
 TEST_F(Render, boxFilterGivesTheLitFractionOfPixelsCutByAShadowEdge) {
-    if (!ctx().props.limits.standardSampleLocations) GTEST_SKIP() << "device without the standard sample locations";
     const int W = 32, c = 16;
     const Camera cam = lookAt({0, 4, 0}, {0, 0, 0}, W, W, 90, {0, 0, -1});
     const glm::dvec3 toLight = glm::normalize(glm::dvec3(0, 1, 0.2));
@@ -61,22 +61,64 @@ TEST_F(Render, boxFilterGivesTheLitFractionOfPixelsCutByAShadowEdge) {
             const double xe = cam.eye.x + (-cam.eye.y / d.y) * d.x;
             r.setScene(sceneOf({rectangle(0, -6, 6, -6, 6), rectangle(5, xe, 6.5, -7, 7)}));
             const RasterImage img = r.render();
-            if (box) {
-                EXPECT_EQ(r.stats().samples, 4);
-                EXPECT_EQ(r.stats().sampleShading, ctx().sampleRateShading);
-            }
+            EXPECT_EQ(r.stats().supersample, box ? 2 : 1);
             for (int y = 4; y < W - 4; ++y) {
                 auto fraction = [&](int x) { return img.rgb.pixel(x, y)[0] / lit; };
                 ASSERT_NEAR(fraction(c - 1), 1.0, slack) << "f " << f << " row " << y;
                 ASSERT_NEAR(fraction(c + 1), 0.0, slack) << "f " << f << " row " << y;
-                if (box && ctx().sampleRateShading) {
-                    ASSERT_NEAR(fraction(c), f, 0.125 + slack) << "f " << f << " row " << y;
+                if (box) {
+                    ASSERT_NEAR(fraction(c), 0.5 * ((f > 0.25) + (f > 0.75)), slack) << "f " << f << " row " << y;
+                    ASSERT_NEAR(fraction(c), f, 0.25 + slack) << "f " << f << " row " << y;
                 } else {
                     // The centre, at 0.5, is lit where the edge lies past it.
                     ASSERT_NEAR(fraction(c), f > 0.5 ? 1.0 : 0.0, slack) << "f " << f << " row " << y << " samples " << samples;
                 }
             }
         }
+    }
+}
+
+// The box filter is the pixel-centre renderer at twice the size, each 2x2 block averaged: the
+// same image to float rounding, shadows (soft ones too), background and coverage alike.
+TEST_F(Render, boxFilterIsTheMeanOfTwoByTwoPixelCentresAtTwiceTheSize) {
+    const Scene scene = sceneOf({rectangle(0, -6, 6, -6, 6), rectangle(1.5, -1, 1, -1, 1)});
+    EnvMap map = testutil::constantMap(32, 16, 0.5f);
+    map.pixel(5, 3)[0] = 400.0f;  // a sun: PCSS maps of the concentrated part
+    const Light sun = pointLight(glm::normalize(glm::dvec3(0.3, 1, 0.2)), 3.0);
+    for (const bool soft : {false, true}) {
+        RasterOptions ro;
+        ro.softShadows = soft;
+        ro.groundTiles = false;  // screen tiles of 16 pixels would group the two images' pixels differently
+        ro.pixelFilter = PixelFilter::Box;
+        RasterRenderer box(ctx(), ro);
+        ro.pixelFilter = PixelFilter::Centre;
+        RasterRenderer centre(ctx(), ro);
+        const Camera cam = lookAt({3, 4, 5}, {0, 0, 0}, 24, 16, 50);
+        Camera twice = cam;
+        twice.width *= 2;
+        twice.height *= 2;
+        for (RasterRenderer* r : {&box, &centre}) {
+            r->setScene(scene);
+            r->setEnvironment(map);
+            r->setLights({sun});
+        }
+        box.setCamera(cam);
+        centre.setCamera(twice);
+        const RasterImage b = box.render(), c = centre.render();
+        ASSERT_EQ(b.rgb.width, cam.width);
+        ASSERT_EQ(b.rgb.height, cam.height);
+        for (int y = 0; y < cam.height; ++y)
+            for (int x = 0; x < cam.width; ++x) {
+                for (int k = 0; k < 3; ++k) {
+                    const float want = 0.25f * (c.rgb.pixel(2 * x, 2 * y)[k] + c.rgb.pixel(2 * x + 1, 2 * y)[k] +
+                                                c.rgb.pixel(2 * x, 2 * y + 1)[k] + c.rgb.pixel(2 * x + 1, 2 * y + 1)[k]);
+                    ASSERT_NEAR(b.rgb.pixel(x, y)[k], want, 1e-5f * std::max(1.0f, want)) << x << " " << y << " soft " << soft;
+                }
+                const size_t w2 = size_t(twice.width);
+                const float a = 0.25f * (c.alpha[2 * y * w2 + 2 * x] + c.alpha[2 * y * w2 + 2 * x + 1] +
+                                         c.alpha[(2 * y + 1) * w2 + 2 * x] + c.alpha[(2 * y + 1) * w2 + 2 * x + 1]);
+                ASSERT_EQ(b.alpha[size_t(y) * cam.width + x], a);
+            }
     }
 }
 

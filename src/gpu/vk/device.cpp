@@ -258,7 +258,6 @@ static void createLogicalDevice(Context& c, const ContextOptions& options) {
     f.features.depthClamp = haveF.features.depthClamp;
     f.features.depthBiasClamp = haveF.features.depthBiasClamp;
     f.features.fillModeNonSolid = haveF.features.fillModeNonSolid;
-    f.features.sampleRateShading = haveF.features.sampleRateShading;
     VkPhysicalDeviceVulkan12Features f12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
     f12.bufferDeviceAddress = have12.bufferDeviceAddress;
     f12.hostQueryReset = have12.hostQueryReset;
@@ -273,7 +272,6 @@ static void createLogicalDevice(Context& c, const ContextOptions& options) {
         ctx->subgroupSizeControl = true;
     }
     if (options.needSwapchain) exts.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
-    ctx->sampleRateShading = f.features.sampleRateShading;
     ctx->float64 = f.features.shaderFloat64 && f.features.shaderInt64 && f12.bufferDeviceAddress;
 
     float priority = 1.0f;

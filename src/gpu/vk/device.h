@@ -52,7 +52,6 @@ struct Context {
     uint32_t subgroupSize = 0;
     VkSubgroupFeatureFlags subgroupOps = 0;
     bool float64 = false;
-    bool sampleRateShading = false;  // the feature, enabled where present (the raster's box pixel filter)
     bool subgroupSizeControl = false;  // VK_EXT_subgroup_size_control / 1.3: full subgroups can be required
     bool timestamps = false;
     VkDeviceSize maxAllocation = 0;  // maxMemoryAllocationSize

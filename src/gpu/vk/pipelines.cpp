@@ -60,8 +60,6 @@ VkPipeline createGraphicsPipeline(Context& ctx, const GraphicsPipelineDesc& d) {
     rs.depthBiasSlopeFactor = d.depthBiasSlope;
     VkPipelineMultisampleStateCreateInfo ms{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
     ms.rasterizationSamples = d.samples;
-    ms.sampleShadingEnable = d.sampleShading ? VK_TRUE : VK_FALSE;
-    ms.minSampleShading = d.sampleShading ? 1.0f : 0.0f;
     VkPipelineDepthStencilStateCreateInfo ds{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
     ds.depthTestEnable = d.depthTest ? VK_TRUE : VK_FALSE;
     ds.depthWriteEnable = d.depthWrite ? VK_TRUE : VK_FALSE;

@@ -15,9 +15,6 @@ struct GraphicsPipelineDesc {
     VkPipelineLayout layout = VK_NULL_HANDLE;
     VkRenderPass pass = VK_NULL_HANDLE;  // subpass 0
     VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT;
-    // The fragment shader once per sample (minSampleShading 1; needs Context::sampleRateShading),
-    // its inputs and gl_FragCoord at the sample's position, instead of once per pixel.
-    bool sampleShading = false;
     std::vector<std::pair<VkShaderStageFlagBits, std::string>> shaders;  // embedded shader names
     uint32_t vertexStreams = 0;  // vec3 streams, one binding each: 0 (none), 1 (positions), 2 (+ normals)
     bool depthTest = false;
