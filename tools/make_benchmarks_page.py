@@ -310,15 +310,18 @@ def main():
             page += SECTIONS[n](work) + [""]
     # Measured by hand with whole-process timings (docs/renderer.md#pixel-filter), kept as written.
     page += ['## Pixel filter',
-            '', "Measured by hand (not by this page's script) with whole-process timings, A and B run in turn 5 times (3 for the last row), median of the paired ratios A/B (min-max in brackets); 2026-12-25, 2 cores shared with other work, load average 3.5 / 3.6 / 3.6. Command B: `envlight render builtin:sky --count 64 --size 960x540 --hard --scene S -o b.exr`; A adds the option.", '',
-            '| scene | A adds | wall A/B | cpu A/B | wall A, B (s) |',
-            '|---|---|---:|---:|---:|',
-            '| builtin:default | `--pixel-filter box` | 2.10 (1.97-2.23) | 2.19 | 9.24, 4.44 |',
-            '| builtin:default | `--msaa 4` | 1.04 (0.91-1.45) | 1.13 | 5.34, 5.38 |',
-            '| builtin:bench | `--pixel-filter box` | 1.23 (0.87-1.56) | 1.24 | 4.38, 3.43 |',
-            '| builtin:bench | `--msaa 4` | 1.04 (0.99-1.07) | 0.98 | 3.47, 3.42 |',
-            '| builtin:default | `--pixel-filter box --size 1920x1080` (16 samples, before a 2x2 average) | 4.07 (3.19-4.68) | 4.35 | 18.96, 4.50 |',
-            '', "Box shades every one of its 4 samples, so the shading pass runs 4 times; plain MSAA shades once per pixel. Box stays opt-in: on the default scene it costs over the 1.5x that would have made it `render`'s default. 16 samples would cost twice box again."]
+            '', "Measured by hand (not by this page's script). Cost: whole-process timings (`farm-bench -n 5 --vs B -- A`, A and B in turn, median of the paired ratios A/B, min-max in brackets); 2026-12-25, 2 cores shared with other work, load average 3.4 before and after. B: `envlight render builtin:sky --count 64 --size 960x540 --pixel-filter centre [--scene builtin:bench] -o b.exr`; A: the same with `--pixel-filter box`.", '',
+            '| scene | wall A/B | cpu A/B | wall B (s) |',
+            '|---|---:|---:|---:|',
+            '| builtin:default | 1.33 (1.20-1.51) | 1.32 | 3.72 |',
+            '| builtin:bench | 1.17 (1.02-1.26) | 1.09 | |',
+            '', "Error against a box-filtered Monte Carlo reference (`envlight reference MAP --scene lambert.obj --size 480x270 --spp 1024 --pixel-filter box`; lambert.obj: `assets/bench_scene.obj` with every material's `Ks 0 0 0` and `Pm 0`, a pure Lambert scene), `envlight render MAP --scene lambert.obj --size 480x270 --count 64 --hard` with the pixel filter below, relRMSE over the geometry (`compare --mask geometry`):", '',
+            '| map | centre | centre, `--msaa 4` | box |',
+            '|---|---:|---:|---:|',
+            '| city.exr | 5.38 % | 2.68 % | 2.26 % |',
+            '| interior.exr | 4.91 % | 2.76 % | 2.24 % |',
+            '| studio.exr | 8.04 % | 4.02 % | 3.46 % |',
+            '', "Box renders 2x2 pixel centres per pixel (the image at twice the size, averaged), so it halves the error of pixel centres against a ground truth that averages each pixel, for 1.2-1.35x the whole render: under the 1.5x that makes it `render`'s and `reference`'s default. Per-sample shading of 4x MSAA (2.1x) was tried first and dropped: its PCSS shadows came out several per cent too dark on lavapipe."]
     page += [""]
     page += ["## Not on this page", "",
              "The Python package against colour-hdri (`python/bench/bench_vs_colour_hdri.py`, about 20 "

@@ -126,7 +126,7 @@ CLI::Option* addPixelFilterOption(CLI::App* cmd, PixelFilter& filter) {
         ->add_option_function<std::string>(
             "--pixel-filter", [&filter, box](const std::string& s) { filter = s == box ? PixelFilter::Box : PixelFilter::Centre; },
             "centre: each pixel shaded once, at its centre (with --msaa 4, silhouettes averaged); box: the average over "
-            "the pixel (4 samples, each shaded: shadow edges too; implies --msaa 4)")
+            "the pixel (2x2 pixel centres per pixel, shadow edges and silhouettes alike)")
         ->check(CLI::IsMember({centre, box}))
         ->default_str(pixelFilterName(filter));
 }

@@ -37,13 +37,15 @@ struct ReferenceCliOptions {
     std::string output;
     std::string exposure = "auto";
     bool quiet = false;
-    std::string filter = "centre";
+    std::string filter = "box";  // as render's default: the pixel's average, what ground truths give
     // --lights N: the light set (LightSetArgs::count is N), its shape and sampling.
     LightSetArgs set;
     bool lights = false;
     std::string shape = "point";
     int shadowSamples = LightRenderOptions{}.shadowSamples;
-    int pixelSamples = LightRenderOptions{}.pixelSamples;
+    // 4 camera rays per pixel, as many as render's box filter takes: 256 lights at 960x540 stay
+    // seconds; more for a cleaner edge.
+    int pixelSamples = 4;
 };
 
 PixelFilter parseFilter(const std::string& f) { return f == "box" ? PixelFilter::Box : PixelFilter::Centre; }

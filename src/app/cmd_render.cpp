@@ -30,7 +30,9 @@ struct RenderCliOptions {
     bool soft = false, hard = false, noSoftSun = false;
     std::string exposure = "auto";
     int msaa = 1;
-    PixelFilter pixelFilter = PixelFilter::Centre;
+    // Box by default: against a box-filtered ground truth it halves the error of pixel centres on
+    // real maps, for about 1.2-1.35x the whole render (docs/benchmarks.md#pixel-filter).
+    PixelFilter pixelFilter = PixelFilter::Box;
     int tapBudget = 0;
     double pcssMinShare = kDefaultPcssMinShare;
     std::string specular = "split-sum";
@@ -152,8 +154,8 @@ void addRenderCommand(CLI::App& app, GlobalOptions& g, int& exitCode) {
     cmd->add_option("--exposure", o.exposure, "PNG exposure in EV stops, or auto (log-average of the geometry to 0.18)")
         ->capture_default_str();
     cmd->add_option("--msaa", o.msaa,
-                    "Samples per pixel: 1 or 4 (MSAA: coverage per sample, shading once per pixel; --pixel-filter box "
-                    "shades each sample)")
+                    "MSAA samples per pixel: 1 or 4 (coverage per sample, shading once per pixel; with --pixel-filter box, "
+                    "per each of its 2x2 pixel centres)")
         ->check(CLI::IsMember({1, 4}))
         ->capture_default_str();
     addPixelFilterOption(cmd, o.pixelFilter);

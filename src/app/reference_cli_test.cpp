@@ -197,7 +197,7 @@ TEST(ReferenceCli, lightsRayTracesTheLightSetToAValidExrAndNamesWhatItRendered) 
     const std::string base = "reference builtin:sky:64x32 --size 32x18 -q --lights 8 ";
     CliRun r = run(base + "-o " + d.path("point.exr"));
     ASSERT_EQ(r.code, 0) << r.out;
-    EXPECT_NE(r.out.find("8 lights (variance, greedy, refit irradiance) ray-traced, point, centre filter"), std::string::npos)
+    EXPECT_NE(r.out.find("8 lights (variance, greedy, refit irradiance) ray-traced, point, box filter x 4"), std::string::npos)
         << r.out;
     EXPECT_NE(r.out.find("M shadow rays ("), std::string::npos) << r.out;
     const envlight::RgbaImage img = envlight::readExrRgba(d.path("point.exr"));
