@@ -15,10 +15,7 @@
 namespace envlight {
 namespace {
 
-using testutil::flatSphere;
-using testutil::horizontalQuad;
-using testutil::lambert;
-using testutil::sceneOf;
+using namespace testutil;  // the scenes and materials these tests build (reference_test_util.h)
 
 // Float output of a double value: within 2 ulps (the renderer sums in double, stores float).
 constexpr double kFloatRel = 0x1p-22;
