@@ -36,7 +36,7 @@ CombinedSource combineSources(const std::vector<glm::dvec3>& directions, const s
 }
 
 std::vector<ShadowGroup> groupLightsForShadows(const std::vector<Light>& lights, const std::vector<double>& radii,
-                                               int maxGroups) {
+                                               int maxGroups, ShadowGroupSeeding seeding) {
     if (maxGroups < 1) throw std::logic_error("shadow groups: need at least one group");
     if (!radii.empty() && radii.size() != lights.size())
         throw std::logic_error("shadow groups: one radius per light");
@@ -56,8 +56,11 @@ std::vector<ShadowGroup> groupLightsForShadows(const std::vector<Light>& lights,
     if (!(total > 0)) std::fill(w.begin(), w.end(), 1.0);
     for (size_t i = 0; i < n; ++i) w[i] += 1e-12 * (total > 0 ? total : 1.0);  // no light is weightless
 
-    // Seeds.
+    // Seeds, drawn by s_i d_i^2 (ShadowGroupSeeding).
     const size_t k = size_t(maxGroups);
+    std::vector<double> seedWeight(w);
+    if (seeding == ShadowGroupSeeding::EnergySquared)
+        for (double& s : seedWeight) s *= s;
     std::vector<glm::dvec3> centre;
     std::vector<double> d2(n, INFINITY);
     size_t next = size_t(std::max_element(w.begin(), w.end()) - w.begin());
@@ -67,7 +70,7 @@ std::vector<ShadowGroup> groupLightsForShadows(const std::vector<Light>& lights,
         for (size_t i = 0; i < n; ++i) {
             const double a = angleBetween(dir[i], centre.back());
             d2[i] = std::min(d2[i], a * a);
-            if (w[i] * d2[i] > best) best = w[i] * d2[i], next = i;
+            if (seedWeight[i] * d2[i] > best) best = seedWeight[i] * d2[i], next = i;
         }
     }
     // Lloyd iterations: assign to the nearest centre, move each centre to its members' weighted

@@ -6,11 +6,11 @@
 // stay those of maxGroups lights (1024^2, soft) however many lights shade, so more lights
 // never look worse, and the shadow pass and the per-pixel shadow lookups stop growing with N.
 //
-// Grouping: weighted k-means on the sphere minimising sum_i w_i angle(l_i, c_g(i))^2, w_i the
-// light's luminance (the error of borrowing a neighbour's shadow grows with the light's
-// energy and the angle between them). Deterministic seeding (k-means++ without the dice: the
-// brightest light, then repeatedly the light of largest w_i d_i^2 to its nearest seed), then
-// Lloyd iterations. Vulkan-free so that the renderer's grouping is testable anywhere.
+// Grouping: k-means on the sphere, each centre its members' luminance-weighted mean direction.
+// Deterministic seeding (k-means++ without the dice): the brightest light, then repeatedly the
+// light of largest s_i d_i^2 to its nearest seed (ShadowGroupSeeding: s = w, w_i the light's
+// luminance, or w^2); then Lloyd iterations. Vulkan-free so that the renderer's grouping is
+// testable anywhere.
 #pragma once
 
 #include <vector>
@@ -27,12 +27,24 @@ struct ShadowGroup {
     std::vector<int> members;       // indices into the lights, ascending
 };
 
+// How the seeds are drawn. Energy: s = w, the energy's own spread (sum w angle^2). EnergySquared:
+// s = w^2. Why: a light that borrows a shadow angle d off its own moves its shadow edges by
+// about d x the blocker's height, a sliver whose squared image error is w^2 x its area, so the
+// image's squared error goes as w^2 d. With one hard tap per map (no PCSS over the members'
+// spread, gpu::RasterRenderer), Energy seeding put median cut's 1024 lights' whole sun on
+// builtin:sky (243 lights, 93 % of the light, a degree across) into one map with one hard
+// shadow while 63 maps went to the dim sky: 2.04 % relRMSE against the same lights
+// ray-traced, 0.66 % with EnergySquared. Where the sun's maps get PCSS over their members' L_hi
+// (the raster's concentrated loop) its spread is rendered, and Energy keeps its pieces in few
+// maps, which that loop reads with many taps each.
+enum class ShadowGroupSeeding { Energy, EnergySquared };
+
 // radii: each light's own angular radius (energyAngularRadii), or empty for 0. With at most
 // maxGroups lights every light is its own group (same direction and radius, in order). Groups
 // are ordered by their first member; every light is in exactly one. Throws
 // std::logic_error for maxGroups < 1 or radii of the wrong size.
 std::vector<ShadowGroup> groupLightsForShadows(const std::vector<Light>& lights, const std::vector<double>& radii,
-                                               int maxGroups);
+                                               int maxGroups, ShadowGroupSeeding seeding = ShadowGroupSeeding::Energy);
 
 // Lights taken together as one source (a group's map; the concentrated part of one): the
 // weighted mean of their unit directions and its disk-equivalent angular radius. A disk of

@@ -127,5 +127,41 @@ TEST(ShadowGroups, manyRandomLightsFormAtMostKGroupsCoveringEveryLightAndBeatARo
     for (size_t k = 0; k < g.size(); ++k) EXPECT_EQ(again[k].members, g[k].members);
 }
 
+// A sun cut into many pieces (median cut past 256 lights) among many dim sky lights: the sun
+// carries most of the light, so borrowing one direction for all of it costs most of the image
+// error (shadow_groups.h). Seeded by the energy squared it gets several maps, each holding a
+// small part of its spread, however many more sky lights there are.
+TEST(ShadowGroups, aBrightSunOfManyPiecesGetsSeveralMapsAmongManyDimSkyLights) {
+    std::mt19937 rng(5);
+    std::normal_distribution<double> nd;
+    const glm::dvec3 sunDir = glm::normalize(glm::dvec3(0.3, 1.0, 0.2));
+    const glm::dvec3 u = glm::normalize(glm::cross(sunDir, glm::dvec3(0, 0, 1))), v = glm::cross(sunDir, u);
+    std::vector<Light> lights;
+    const int sunPieces = 100;
+    for (int i = 0; i < sunPieces; ++i)  // about 0.02 rad across, 100 x 40 = 4000
+        lights.push_back(lightAt(sunDir + 0.01 * (nd(rng) * u + nd(rng) * v), 40.0));
+    for (int i = 0; i < 400; ++i)  // 400 x 0.5 = 200
+        lights.push_back(lightAt({nd(rng), std::abs(nd(rng)) + 0.1, nd(rng)}, 0.5));
+    const std::vector<ShadowGroup> g = groupLightsForShadows(lights, {}, 32, ShadowGroupSeeding::EnergySquared);
+    int sunGroups = 0;
+    double spread = 0, own = 0;  // the sun's energy RMS angle about its maps, and about its mean
+    for (const ShadowGroup& x : g) {
+        bool holdsSun = false;
+        for (int i : x.members)
+            if (i < sunPieces) {
+                holdsSun = true;
+                const double a = std::acos(std::clamp(glm::dot(lights[size_t(i)].direction, x.direction), -1.0, 1.0));
+                spread += a * a;
+            }
+        sunGroups += holdsSun;
+    }
+    for (int i = 0; i < sunPieces; ++i) {
+        const double a = std::acos(std::clamp(glm::dot(lights[size_t(i)].direction, sunDir), -1.0, 1.0));
+        own += a * a;
+    }
+    EXPECT_GE(sunGroups, 4);
+    EXPECT_LT(std::sqrt(spread / sunPieces), 0.5 * std::sqrt(own / sunPieces));
+}
+
 }  // namespace
 }  // namespace envlight

@@ -210,13 +210,21 @@ void RasterRenderer::Impl::groupLights() {
     const int maxGroups = opt.incrementalShadows ? int(lights.size())
                           : opt.shadowGroups > 0 ? opt.shadowGroups
                                                  : kDefaultShadowGroups;
-    shadows.groups = groupLightsForShadows(lights, radii, std::max(1, maxGroups));
     // Whether shade.frag's concentrated loop runs with these lights: there will be concentrated
     // maps (chooseConcentratedMaps: a light with h >= 1/2, every light being in a group), and
     // their PCSS is on. Known here, before the maps are sized (chooseShadowResolution).
     concentrated.hiShares = concentratedShares();
     const std::vector<float>& h = concentrated.hiShares;
     const bool anyHi = splitSumOn() && std::any_of(h.begin(), h.end(), [](float share) { return share >= 0.5f; });
+    const int tapBudget = opt.tapBudget > 0 ? opt.tapBudget : kDefaultTapBudget;
+    const bool loopAhead = opt.shadows && anyHi &&
+                           ((opt.softShadows && tapsFor(std::min(int(lights.size()), std::max(1, maxGroups)), tapBudget).soft) ||
+                            opt.softConcentrated);
+    // Without that loop every map is one hard tap (or PCSS sized by the group's radius), so the
+    // bright lights' spread must go into maps of their own (ShadowGroupSeeding); with it, the
+    // sun's pieces are best kept in the few maps it softens over their L_hi.
+    shadows.groups = groupLightsForShadows(lights, radii, std::max(1, maxGroups),
+                                           loopAhead ? ShadowGroupSeeding::Energy : ShadowGroupSeeding::EnergySquared);
     concentrated.loop = opt.shadows && anyHi && (tapCounts().soft || opt.softConcentrated);
 }
 
