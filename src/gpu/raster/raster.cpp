@@ -351,10 +351,7 @@ RasterImage RasterRenderer::render() {
     if (!m.geometry.loaded || m.lights.empty() || !m.frame.haveCamera)
         throw std::logic_error("RasterRenderer::render needs a scene, lights and a camera");
     // Shadow maps depend on the lights and the geometry only, never on the camera.
-    // Soft shadows need maps padded for their penumbra; hard ones do with the finer unpadded
-    // maps, but keep padded ones (as good for one tap) until the maps are redrawn anyway.
-    const bool rebuildNow = m.shadows.dirty || !m.shadows.maps.image || (m.opt.softShadows && !m.shadows.padded);
-    m.shadows.redrawing = rebuildNow;
+    const bool rebuildNow = m.shadows.dirty || !m.shadows.maps.image;
     if (m.shadows.lightsDirty || rebuildNow) m.groupLights();  // the shadow maps to draw
     if (rebuildNow) m.prepareShadows();
     if (m.shadows.lightsDirty || rebuildNow) m.uploadLights();

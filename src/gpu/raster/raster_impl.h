@@ -117,10 +117,6 @@ struct ShadowState {
     int res = 0;
     bool dirty = true;        // the maps must be redrawn
     bool lightsDirty = true;  // the light buffer must be rebuilt (fits, penumbrae)
-    // The maps' rectangles hold their penumbra's reach (uploadLights): always for soft shadows,
-    // with hard ones only where they were drawn for soft shadows and not redrawn since.
-    bool padded = false;
-    bool redrawing = false;  // this render draws the maps (uploadLights may refit them)
     // incrementalShadows: the clip matrix each layer was last drawn with (empty: none valid).
     std::vector<glm::mat4> layerClip;
     int mapsDrawn = 0;

@@ -315,27 +315,5 @@ TEST_F(Render, shadowMapsAreRebuiltForNewLightsOrGeometryButNotForCameraMoves) {
     EXPECT_EQ(r.shadowPasses(), 4);
 }
 
-// Maps drawn for hard shadows only are fitted without the penumbra's pad (finer texels), so
-// soft shadows need them redrawn; padded maps serve hard shadows too and are kept.
-TEST_F(Render, goingSoftRedrawsMapsDrawnForHardShadowsButGoingHardKeepsThem) {
-    const Scene scene = sceneOf({square({0, 0, 0}, {0, 1, 0}, 4.0f), box({-1, 1, -1}, {1, 2, 1})});
-    RasterOptions ro;
-    ro.shadowResolution = 128;
-    ro.softShadows = false;
-    RasterRenderer r(ctx(), ro);
-    r.setScene(scene);
-    r.setEnvironment(constantMap(16, 8, 1.0f));
-    r.setLights({pointLight({0.2, 1, 0.1}, 3.0, 0.2)});
-    r.setCamera(lookAt({0, 6, 6}, {0, 0, 0}, 48, 32, 50));
-    r.render();
-    EXPECT_EQ(r.shadowPasses(), 1);
-    r.setSoftShadows(true);
-    r.render();
-    EXPECT_EQ(r.shadowPasses(), 2);
-    r.setSoftShadows(false);
-    r.render();
-    EXPECT_EQ(r.shadowPasses(), 2);
-}
-
 }  // namespace
 }  // namespace envlight::gpu

@@ -299,9 +299,6 @@ void RasterRenderer::Impl::uploadLights() {
     ground.input.maps.assign(shadows.groups.size(), GroundTileMap{});
     double totalLuminance = 0;
     for (const Light& L : lights) totalLuminance += std::max(L.luminance, 0.0);
-    // Maps not redrawn by this render keep their rectangles (the records must match them).
-    const bool pad = opt.softShadows || (shadows.padded && !shadows.redrawing);
-    if (shadows.redrawing) shadows.padded = pad;
     for (size_t i = 0; i < shadows.groups.size(); ++i) {
         const ShadowGroup& G = shadows.groups[i];
         for (int k : G.members) {
@@ -317,24 +314,18 @@ void RasterRenderer::Impl::uploadLights() {
             gpuLights.push_back(g);
         }
         const double a = std::min(G.angularRadius, kMaxPenumbraAngle);
+        // Padded for the penumbra even with hard shadows, so --soft/--hard toggles the
+        // shading alone.
+        const ShadowFit fit = fitShadow(G.direction, geometry.shadowBox.area, geometry.shadowBox.depth, penumbraPad(geometry.shadowBox.area, a));
+        shadows.clips[i] = glm::mat4(fit.clip);
+        gpu[i] = shadowRecord(fit, G.direction, a, shadows.res, uint32_t(i), shadows.skipGround[i] ? fit.areaNearDepth : 0.0);
+        gpu[i].range.x = uint32_t(gpuLights.size() - G.members.size());
+        gpu[i].range.y = uint32_t(G.members.size());
         // RasterOptions::pcssMinShare (the map lists put such a map with the one-tap lookups:
         // uploadMapLists).
         double share = 0;
         for (int k : G.members) share += std::max(lights[size_t(k)].luminance, 0.0);
         shadows.oneTap[i] = share < opt.pcssMinShare * totalLuminance;
-        // Padded for the penumbra where PCSS may read the map (soft shadows but the one-tap
-        // maps, the concentrated part's maps); a map read with one hard tap only needs no pad
-        // (fitShadow: a hard shadow lies within its occluder's projection), and its texels get
-        // finer: variance 64 on builtin:sky (lights specular, hard) 1.06 % -> 0.95 % against
-        // the same lights ray-traced, 16 lights 1.46 % -> 1.39 %. A one-tap map is fitted alike
-        // in both modes, so its lookup is the hard pipeline's.
-        const bool isConcentrated = std::find(concentrated.maps.begin(), concentrated.maps.end(), uint32_t(i)) != concentrated.maps.end();
-        const ShadowFit fit = fitShadow(G.direction, geometry.shadowBox.area, geometry.shadowBox.depth,
-                                        (pad && !shadows.oneTap[i]) || isConcentrated ? penumbraPad(geometry.shadowBox.area, a) : 0.0);
-        shadows.clips[i] = glm::mat4(fit.clip);
-        gpu[i] = shadowRecord(fit, G.direction, a, shadows.res, uint32_t(i), shadows.skipGround[i] ? fit.areaNearDepth : 0.0);
-        gpu[i].range.x = uint32_t(gpuLights.size() - G.members.size());
-        gpu[i].range.y = uint32_t(G.members.size());
         // The concentrated part's maps: the penumbra of L_hi alone (the sun's, not its region's),
         // its members' L_hi taken together. A group holding several pieces of the sun (beyond 64
         // lights) spreads their L_hi over their offsets as well as their own radii: with the
