@@ -108,10 +108,11 @@ std::string markdownReport(const ReportSetup& o, const std::vector<SceneReport>&
         md << "| method | specular | N | raster ms (shadow + shading) | relRMSE | light set / shadow maps | MC spp | "
               "speedup | relRMSE trimmed | MC spp | speedup trimmed | uncovered px |\n"
               "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        // A light-set row's match cells, "spp | speedup | trimmed | spp | speedup", no outer bars.
         auto matchCells = [&](const Row& r) {
             return (o.noSearch ? "-" : fmt("%.0f", r.match.spp)) + " | **" + speedup(r.match, r.speedup()) + "** | " +
                    fmt("%.4f", r.errTrim.relRmse) + " | " + (o.noSearch ? "-" : fmt("%.0f", r.matchTrim.spp)) + " | **" +
-                   speedup(r.matchTrim, r.speedupTrim()) + "** | ";
+                   speedup(r.matchTrim, r.speedupTrim()) + "**";
         };
         for (const Row& r : s.rows) {
             if (!r.raster()) continue;
@@ -119,7 +120,7 @@ std::string markdownReport(const ReportSetup& o, const std::vector<SceneReport>&
                << " (" << fmt("%.1f", r.shadowMs) << " + " << fmt("%.1f", r.shadingMs) << ") | "
                << fmt("%.4f", r.err.relRmse) << " | "
                << (r.split ? fmt("%.4f", r.lightSetErr.relRmse) + " / " + fmt("%.4f", r.shadowErr.relRmse) : std::string("-"))
-               << " | " << matchCells(r) << r.uncovered << " |\n";
+               << " | " << matchCells(r) << " | " << r.uncovered << " |\n";
         }
         if (o.traced) {
             md << "\nThe report's rows: the same light sets ray-traced with exact shadows (" << o.tracedHow
@@ -129,7 +130,7 @@ std::string markdownReport(const ReportSetup& o, const std::vector<SceneReport>&
             for (const Row& r : s.rows)
                 if (r.traced)
                     md << "| " << rowKindName(r.kind) << " | " << r.n << " | " << fmt("%.1f", r.renderMs) << " | "
-                       << fmt("%.4f", r.err.relRmse) << " | " << matchCells(r).substr(0, matchCells(r).size() - 1) << "\n";
+                       << fmt("%.4f", r.err.relRmse) << " | " << matchCells(r) << " |\n";
         }
         md << "\n| Monte Carlo spp | ms | relRMSE | relRMSE trimmed | relMSE |\n|---|---|---|---|---|\n";
         for (const Row& r : s.rows)

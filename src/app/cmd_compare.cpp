@@ -67,10 +67,14 @@ int runCompare(const CompareOptions& o, const GlobalOptions& g) {
     lo.maxPixels = g.maxPixels;
     const RgbaImage ref = readExrRgba(o.reference, lo);
     const RgbaImage test = readExrRgba(o.test, lo);
-    if (ref.rgb.width != test.rgb.width || ref.rgb.height != test.rgb.height)
-        throw InputError("size mismatch: " + o.reference + " is " + std::to_string(ref.rgb.width) + "x" +
-                         std::to_string(ref.rgb.height) + ", " + o.test + " is " + std::to_string(test.rgb.width) +
-                         "x" + std::to_string(test.rgb.height));
+    // REF's size is every other image's.
+    auto checkSize = [&](const RgbaImage& other, const std::string& path) {
+        if (ref.rgb.width != other.rgb.width || ref.rgb.height != other.rgb.height)
+            throw InputError("size mismatch: " + o.reference + " is " + std::to_string(ref.rgb.width) + "x" +
+                             std::to_string(ref.rgb.height) + ", " + path + " is " + std::to_string(other.rgb.width) +
+                             "x" + std::to_string(other.rgb.height));
+    };
+    checkSize(test, o.test);
     std::vector<uint8_t> mask;
     if (o.mask == "geometry") {
         const std::vector<float>& a = !ref.alpha.empty() ? ref.alpha : test.alpha;
@@ -86,10 +90,7 @@ int runCompare(const CompareOptions& o, const GlobalOptions& g) {
     RgbaImage traced;
     if (!o.traced.empty()) {
         traced = readExrRgba(o.traced, lo);
-        if (traced.rgb.width != ref.rgb.width || traced.rgb.height != ref.rgb.height)
-            throw InputError("size mismatch: " + o.reference + " is " + std::to_string(ref.rgb.width) + "x" +
-                             std::to_string(ref.rgb.height) + ", " + o.traced + " is " + std::to_string(traced.rgb.width) +
-                             "x" + std::to_string(traced.rgb.height));
+        checkSize(traced, o.traced);
     }
     const double tol = std::isnan(o.tolerance) ? defaultTolerance(o.metric) : o.tolerance;
     std::printf("relrmse %.6g\n", m.relRmse);
